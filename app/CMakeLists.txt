@@ -1,0 +1,1 @@
+# The farvoxels executable (renderer issue).

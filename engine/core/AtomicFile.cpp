@@ -1,0 +1,81 @@
+#include <fv/core/AtomicFile.h>
+
+#include <fv/core/Error.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+
+namespace fv {
+
+AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
+    : mPath(std::move(path)), mBufferCapacity(bufferBytes) {
+  mTempPath = mPath;
+  mTempPath += ".tmp-" + std::to_string(::getpid());
+  mFd = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (mFd < 0) throw errorInFile(mTempPath.string(), "cannot create: " + lastSystemError());
+  mBuffer.reserve(mBufferCapacity);
+}
+
+AtomicFile::~AtomicFile() {
+  if (mFd >= 0) ::close(mFd);
+  if (!mCommitted) ::unlink(mTempPath.c_str());
+}
+
+void AtomicFile::write(const void* data, std::size_t bytes) {
+  const char* p = static_cast<const char*>(data);
+  if (mBuffer.size() + bytes > mBufferCapacity) flush();
+  if (bytes >= mBufferCapacity) {
+    // Large writes bypass the buffer.
+    std::size_t done = 0;
+    while (done < bytes) {
+      const ssize_t n = ::write(mFd, p + done, bytes - done);
+      if (n < 0) throw errorInFile(mTempPath.string(), "write failed: " + lastSystemError());
+      done += static_cast<std::size_t>(n);
+    }
+  } else {
+    mBuffer.append(p, bytes);
+  }
+  mWritten += bytes;
+}
+
+void AtomicFile::flush() {
+  std::size_t done = 0;
+  while (done < mBuffer.size()) {
+    const ssize_t n = ::write(mFd, mBuffer.data() + done, mBuffer.size() - done);
+    if (n < 0) throw errorInFile(mTempPath.string(), "write failed: " + lastSystemError());
+    done += static_cast<std::size_t>(n);
+  }
+  mBuffer.clear();
+}
+
+void AtomicFile::writeAt(std::uint64_t offset, const void* data, std::size_t bytes) {
+  flush();
+  const char* p = static_cast<const char*>(data);
+  std::size_t done = 0;
+  while (done < bytes) {
+    const ssize_t n = ::pwrite(mFd, p + done, bytes - done, static_cast<off_t>(offset + done));
+    if (n < 0) throw errorInFile(mTempPath.string(), "write failed: " + lastSystemError());
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFile::commit() {
+  flush();
+  if (::fsync(mFd) != 0) throw errorInFile(mTempPath.string(), "fsync failed: " + lastSystemError());
+  ::close(mFd);
+  mFd = -1;
+  if (std::rename(mTempPath.c_str(), mPath.c_str()) != 0)
+    throw errorInFile(mPath.string(), "cannot rename into place: " + lastSystemError());
+  mCommitted = true;
+}
+
+void writeFileAtomically(const std::filesystem::path& path, const std::string& contents) {
+  AtomicFile f(path, 1u << 16);
+  f.write(contents.data(), contents.size());
+  f.commit();
+}
+
+}  // namespace fv

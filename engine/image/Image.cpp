@@ -1,0 +1,78 @@
+#include <fv/image/Image.h>
+
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+
+#include <OpenEXR/ImfRgbaFile.h>
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+
+namespace fv {
+namespace {
+
+std::uint8_t toByte(float v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); }
+
+void appendBytes(void* context, void* data, int size) {
+  static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+}
+
+}  // namespace
+
+void writePng(const std::filesystem::path& path, const Image& image) {
+  // Opaque RGB: pixels are already composited over the background; alpha (coverage)
+  // is kept only in EXR.
+  std::vector<std::uint8_t> bytes(std::size_t(image.width) * image.height * 3);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c) bytes[i * 3 + c] = toByte(image.pixels[i][c]);
+  std::string png;
+  if (!stbi_write_png_to_func(appendBytes, &png, image.width, image.height, 3, bytes.data(), image.width * 3))
+    throw errorInFile(path.string(), "PNG encoding failed");
+  writeFileAtomically(path, png);
+}
+
+void writeExr(const std::filesystem::path& path, const Image& image) {
+  std::vector<Imf::Rgba> px(image.pixels.size());
+  for (std::size_t i = 0; i < px.size(); ++i)
+    px[i] = Imf::Rgba(image.pixels[i].r, image.pixels[i].g, image.pixels[i].b, image.pixels[i].a);
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  try {
+    Imf::RgbaOutputFile file(tmp.c_str(), image.width, image.height, Imf::WRITE_RGBA);
+    file.setFrameBuffer(px.data(), 1, static_cast<std::size_t>(image.width));
+    file.writePixels(image.height);
+  } catch (const std::exception& e) {
+    std::filesystem::remove(tmp);
+    throw errorInFile(path.string(), std::string("EXR write failed: ") + e.what());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+Image readPng(const std::filesystem::path& path) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 4);
+  if (!data) throw errorInFile(path.string(), std::string("cannot read PNG: ") + stbi_failure_reason());
+  Image img(w, h);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i)
+    img.pixels[i] = glm::vec4(data[i * 4], data[i * 4 + 1], data[i * 4 + 2], data[i * 4 + 3]) / 255.0f;
+  stbi_image_free(data);
+  return img;
+}
+
+Image downsample(const Image& image, int factor) {
+  Image out(image.width / factor, image.height / factor);
+  const float inv = 1.0f / float(factor * factor);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      glm::vec4 s(0.0f);
+      for (int j = 0; j < factor; ++j)
+        for (int i = 0; i < factor; ++i) s += image.at(x * factor + i, y * factor + j);
+      out.at(x, y) = s * inv;
+    }
+  return out;
+}
+
+}  // namespace fv

@@ -1,0 +1,45 @@
+#pragma once
+// Output that is never seen half-written: data goes to "PATH.tmp-PID", and only
+// commit() renames it over PATH. Destroying an uncommitted AtomicFile removes the
+// temporary, so an error or an exception leaves whatever was at PATH untouched.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace fv {
+
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path, std::size_t bufferBytes = 4u << 20);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, std::size_t bytes);
+  // Overwrites bytes already written (e.g. a header patched at the end); flushes first.
+  void writeAt(std::uint64_t offset, const void* data, std::size_t bytes);
+  std::uint64_t size() const { return mWritten; }
+  const std::filesystem::path& path() const { return mPath; }
+  const std::filesystem::path& tempPath() const { return mTempPath; }
+
+  // Flushes, fsyncs and renames the temporary to the final path.
+  void commit();
+
+ private:
+  void flush();
+
+  std::filesystem::path mPath;
+  std::filesystem::path mTempPath;
+  int mFd = -1;
+  std::string mBuffer;
+  std::size_t mBufferCapacity;
+  std::uint64_t mWritten = 0;
+  bool mCommitted = false;
+};
+
+// Writes a whole small file atomically (text or binary).
+void writeFileAtomically(const std::filesystem::path& path, const std::string& contents);
+
+}  // namespace fv

@@ -1,0 +1,30 @@
+#pragma once
+// Linear RGBA float images, and their PNG (8-bit, via stb) and OpenEXR (half) files.
+// Pixels are row-major from the top-left; alpha is coverage (0 where nothing was hit).
+
+#include <glm/vec4.hpp>
+
+#include <filesystem>
+#include <vector>
+
+namespace fv {
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<glm::vec4> pixels;
+
+  Image() = default;
+  Image(int w, int h, glm::vec4 fill = glm::vec4(0.0f)) : width(w), height(h), pixels(std::size_t(w) * h, fill) {}
+  glm::vec4& at(int x, int y) { return pixels[std::size_t(y) * width + x]; }
+  const glm::vec4& at(int x, int y) const { return pixels[std::size_t(y) * width + x]; }
+};
+
+// Each throws fv::Error with the path on failure; writes are atomic. PNG is opaque RGB
+// (alpha dropped), EXR keeps RGBA.
+void writePng(const std::filesystem::path& path, const Image& image);
+void writeExr(const std::filesystem::path& path, const Image& image);
+Image readPng(const std::filesystem::path& path);
+// Box-filters a supersampled image down by an integer factor.
+Image downsample(const Image& image, int factor);
+
+}  // namespace fv

@@ -1,0 +1,62 @@
+#pragma once
+// A pinhole view: double-precision eye and target (the world may sit at 1e7), the
+// vertical field of view and the image size. Everything that renders — the GL
+// renderer, the Embree reference, the bench — takes one.
+
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+
+namespace fv {
+
+struct View {
+  glm::dvec3 eye{0.0, -10.0, 0.0};
+  glm::dvec3 target{0.0};
+  glm::dvec3 up{0.0, 0.0, 1.0};
+  double fovYDeg = 50.0;
+  int width = 1024;
+  int height = 768;
+  double zNear = 0.0;  // 0: chosen from the scene
+
+  double aspect() const { return static_cast<double>(width) / static_cast<double>(height); }
+  // Orthonormal camera frame: forward, right, true up.
+  glm::dvec3 forward() const { return glm::normalize(target - eye); }
+  glm::dvec3 right() const { return glm::normalize(glm::cross(forward(), up)); }
+  glm::dvec3 trueUp() const { return glm::cross(right(), forward()); }
+  // World-space size of one pixel at distance d along the view axis.
+  double pixelSizeAt(double d) const { return 2.0 * d * std::tan(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) / height; }
+  // Direction through the image point (px, py), pixels from the top-left corner.
+  glm::dvec3 rayDirection(double px, double py) const {
+    const double t = std::tan(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0);
+    const double x = (2.0 * px / width - 1.0) * t * aspect();
+    const double y = (1.0 - 2.0 * py / height) * t;
+    return glm::normalize(forward() + x * right() + y * trueUp());
+  }
+};
+
+}  // namespace fv
+
+namespace fv {
+
+// A view of the box [lo, hi] from the given azimuth (around +z, from +x) and
+// elevation, far enough for the bounding sphere to fill the field of view.
+inline View framingView(const glm::dvec3& lo, const glm::dvec3& hi, double azimuthDeg, double elevationDeg,
+                        int width, int height, double fovYDeg = 50.0, double distanceScale = 1.0) {
+  const double kDeg = 3.14159265358979323846 / 180.0;
+  View v;
+  v.width = width;
+  v.height = height;
+  v.fovYDeg = fovYDeg;
+  v.target = 0.5 * (lo + hi);
+  const double radius = std::fmax(1e-9, 0.5 * glm::length(hi - lo));
+  const double fov = std::fmin(fovYDeg, fovYDeg * v.aspect()) * kDeg;
+  const double dist = distanceScale * radius / std::sin(fov * 0.5);
+  const double a = azimuthDeg * kDeg, e = elevationDeg * kDeg;
+  v.eye = v.target + dist * glm::dvec3(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+  v.up = {0.0, 0.0, 1.0};
+  return v;
+}
+
+}  // namespace fv

@@ -1,0 +1,19 @@
+# Offline construction: input staging, synthetic models, and (later) the forest
+# builder. Links only the GL-free part of the engine (core, format).
+
+fv_library(fv_stage
+  SOURCES stage/StagedSoup.cpp stage/Stager.cpp stage/MappedArray.cpp stage/BufferedReader.cpp
+          stage/PlyReader.cpp stage/AssimpReader.cpp stage/InputFormat.cpp
+  PUBLIC_DEPS fv_format nlohmann_json::nlohmann_json
+  PRIVATE_DEPS assimp::assimp)
+target_include_directories(fv_stage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+fv_library(fv_gen
+  SOURCES gen/PlyWriter.cpp gen/HardCaseInjector.cpp gen/Noise.cpp gen/MarchingCubes.cpp
+          gen/Generators.cpp gen/IsosurfaceGenerator.cpp gen/ScanGenerator.cpp gen/AssemblyGenerator.cpp
+  PUBLIC_DEPS fv_format
+  PRIVATE_DEPS TBB::tbb)
+target_include_directories(fv_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+fv_executable(fv-gen SOURCES tools/fv_gen.cpp DEPS fv_gen CLI11::CLI11)
+fv_executable(fv-build SOURCES tools/fv_build.cpp DEPS fv_stage CLI11::CLI11)

@@ -1,0 +1,38 @@
+#pragma once
+// What the input readers produce: triangles of StageVertex, positions already made
+// relative to the sink's origin. Readers anchor the origin with the first finite
+// vertex they meet, so precision follows the model, not its place in the world.
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+
+namespace fv {
+
+struct StageVertex {
+  float p[3];           // position relative to TriangleSink::origin()
+  std::uint32_t normal;  // octahedral unit normal, or kNoNormal
+  std::uint32_t rgba;    // RGBA8
+};
+static_assert(sizeof(StageVertex) == 20);
+
+enum class DropReason : int {
+  NonFinite = 0,  // a NaN or infinite coordinate
+  Degenerate,     // fewer than three distinct vertices (repeated index or position, short face)
+  Collinear,      // three distinct but collinear vertices: zero area
+  Count
+};
+const char* dropReasonName(DropReason r);
+
+class TriangleSink {
+ public:
+  virtual ~TriangleSink() = default;
+  // Sets the origin the first time it is called; later calls do nothing.
+  virtual void anchor(const glm::dvec3& p) = 0;
+  virtual glm::dvec3 origin() const = 0;
+  virtual void addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) = 0;
+  // A face that could not become a triangle at all (e.g. a polygon of two vertices).
+  virtual void addRejectedFace(DropReason reason) = 0;
+};
+
+}  // namespace fv

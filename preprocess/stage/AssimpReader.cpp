@@ -1,0 +1,146 @@
+#include <fv/stage/AssimpReader.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+
+#include <assimp/Importer.hpp>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+
+#include <cmath>
+#include <system_error>
+
+namespace fv {
+namespace {
+
+constexpr unsigned kFlags = aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_SortByPType |
+                            aiProcess_ValidateDataStructure;
+
+glm::dmat4 toGlm(const aiMatrix4x4& m) {
+  // Assimp is row-major with column vectors; glm is column-major.
+  glm::dmat4 r;
+  for (int row = 0; row < 4; ++row)
+    for (int col = 0; col < 4; ++col) r[col][row] = m[row][col];
+  return r;
+}
+
+std::uint32_t materialColor(const aiMaterial* mat, bool* found) {
+  aiColor4D c(1, 1, 1, 1);
+  *found = false;
+  if (mat) {
+#ifdef AI_MATKEY_BASE_COLOR
+    if (mat->Get(AI_MATKEY_BASE_COLOR, c) == AI_SUCCESS) *found = true;
+#endif
+    if (!*found && mat->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) *found = true;
+  }
+  return packRgba(unitToByte(c.r), unitToByte(c.g), unitToByte(c.b), unitToByte(c.a));
+}
+
+std::uint32_t modulate(std::uint32_t a, std::uint32_t b) {
+  std::uint32_t r = 0;
+  for (int ch = 0; ch < 4; ++ch)
+    r |= static_cast<std::uint32_t>((rgbaChannel(a, ch) * rgbaChannel(b, ch) + 127) / 255) << (8 * ch);
+  return r;
+}
+
+class SceneWalker {
+ public:
+  SceneWalker(const aiScene& scene, TriangleSink& sink) : mScene(scene), mSink(sink) {}
+
+  void walk(const aiNode* node, const glm::dmat4& parent) {
+    const glm::dmat4 world = parent * toGlm(node->mTransformation);
+    for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+      const unsigned m = node->mMeshes[i];
+      if (m < mScene.mNumMeshes) emitMesh(*mScene.mMeshes[m], world);
+    }
+    for (unsigned i = 0; i < node->mNumChildren; ++i) walk(node->mChildren[i], world);
+  }
+
+ private:
+  void emitMesh(const aiMesh& mesh, const glm::dmat4& world) {
+    if (!(mesh.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) {
+      for (unsigned f = 0; f < mesh.mNumFaces; ++f) mSink.addRejectedFace(DropReason::Degenerate);
+      return;
+    }
+    bool hasMaterialColor = false;
+    const aiMaterial* mat = mesh.mMaterialIndex < mScene.mNumMaterials ? mScene.mMaterials[mesh.mMaterialIndex] : nullptr;
+    const std::uint32_t base = materialColor(mat, &hasMaterialColor);
+    const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(world)));
+    const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
+    StageVertex v[3];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) {
+        mSink.addRejectedFace(DropReason::Degenerate);
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) {
+        const unsigned idx = face.mIndices[mirrored ? 2 - k : k];
+        if (idx >= mesh.mNumVertices) throw Error("assimp returned a face index out of range");
+        const aiVector3D& p = mesh.mVertices[idx];
+        const glm::dvec3 wp = glm::dvec3(world * glm::dvec4(p.x, p.y, p.z, 1.0));
+        if (std::isfinite(wp.x) && std::isfinite(wp.y) && std::isfinite(wp.z)) mSink.anchor(wp);
+        const glm::dvec3 rel = wp - mSink.origin();
+        v[k].p[0] = static_cast<float>(rel.x);
+        v[k].p[1] = static_cast<float>(rel.y);
+        v[k].p[2] = static_cast<float>(rel.z);
+        v[k].normal = kNoNormal;
+        if (mesh.mNormals) {
+          const aiVector3D& n = mesh.mNormals[idx];
+          const glm::dvec3 wn = normalMatrix * glm::dvec3(n.x, n.y, n.z);
+          const double len2 = glm::dot(wn, wn);
+          if (std::isfinite(len2) && len2 > 1e-20) v[k].normal = octEncode(glm::vec3(wn));
+        }
+        std::uint32_t c = hasMaterialColor ? base : kDefaultColor;
+        if (mesh.mColors[0]) {
+          const aiColor4D& vc = mesh.mColors[0][idx];
+          const std::uint32_t vcol = packRgba(unitToByte(vc.r), unitToByte(vc.g), unitToByte(vc.b), unitToByte(vc.a));
+          c = hasMaterialColor ? modulate(vcol, base) : vcol;
+        }
+        v[k].rgba = c;
+      }
+      mSink.addTriangle(v[0], v[1], v[2]);
+    }
+  }
+
+  const aiScene& mScene;
+  TriangleSink& mSink;
+};
+
+void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& importer, TriangleSink& sink) {
+  if (!scene) {
+    std::string why = importer.GetErrorString();
+    while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
+    for (char& ch : why)
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    throw errorInFile(name, "cannot import: " + (why.empty() ? std::string("unknown error") : why));
+  }
+  if (!scene->mRootNode) return;
+  SceneWalker(*scene, sink).walk(scene->mRootNode, glm::dmat4(1.0));
+}
+
+}  // namespace
+
+void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw errorInFile(path.string(), "cannot open: " + ec.message());
+  if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
+  Assimp::Importer importer;
+  emitScene(importer.ReadFile(path.string(), kFlags), path.string(), importer, sink);
+}
+
+void readWithAssimpMemory(const void* data, std::size_t size, const std::string& formatHint, const std::string& name,
+                          TriangleSink& sink) {
+  if (size == 0) throw errorAtByte(name, 0, "empty file");
+  Assimp::Importer importer;
+  emitScene(importer.ReadFileFromMemory(data, size, kFlags, formatHint.c_str()), name, importer, sink);
+}
+
+}  // namespace fv

@@ -1,0 +1,35 @@
+#include <fv/stage/InputFormat.h>
+
+#include <fv/core/Error.h>
+#include <fv/stage/AssimpReader.h>
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+
+namespace fv {
+
+std::string detectInputFormat(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (!ext.empty()) ext.erase(0, 1);
+  if (ext == "ply" || ext == "obj" || ext == "stl" || ext == "off" || ext == "gltf" || ext == "glb") return ext;
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw errorInFile(path.string(), "cannot open");
+  char magic[4] = {};
+  f.read(magic, 4);
+  if (f.gcount() >= 4 && magic[0] == 'p' && magic[1] == 'l' && magic[2] == 'y' && (magic[3] == '\n' || magic[3] == '\r'))
+    return "ply";
+  throw errorInFile(path.string(), "unsupported input format '" + path.extension().string() +
+                                       "' (expected .ply, .obj, .stl, .off, .gltf or .glb)");
+}
+
+void stageInput(const std::filesystem::path& path, Stager& stager, const PlyReadOptions& plyOptions) {
+  const std::string format = detectInputFormat(path);
+  stager.beginInput(path.string(), format);
+  if (format == "ply") readPly(path, stager, plyOptions);
+  else readWithAssimp(path, stager);
+  stager.endInput();
+}
+
+}  // namespace fv

@@ -1,0 +1,606 @@
+#include <fv/stage/PlyReader.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+#include <fv/stage/BufferedReader.h>
+#include <fv/stage/MappedArray.h>
+
+#include <glm/geometric.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <sstream>
+#include <vector>
+
+namespace fv {
+namespace {
+
+enum class Scalar { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
+
+std::optional<Scalar> parseScalar(const std::string& s) {
+  if (s == "char" || s == "int8") return Scalar::Int8;
+  if (s == "uchar" || s == "uint8") return Scalar::UInt8;
+  if (s == "short" || s == "int16") return Scalar::Int16;
+  if (s == "ushort" || s == "uint16") return Scalar::UInt16;
+  if (s == "int" || s == "int32") return Scalar::Int32;
+  if (s == "uint" || s == "uint32") return Scalar::UInt32;
+  if (s == "float" || s == "float32") return Scalar::Float32;
+  if (s == "double" || s == "float64") return Scalar::Float64;
+  return std::nullopt;
+}
+
+std::size_t scalarBytes(Scalar s) {
+  switch (s) {
+    case Scalar::Int8: case Scalar::UInt8: return 1;
+    case Scalar::Int16: case Scalar::UInt16: return 2;
+    case Scalar::Int32: case Scalar::UInt32: case Scalar::Float32: return 4;
+    case Scalar::Float64: return 8;
+  }
+  return 0;
+}
+
+bool isInteger(Scalar s) { return s != Scalar::Float32 && s != Scalar::Float64; }
+
+// Largest value of an integer type, for normalizing colours.
+double integerMax(Scalar s) {
+  switch (s) {
+    case Scalar::Int8: return 127.0;
+    case Scalar::UInt8: return 255.0;
+    case Scalar::Int16: return 32767.0;
+    case Scalar::UInt16: return 65535.0;
+    case Scalar::Int32: return 2147483647.0;
+    case Scalar::UInt32: return 4294967295.0;
+    default: return 1.0;
+  }
+}
+
+enum class Role { None, X, Y, Z, NX, NY, NZ, R, G, B, A, Indices };
+
+struct Property {
+  std::string name;
+  bool isList = false;
+  Scalar type = Scalar::Float32;  // item type for lists
+  Scalar countType = Scalar::UInt8;
+  Role role = Role::None;
+  std::size_t offset = 0;  // within a fixed-size binary record
+};
+
+struct Element {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<Property> props;
+  std::uint64_t headerLine = 0;
+  bool fixed() const {
+    for (const auto& p : props)
+      if (p.isList) return false;
+    return true;
+  }
+  std::size_t fixedBytes() const {
+    std::size_t s = 0;
+    for (const auto& p : props) s += scalarBytes(p.type);
+    return s;
+  }
+  // The fewest bytes one record can take: what a count must be checked against.
+  std::uint64_t minBytes(bool ascii) const {
+    std::uint64_t s = 0;
+    for (const auto& p : props) s += ascii ? 2 : scalarBytes(p.isList ? p.countType : p.type);
+    return s;
+  }
+};
+
+enum class Encoding { Ascii, BinaryLittle, BinaryBig };
+
+Role vertexRole(const std::string& n) {
+  if (n == "x") return Role::X;
+  if (n == "y") return Role::Y;
+  if (n == "z") return Role::Z;
+  if (n == "nx") return Role::NX;
+  if (n == "ny") return Role::NY;
+  if (n == "nz") return Role::NZ;
+  if (n == "red" || n == "r" || n == "diffuse_red") return Role::R;
+  if (n == "green" || n == "g" || n == "diffuse_green") return Role::G;
+  if (n == "blue" || n == "b" || n == "diffuse_blue") return Role::B;
+  if (n == "alpha" || n == "a" || n == "diffuse_alpha") return Role::A;
+  return Role::None;
+}
+
+class PlyParser {
+ public:
+  PlyParser(BufferedReader& in, TriangleSink& sink, const PlyReadOptions& options)
+      : mIn(in), mSink(sink), mOptions(options) {}
+
+  void run();
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    if (mEncoding == Encoding::Ascii || !mInData) throw errorAtLine(mIn.name(), mIn.line(), what);
+    throw errorAtByte(mIn.name(), mIn.offset(), what);
+  }
+  [[noreturn]] void failAtLine(std::uint64_t line, const std::string& what) const {
+    throw errorAtLine(mIn.name(), line, what);
+  }
+
+  void parseHeader();
+  void readVertices(const Element& e);
+  void skipElement(const Element& e);
+  // Pass over faces; with `accumulate` only area-weighted normals are gathered.
+  void readFaces(const Element& e, bool strips, bool accumulate);
+  void emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, bool accumulate);
+  void emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint32_t faceColor, bool accumulate);
+  void checkTrailing();
+  void trimMaybe();
+
+  double readBinary(Scalar s);
+  double readAscii(Scalar s);
+  double readValue(Scalar s) { return mEncoding == Encoding::Ascii ? readAscii(s) : readBinary(s); }
+  void skipValue(Scalar s);
+
+  BufferedReader& mIn;
+  TriangleSink& mSink;
+  const PlyReadOptions& mOptions;
+  Encoding mEncoding = Encoding::Ascii;
+  bool mInData = false;
+  std::vector<Element> mElements;
+  std::optional<MappedArray<StageVertex>> mVertices;
+  std::optional<MappedArray<glm::vec3>> mNormalSums;  // only while normals are computed
+  bool mVerticesRead = false;
+  bool mHaveNormals = false;
+  std::uint64_t mFacesSinceTrim = 0;
+  std::vector<std::uint64_t> mIndexScratch;
+};
+
+double PlyParser::readBinary(Scalar s) {
+  const std::size_t n = scalarBytes(s);
+  const std::uint8_t* p = mIn.peek(n);
+  if (!p) fail("truncated: the file ends inside an element");
+  std::uint8_t b[8];
+  std::memcpy(b, p, n);
+  mIn.advance(n);
+  if (mEncoding == Encoding::BinaryBig)
+    for (std::size_t i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
+  switch (s) {
+    case Scalar::Int8: return static_cast<std::int8_t>(b[0]);
+    case Scalar::UInt8: return b[0];
+    case Scalar::Int16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+    case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+    case Scalar::Int32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+    case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+    case Scalar::Float32: { float v; std::memcpy(&v, b, 4); return v; }
+    case Scalar::Float64: { double v; std::memcpy(&v, b, 8); return v; }
+  }
+  return 0.0;
+}
+
+double PlyParser::readAscii(Scalar s) {
+  const std::string_view tok = mIn.nextToken();
+  if (tok.empty()) fail("truncated: the file ends inside an element");
+  double v = 0.0;
+  if (isInteger(s)) {
+    long long iv = 0;
+    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), iv);
+    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size()) {
+      // Some writers print integers as "3.0"; accept an exact integral float.
+      const auto rf = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+      if (rf.ec != std::errc() || rf.ptr != tok.data() + tok.size() || v != std::floor(v))
+        fail("expected an integer, found '" + std::string(tok) + "'");
+      return v;
+    }
+    return static_cast<double>(iv);
+  }
+  const char* first = tok.data();
+  if (*first == '+') ++first;  // from_chars rejects a leading '+'
+  const auto r = std::from_chars(first, tok.data() + tok.size(), v);
+  if (r.ec == std::errc::result_out_of_range) {
+    // Over- and underflow: keep the sign; overflow becomes infinity (dropped later).
+    v = std::strtod(std::string(tok).c_str(), nullptr);
+    return v;
+  }
+  if (r.ec != std::errc() || r.ptr != tok.data() + tok.size()) {
+    const std::string t(tok);
+    if (t == "nan" || t == "NaN" || t == "-nan" || t == "inf" || t == "-inf" || t == "Inf" || t == "-Inf")
+      return std::strtod(t.c_str(), nullptr);
+    fail("expected a number, found '" + t + "'");
+  }
+  return v;
+}
+
+void PlyParser::skipValue(Scalar s) {
+  if (mEncoding == Encoding::Ascii) {
+    if (mIn.nextToken().empty()) fail("truncated: the file ends inside an element");
+    return;
+  }
+  const std::size_t n = scalarBytes(s);
+  if (!mIn.peek(n)) fail("truncated: the file ends inside an element");
+  mIn.advance(n);
+}
+
+void PlyParser::parseHeader() {
+  std::string line;
+  if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
+  if (!mIn.readLine(line, 64) || line != "ply") throw errorAtByte(mIn.name(), 0, "not a PLY file (no 'ply' magic line)");
+  bool haveFormat = false;
+  for (;;) {
+    const std::uint64_t lineNo = mIn.line();
+    if (!mIn.readLine(line)) failAtLine(lineNo, "truncated header: no end_header");
+    std::istringstream ss(line);
+    std::string word;
+    ss >> word;
+    if (word.empty() || word == "comment" || word == "obj_info") continue;
+    if (word == "end_header") break;
+    if (word == "format") {
+      std::string enc, version;
+      ss >> enc >> version;
+      if (enc == "ascii") mEncoding = Encoding::Ascii;
+      else if (enc == "binary_little_endian") mEncoding = Encoding::BinaryLittle;
+      else if (enc == "binary_big_endian") mEncoding = Encoding::BinaryBig;
+      else failAtLine(lineNo, "unknown PLY format '" + enc + "'");
+      if (version != "1.0") failAtLine(lineNo, "unsupported PLY version '" + version + "'");
+      haveFormat = true;
+    } else if (word == "element") {
+      Element e;
+      std::string count;
+      ss >> e.name >> count;
+      std::uint64_t c = 0;
+      const auto r = std::from_chars(count.data(), count.data() + count.size(), c);
+      if (e.name.empty() || r.ec != std::errc() || r.ptr != count.data() + count.size())
+        failAtLine(lineNo, "bad element line '" + line + "'");
+      e.count = c;
+      e.headerLine = lineNo;
+      mElements.push_back(std::move(e));
+    } else if (word == "property") {
+      if (mElements.empty()) failAtLine(lineNo, "property before any element");
+      Property p;
+      std::string type;
+      ss >> type;
+      if (type == "list") {
+        std::string ct, it;
+        ss >> ct >> it >> p.name;
+        const auto c = parseScalar(ct), i = parseScalar(it);
+        if (!c || !i || p.name.empty()) failAtLine(lineNo, "bad list property '" + line + "'");
+        if (!isInteger(*c)) failAtLine(lineNo, "list count type must be an integer type");
+        p.isList = true;
+        p.countType = *c;
+        p.type = *i;
+      } else {
+        const auto t = parseScalar(type);
+        ss >> p.name;
+        if (!t || p.name.empty()) failAtLine(lineNo, "bad property '" + line + "'");
+        p.type = *t;
+      }
+      mElements.back().props.push_back(std::move(p));
+    } else {
+      failAtLine(lineNo, "unknown header keyword '" + word + "'");
+    }
+  }
+  if (!haveFormat) throw errorInFile(mIn.name(), "PLY header has no format line");
+  mInData = true;
+
+  // Counts the file cannot possibly hold are rejected before anything is allocated.
+  const bool ascii = mEncoding == Encoding::Ascii;
+  long double need = 0;
+  for (const auto& e : mElements) need += static_cast<long double>(e.count) * e.minBytes(ascii);
+  if (need > static_cast<long double>(mIn.remaining()) + (ascii ? 1 : 0))
+    throw errorAtByte(mIn.name(), mIn.offset(),
+                      "element counts need at least " + std::to_string(static_cast<unsigned long long>(need)) +
+                          " bytes of data, the file has " + std::to_string(mIn.remaining()));
+}
+
+void PlyParser::trimMaybe() {
+  if (++mFacesSinceTrim < mOptions.facesPerTrim) return;
+  mFacesSinceTrim = 0;
+  if (mVertices) mVertices->trim();
+  if (mNormalSums) mNormalSums->trim();
+}
+
+void PlyParser::readVertices(const Element& e) {
+  Element plan = e;
+  bool hasXyz[3] = {false, false, false};
+  bool hasNormal[3] = {false, false, false};
+  bool hasColor = false;
+  std::size_t offset = 0;
+  Scalar colorType = Scalar::UInt8;
+  for (auto& p : plan.props) {
+    p.role = p.isList ? Role::None : vertexRole(p.name);
+    p.offset = offset;
+    offset += scalarBytes(p.type);
+    switch (p.role) {
+      case Role::X: hasXyz[0] = true; break;
+      case Role::Y: hasXyz[1] = true; break;
+      case Role::Z: hasXyz[2] = true; break;
+      case Role::NX: hasNormal[0] = true; break;
+      case Role::NY: hasNormal[1] = true; break;
+      case Role::NZ: hasNormal[2] = true; break;
+      case Role::R: case Role::G: case Role::B: hasColor = true; colorType = p.type; break;
+      default: break;
+    }
+  }
+  if (!hasXyz[0] || !hasXyz[1] || !hasXyz[2]) failAtLine(e.headerLine, "vertex element lacks x, y or z");
+  mHaveNormals = hasNormal[0] && hasNormal[1] && hasNormal[2];
+  (void)colorType;
+
+  mVertices.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
+  const bool fixedBinary = mEncoding != Encoding::Ascii && plan.fixed();
+  const std::size_t recordBytes = plan.fixedBytes();
+  const bool swap = mEncoding == Encoding::BinaryBig;
+  std::uint64_t sinceTrim = 0;
+  bool anchored = false;
+  glm::dvec3 origin(0.0);
+
+  for (std::uint64_t i = 0; i < e.count; ++i) {
+    double v[11] = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0};  // x y z nx ny nz r g b a
+    double colorScale[4] = {1, 1, 1, 1};
+    if (fixedBinary) {
+      const std::uint8_t* rec = mIn.peek(recordBytes);
+      if (!rec) fail("truncated: vertex " + std::to_string(i) + " of " + std::to_string(e.count));
+      for (const auto& p : plan.props) {
+        if (p.role == Role::None) continue;
+        std::uint8_t b[8];
+        const std::size_t n = scalarBytes(p.type);
+        std::memcpy(b, rec + p.offset, n);
+        if (swap)
+          for (std::size_t k = 0; k < n / 2; ++k) std::swap(b[k], b[n - 1 - k]);
+        double x = 0.0;
+        switch (p.type) {
+          case Scalar::Int8: x = static_cast<std::int8_t>(b[0]); break;
+          case Scalar::UInt8: x = b[0]; break;
+          case Scalar::Int16: { std::int16_t t; std::memcpy(&t, b, 2); x = t; break; }
+          case Scalar::UInt16: { std::uint16_t t; std::memcpy(&t, b, 2); x = t; break; }
+          case Scalar::Int32: { std::int32_t t; std::memcpy(&t, b, 4); x = t; break; }
+          case Scalar::UInt32: { std::uint32_t t; std::memcpy(&t, b, 4); x = t; break; }
+          case Scalar::Float32: { float t; std::memcpy(&t, b, 4); x = t; break; }
+          case Scalar::Float64: { double t; std::memcpy(&t, b, 8); x = t; break; }
+        }
+        const int slot = static_cast<int>(p.role) - static_cast<int>(Role::X);
+        v[slot] = x;
+        if (slot >= 6) colorScale[slot - 6] = integerMax(p.type);
+      }
+      mIn.advance(recordBytes);
+    } else {
+      for (const auto& p : plan.props) {
+        if (p.isList) {
+          const double count = readValue(p.countType);
+          if (count < 0 || count > mOptions.maxFaceVertices) fail("bad list length in vertex element");
+          for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(count); ++k) skipValue(p.type);
+          continue;
+        }
+        if (p.role == Role::None) {
+          skipValue(p.type);
+          continue;
+        }
+        const int slot = static_cast<int>(p.role) - static_cast<int>(Role::X);
+        v[slot] = readValue(p.type);
+        if (slot >= 6) colorScale[slot - 6] = integerMax(p.type);
+      }
+    }
+    if (!anchored && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])) {
+      mSink.anchor({v[0], v[1], v[2]});
+      origin = mSink.origin();
+      anchored = true;
+    }
+    StageVertex& sv = (*mVertices)[i];
+    for (int k = 0; k < 3; ++k) sv.p[k] = static_cast<float>(v[k] - origin[k]);
+    sv.normal = kNoNormal;
+    if (mHaveNormals) {
+      const glm::vec3 n(static_cast<float>(v[3]), static_cast<float>(v[4]), static_cast<float>(v[5]));
+      const float len2 = glm::dot(n, n);
+      if (std::isfinite(len2) && len2 > 1e-20f) sv.normal = octEncode(n);
+    }
+    if (hasColor) {
+      sv.rgba = packRgba(unitToByte(static_cast<float>(v[6] / colorScale[0])),
+                         unitToByte(static_cast<float>(v[7] / colorScale[1])),
+                         unitToByte(static_cast<float>(v[8] / colorScale[2])),
+                         unitToByte(static_cast<float>(v[9] / colorScale[3])));
+    } else {
+      sv.rgba = kDefaultColor;
+    }
+    if (++sinceTrim == (1u << 22)) {
+      sinceTrim = 0;
+      mVertices->trim();
+    }
+  }
+  mVerticesRead = true;
+}
+
+void PlyParser::skipElement(const Element& e) {
+  if (e.props.empty()) return;  // records of nothing take no bytes, however many
+  if (mEncoding != Encoding::Ascii && e.fixed()) {
+    const std::uint64_t bytes = e.count * e.fixedBytes();
+    if (bytes > mIn.remaining()) fail("truncated: element '" + e.name + "' runs past the end of the file");
+    mIn.seek(mIn.offset() + bytes, mIn.line());
+    return;
+  }
+  for (std::uint64_t i = 0; i < e.count; ++i)
+    for (const auto& p : e.props) {
+      if (!p.isList) {
+        skipValue(p.type);
+        continue;
+      }
+      const double count = readValue(p.countType);
+      if (count < 0 || count > static_cast<double>(mIn.remaining()) + 1) fail("bad list length in element '" + e.name + "'");
+      for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(count); ++k) skipValue(p.type);
+    }
+}
+
+void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint32_t faceColor,
+                             bool accumulate) {
+  const StageVertex& va = (*mVertices)[a];
+  const StageVertex& vb = (*mVertices)[b];
+  const StageVertex& vc = (*mVertices)[c];
+  if (accumulate) {
+    const glm::vec3 pa(va.p[0], va.p[1], va.p[2]), pb(vb.p[0], vb.p[1], vb.p[2]), pc(vc.p[0], vc.p[1], vc.p[2]);
+    const glm::vec3 n = glm::cross(pb - pa, pc - pa);  // length = twice the area: area weighting
+    if (!std::isfinite(n.x + n.y + n.z)) return;
+    (*mNormalSums)[a] += n;
+    (*mNormalSums)[b] += n;
+    (*mNormalSums)[c] += n;
+    return;
+  }
+  if (faceColor == 0) {
+    mSink.addTriangle(va, vb, vc);
+    return;
+  }
+  StageVertex ca = va, cb = vb, cc = vc;
+  ca.rgba = cb.rgba = cc.rgba = faceColor;
+  mSink.addTriangle(ca, cb, cc);
+}
+
+void PlyParser::emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, bool accumulate) {
+  if (n < 3) {
+    if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);
+    return;
+  }
+  for (std::size_t k = 1; k + 1 < n; ++k) emitTriangle(idx[0], idx[k], idx[k + 1], faceColor, accumulate);
+}
+
+void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
+  const Property* indices = nullptr;
+  for (const auto& p : e.props)
+    if (p.isList && (p.name == "vertex_indices" || p.name == "vertex_index")) indices = &p;
+  if (!indices)
+    for (const auto& p : e.props)
+      if (p.isList) indices = &p;
+  if (!indices) failAtLine(e.headerLine, "element '" + e.name + "' has no vertex index list");
+  if (!isInteger(indices->type)) failAtLine(e.headerLine, "vertex indices must be an integer type");
+  if (e.count > 0 && !mVerticesRead) failAtLine(e.headerLine, "faces before vertices are not supported");
+  const std::uint64_t vertexCount = mVertices ? mVertices->size() : 0;
+  const std::uint64_t maxList = strips ? ~0ull : mOptions.maxFaceVertices;
+
+  for (std::uint64_t f = 0; f < e.count; ++f) {
+    double rgb[4] = {-1, -1, -1, -1};
+    double scale[4] = {1, 1, 1, 1};
+    mIndexScratch.clear();
+    std::uint64_t listStart = 0;
+    for (const auto& p : e.props) {
+      if (&p == indices) {
+        listStart = mIn.offset();
+        const double count = readValue(p.countType);
+        if (count < 0 || count > static_cast<double>(maxList))
+          fail("face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) + " vertices");
+        const auto n = static_cast<std::uint64_t>(count);
+        if (n * scalarBytes(p.type) > mIn.remaining() + 1 && mEncoding != Encoding::Ascii)
+          fail("truncated: face " + std::to_string(f) + " runs past the end of the file");
+        for (std::uint64_t k = 0; k < n; ++k) {
+          const double v = readValue(p.type);
+          if (strips && v == -1.0) {
+            mIndexScratch.push_back(~0ull);
+            continue;
+          }
+          if (v < 0 || v >= static_cast<double>(vertexCount))
+            fail("face " + std::to_string(f) + " refers to vertex " + std::to_string(static_cast<long long>(v)) +
+                 ", the file has " + std::to_string(vertexCount));
+          mIndexScratch.push_back(static_cast<std::uint64_t>(v));
+        }
+        continue;
+      }
+      if (p.isList) {
+        const double count = readValue(p.countType);
+        if (count < 0 || count > static_cast<double>(mIn.remaining()) + 1) fail("bad list length in element '" + e.name + "'");
+        for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(count); ++k) skipValue(p.type);
+        continue;
+      }
+      const Role r = vertexRole(p.name);
+      if (r == Role::R || r == Role::G || r == Role::B || r == Role::A) {
+        const int slot = static_cast<int>(r) - static_cast<int>(Role::R);
+        rgb[slot] = readValue(p.type);
+        scale[slot] = integerMax(p.type);
+      } else {
+        skipValue(p.type);
+      }
+    }
+    (void)listStart;
+    std::uint32_t faceColor = 0;
+    if (rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0) {
+      faceColor = packRgba(unitToByte(static_cast<float>(rgb[0] / scale[0])),
+                           unitToByte(static_cast<float>(rgb[1] / scale[1])),
+                           unitToByte(static_cast<float>(rgb[2] / scale[2])),
+                           rgb[3] >= 0 ? unitToByte(static_cast<float>(rgb[3] / scale[3])) : 255);
+      if (faceColor == 0) faceColor = packRgba(0, 0, 0, 0) | 1u;  // 0 means "none" below
+    }
+    if (!strips) {
+      emitPolygon(mIndexScratch.data(), mIndexScratch.size(), faceColor, accumulate);
+    } else {
+      // A strip: -1 restarts it; every other triangle is flipped to keep the winding.
+      std::size_t run = 0;
+      for (std::size_t k = 0; k < mIndexScratch.size(); ++k) {
+        if (mIndexScratch[k] == ~0ull) {
+          run = 0;
+          continue;
+        }
+        if (++run < 3) continue;
+        const std::uint64_t a = mIndexScratch[k - 2], b = mIndexScratch[k - 1], c = mIndexScratch[k];
+        if (a == b || b == c || a == c) {
+          if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);  // strip stitching
+          continue;
+        }
+        if (run % 2 == 1) emitTriangle(a, b, c, faceColor, accumulate);
+        else emitTriangle(b, a, c, faceColor, accumulate);
+      }
+    }
+    trimMaybe();
+  }
+}
+
+void PlyParser::checkTrailing() {
+  if (mEncoding == Encoding::Ascii) {
+    const std::uint64_t line = mIn.line();
+    const std::string_view tok = mIn.nextToken();
+    if (!tok.empty()) failAtLine(line, "trailing data after the last element: '" + std::string(tok) + "'");
+    return;
+  }
+  // Binary: a writer's final newline is tolerated, anything else is not.
+  while (!mIn.atEnd()) {
+    const std::uint8_t* p = mIn.peek(1);
+    if (*p != '\n' && *p != '\r' && *p != ' ' && *p != '\t' && *p != 0)
+      fail("trailing data after the last element (" + std::to_string(mIn.remaining()) + " bytes)");
+    mIn.advance(1);
+  }
+}
+
+void PlyParser::run() {
+  parseHeader();
+  for (const Element& e : mElements) {
+    const bool isFace = e.name == "face";
+    const bool isStrip = e.name == "tristrips";
+    if (e.name == "vertex" && !mVerticesRead) {
+      readVertices(e);
+    } else if ((isFace || isStrip) && e.count > 0) {
+      if (!mVerticesRead) failAtLine(e.headerLine, "faces before vertices are not supported");
+      if (!mHaveNormals) {
+        // Two passes: gather area-weighted vertex normals, then read the faces again.
+        const std::uint64_t start = mIn.offset(), line = mIn.line();
+        mNormalSums.emplace(mVertices->size(), mOptions.tempDir, mOptions.spillBytes);
+        std::memset(static_cast<void*>(mNormalSums->data()), 0, mNormalSums->size() * sizeof(glm::vec3));
+        readFaces(e, isStrip, true);
+        for (std::uint64_t i = 0; i < mVertices->size(); ++i) {
+          const glm::vec3 n = (*mNormalSums)[i];
+          const float len2 = glm::dot(n, n);
+          if (std::isfinite(len2) && len2 > 0.0f) (*mVertices)[i].normal = octEncode(n);
+        }
+        mNormalSums.reset();
+        mIn.seek(start, line);
+      }
+      readFaces(e, isStrip, false);
+    } else {
+      skipElement(e);
+    }
+  }
+  checkTrailing();
+}
+
+}  // namespace
+
+void readPly(const std::filesystem::path& path, TriangleSink& sink, const PlyReadOptions& options) {
+  BufferedReader in(path);
+  PlyParser(in, sink, options).run();
+}
+
+void readPlyMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink,
+                   const PlyReadOptions& options) {
+  BufferedReader in(data, size, name);
+  PlyParser(in, sink, options).run();
+}
+
+}  // namespace fv

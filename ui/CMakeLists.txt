@@ -1,0 +1,1 @@
+# Dear ImGui panels (editor issue).
