@@ -1,7 +1,7 @@
 # Shared settings for every farvoxels target: warnings on, none silenced globally.
 function(fv_target_defaults target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-                                           -Wno-missing-field-initializers)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>)
 endfunction()
 
 # fv_library(NAME SOURCES... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])

@@ -1,6 +1,40 @@
-# Test support: the independent ground truth (Embree) used by tests and benchmarks.
+# Tests mirror the modules; benchmarks and fuzz targets are separate executables.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test support: the independent ground truth (Embree) and small helpers.
 fv_library(fv_test_support
-  SOURCES support/RayCastReference.cpp
+  SOURCES support/RayCastReference.cpp support/TestUtil.cpp support/PlyFixture.cpp
   PUBLIC_DEPS fv_stage fv_image embree TBB::tbb)
+target_compile_definitions(fv_test_support PUBLIC FV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
+if(FV_FUZZ)
+  foreach(target PlyReaderFuzz AssimpReaderFuzz)
+    add_executable(${target} fuzz/${target}.cpp)
+    fv_target_defaults(${target})
+    target_link_libraries(${target} PRIVATE fv_stage)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+  return()
+endif()
+
+# fv_test(NAME SOURCES... DEPS ...): one GoogleTest executable per module.
+function(fv_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  fv_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} fv_test_support GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp DEPS fv_core)
+fv_test(format_tests SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp DEPS fv_format)
+fv_test(stage_tests
+  SOURCES preprocess/stage/PlyReaderTest.cpp preprocess/stage/StagerTest.cpp preprocess/stage/StagedSoupTest.cpp
+          preprocess/stage/MappedArrayTest.cpp preprocess/stage/AssimpReaderTest.cpp
+  DEPS fv_stage)
+fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
+fv_test(integration_tests SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp DEPS fv_stage)
+add_dependencies(integration_tests fv-gen fv-build)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)

@@ -13,7 +13,9 @@
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 
+#include <cctype>
 #include <cmath>
+#include <fstream>
 #include <system_error>
 
 namespace fv {
@@ -125,6 +127,23 @@ void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& 
   SceneWalker(*scene, sink).walk(scene->mRootNode, glm::dmat4(1.0));
 }
 
+// OFF promises its vertex and face counts up front; Assimp believes them and can
+// spend a minute allocating for a corrupt header. Each vertex takes at least 6 bytes
+// ("0 0 0\n"), each face 4 ("1 0\n").
+void checkOffCounts(const std::filesystem::path& path, std::uintmax_t size) {
+  std::ifstream f(path, std::ios::binary);
+  std::string word;
+  f >> word;
+  if (word.find("OFF") == std::string::npos) return;  // Assimp will say what is wrong
+  double v = 0, fc = 0;
+  if (!(f >> v >> fc)) return;
+  if (v < 0 || fc < 0 || v * 6.0 + fc * 4.0 > static_cast<double>(size) + 1.0)
+    throw errorAtLine(path.string(), 1,
+                      "OFF header promises " + std::to_string(static_cast<long long>(v)) + " vertices and " +
+                          std::to_string(static_cast<long long>(fc)) + " faces, more than a " + std::to_string(size) +
+                          "-byte file can hold");
+}
+
 }  // namespace
 
 void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
@@ -132,6 +151,9 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw errorInFile(path.string(), "cannot open: " + ec.message());
   if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".off") checkOffCounts(path, size);
   Assimp::Importer importer;
   emitScene(importer.ReadFile(path.string(), kFlags), path.string(), importer, sink);
 }

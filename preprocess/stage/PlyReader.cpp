@@ -271,9 +271,9 @@ void PlyParser::parseHeader() {
         p.type = *t;
       }
       mElements.back().props.push_back(std::move(p));
-    } else {
-      failAtLine(lineNo, "unknown header keyword '" + word + "'");
     }
+    // Anything else (e.g. Blender's "Created by ..." line) is ignored, like a comment:
+    // real files carry such lines and the elements they describe read fine.
   }
   if (!haveFormat) throw errorInFile(mIn.name(), "PLY header has no format line");
   mInData = true;
@@ -283,9 +283,8 @@ void PlyParser::parseHeader() {
   long double need = 0;
   for (const auto& e : mElements) need += static_cast<long double>(e.count) * e.minBytes(ascii);
   if (need > static_cast<long double>(mIn.remaining()) + (ascii ? 1 : 0))
-    throw errorAtByte(mIn.name(), mIn.offset(),
-                      "element counts need at least " + std::to_string(static_cast<unsigned long long>(need)) +
-                          " bytes of data, the file has " + std::to_string(mIn.remaining()));
+    fail("element counts need at least " + std::to_string(static_cast<unsigned long long>(need)) +
+         " bytes of data, the file has " + std::to_string(mIn.remaining()));
 }
 
 void PlyParser::trimMaybe() {

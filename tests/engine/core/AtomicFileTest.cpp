@@ -1,0 +1,62 @@
+#include "../../support/TestUtil.h"
+
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+#include <fv/core/TempFile.h>
+
+#include <gtest/gtest.h>
+
+TEST(AtomicFile, NothingAppearsUntilCommit) {
+  fv::test::ScratchDir dir;
+  const auto path = dir / "out.bin";
+  {
+    fv::AtomicFile f(path);
+    f.write("hello", 5);
+    EXPECT_FALSE(std::filesystem::exists(path));
+    f.commit();
+  }
+  EXPECT_EQ(fv::test::readFile(path), "hello");
+}
+
+TEST(AtomicFile, AbandonedWriteKeepsTheOldFileAndLeavesNoTemporary) {
+  fv::test::ScratchDir dir;
+  const auto path = dir / "out.bin";
+  fv::test::writeFile(path, "old");
+  {
+    fv::AtomicFile f(path);
+    f.write("new contents", 12);
+  }  // destroyed without commit, as on an exception
+  EXPECT_EQ(fv::test::readFile(path), "old");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1);
+}
+
+TEST(AtomicFile, WriteAtPatchesAHeader) {
+  fv::test::ScratchDir dir;
+  fv::AtomicFile f(dir / "x");
+  f.write("0000abcd", 8);
+  f.writeAt(0, "1234", 4);
+  f.write("ef", 2);
+  f.commit();
+  EXPECT_EQ(fv::test::readFile(dir / "x"), "1234abcdef");
+}
+
+TEST(AtomicFile, UnwritableDirectoryIsAnError) {
+  EXPECT_THROW(fv::AtomicFile("/nonexistent-dir/x"), fv::Error);
+}
+
+TEST(TempFile, ReadsBackWhatWasAppended) {
+  fv::TempFile t;
+  std::string expect;
+  for (int i = 0; i < 100000; ++i) {
+    const std::string s = std::to_string(i);
+    t.append(s.data(), s.size());
+    expect += s;
+  }
+  t.flush();
+  std::string got(expect.size(), '\0');
+  t.read(0, got.data(), got.size());
+  EXPECT_EQ(got, expect);
+  EXPECT_THROW(t.read(expect.size(), got.data(), 1), fv::Error);
+}

@@ -1,0 +1,140 @@
+#include "../../support/TestUtil.h"
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+#include <fv/stage/InputFormat.h>
+
+#include <gtest/gtest.h>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <cstring>
+
+namespace {
+
+struct Staged {
+  fv::MemorySoup soup;
+  fv::StageCounts counts;
+};
+
+Staged stage(const std::filesystem::path& p) {
+  Staged s;
+  fv::Stager stager(s.soup);
+  fv::stageInput(p, stager);
+  s.counts = stager.totals();
+  return s;
+}
+
+std::string base64(const std::string& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 | (unsigned char)in[i + 2];
+    out += {t[v >> 18], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = (unsigned char)in[i] << 16;
+    out += {t[v >> 18], t[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8;
+    out += {t[v >> 18], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+// One triangle, under a node that translates by (10, 0, 0) and mirrors x, in red.
+std::string gltfTriangle() {
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::uint16_t idx[4] = {0, 1, 2, 0};
+  std::string bin(reinterpret_cast<const char*>(pos), 36);
+  bin.append(reinterpret_cast<const char*>(idx), 8);
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+"nodes":[{"mesh":0,"translation":[10,0,0],"scale":[-1,1,1]}],
+"materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1]}}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"material":0}]}],
+"buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,)" +
+         base64(bin) + R"("}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}]})";
+}
+
+}  // namespace
+
+TEST(AssimpReader, ObjWithQuadsAndMaterialColour) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "m.mtl", "newmtl green\nKd 0 1 0\n");
+  fv::test::writeFile(d / "m.obj",
+                      "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl green\nf 1 2 3 4\n");
+  const Staged s = stage(d / "m.obj");
+  ASSERT_EQ(s.soup.triangles.size(), 2u);
+  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(0, 255, 0));
+  EXPECT_GT(fv::octDecode(s.soup.triangles[0].n[0]).z, 0.99f);  // generated smooth normals
+}
+
+TEST(AssimpReader, StlAsciiAndOff) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "t.stl",
+                      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+                      "endfacet\nendsolid t\n");
+  EXPECT_EQ(stage(d / "t.stl").soup.triangles.size(), 1u);
+  fv::test::writeFile(d / "t.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+  EXPECT_EQ(stage(d / "t.off").soup.triangles.size(), 2u);
+}
+
+TEST(AssimpReader, GltfNodeTransformMirroringAndBaseColour) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "t.gltf", gltfTriangle());
+  const Staged s = stage(d / "t.gltf");
+  ASSERT_EQ(s.soup.triangles.size(), 1u);
+  const auto& t = s.soup.triangles[0];
+  glm::dvec3 lo(1e9), hi(-1e9);
+  for (const auto& p : t.p) {
+    const glm::dvec3 w = s.soup.origin() + glm::dvec3(p[0], p[1], p[2]);
+    lo = glm::min(lo, w);
+    hi = glm::max(hi, w);
+  }
+  EXPECT_EQ(lo, glm::dvec3(9, 0, 0));  // translated, and mirrored in x
+  EXPECT_EQ(hi, glm::dvec3(10, 1, 0));
+  EXPECT_EQ(t.c[0], fv::packRgba(255, 0, 0));
+  // The mirror flips the winding; the reader flips it back so the face still points +z.
+  const glm::vec3 a(t.p[0][0], t.p[0][1], t.p[0][2]), b(t.p[1][0], t.p[1][1], t.p[1][2]),
+      c(t.p[2][0], t.p[2][1], t.p[2][2]);
+  EXPECT_GT(glm::cross(b - a, c - a).z, 0.0f);
+  EXPECT_GT(fv::octDecode(t.n[0]).z, 0.99f);
+}
+
+TEST(AssimpReader, MalformedFilesFailWithOneLine) {
+  fv::test::ScratchDir d;
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"empty.obj", ""},
+      {"bad.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {"},
+      {"bad.glb", "glTF\x02\x00\x00\x00garbage"},
+      {"bad.off", "OFF\n3 1 0\n0 0\n"},
+      {"bad.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n"},
+  };
+  for (const auto& [name, text] : bad) {
+    fv::test::writeFile(d / name, text);
+    try {
+      const Staged s = stage(d / name);
+      // Some importers accept a broken file as an empty scene: then nothing is staged.
+      EXPECT_EQ(s.soup.triangles.size(), 0u) << name;
+    } catch (const fv::Error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+      EXPECT_NE(what.find(name), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(InputFormat, DetectsByExtensionAndMagic) {
+  fv::test::ScratchDir d;
+  EXPECT_EQ(fv::detectInputFormat("x.PLY"), "ply");
+  EXPECT_EQ(fv::detectInputFormat("x.Glb"), "glb");
+  fv::test::writeFile(d / "noext", "ply\nformat ascii 1.0\nend_header\n");
+  EXPECT_EQ(fv::detectInputFormat(d / "noext"), "ply");
+  fv::test::writeFile(d / "x.xyz", "1 2 3\n");
+  EXPECT_THROW(fv::detectInputFormat(d / "x.xyz"), fv::Error);
+}
