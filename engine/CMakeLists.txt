@@ -6,8 +6,10 @@ fv_library(fv_core
 target_include_directories(fv_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_library(fv_format
-  SOURCES format/Checksum.cpp
-  PUBLIC_DEPS fv_core glm::glm)
+  SOURCES format/Checksum.cpp format/PayloadCodec.cpp format/TreeIndex.cpp format/ForestManifest.cpp
+          format/ForestFiles.cpp
+  PUBLIC_DEPS fv_core glm::glm
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # Image files (PNG through stb, OpenEXR): frame export, references, tests.
 fv_library(fv_image

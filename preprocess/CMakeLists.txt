@@ -15,5 +15,14 @@ fv_library(fv_gen
   PRIVATE_DEPS TBB::tbb)
 target_include_directories(fv_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
+fv_library(fv_build
+  SOURCES build/TriangleClipper.cpp build/SahBsp.cpp build/LeafBuilder.cpp build/VoxelGrid.cpp
+          build/ChunkScene.cpp build/Sampler.cpp build/ShaderFit.cpp build/InnerNodeBuilder.cpp
+          build/Progress.cpp build/Chunker.cpp build/TreeBuilder.cpp build/ForestBuilder.cpp
+  PUBLIC_DEPS fv_stage fv_format embree TBB::tbb
+  PRIVATE_DEPS meshoptimizer::meshoptimizer)
+target_include_directories(fv_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
 fv_executable(fv-gen SOURCES tools/fv_gen.cpp DEPS fv_gen CLI11::CLI11)
-fv_executable(fv-build SOURCES tools/fv_build.cpp DEPS fv_stage CLI11::CLI11)
+fv_executable(fv-build SOURCES tools/fv_build.cpp DEPS fv_build CLI11::CLI11)
+fv_executable(fv-info SOURCES tools/fv_info.cpp DEPS fv_format CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -38,3 +38,4 @@ fv_test(integration_tests SOURCES integration/StageCliTest.cpp integration/RealM
 add_dependencies(integration_tests fv-gen fv-build)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)
+fv_executable(bench_sampling SOURCES bench/bench_sampling.cpp DEPS fv_build CLI11::CLI11)

@@ -73,6 +73,7 @@ class SceneWalker {
     bool hasMaterialColor = false;
     const aiMaterial* mat = mesh.mMaterialIndex < mScene.mNumMaterials ? mScene.mMaterials[mesh.mMaterialIndex] : nullptr;
     const std::uint32_t base = materialColor(mat, &hasMaterialColor);
+    mSink.addInputVertices(mesh.mNumVertices);
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(world)));
     const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
     StageVertex v[3];

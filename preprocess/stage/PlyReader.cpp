@@ -321,6 +321,7 @@ void PlyParser::readVertices(const Element& e) {
   (void)colorType;
 
   mVertices.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
+  mSink.addInputVertices(e.count);
   const bool fixedBinary = mEncoding != Encoding::Ascii && plan.fixed();
   const std::size_t recordBytes = plan.fixedBytes();
   const bool swap = mEncoding == Encoding::BinaryBig;

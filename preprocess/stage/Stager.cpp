@@ -27,6 +27,7 @@ std::uint64_t StageCounts::droppedTotal() const {
 }
 
 void StageCounts::add(const StageCounts& o) {
+  vertices += o.vertices;
   read += o.read;
   kept += o.kept;
   for (std::size_t i = 0; i < dropped.size(); ++i) dropped[i] += o.dropped[i];
@@ -68,6 +69,8 @@ void Stager::anchor(const glm::dvec3& p) {
   mOrigin = p;
   mStore.setOrigin(p);
 }
+
+void Stager::addInputVertices(std::uint64_t count) { mInputs.back().counts.vertices += count; }
 
 void Stager::addRejectedFace(DropReason reason) {
   StageCounts& c = mInputs.back().counts;
@@ -114,7 +117,7 @@ nlohmann::json countsJson(const StageCounts& c) {
   nlohmann::json dropped = nlohmann::json::object();
   for (int r = 0; r < static_cast<int>(DropReason::Count); ++r)
     dropped[dropReasonName(static_cast<DropReason>(r))] = c.dropped[r];
-  return {{"triangles_read", c.read}, {"triangles_kept", c.kept}, {"dropped", dropped}};
+  return {{"vertices", c.vertices}, {"triangles_read", c.read}, {"triangles_kept", c.kept}, {"dropped", dropped}};
 }
 nlohmann::json vec(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 }  // namespace

@@ -1,6 +1,7 @@
-// fv-build INPUT... -o OUT [--stage-only]
-// Stages triangle soups (PLY, OBJ, STL, OFF, glTF) and builds a Far Voxels forest.
+// fv-build INPUT... -o NAME.fvf [options]       build a Far Voxels forest
+// fv-build INPUT... -o DIR --stage-only         only stage, print a JSON summary
 
+#include <fv/build/ForestBuilder.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/stage/InputFormat.h>
@@ -9,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -16,6 +18,15 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+std::atomic<bool> gCancel{false};
+
+extern "C" void onSignal(int) {
+  gCancel = true;
+  // A second Ctrl-C ends the process at once; the next build sweeps up.
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
 
 // Removes an output directory this run created, if the run fails.
 class CreatedDirGuard {
@@ -75,10 +86,24 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
 int main(int argc, char** argv) {
   CLI::App app{"fv-build: stage triangle soups and build Far Voxels forests"};
   std::vector<std::string> inputs;
-  std::string output;
-  bool stage = false;
+  std::string output, report;
+  bool stage = false, noOcclusion = false, occlusionStats = false, noStrips = false, quiet = false;
+  fv::BuildParams p;
+  int threads = 0;
   app.add_option("inputs", inputs, "input models (.ply .obj .stl .off .gltf .glb)")->required();
-  app.add_option("-o,--output", output, "output: NAME.fvf, or a directory with --stage-only")->required();
+  app.add_option("-o,--output", output, "output forest NAME.fvf (a directory with --stage-only)")->required();
+  app.add_option("--leaf-tris", p.leafTris, "triangles per leaf at most")->check(CLI::Range(16u, 1u << 20))->capture_default_str();
+  app.add_option("--voxels", p.voxels, "voxels per inner node (about)")->check(CLI::Range(8u, 1u << 22))->capture_default_str();
+  app.add_option("--rays", p.rays, "sampling rays per inner node")->check(CLI::Range(256u, 1u << 28))->capture_default_str();
+  app.add_option("--theta-max", p.thetaMaxDeg, "largest angle a voxel may subtend, degrees")->check(CLI::Range(0.001, 45.0))->capture_default_str();
+  app.add_option("--chunk-tris", p.chunkTris, "triangles per tree (chunk) at most")->check(CLI::Range(1000ull, 4000000000ull))->capture_default_str();
+  app.add_option("-j,--threads", threads, "worker threads (0: all cores); the output does not depend on it")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", p.seed, "random seed of the sampling")->capture_default_str();
+  app.add_option("--report", report, "also write the build report (JSON) to this file");
+  app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)");
+  app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)");
+  app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller");
+  app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--stage-only", stage, "only stage the inputs into OUT/soup.fvs and print a JSON summary");
   try {
     app.parse(argc, argv);
@@ -86,8 +111,34 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (!stage) throw fv::Error("forest construction is not available yet; use --stage-only");
-    return stageOnly(inputs, output);
+    if (stage) return stageOnly(inputs, output);
+    if (p.chunkTris < p.leafTris) throw fv::Error("--chunk-tris must be at least --leaf-tris");
+    p.occlusion = !noOcclusion;
+    fv::ForestBuildOptions o;
+    o.params = p;
+    o.threads = threads;
+    o.measureOcclusion = occlusionStats;
+    o.strips = !noStrips;
+    o.report = report;
+    o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
+    o.cancel = &gCancel;
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::vector<fs::path> in(inputs.begin(), inputs.end());
+    const nlohmann::json r = fv::buildForest(in, output, o);
+    if (!quiet) {
+      std::fprintf(stderr,
+                   "fv-build: %s: %llu triangles -> %llu trees, %llu nodes, %llu voxels, %.1f MB (%.1f MB per M vertices) "
+                   "in %.1f s (%.0f input triangles/s per core)\n",
+                   output.c_str(), r["triangles_kept"].get<unsigned long long>(), r["trees"].get<unsigned long long>(),
+                   r["nodes"].get<unsigned long long>(), r["voxels"]["total"].get<unsigned long long>(),
+                   r["bytes_on_disk"].get<double>() / 1e6, r["mb_per_million_input_vertices"].get<double>(),
+                   r["seconds"]["total"].get<double>(), r["input_triangles_per_second_per_core"].get<double>());
+    }
+    return 0;
+  } catch (const fv::BuildCancelled&) {
+    std::fprintf(stderr, "fv-build: cancelled; nothing was written\n");
+    return 130;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fv-build: error: %s\n", e.what());
     return 1;

@@ -17,6 +17,7 @@
 namespace fv {
 
 struct StageCounts {
+  std::uint64_t vertices = 0;  // vertices of the input meshes
   std::uint64_t read = 0;  // triangles after triangulation, plus faces rejected outright
   std::uint64_t kept = 0;
   std::array<std::uint64_t, static_cast<int>(DropReason::Count)> dropped{};
@@ -46,6 +47,8 @@ class Stager final : public TriangleSink {
   glm::dvec3 origin() const override { return mOrigin; }
   void addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) override;
   void addRejectedFace(DropReason reason) override;
+  void addInputVertices(std::uint64_t count) override;
+  std::uint64_t vertexCount() const { return mTotals.vertices; }
 
   // Finishes the store (commits a soup file).
   void finish();

@@ -33,6 +33,8 @@ class TriangleSink {
   virtual void addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) = 0;
   // A face that could not become a triangle at all (e.g. a polygon of two vertices).
   virtual void addRejectedFace(DropReason reason) = 0;
+  // Vertices of the input mesh (for per-vertex figures such as MB per million vertices).
+  virtual void addInputVertices(std::uint64_t count) { (void)count; }
 };
 
 }  // namespace fv

@@ -1,0 +1,155 @@
+#include <fv/format/ForestFiles.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Checksum.h>
+#include <fv/format/PayloadCodec.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <fstream>
+
+namespace fv {
+namespace {
+
+std::vector<std::uint8_t> readWhole(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw errorInFile(p.string(), "cannot open");
+  f.seekg(0, std::ios::end);
+  const auto n = static_cast<std::size_t>(f.tellg());
+  f.seekg(0);
+  std::vector<std::uint8_t> b(n);
+  f.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(n));
+  if (!f) throw errorInFile(p.string(), "read failed");
+  return b;
+}
+
+void preadAll(int fd, void* out, std::size_t n, std::uint64_t offset, const std::string& name) {
+  auto* p = static_cast<char*>(out);
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t r = ::pread(fd, p + done, n - done, static_cast<off_t>(offset + done));
+    if (r <= 0) throw errorAtByte(name, offset + done, r == 0 ? "unexpected end of file" : lastSystemError());
+    done += static_cast<std::size_t>(r);
+  }
+}
+
+}  // namespace
+
+std::string treeIndexName(std::uint32_t tree) { return "tree-" + std::to_string(tree) + ".idx"; }
+std::string treeDataName(std::uint32_t tree) { return "tree-" + std::to_string(tree) + ".dat"; }
+
+TreeWriter::TreeWriter(const std::filesystem::path& dir, std::uint32_t tree)
+    : mDir(dir), mTree(tree), mData(dir / treeDataName(tree)) {
+  DataHeader h{};
+  std::memcpy(h.magic, kDataMagic, sizeof h.magic);
+  h.version = kFormatVersion;
+  h.treeIndex = tree;
+  h.headerCrc = dataHeaderChecksum(h);
+  mData.write(&h, sizeof h);
+}
+
+std::uint64_t TreeWriter::append(const std::vector<std::uint8_t>& payload) {
+  if (payload.size() % kPayloadAlignment != 0) throw Error("payload size not a multiple of 8");
+  const std::uint64_t at = mData.size();
+  mData.write(payload.data(), payload.size());
+  return at;
+}
+
+void TreeWriter::finish(TreeIndex& index, TreeInfo& info) {
+  index.header.treeIndex = mTree;
+  index.header.dataBytes = mData.size();
+  const std::vector<std::uint8_t> idx = serializeIndex(index);
+  mData.commit();
+  writeFileAtomically(mDir / treeIndexName(mTree), std::string(idx.begin(), idx.end()));
+  info.index = mTree;
+  info.idxFile = treeIndexName(mTree);
+  info.datFile = treeDataName(mTree);
+  info.idxBytes = idx.size();
+  info.datBytes = index.header.dataBytes;
+  info.idxCrc32c = crc32c(idx.data(), idx.size());
+}
+
+std::uint64_t LocalForest::totalBytes() const {
+  std::uint64_t s = 0;
+  for (const auto& t : manifest.trees) s += t.idxBytes + t.datBytes;
+  return s;
+}
+
+LocalForest openLocalForest(const std::filesystem::path& dir) {
+  LocalForest f;
+  f.dir = dir;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw errorInFile(dir.string(), "not a forest directory");
+  f.manifest = readManifest(dir);
+  for (const TreeInfo& t : f.manifest.trees) {
+    const auto idxPath = dir / t.idxFile, datPath = dir / t.datFile;
+    const auto datSize = std::filesystem::file_size(datPath, ec);
+    if (ec) throw errorInFile(datPath.string(), "missing");
+    if (datSize != t.datBytes)
+      throw errorInFile(datPath.string(), std::to_string(datSize) + " bytes, forest.json says " + std::to_string(t.datBytes));
+    const std::vector<std::uint8_t> idx = readWhole(idxPath);
+    if (idx.size() != t.idxBytes)
+      throw errorInFile(idxPath.string(), std::to_string(idx.size()) + " bytes, forest.json says " + std::to_string(t.idxBytes));
+    if (crc32c(idx.data(), idx.size()) != t.idxCrc32c) throw errorInFile(idxPath.string(), "checksum mismatch with forest.json");
+    TreeIndex ti = parseIndex(idx.data(), idx.size(), idxPath.string());
+    if (ti.header.treeIndex != t.index || ti.header.dataBytes != t.datBytes || ti.nodes.size() != t.nodes)
+      throw errorInFile(idxPath.string(), "header disagrees with forest.json");
+    f.trees.push_back(std::move(ti));
+  }
+  return f;
+}
+
+std::string readLocalPayload(const LocalForest& forest, std::uint32_t tree, std::uint32_t node,
+                             std::vector<std::uint8_t>& out) {
+  const NodeRecord& r = forest.trees.at(tree).nodes.at(node);
+  const auto path = forest.dir / forest.manifest.trees[tree].datFile;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return "cannot open " + path.string();
+  out.resize(r.payloadBytes);
+  try {
+    preadAll(fd, out.data(), out.size(), r.payloadOffset, path.string());
+  } catch (const Error& e) {
+    ::close(fd);
+    return e.what();
+  }
+  ::close(fd);
+  return validatePayload(r, out.data(), out.size());
+}
+
+void verifyLocalForest(const std::filesystem::path& dir, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+  const LocalForest f = openLocalForest(dir);
+  std::uint64_t total = 0, done = 0;
+  for (const auto& t : f.trees) total += t.nodes.size();
+  std::vector<std::uint8_t> buf;
+  for (std::uint32_t k = 0; k < f.trees.size(); ++k) {
+    const auto path = dir / f.manifest.trees[k].datFile;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw errorInFile(path.string(), "cannot open");
+    try {
+      DataHeader h;
+      preadAll(fd, &h, sizeof h, 0, path.string());
+      if (std::memcmp(h.magic, kDataMagic, sizeof h.magic) != 0 || h.version != kFormatVersion || h.treeIndex != k ||
+          h.headerCrc != dataHeaderChecksum(h))
+        throw errorAtByte(path.string(), 0, "bad data header");
+      // Payloads in file order: one sequential pass.
+      const TreeIndex& ti = f.trees[k];
+      for (std::uint32_t n = 0; n < ti.nodes.size(); ++n) {
+        const NodeRecord& r = ti.nodes[n];
+        buf.resize(r.payloadBytes);
+        preadAll(fd, buf.data(), buf.size(), r.payloadOffset, path.string());
+        const std::string why = validatePayload(r, buf.data(), buf.size());
+        if (!why.empty()) throw Error(path.string() + ": tree " + std::to_string(k) + " node " + std::to_string(n) + ": " + why);
+        if (progress && (++done % 256 == 0)) progress(done, total);
+      }
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
+    ::close(fd);
+  }
+  if (progress) progress(total, total);
+}
+
+}  // namespace fv

@@ -1,0 +1,140 @@
+#include <fv/format/ForestManifest.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Checksum.h>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace fv {
+namespace {
+
+using Json = nlohmann::json;
+
+Json vec(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
+
+glm::dvec3 toVec(const Json& j) {
+  if (!j.is_array() || j.size() != 3) throw Error("expected [x, y, z]");
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
+
+std::uint32_t contentCrc(Json j) {
+  j.erase("content_crc32c");
+  const std::string s = j.dump();
+  return crc32c(s.data(), s.size());
+}
+
+// A file name inside the forest directory: no separators, no "..".
+std::string safeName(const Json& j) {
+  std::string s = j.get<std::string>();
+  if (s.empty() || s.find('/') != std::string::npos || s.find('\\') != std::string::npos || s == "." || s == "..")
+    throw Error("bad file name '" + s + "'");
+  return s;
+}
+
+}  // namespace
+
+std::string manifestToJson(const ForestManifest& m) {
+  Json j;
+  j["format"] = kManifestFormat;
+  j["version"] = m.version;
+  Json sources = Json::array();
+  for (const auto& s : m.sources) sources.push_back({{"path", s.path}, {"bytes", s.bytes}, {"crc32c", s.crc32c}});
+  j["sources"] = sources;
+  const BuildParams& p = m.params;
+  j["build"] = {{"leaf_tris", p.leafTris}, {"voxels", p.voxels}, {"rays", p.rays}, {"theta_max_deg", p.thetaMaxDeg},
+                {"chunk_tris", p.chunkTris}, {"seed", p.seed}, {"occlusion", p.occlusion}};
+  j["input_triangles"] = m.inputTriangles;
+  j["input_vertices"] = m.inputVertices;
+  j["bounds"] = {{"min", vec(m.boundsMin)}, {"max", vec(m.boundsMax)}};
+  Json trees = Json::array();
+  for (const auto& t : m.trees)
+    trees.push_back({{"index", t.index},
+                     {"idx", t.idxFile},
+                     {"dat", t.datFile},
+                     {"origin", vec(t.origin)},
+                     {"bounds", {{"min", vec(t.boundsMin)}, {"max", vec(t.boundsMax)}}},
+                     {"nodes", t.nodes},
+                     {"leaves", t.leaves},
+                     {"levels", t.levels},
+                     {"triangles", t.triangles},
+                     {"voxels", {{"k1a", t.voxels[0]}, {"k1b", t.voxels[1]}, {"k2", t.voxels[2]}}},
+                     {"idx_bytes", t.idxBytes},
+                     {"dat_bytes", t.datBytes},
+                     {"idx_crc32c", t.idxCrc32c},
+                     {"quant_step", t.quantStep}});
+  j["trees"] = trees;
+  j["content_crc32c"] = contentCrc(j);
+  return j.dump(2) + "\n";
+}
+
+ForestManifest manifestFromJson(const std::string& text, const std::string& name) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const std::exception& e) {
+    throw errorInFile(name, std::string("not valid JSON: ") + e.what());
+  }
+  try {
+    if (!j.is_object() || j.value("format", "") != kManifestFormat) throw Error("not a farvoxels forest manifest");
+    if (!j.contains("content_crc32c") || j["content_crc32c"].get<std::uint32_t>() != contentCrc(j))
+      throw Error("content checksum mismatch (the file was changed or damaged)");
+    ForestManifest m;
+    m.version = j.at("version").get<std::uint32_t>();
+    if (m.version != 1) throw Error("unsupported forest version " + std::to_string(m.version));
+    for (const auto& s : j.at("sources"))
+      m.sources.push_back({s.at("path").get<std::string>(), s.at("bytes").get<std::uint64_t>(), s.at("crc32c").get<std::uint32_t>()});
+    const Json& b = j.at("build");
+    m.params.leafTris = b.at("leaf_tris").get<std::uint32_t>();
+    m.params.voxels = b.at("voxels").get<std::uint32_t>();
+    m.params.rays = b.at("rays").get<std::uint32_t>();
+    m.params.thetaMaxDeg = b.at("theta_max_deg").get<double>();
+    m.params.chunkTris = b.at("chunk_tris").get<std::uint64_t>();
+    m.params.seed = b.at("seed").get<std::uint64_t>();
+    m.params.occlusion = b.at("occlusion").get<bool>();
+    m.inputTriangles = j.at("input_triangles").get<std::uint64_t>();
+    m.inputVertices = j.at("input_vertices").get<std::uint64_t>();
+    m.boundsMin = toVec(j.at("bounds").at("min"));
+    m.boundsMax = toVec(j.at("bounds").at("max"));
+    for (const auto& t : j.at("trees")) {
+      TreeInfo ti;
+      ti.index = t.at("index").get<std::uint32_t>();
+      ti.idxFile = safeName(t.at("idx"));
+      ti.datFile = safeName(t.at("dat"));
+      ti.origin = toVec(t.at("origin"));
+      ti.boundsMin = toVec(t.at("bounds").at("min"));
+      ti.boundsMax = toVec(t.at("bounds").at("max"));
+      ti.nodes = t.at("nodes").get<std::uint32_t>();
+      ti.leaves = t.at("leaves").get<std::uint32_t>();
+      ti.levels = t.at("levels").get<std::uint32_t>();
+      ti.triangles = t.at("triangles").get<std::uint64_t>();
+      ti.voxels[0] = t.at("voxels").at("k1a").get<std::uint64_t>();
+      ti.voxels[1] = t.at("voxels").at("k1b").get<std::uint64_t>();
+      ti.voxels[2] = t.at("voxels").at("k2").get<std::uint64_t>();
+      ti.idxBytes = t.at("idx_bytes").get<std::uint64_t>();
+      ti.datBytes = t.at("dat_bytes").get<std::uint64_t>();
+      ti.idxCrc32c = t.at("idx_crc32c").get<std::uint32_t>();
+      ti.quantStep = t.at("quant_step").get<double>();
+      if (ti.index != m.trees.size()) throw Error("trees out of order");
+      m.trees.push_back(std::move(ti));
+    }
+    return m;
+  } catch (const Error& e) {
+    throw errorInFile(name, e.what());
+  } catch (const std::exception& e) {
+    throw errorInFile(name, std::string("bad manifest field: ") + e.what());
+  }
+}
+
+ForestManifest readManifest(const std::filesystem::path& forestDir) {
+  const std::filesystem::path p = forestDir / kManifestName;
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw errorInFile(p.string(), "cannot open (not a complete forest?)");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return manifestFromJson(ss.str(), p.string());
+}
+
+}  // namespace fv

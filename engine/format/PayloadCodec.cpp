@@ -1,0 +1,176 @@
+#include <fv/format/PayloadCodec.h>
+
+#include <fv/format/Checksum.h>
+
+#include <cstring>
+
+namespace fv {
+namespace {
+
+std::size_t align(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }
+
+struct Writer {
+  std::vector<std::uint8_t>& out;
+  void put(const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    out.insert(out.end(), b, b + n);
+  }
+  void pad(std::size_t a) { out.resize(align(out.size(), a), 0); }
+};
+
+// Offsets of the K1/K2 streams of one class starting at `at`; returns the end.
+std::size_t classLayout(int cls, std::uint32_t n, std::size_t at, VoxelStreams* s) {
+  s->count = n;
+  s->positionsOffset = at;
+  at = align(at + std::size_t(n) * 6, 4);
+  const std::size_t per = cls == 2 ? 6 : 1;
+  s->normalsOffset = at;
+  at += std::size_t(n) * 4 * per;
+  s->frontOffset = at;
+  at += std::size_t(n) * 4 * per;
+  if (cls != 2) {
+    s->backOffset = at;
+    at += std::size_t(n) * 4;
+  }
+  return at;
+}
+
+}  // namespace
+
+std::size_t leafPayloadBytes(std::uint32_t v, std::uint32_t i, bool index32) {
+  return align(sizeof(LeafPayloadHeader) + std::size_t(v) * 16 + std::size_t(i) * (index32 ? 4 : 2), kPayloadAlignment);
+}
+
+std::size_t innerPayloadBytes(std::uint32_t k1a, std::uint32_t k1b, std::uint32_t k2) {
+  VoxelStreams s;
+  std::size_t at = sizeof(InnerPayloadHeader);
+  at = classLayout(0, k1a, at, &s);
+  at = classLayout(1, k1b, at, &s);
+  at = classLayout(2, k2, at, &s);
+  return align(at, kPayloadAlignment);
+}
+
+std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags) {
+  const auto v = static_cast<std::uint32_t>(leaf.positions.size());
+  const auto i = static_cast<std::uint32_t>(leaf.indices.size());
+  const bool index32 = v > 65535;  // 16-bit ids 0..65534 leave 0xFFFF for restarts
+  *flags = static_cast<std::uint16_t>(kNodeLeaf | (leaf.strip ? kNodeStrip : 0) | (index32 ? kNodeIndex32 : 0));
+  std::vector<std::uint8_t> out;
+  out.reserve(leafPayloadBytes(v, i, index32));
+  Writer w{out};
+  const LeafPayloadHeader h{kLeafMagic, v, i, static_cast<std::uint32_t>(*flags & (kNodeStrip | kNodeIndex32))};
+  w.put(&h, sizeof h);
+  w.put(leaf.positions.data(), std::size_t(v) * 8);
+  w.put(leaf.normals.data(), std::size_t(v) * 4);
+  w.put(leaf.colors.data(), std::size_t(v) * 4);
+  if (index32) {
+    w.put(leaf.indices.data(), std::size_t(i) * 4);
+  } else {
+    for (std::uint32_t x : leaf.indices) {
+      const auto s = static_cast<std::uint16_t>(x == kStripRestart32 ? kStripRestart16 : x);
+      w.put(&s, 2);
+    }
+  }
+  w.pad(kPayloadAlignment);
+  return out;
+}
+
+std::vector<std::uint8_t> encodeInner(const InnerData& inner) {
+  std::vector<std::uint8_t> out;
+  const auto na = static_cast<std::uint32_t>(inner.k1a.size()), nb = static_cast<std::uint32_t>(inner.k1b.size()),
+             n2 = static_cast<std::uint32_t>(inner.k2.size());
+  out.reserve(innerPayloadBytes(na, nb, n2));
+  Writer w{out};
+  const InnerPayloadHeader h{kInnerMagic, {na, nb, n2}};
+  w.put(&h, sizeof h);
+  for (const auto* k1 : {&inner.k1a, &inner.k1b}) {
+    for (const auto& vx : *k1) w.put(vx.pos, 6);
+    w.pad(4);
+    for (const auto& vx : *k1) w.put(&vx.normal, 4);
+    for (const auto& vx : *k1) w.put(&vx.front, 4);
+    for (const auto& vx : *k1) w.put(&vx.back, 4);
+  }
+  for (const auto& vx : inner.k2) w.put(vx.pos, 6);
+  w.pad(4);
+  for (const auto& vx : inner.k2) w.put(vx.normal, 24);
+  for (const auto& vx : inner.k2) w.put(vx.color, 24);
+  w.pad(kPayloadAlignment);
+  return out;
+}
+
+std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, LeafView* out) {
+  if (!(r.flags & kNodeLeaf)) return "not a leaf";
+  if (size != r.payloadBytes) return "payload size " + std::to_string(size) + " != record " + std::to_string(r.payloadBytes);
+  if (size < sizeof(LeafPayloadHeader)) return "payload shorter than its header";
+  if (crc32c(bytes, size) != r.payloadCrc) return "payload checksum mismatch";
+  LeafPayloadHeader h;
+  std::memcpy(&h, bytes, sizeof h);
+  if (h.magic != kLeafMagic) return "bad leaf payload magic";
+  if (h.vertexCount != r.vertexCount || h.indexCount != r.indexCount) return "leaf counts disagree with the record";
+  if (h.flags != (r.flags & (kNodeStrip | kNodeIndex32))) return "leaf flags disagree with the record";
+  const bool index32 = h.flags & kNodeIndex32, strip = h.flags & kNodeStrip;
+  if (size != leafPayloadBytes(h.vertexCount, h.indexCount, index32)) return "leaf payload size does not match its counts";
+  if (!strip && h.indexCount % 3 != 0) return "triangle list index count not a multiple of 3";
+  LeafView v;
+  v.vertexCount = h.vertexCount;
+  v.indexCount = h.indexCount;
+  v.strip = strip;
+  v.index32 = index32;
+  v.positionsOffset = sizeof(LeafPayloadHeader);
+  v.normalsOffset = v.positionsOffset + std::size_t(h.vertexCount) * 8;
+  v.colorsOffset = v.normalsOffset + std::size_t(h.vertexCount) * 4;
+  v.indicesOffset = v.colorsOffset + std::size_t(h.vertexCount) * 4;
+  v.positions = reinterpret_cast<const std::uint64_t*>(bytes + v.positionsOffset);
+  v.normals = reinterpret_cast<const std::uint32_t*>(bytes + v.normalsOffset);
+  v.colors = reinterpret_cast<const std::uint32_t*>(bytes + v.colorsOffset);
+  v.indices = bytes + v.indicesOffset;
+  // Every index must name a vertex (or be a strip restart): the GPU must never read
+  // past a buffer because a file said so.
+  std::uint32_t triangles = 0, run = 0;
+  for (std::uint32_t k = 0; k < h.indexCount; ++k) {
+    std::uint32_t x;
+    if (index32) {
+      std::memcpy(&x, bytes + v.indicesOffset + std::size_t(k) * 4, 4);
+    } else {
+      std::uint16_t s;
+      std::memcpy(&s, bytes + v.indicesOffset + std::size_t(k) * 2, 2);
+      x = s == kStripRestart16 ? kStripRestart32 : s;
+    }
+    if (strip && x == kStripRestart32) {
+      run = 0;
+      continue;
+    }
+    if (x >= h.vertexCount) return "index " + std::to_string(k) + " names vertex " + std::to_string(x) + " of " +
+                                   std::to_string(h.vertexCount);
+    if (strip && ++run >= 3) ++triangles;
+  }
+  if (!strip) triangles = h.indexCount / 3;
+  if (triangles != r.count[int(PrimClass::Triangle)]) return "leaf triangle count disagrees with the record";
+  if (out) *out = v;
+  return {};
+}
+
+std::string validateInnerPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, InnerView* out) {
+  if (r.flags & kNodeLeaf) return "not an inner node";
+  if (size != r.payloadBytes) return "payload size " + std::to_string(size) + " != record " + std::to_string(r.payloadBytes);
+  if (size < sizeof(InnerPayloadHeader)) return "payload shorter than its header";
+  if (crc32c(bytes, size) != r.payloadCrc) return "payload checksum mismatch";
+  InnerPayloadHeader h;
+  std::memcpy(&h, bytes, sizeof h);
+  if (h.magic != kInnerMagic) return "bad inner payload magic";
+  for (int c = 0; c < 3; ++c)
+    if (h.count[c] != r.count[c]) return "voxel counts disagree with the record";
+  if (size != innerPayloadBytes(h.count[0], h.count[1], h.count[2])) return "inner payload size does not match its counts";
+  InnerView v;
+  std::size_t at = sizeof(InnerPayloadHeader);
+  for (int c = 0; c < 3; ++c) at = classLayout(c, h.count[c], at, &v.cls[c]);
+  if (out) *out = v;
+  return {};
+}
+
+std::string validatePayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size) {
+  return (r.flags & kNodeLeaf) ? validateLeafPayload(r, bytes, size, nullptr)
+                               : validateInnerPayload(r, bytes, size, nullptr);
+}
+
+}  // namespace fv

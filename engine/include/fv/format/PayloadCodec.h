@@ -1,0 +1,98 @@
+#pragma once
+// Node payloads: how the builder lays them out and how the runtime checks them.
+// Each payload is a few structure-of-arrays streams, each 4-byte aligned, ready to
+// become GL vertex buffers as they are.
+//
+// Leaf:  LeafPayloadHeader | positions u64[v] (LeafGrid.h) | normals u32[v] (octahedral)
+//        | colours u32[v] (RGBA8) | indices u16[i] or u32[i] | zero padding to 8
+// Inner: InnerPayloadHeader | per class K1a, K1b, K2 with n voxels:
+//        positions u16[3n] (in the node box, 0..65535) padded to 4 |
+//        K1: normals u32[n], front colours u32[n], back colours u32[n]
+//        K2: normals u32[6n], colours u32[6n] (voxel-major: slot k of voxel j at 6j + k)
+//        | zero padding to 8
+
+#include <fv/format/ForestFormat.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fv {
+
+inline constexpr std::uint32_t kLeafMagic = 0x4641454Cu;   // "LEAF"
+inline constexpr std::uint32_t kInnerMagic = 0x4C584F56u;  // "VOXL"
+inline constexpr std::uint32_t kStripRestart16 = 0xFFFFu;
+inline constexpr std::uint32_t kStripRestart32 = 0xFFFFFFFFu;
+
+struct LeafPayloadHeader {
+  std::uint32_t magic;        // kLeafMagic
+  std::uint32_t vertexCount;  // == NodeRecord::vertexCount
+  std::uint32_t indexCount;   // == NodeRecord::indexCount
+  std::uint32_t flags;        // NodeFlags (strip, 32-bit indices), == NodeRecord::flags & those
+};
+static_assert(sizeof(LeafPayloadHeader) == 16);
+
+struct InnerPayloadHeader {
+  std::uint32_t magic;     // kInnerMagic
+  std::uint32_t count[3];  // voxels per class K1a, K1b, K2 == NodeRecord::count[0..2]
+};
+static_assert(sizeof(InnerPayloadHeader) == 16);
+
+// Builder-side content.
+struct LeafData {
+  std::vector<std::uint64_t> positions;
+  std::vector<std::uint32_t> normals, colors;
+  std::vector<std::uint32_t> indices;  // list triangles, or a strip with restart markers
+  bool strip = false;
+  std::uint32_t triangles = 0;         // triangles the indices describe
+};
+
+struct K1Voxel {
+  std::uint16_t pos[3];
+  std::uint32_t normal, front, back;
+};
+struct K2Voxel {
+  std::uint16_t pos[3];
+  std::uint32_t normal[6], color[6];
+};
+struct InnerData {
+  std::vector<K1Voxel> k1a, k1b;
+  std::vector<K2Voxel> k2;
+};
+
+// Serializes; the record's flags say whether indices are 16 or 32 bit (decided here:
+// 32-bit only when there are more than 65535 vertices).
+std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags);
+std::vector<std::uint8_t> encodeInner(const InnerData& inner);
+
+// Views into a validated payload (pointers into the caller's bytes).
+struct LeafView {
+  std::uint32_t vertexCount = 0, indexCount = 0;
+  bool strip = false, index32 = false;
+  const std::uint64_t* positions = nullptr;
+  const std::uint32_t* normals = nullptr;
+  const std::uint32_t* colors = nullptr;
+  const void* indices = nullptr;
+  std::size_t positionsOffset = 0, normalsOffset = 0, colorsOffset = 0, indicesOffset = 0;
+};
+struct VoxelStreams {
+  std::uint32_t count = 0;
+  std::size_t positionsOffset = 0, normalsOffset = 0, frontOffset = 0, backOffset = 0;  // K2: front = colours
+};
+struct InnerView {
+  VoxelStreams cls[3];
+};
+
+// Checks size, CRC, header against the record, and every index below vertexCount.
+// Returns an empty string when the payload can be used, else what is wrong.
+std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, LeafView* out);
+std::string validateInnerPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, InnerView* out);
+// Either, by the record's leaf flag.
+std::string validatePayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size);
+
+// Exact payload sizes, for both sides.
+std::size_t leafPayloadBytes(std::uint32_t vertices, std::uint32_t indices, bool index32);
+std::size_t innerPayloadBytes(std::uint32_t k1a, std::uint32_t k1b, std::uint32_t k2);
+
+}  // namespace fv

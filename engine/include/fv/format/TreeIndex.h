@@ -1,0 +1,34 @@
+#pragma once
+// tree-K.idx in memory: the header and every node record, checked on load — header
+// and record checksums, then every structural invariant (child links and levels,
+// parents, boxes nested, payload ranges inside tree-K.dat, sizes matching counts).
+// A failure names the node.
+
+#include <fv/format/ForestFormat.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fv {
+
+struct TreeIndex {
+  IndexHeader header{};
+  std::vector<NodeRecord> nodes;
+
+  bool isLeaf(std::uint32_t i) const { return nodes[i].flags & kNodeLeaf; }
+};
+
+// Fills magic, version, sizes and every CRC, then serializes header and records.
+std::vector<std::uint8_t> serializeIndex(TreeIndex& index);
+
+// Parses and checks; throws fv::Error ("NAME: node N: what") on the first problem.
+TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::string& name);
+
+// The record CRC as stored (over the bytes before recordCrc).
+std::uint32_t recordChecksum(const NodeRecord& r);
+std::uint32_t indexHeaderChecksum(const IndexHeader& h);
+std::uint32_t dataHeaderChecksum(const DataHeader& h);
+
+}  // namespace fv

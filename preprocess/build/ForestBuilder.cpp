@@ -1,0 +1,238 @@
+#include <fv/build/ForestBuilder.h>
+
+#include <fv/build/Chunker.h>
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+#include <fv/core/ProcessStats.h>
+#include <fv/format/Checksum.h>
+#include <fv/stage/InputFormat.h>
+#include <fv/stage/Stager.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <fstream>
+#include <memory>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace fv {
+namespace {
+
+SourceFile hashSource(const fs::path& p) {
+  SourceFile s;
+  s.path = fs::absolute(p).string();
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw errorInFile(p.string(), "cannot open: " + lastSystemError());
+  std::vector<char> buf(4u << 20);
+  std::uint32_t crc = 0;
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0) {
+      ::close(fd);
+      throw errorInFile(p.string(), "read failed: " + lastSystemError());
+    }
+    if (n == 0) break;
+    crc = crc32c(buf.data(), static_cast<std::size_t>(n), crc);
+    s.bytes += static_cast<std::uint64_t>(n);
+  }
+  ::close(fd);
+  s.crc32c = crc;
+  return s;
+}
+
+// Removes NAME.fvf.work-PID directories of builds that were killed.
+void removeStaleWorkDirs(const fs::path& output) {
+  std::error_code ec;
+  const fs::path parent = output.parent_path().empty() ? fs::path(".") : output.parent_path();
+  const std::string prefix = output.filename().string() + ".work-";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) continue;  // still running
+    fs::remove_all(e.path(), ec);
+  }
+}
+
+class WorkDir {
+ public:
+  explicit WorkDir(const fs::path& output) {
+    mPath = output;
+    mPath += ".work-" + std::to_string(::getpid());
+    std::error_code ec;
+    fs::remove_all(mPath, ec);
+    fs::create_directories(mPath, ec);
+    if (ec) throw errorInFile(mPath.string(), "cannot create: " + ec.message());
+  }
+  ~WorkDir() {
+    std::error_code ec;
+    if (!mPath.empty()) fs::remove_all(mPath, ec);
+  }
+  const fs::path& path() const { return mPath; }
+  // The forest is complete: put it at `output`, replacing (atomically) what was there.
+  void commit(const fs::path& output) {
+    std::error_code ec;
+    if (fs::exists(output, ec)) {
+      if (::renameat2(AT_FDCWD, mPath.c_str(), AT_FDCWD, output.c_str(), RENAME_EXCHANGE) != 0)
+        throw errorInFile(output.string(), "cannot replace: " + lastSystemError());
+      // mPath now holds the old forest; the destructor removes it.
+      return;
+    }
+    if (std::rename(mPath.c_str(), output.c_str()) != 0) throw errorInFile(output.string(), "cannot create: " + lastSystemError());
+    mPath.clear();
+  }
+
+ private:
+  fs::path mPath;
+};
+
+nlohmann::json vec(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+void checkOutput(const fs::path& output) {
+  std::error_code ec;
+  if (!fs::exists(output, ec)) return;
+  if (!fs::is_directory(output, ec)) throw errorInFile(output.string(), "exists and is not a forest directory");
+  // Never replace a directory that is not a forest: it may hold the user's data.
+  if (!fs::exists(output / kManifestName, ec) && !fs::is_empty(output, ec))
+    throw errorInFile(output.string(), "exists and is not a farvoxels forest; refusing to replace it");
+}
+
+}  // namespace
+
+nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& output, const ForestBuildOptions& opt) {
+  const double t0 = wallSeconds();
+  if (inputs.empty()) throw Error("no input files");
+  for (const auto& in : inputs) {
+    std::error_code ec;
+    if (!fs::is_regular_file(in, ec)) throw errorInFile(in.string(), "no such file");
+    detectInputFormat(in);
+  }
+  checkOutput(output);
+  const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  removeStaleWorkDirs(output);
+  WorkDir work(output);
+  Progress progress(opt.progress);
+
+  // Staging.
+  progress.phase("staging", inputs.size());
+  const fs::path soupPath = work.path() / "soup.fvs";
+  ForestManifest manifest;
+  manifest.params = opt.params;
+  StageCounts counts;
+  nlohmann::json stageSummary;
+  std::uint64_t inputVertices = 0;
+  {
+    SoupWriter writer(soupPath);
+    Stager stager(writer);
+    PlyReadOptions ply;
+    ply.tempDir = work.path();
+    for (const auto& in : inputs) {
+      stageInput(in, stager, ply);
+      manifest.sources.push_back(hashSource(in));
+      progress.advance();
+    }
+    stager.finish();
+    counts = stager.totals();
+    inputVertices = stager.vertexCount();
+    stageSummary = stager.summaryJson();
+    manifest.boundsMin = stager.boundsMin();
+    manifest.boundsMax = stager.boundsMax();
+  }
+  progress.done();
+  const double tStaged = wallSeconds();
+  if (opt.cancel && opt.cancel->load()) throw BuildCancelled{};
+
+  // Chunks and trees.
+  const std::vector<ChunkFile> chunks = splitIntoChunks(soupPath, opt.params.chunkTris, work.path());
+  const double tChunked = wallSeconds();
+  TreeStats stats;
+  std::uint64_t duplicates = 0, kept = 0;
+  TreeBuildOptions to;
+  to.params = opt.params;
+  to.measureOcclusion = opt.measureOcclusion;
+  to.strips = opt.strips;
+  to.cancel = opt.cancel;
+  for (const ChunkFile& chunk : chunks) {
+    std::vector<StagedTriangle> tris;
+    glm::dvec3 origin;
+    duplicates += loadChunk(chunk, tris, &origin);
+    if (chunk.path != soupPath) fs::remove(chunk.path);
+    kept += tris.size();
+    if (tris.empty()) continue;
+    TreeInfo info;
+    buildTree(tris, origin, static_cast<std::uint32_t>(manifest.trees.size()), work.path(), to, progress, info, stats);
+    manifest.trees.push_back(info);
+  }
+  fs::remove(soupPath);
+  manifest.inputTriangles = kept;
+  manifest.inputVertices = inputVertices;
+
+  const double tBuilt = wallSeconds();
+  writeFileAtomically(work.path() / "forest.json.pending", manifestToJson(manifest));
+
+  // The report.
+  std::uint64_t bytes = 0;
+  for (const auto& t : manifest.trees) bytes += t.idxBytes + t.datBytes;
+  const double wall = wallSeconds() - t0;
+  nlohmann::json r;
+  r["output"] = fs::absolute(output).string();
+  r["inputs"] = stageSummary["inputs"];
+  r["triangles_read"] = counts.read;
+  r["triangles_kept"] = kept;
+  nlohmann::json dropped = stageSummary["dropped"];
+  dropped["duplicate"] = duplicates;
+  r["dropped"] = dropped;
+  r["input_vertices"] = inputVertices;
+  r["parameters"] = {{"leaf_tris", opt.params.leafTris}, {"voxels", opt.params.voxels}, {"rays", opt.params.rays},
+                     {"theta_max_deg", opt.params.thetaMaxDeg}, {"chunk_tris", opt.params.chunkTris},
+                     {"seed", opt.params.seed}, {"occlusion", opt.params.occlusion}, {"threads", threads}};
+  r["trees"] = manifest.trees.size();
+  r["nodes"] = stats.nodes;
+  r["leaves"] = stats.leaves;
+  r["inner_nodes"] = stats.nodes - stats.leaves;
+  r["levels"] = stats.levels;
+  r["leaf_triangles"] = stats.leafTriangles;
+  r["voxels"] = {{"k1a", stats.voxels[0]}, {"k1b", stats.voxels[1]}, {"k2", stats.voxels[2]},
+                 {"total", stats.voxels[0] + stats.voxels[1] + stats.voxels[2]}};
+  if (opt.measureOcclusion && opt.params.occlusion) {
+    const std::uint64_t total = stats.voxels[0] + stats.voxels[1] + stats.voxels[2];
+    r["voxels_removed_by_occlusion"] = stats.voxelsRemoved;
+    r["voxels_removed_fraction"] = total + stats.voxelsRemoved ? double(stats.voxelsRemoved) / double(total + stats.voxelsRemoved) : 0.0;
+  }
+  r["rays"] = stats.rays;
+  r["samples"] = stats.samples;
+  r["occluded_rays"] = stats.occluded;
+  nlohmann::json phases = {{"staging", tStaged - t0}, {"chunking", tChunked - tStaged}, {"trees", tBuilt - tChunked}};
+  nlohmann::json nodeSeconds;
+  for (int p = 0; p < 5; ++p) nodeSeconds[kTreePhases[p]] = stats.seconds[p];
+  r["seconds"] = phases;
+  r["seconds"]["total"] = wall;
+  // Time attributed to each phase inside the tree builds (summed over nodes, so
+  // concurrent work counts in full): where the time goes.
+  r["node_seconds"] = nodeSeconds;
+  r["input_triangles_per_second_per_core"] = wall > 0 ? double(counts.read) / wall / threads : 0.0;
+  r["peak_rss_bytes"] = peakRssBytes();
+  r["bytes_on_disk"] = bytes;
+  r["mb_per_million_input_vertices"] = inputVertices ? double(bytes) / 1e6 / (double(inputVertices) / 1e6) : 0.0;
+  r["bounds"] = {{"min", vec(manifest.boundsMin)}, {"max", vec(manifest.boundsMax)}};
+  const std::string report = r.dump(2) + "\n";
+  writeFileAtomically(work.path() / "build.json", report);
+  if (opt.cancel && opt.cancel->load()) throw BuildCancelled{};
+
+  // forest.json appears last; then the directory goes into place.
+  fs::rename(work.path() / "forest.json.pending", work.path() / kManifestName);
+  work.commit(output);
+  if (!opt.report.empty()) writeFileAtomically(opt.report, report);
+  return r;
+}
+
+}  // namespace fv

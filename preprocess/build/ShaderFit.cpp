@@ -1,0 +1,231 @@
+#include <fv/build/ShaderFit.h>
+
+#include <fv/core/Random.h>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fv {
+namespace {
+
+glm::vec3 vec(const float* f) { return {f[0], f[1], f[2]}; }
+
+glm::vec3 safeNormalize(const glm::vec3& v, const glm::vec3& fallback) {
+  const float l = glm::length(v);
+  return l > 1e-12f && std::isfinite(l) ? v / l : fallback;
+}
+
+// Eigen decomposition of a symmetric 3x3 matrix (cyclic Jacobi): eigenvalues in
+// descending order, eigenvectors as columns of `vecs`.
+void symmetricEigen(glm::dmat3 a, double vals[3], glm::dmat3& vecs) {
+  vecs = glm::dmat3(1.0);
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    if (off < 1e-30) break;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        if (std::fabs(a[p][q]) < 1e-300) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        glm::dmat3 j(1.0);
+        j[p][p] = c;
+        j[q][q] = c;
+        j[q][p] = s;   // column q, row p
+        j[p][q] = -s;  // column p, row q
+        a = glm::transpose(j) * a * j;
+        vecs = vecs * j;
+      }
+  }
+  int order[3] = {0, 1, 2};
+  std::sort(order, order + 3, [&](int x, int y) { return a[x][x] > a[y][y]; });
+  glm::dmat3 sorted;
+  for (int k = 0; k < 3; ++k) {
+    vals[k] = a[order[k]][order[k]];
+    sorted[k] = vecs[order[k]];
+  }
+  vecs = sorted;
+}
+
+// The plane's front/back materials for a normal: the mean reflectance of the samples
+// seen from each side; a side never seen borrows the other's.
+void sideColors(const Sample* const* s, std::size_t n, const glm::vec3& normal, K1Shader* k) {
+  glm::vec3 sum[2] = {glm::vec3(0), glm::vec3(0)};
+  int cnt[2] = {0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const int side = glm::dot(vec(s[i]->d), normal) < 0.0f ? 0 : 1;
+    sum[side] += vec(s[i]->c);
+    ++cnt[side];
+  }
+  if (!cnt[0]) sum[0] = sum[1], cnt[0] = cnt[1];
+  if (!cnt[1]) sum[1] = sum[0], cnt[1] = cnt[0];
+  k->normal = normal;
+  k->front = cnt[0] ? sum[0] / float(cnt[0]) : glm::vec3(0.5f);
+  k->back = cnt[1] ? sum[1] / float(cnt[1]) : glm::vec3(0.5f);
+}
+
+// Principal direction of the viewer-facing normals (sign-free), for when the mean
+// cancels out (a thin sheet seen from both sides with inconsistent winding).
+glm::vec3 principalNormal(const Sample* const* s, std::size_t n) {
+  glm::dmat3 m(0.0);
+  glm::dvec3 mean(0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 o(vec(s[i]->o));
+    m += glm::outerProduct(o, o);
+    mean += o;
+  }
+  double vals[3];
+  glm::dmat3 vecs;
+  symmetricEigen(m, vals, vecs);
+  glm::vec3 v(vecs[0]);
+  if (glm::dot(glm::dvec3(v), mean) < 0.0) v = -v;
+  return safeNormalize(v, glm::vec3(0, 0, 1));
+}
+
+}  // namespace
+
+std::vector<glm::vec3> fitLights(int count, std::uint64_t seed) {
+  Rng r(seed, 0x11647);
+  std::vector<glm::vec3> l(static_cast<std::size_t>(count));
+  for (auto& d : l) {
+    const float z = r.uniform(-1, 1), a = r.uniform(0, 6.2831853f), s = std::sqrt(std::max(0.0f, 1 - z * z));
+    d = {s * std::cos(a), s * std::sin(a), z};
+  }
+  return l;
+}
+
+K1Shader fitK1a(const Sample* const* s, std::size_t n) {
+  // Mean of the surface normals as authored (viewer-facing normal, flipped back for
+  // faces seen from behind): a sheet seen from both sides keeps one normal.
+  glm::vec3 sum(0.0f);
+  for (std::size_t i = 0; i < n; ++i) sum += s[i]->front ? vec(s[i]->o) : -vec(s[i]->o);
+  glm::vec3 normal = glm::length(sum) > 0.2f * float(n) ? glm::normalize(sum) : principalNormal(s, n);
+  K1Shader k;
+  sideColors(s, n, normal, &k);
+  return k;
+}
+
+K1Shader fitK1b(const Sample* const* s, std::size_t n, const glm::vec3& fallback) {
+  glm::dvec3 mean(0.0);
+  for (std::size_t i = 0; i < n; ++i) mean += glm::dvec3(vec(s[i]->p));
+  mean /= double(n);
+  glm::dmat3 cov(0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 d = glm::dvec3(vec(s[i]->p)) - mean;
+    cov += glm::outerProduct(d, d);
+  }
+  double vals[3];
+  glm::dmat3 vecs;
+  symmetricEigen(cov, vals, vecs);
+  glm::vec3 normal = fallback;
+  const double scale = std::max(vals[0], 1e-300);
+  if (n >= 3 && vals[1] > 1e-6 * scale) {
+    normal = safeNormalize(glm::vec3(vecs[2]), fallback);  // least variance: the plane's normal
+  } else if (n >= 2 && vals[0] > 0.0) {
+    // Collinear hits fix one direction in the plane only: keep the fallback normal's
+    // component perpendicular to that line.
+    const glm::vec3 line(vecs[0]);
+    normal = safeNormalize(fallback - glm::dot(fallback, line) * line, fallback);
+  }
+  if (glm::dot(normal, fallback) < 0.0f) normal = -normal;
+  K1Shader k;
+  sideColors(s, n, normal, &k);
+  return k;
+}
+
+K2Shader fitK2(const Sample* const* s, std::size_t n) {
+  glm::vec3 csum[6], nsum[6];
+  float wsum[6] = {0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < 6; ++k) csum[k] = nsum[k] = glm::vec3(0.0f);
+  glm::vec3 call(0.0f), nall(0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    int slot[3];
+    float w[3];
+    k2Weights(vec(s[i]->d), slot, w);
+    for (int a = 0; a < 3; ++a) {
+      csum[slot[a]] += w[a] * vec(s[i]->c);
+      nsum[slot[a]] += w[a] * vec(s[i]->o);
+      wsum[slot[a]] += w[a];
+    }
+    call += vec(s[i]->c);
+    nall += vec(s[i]->o);
+  }
+  call /= float(n);
+  K2Shader k;
+  for (int slot = 0; slot < 6; ++slot) {
+    glm::vec3 axis(0.0f);
+    axis[slot / 2] = (slot & 1) ? -1.0f : 1.0f;  // the viewing direction of this slot
+    if (wsum[slot] > 1e-4f) {
+      k.color[slot] = csum[slot] / wsum[slot];
+      k.normal[slot] = safeNormalize(nsum[slot], -axis);
+    } else {
+      // Never seen from here: the overall look, turned to face such a viewer.
+      k.color[slot] = call;
+      const glm::vec3 m = safeNormalize(nall, -axis);
+      k.normal[slot] = glm::dot(m, axis) < 0.0f ? m : -axis;
+    }
+  }
+  return k;
+}
+
+double shaderError(int cls, const K1Shader& k1, const K2Shader& k2, const Sample* const* s, std::size_t n,
+                   const std::vector<glm::vec3>& lights) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 d = vec(s[i]->d), o = vec(s[i]->o), c = vec(s[i]->c);
+    glm::vec3 albedo, normal;
+    if (cls == 2) evalK2(k2, d, &albedo, &normal);
+    else evalK1(k1, d, &albedo, &normal);
+    for (const glm::vec3& l : lights) {
+      const glm::vec3 truth = c * std::max(0.0f, glm::dot(o, l));
+      const glm::vec3 pred = albedo * std::max(0.0f, glm::dot(normal, l));
+      const glm::vec3 diff = truth - pred;
+      e += glm::dot(diff, diff);
+    }
+  }
+  return e;
+}
+
+VoxelFit fitVoxel(const Sample* samples, std::size_t n, const std::vector<glm::vec3>& lights, const FitOptions& opt,
+                  std::uint64_t seed) {
+  VoxelFit fit;
+  glm::dvec3 centroid(0.0);
+  for (std::size_t i = 0; i < n; ++i) centroid += glm::dvec3(vec(samples[i].p));
+  fit.position = centroid / double(n);
+
+  // Fit on about two thirds, measure on the rest; tiny sets use everything for both.
+  thread_local std::vector<const Sample*> fitSet, testSet;
+  fitSet.clear();
+  testSet.clear();
+  if (n < 4) {
+    for (std::size_t i = 0; i < n; ++i) fitSet.push_back(samples + i);
+    testSet = fitSet;
+  } else {
+    Rng r(seed, n);
+    for (std::size_t i = 0; i < n; ++i) (r.below(3) == 0 ? testSet : fitSet).push_back(samples + i);
+    if (testSet.empty()) testSet.push_back(fitSet.back());
+    if (fitSet.empty()) fitSet.push_back(testSet.back());
+  }
+  const K1Shader a = fitK1a(fitSet.data(), fitSet.size());
+  const K1Shader b = fitK1b(fitSet.data(), fitSet.size(), a.normal);
+  const K2Shader c = fitK2(fitSet.data(), fitSet.size());
+  const double norm = 1.0 / (double(testSet.size()) * double(std::max<std::size_t>(1, lights.size())));
+  fit.error[0] = shaderError(0, a, c, testSet.data(), testSet.size(), lights) * norm;
+  fit.error[1] = shaderError(1, b, c, testSet.data(), testSet.size(), lights) * norm;
+  fit.error[2] = shaderError(2, a, c, testSet.data(), testSet.size(), lights) * norm;
+  const int bestK1 = fit.error[1] < fit.error[0] ? 1 : 0;
+  fit.cls = fit.error[2] < opt.k2Advantage * fit.error[bestK1] ? 2 : bestK1;
+  // The kept shader is refitted on every sample: the split was only for choosing.
+  thread_local std::vector<const Sample*> all;
+  all.resize(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = samples + i;
+  if (fit.cls == 0) fit.k1 = fitK1a(all.data(), n);
+  else if (fit.cls == 1) fit.k1 = fitK1b(all.data(), n, fitK1a(all.data(), n).normal);
+  else fit.k2 = fitK2(all.data(), n);
+  return fit;
+}
+
+}  // namespace fv

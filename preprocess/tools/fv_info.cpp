@@ -1,0 +1,100 @@
+// fv-info NAME.fvf [--verify] [--json]
+// Describes a forest; --verify checks every structural invariant and checksum.
+
+#include <fv/core/Error.h>
+#include <fv/format/ForestFiles.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+namespace {
+
+struct LevelRow {
+  std::uint64_t nodes = 0, leaves = 0, prims[4] = {0, 0, 0, 0}, bytes = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fv-info: describe and verify a farvoxels forest"};
+  std::string dir;
+  bool verify = false, json = false;
+  app.add_option("forest", dir, "forest directory (NAME.fvf)")->required();
+  app.add_flag("--verify", verify, "check every structural invariant and every checksum; exit 1 at the first failure");
+  app.add_flag("--json", json, "print JSON instead of a table");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const fv::LocalForest f = fv::openLocalForest(dir);
+    const fv::ForestManifest& m = f.manifest;
+    std::map<int, LevelRow> levels;
+    LevelRow total;
+    for (const auto& t : f.trees)
+      for (const auto& r : t.nodes) {
+        LevelRow& row = levels[r.level];
+        for (LevelRow* x : {&row, &total}) {
+          ++x->nodes;
+          x->leaves += (r.flags & fv::kNodeLeaf) ? 1 : 0;
+          for (int c = 0; c < 4; ++c) x->prims[c] += r.count[c];
+          x->bytes += r.payloadBytes;
+        }
+      }
+    const double bytes = double(f.totalBytes());
+    const double mbPerMv = m.inputVertices ? bytes / 1e6 / (double(m.inputVertices) / 1e6) : 0.0;
+    std::string verified;
+    if (verify) {
+      fv::verifyLocalForest(dir);
+      verified = "ok";
+    }
+    if (json) {
+      nlohmann::json j;
+      j["forest"] = dir;
+      j["trees"] = f.trees.size();
+      j["input_triangles"] = m.inputTriangles;
+      j["input_vertices"] = m.inputVertices;
+      j["bytes"] = f.totalBytes();
+      j["mb_per_million_input_vertices"] = mbPerMv;
+      nlohmann::json lv = nlohmann::json::array();
+      for (const auto& [level, row] : levels)
+        lv.push_back({{"level", level}, {"nodes", row.nodes}, {"leaves", row.leaves}, {"k1a", row.prims[0]},
+                      {"k1b", row.prims[1]}, {"k2", row.prims[2]}, {"triangles", row.prims[3]}, {"bytes", row.bytes}});
+      j["levels"] = lv;
+      j["nodes"] = total.nodes;
+      j["leaves"] = total.leaves;
+      j["primitives"] = {{"k1a", total.prims[0]}, {"k1b", total.prims[1]}, {"k2", total.prims[2]}, {"triangles", total.prims[3]}};
+      if (verify) j["verify"] = verified;
+      std::cout << j.dump(2) << std::endl;
+      return 0;
+    }
+    std::printf("forest %s\n", dir.c_str());
+    for (const auto& s : m.sources)
+      std::printf("  source    %s (%llu bytes, crc32c %08x)\n", s.path.c_str(), static_cast<unsigned long long>(s.bytes), s.crc32c);
+    std::printf("  input     %llu triangles, %llu vertices\n", static_cast<unsigned long long>(m.inputTriangles),
+                static_cast<unsigned long long>(m.inputVertices));
+    std::printf("  bounds    [%.6g %.6g %.6g] - [%.6g %.6g %.6g]\n", m.boundsMin.x, m.boundsMin.y, m.boundsMin.z,
+                m.boundsMax.x, m.boundsMax.y, m.boundsMax.z);
+    std::printf("  build     leaf-tris %u, voxels %u, rays %u, theta-max %g deg, chunk-tris %llu, seed %llu, occlusion %s\n",
+                m.params.leafTris, m.params.voxels, m.params.rays, m.params.thetaMaxDeg,
+                static_cast<unsigned long long>(m.params.chunkTris), static_cast<unsigned long long>(m.params.seed),
+                m.params.occlusion ? "on" : "off");
+    std::printf("  trees     %zu\n\n", f.trees.size());
+    std::printf("  %5s %8s %8s %10s %10s %10s %11s %12s\n", "level", "nodes", "leaves", "K1a", "K1b", "K2", "triangles", "bytes");
+    auto line = [](const char* name, const LevelRow& r) {
+      std::printf("  %5s %8llu %8llu %10llu %10llu %10llu %11llu %12llu\n", name, static_cast<unsigned long long>(r.nodes),
+                  static_cast<unsigned long long>(r.leaves), static_cast<unsigned long long>(r.prims[0]),
+                  static_cast<unsigned long long>(r.prims[1]), static_cast<unsigned long long>(r.prims[2]),
+                  static_cast<unsigned long long>(r.prims[3]), static_cast<unsigned long long>(r.bytes));
+    };
+    for (const auto& [level, row] : levels) line(std::to_string(level).c_str(), row);
+    line("all", total);
+    std::printf("\n  on disk   %.2f MB, %.1f MB per million input vertices\n", bytes / 1e6, mbPerMv);
+    if (verify) std::printf("  verify    ok: every record, payload and checksum\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fv-info: %s%s\n", verify ? "verify failed: " : "error: ", e.what());
+    return 1;
+  }
+}
