@@ -13,6 +13,6 @@ fv_library(fv_format
 
 # Image files (PNG through stb, OpenEXR): frame export, references, tests.
 fv_library(fv_image
-  SOURCES image/Image.cpp
+  SOURCES image/Image.cpp image/ImageMetrics.cpp
   PUBLIC_DEPS fv_core glm::glm
   PRIVATE_DEPS OpenEXR::OpenEXR PkgConfig::STB)

@@ -4,8 +4,8 @@ include(GoogleTest)
 
 # Test support: the independent ground truth (Embree) and small helpers.
 fv_library(fv_test_support
-  SOURCES support/RayCastReference.cpp support/TestUtil.cpp support/PlyFixture.cpp
-  PUBLIC_DEPS fv_stage fv_image embree TBB::tbb)
+  SOURCES support/RayCastReference.cpp support/ForestRasterizer.cpp support/TestUtil.cpp support/PlyFixture.cpp
+  PUBLIC_DEPS fv_stage fv_format fv_image embree TBB::tbb)
 target_compile_definitions(fv_test_support PUBLIC FV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
 if(FV_FUZZ)
@@ -28,14 +28,23 @@ function(fv_test name)
 endfunction()
 
 fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp DEPS fv_core)
-fv_test(format_tests SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp DEPS fv_format)
+fv_test(format_tests
+  SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp engine/format/PayloadCodecTest.cpp
+  DEPS fv_format)
 fv_test(stage_tests
   SOURCES preprocess/stage/PlyReaderTest.cpp preprocess/stage/StagerTest.cpp preprocess/stage/StagedSoupTest.cpp
           preprocess/stage/MappedArrayTest.cpp preprocess/stage/AssimpReaderTest.cpp
   DEPS fv_stage)
 fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
-fv_test(integration_tests SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp DEPS fv_stage)
-add_dependencies(integration_tests fv-gen fv-build)
+fv_test(build_tests
+  SOURCES preprocess/build/ShaderFitTest.cpp preprocess/build/TriangleClipperTest.cpp preprocess/build/SahBspTest.cpp
+  DEPS fv_build)
+fv_test(integration_tests
+  SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp
+  DEPS fv_build)
+add_dependencies(integration_tests fv-gen fv-build fv-info)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)
+fv_executable(fv-raster SOURCES bench/fv_raster.cpp DEPS fv_test_support CLI11::CLI11)
 fv_executable(bench_sampling SOURCES bench/bench_sampling.cpp DEPS fv_build CLI11::CLI11)
+fv_executable(bench_build SOURCES bench/bench_build.cpp DEPS fv_build fv_gen fv_test_support CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -137,36 +137,100 @@ K1Shader fitK1b(const Sample* const* s, std::size_t n, const glm::vec3& fallback
 }
 
 K2Shader fitK2(const Sample* const* s, std::size_t n) {
-  glm::vec3 csum[6], nsum[6];
-  float wsum[6] = {0, 0, 0, 0, 0, 0};
-  for (int k = 0; k < 6; ++k) csum[k] = nsum[k] = glm::vec3(0.0f);
-  glm::vec3 call(0.0f), nall(0.0f);
+  // Least squares: the control points C_k that best reproduce each sample through
+  // the blend the renderer uses, c(d) = sum_k w_k(d) C_k, plus a small pull toward
+  // the weighted average of each slot (the paper's estimate), which also fixes
+  // slots no sample saw. The paper averaged; least squares halves the error where
+  // neighbouring slots overlap (ShaderFitTest).
+  double ata[6][6] = {};
+  glm::dvec3 atc[6], atn[6], avgC[6], avgN[6];
+  double wsum[6] = {0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < 6; ++k) atc[k] = atn[k] = avgC[k] = avgN[k] = glm::dvec3(0.0);
+  glm::dvec3 call(0.0), nall(0.0);
   for (std::size_t i = 0; i < n; ++i) {
     int slot[3];
     float w[3];
     k2Weights(vec(s[i]->d), slot, w);
+    const glm::dvec3 c(vec(s[i]->c)), o(vec(s[i]->o));
     for (int a = 0; a < 3; ++a) {
-      csum[slot[a]] += w[a] * vec(s[i]->c);
-      nsum[slot[a]] += w[a] * vec(s[i]->o);
+      for (int b = 0; b < 3; ++b) ata[slot[a]][slot[b]] += double(w[a]) * w[b];
+      atc[slot[a]] += double(w[a]) * c;
+      atn[slot[a]] += double(w[a]) * o;
+      avgC[slot[a]] += double(w[a]) * c;
+      avgN[slot[a]] += double(w[a]) * o;
       wsum[slot[a]] += w[a];
     }
-    call += vec(s[i]->c);
-    nall += vec(s[i]->o);
+    call += c;
+    nall += o;
   }
-  call /= float(n);
+  call /= double(n);
+  // Priors: the slot's weighted average, or the overall look for unseen slots.
+  const double lambda = 1e-3 * std::max(1.0, double(n) / 6.0);
+  for (int k = 0; k < 6; ++k) {
+    glm::dvec3 axis(0.0);
+    axis[k / 2] = (k & 1) ? -1.0 : 1.0;  // the viewing direction of this slot
+    glm::dvec3 pc = call, pn;
+    if (wsum[k] > 1e-6) {
+      pc = avgC[k] / wsum[k];
+      pn = avgN[k];
+    } else {
+      pn = nall;
+    }
+    const double pl = glm::length(pn);
+    pn = pl > 1e-12 ? pn / pl : -axis;
+    if (glm::dot(pn, axis) >= 0.0) pn = -axis;  // a slot's normal faces its viewer
+    avgC[k] = pc;
+    avgN[k] = pn;
+    ata[k][k] += lambda;
+    atc[k] += lambda * pc;
+    atn[k] += lambda * pn;
+  }
+  // Solve (A^T A + lambda I) X = A^T b by Gaussian elimination with pivoting.
+  double m[6][6];
+  glm::dvec3 bc[6], bn[6];
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) m[r][c] = ata[r][c];
+    bc[r] = atc[r];
+    bn[r] = atn[r];
+  }
+  for (int col = 0; col < 6; ++col) {
+    int piv = col;
+    for (int r = col + 1; r < 6; ++r)
+      if (std::fabs(m[r][col]) > std::fabs(m[piv][col])) piv = r;
+    if (piv != col) {
+      for (int c = 0; c < 6; ++c) std::swap(m[col][c], m[piv][c]);
+      std::swap(bc[col], bc[piv]);
+      std::swap(bn[col], bn[piv]);
+    }
+    const double inv = 1.0 / m[col][col];
+    for (int r = col + 1; r < 6; ++r) {
+      const double f = m[r][col] * inv;
+      if (f == 0.0) continue;
+      for (int c = col; c < 6; ++c) m[r][c] -= f * m[col][c];
+      bc[r] -= f * bc[col];
+      bn[r] -= f * bn[col];
+    }
+  }
+  glm::dvec3 xc[6], xn[6];
+  for (int r = 5; r >= 0; --r) {
+    glm::dvec3 sc = bc[r], sn = bn[r];
+    for (int c = r + 1; c < 6; ++c) {
+      sc -= m[r][c] * xc[c];
+      sn -= m[r][c] * xn[c];
+    }
+    xc[r] = sc / m[r][r];
+    xn[r] = sn / m[r][r];
+  }
   K2Shader k;
   for (int slot = 0; slot < 6; ++slot) {
+    glm::vec3 c(glm::clamp(xc[slot], glm::dvec3(0.0), glm::dvec3(1.0)));
+    if (!std::isfinite(c.r + c.g + c.b)) c = glm::vec3(avgC[slot]);
+    k.color[slot] = c;
     glm::vec3 axis(0.0f);
-    axis[slot / 2] = (slot & 1) ? -1.0f : 1.0f;  // the viewing direction of this slot
-    if (wsum[slot] > 1e-4f) {
-      k.color[slot] = csum[slot] / wsum[slot];
-      k.normal[slot] = safeNormalize(nsum[slot], -axis);
-    } else {
-      // Never seen from here: the overall look, turned to face such a viewer.
-      k.color[slot] = call;
-      const glm::vec3 m = safeNormalize(nall, -axis);
-      k.normal[slot] = glm::dot(m, axis) < 0.0f ? m : -axis;
-    }
+    axis[slot / 2] = (slot & 1) ? -1.0f : 1.0f;
+    glm::vec3 nn = safeNormalize(glm::vec3(xn[slot]), glm::vec3(avgN[slot]));
+    if (glm::dot(nn, axis) > 0.0f) nn = glm::vec3(avgN[slot]);
+    k.normal[slot] = nn;
   }
   return k;
 }
@@ -217,7 +281,8 @@ VoxelFit fitVoxel(const Sample* samples, std::size_t n, const std::vector<glm::v
   fit.error[1] = shaderError(1, b, c, testSet.data(), testSet.size(), lights) * norm;
   fit.error[2] = shaderError(2, a, c, testSet.data(), testSet.size(), lights) * norm;
   const int bestK1 = fit.error[1] < fit.error[0] ? 1 : 0;
-  fit.cls = fit.error[2] < opt.k2Advantage * fit.error[bestK1] ? 2 : bestK1;
+  // K2 must win clearly: by a margin, and by more than noise when both are ~exact.
+  fit.cls = fit.error[2] < opt.k2Advantage * fit.error[bestK1] && fit.error[bestK1] - fit.error[2] > 1e-6 ? 2 : bestK1;
   // The kept shader is refitted on every sample: the split was only for choosing.
   thread_local std::vector<const Sample*> all;
   all.resize(n);

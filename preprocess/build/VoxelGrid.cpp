@@ -23,7 +23,7 @@ VoxelGrid VoxelGrid::fit(const Aabb& box, std::uint32_t target) {
     return g;
   }
   // The count falls as the side grows: bisect for the smallest side within budget.
-  double lo = longest / std::max(2.0, std::cbrt(double(target)) * 8.0), hi = longest;
+  double lo = longest / double(target), hi = longest;  // a line of target cubes at the finest
   if (countFor(e, lo) <= target) hi = lo;
   for (int it = 0; it < 64 && hi - lo > 1e-12 * longest; ++it) {
     const double mid = 0.5 * (lo + hi);

@@ -19,14 +19,24 @@
 namespace fv {
 namespace {
 
+// The hull of a 2M-triangle model; larger models get a larger hull (by the cube
+// root of the triangle count), so parts keep their size and density, as more parts
+// of a bigger machine would, rather than crowding one hull ever tighter.
 constexpr double kHullLength = 200.0;
 constexpr double kHullRadius = 12.0;
+constexpr double kReferenceTriangles = 2e6;
 constexpr double kPi = glm::pi<double>();
 
 class Assembler {
  public:
   Assembler(MeshBuilder& out, std::uint64_t target, std::uint64_t seed)
-      : mOut(out), mTarget(target), mRng(seed, 0xA55E) {}
+      : mOut(out), mTarget(target), mRng(seed, 0xA55E) {
+    const double scale = std::max(0.6, std::cbrt(static_cast<double>(target) / kReferenceTriangles));
+    mLength = kHullLength * scale;
+    mRadius = kHullRadius * scale;
+  }
+  double length() const { return mLength; }
+  double radius() const { return mRadius; }
 
   std::uint64_t emitted() const { return mFaces; }
   std::uint64_t left() const { return mTarget > mFaces ? mTarget - mFaces : 0; }
@@ -40,12 +50,12 @@ class Assembler {
 
   // Random point inside the hull, away from the skin.
   glm::dvec3 insidePoint(double margin = 1.0) {
-    const double r = (kHullRadius - margin) * std::sqrt(mRng.uniformD());
+    const double r = (mRadius - margin) * std::sqrt(mRng.uniformD());
     const double a = mRng.uniformD(0, 2 * kPi);
-    return {mRng.uniformD(0.02, 0.98) * kHullLength, r * std::cos(a), r * std::sin(a)};
+    return {mRng.uniformD(0.02, 0.98) * mLength, r * std::cos(a), r * std::sin(a)};
   }
-  static bool inside(const glm::dvec3& p, double margin) {
-    return p.x > 0 && p.x < kHullLength && p.y * p.y + p.z * p.z < (kHullRadius - margin) * (kHullRadius - margin);
+  bool inside(const glm::dvec3& p, double margin) const {
+    return p.x > 0 && p.x < mLength && p.y * p.y + p.z * p.z < (mRadius - margin) * (mRadius - margin);
   }
 
   // Triangles a tube of `points` rings and `sides` sides takes (open ends).
@@ -188,6 +198,7 @@ class Assembler {
   std::uint64_t mTarget;
   std::uint64_t mFaces = 0;
   Rng mRng;
+  double mLength = kHullLength, mRadius = kHullRadius;
 };
 
 glm::dvec3 randomUnit(Rng& r) {
@@ -202,44 +213,52 @@ void buildHull(Assembler& as, std::uint64_t budget) {
   // Skin: curved panels between frames, one part each, with a cutaway over the
   // front top so the interior shows from outside (and hides from everywhere else).
   const std::uint64_t skinBudget = budget * 6 / 10;
-  const int bays = 16, sectors = 12;
+  // Bays and sectors grow with the budget, so a small model keeps a small hull.
+  const int bays = std::clamp(static_cast<int>(budget / 3000), 2, 16), sectors = std::clamp(static_cast<int>(budget / 4000), 4, 12);
   const int cells = std::max(1, static_cast<int>(std::sqrt(double(skinBudget) / (2.0 * bays * sectors))));
   const std::uint32_t skinColor = as.color(skin);
   for (int b = 0; b < bays; ++b)
     for (int sc = 0; sc < sectors; ++sc) {
-      const double x0 = kHullLength * b / bays, x1 = kHullLength * (b + 1) / bays;
+      const double x0 = as.length() * b / bays, x1 = as.length() * (b + 1) / bays;
       const double a0 = 2 * kPi * sc / sectors, a1 = 2 * kPi * (sc + 1) / sectors;
       const double mid = 0.5 * (a0 + a1);
       if (b < bays * 45 / 100 && mid > kPi * 0.25 && mid < kPi * 0.8) continue;  // the cutaway
-      as.panel(x0, x1, a0, a1, kHullRadius, cells, cells, skinColor);
+      as.panel(x0, x1, a0, a1, as.radius(), cells, cells, skinColor);
     }
   // Frames: rings of rectangular-ish section (tubes with 4 sides).
   const std::uint64_t frameBudget = budget * 35 / 100;
   const int frameSegments = std::clamp(sides / 2, 12, 128);
   const int frames = std::max(1, static_cast<int>(frameBudget / Assembler::tubeTriangles(frameSegments + 1, 4)));
   for (int f = 0; f < frames; ++f) {
-    const double x = kHullLength * (f + 0.5) / frames;
+    const double x = as.length() * (f + 0.5) / frames;
     std::vector<glm::dvec3> ring;
     for (int s = 0; s <= frameSegments; ++s) {
       const double a = 2 * kPi * s / frameSegments;
-      ring.push_back({x, (kHullRadius - 0.35) * std::cos(a), (kHullRadius - 0.35) * std::sin(a)});
+      ring.push_back({x, (as.radius() - 0.35) * std::cos(a), (as.radius() - 0.35) * std::sin(a)});
     }
     as.tube(ring, 0.3, 4, as.color(frame));
   }
-  // Stringers: long thin boxes along the skin.
-  const int stringers = std::clamp(static_cast<int>(budget * 15 / 100 / 12), 1, 48);
+  // Stringers: thin boxes along the skin, one per bay.
+  const int stringers = std::clamp(static_cast<int>(budget * 15 / 100 / (12 * bays)), 1, 48);
   for (int s = 0; s < stringers; ++s) {
     const double a = 2 * kPi * (s + 0.5) / stringers;
     if (a > kPi * 0.25 && a < kPi * 0.8) continue;  // none across the cutaway
     const glm::dvec3 radial(0, std::cos(a), std::sin(a));
     const glm::dvec3 ax[3] = {{1, 0, 0}, radial, glm::cross(glm::dvec3(1, 0, 0), radial)};
-    as.box(glm::dvec3(kHullLength * 0.5, 0, 0) + radial * (kHullRadius - 0.2), ax,
-           {kHullLength * 0.5, 0.15, 0.05}, as.color(frame));
+    const std::uint32_t c = as.color(frame);
+    for (int b = 0; b < bays; ++b)
+      as.box(glm::dvec3(as.length() * (b + 0.5) / bays, 0, 0) + radial * (as.radius() - 0.2), ax,
+             {as.length() * 0.5 / bays, 0.15, 0.05}, c);
   }
-  // A cabin floor plate, the biggest occluder inside.
+  // The cabin floor, the biggest occluder inside: a grid of panels.
   const glm::dvec3 ax[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  as.box({kHullLength * 0.5, 0, -kHullRadius * 0.35}, ax, {kHullLength * 0.49, kHullRadius * 0.9, 0.08},
-         as.color({{0.45f, 0.42f, 0.38f}}));
+  const std::uint32_t floorColor = as.color({{0.45f, 0.42f, 0.38f}});
+  const int panelsX = std::clamp(static_cast<int>(budget / 2500), 1, 32), panelsY = std::clamp(panelsX / 5, 1, 6);
+  const double px = as.length() * 0.98 / panelsX, py = as.radius() * 1.8 / panelsY;
+  for (int i = 0; i < panelsX; ++i)
+    for (int j = 0; j < panelsY; ++j)
+      as.box({as.length() * 0.01 + px * (i + 0.5), -as.radius() * 0.9 + py * (j + 0.5), -as.radius() * 0.35}, ax,
+             {px * 0.5, py * 0.5, 0.08}, floorColor);
 }
 
 // Pipes routed mostly along the fuselage, with rounded 90-degree bends.
@@ -252,22 +271,27 @@ void buildPipes(Assembler& as, std::uint64_t budget) {
     const double radius = r.uniformD(0.08, 0.6);
     const int sides = radius > 0.3 ? 16 : (radius > 0.15 ? 12 : 8);
     std::vector<glm::dvec3> corners = {as.insidePoint(1.5)};
-    glm::dvec3 dir(r.uniform() < 0.5 ? 1 : -1, 0, 0);
+    int lastAxis = -1;  // axis of the last segment laid: never run back along it
+    int axis = 0;
+    double sign = r.uniform() < 0.5 ? 1 : -1;
     const int turns = 2 + static_cast<int>(r.below(6));
     for (int t = 0; t < turns; ++t) {
       for (int tries = 0; tries < 8; ++tries) {
-        const double len = r.uniformD(4.0, dir.x != 0 ? 45.0 : 10.0);
+        glm::dvec3 dir(0.0);
+        dir[axis] = sign;
+        const double len = r.uniformD(4.0, axis == 0 ? 45.0 : 10.0);
         const glm::dvec3 next = corners.back() + dir * len;
-        if (Assembler::inside(next, 1.0)) {
+        if (as.inside(next, 1.0)) {
           corners.push_back(next);
+          lastAxis = axis;
           break;
         }
-        dir = -dir;
+        sign = -sign;
       }
-      // Turn: perpendicular axis, mostly staying along x.
-      const int ax = dir.x != 0 ? 1 + static_cast<int>(r.below(2)) : 0;
-      dir = glm::dvec3(0);
-      dir[ax] = r.uniform() < 0.5 ? 1 : -1;
+      // Turn to a perpendicular axis, mostly staying along x.
+      const int from = lastAxis < 0 ? axis : lastAxis;
+      axis = from != 0 ? 0 : 1 + static_cast<int>(r.below(2));
+      sign = r.uniform() < 0.5 ? 1 : -1;
     }
     if (corners.size() < 2) continue;
     // Round every corner with an arc of bend radius 3r.
@@ -284,10 +308,11 @@ void buildPipes(Assembler& as, std::uint64_t budget) {
       }
     }
     path.push_back(corners.back());
-    // Straight runs get intermediate rings so long pipes split cleanly across nodes.
+    // Straight runs get a ring every two units, as a CAD tessellator's chord limit
+    // would: long pipes then cross node boundaries with short triangles.
     std::vector<glm::dvec3> fine = {path[0]};
     for (std::size_t k = 1; k < path.size(); ++k) {
-      const int pieces = std::max(1, static_cast<int>(glm::length(path[k] - path[k - 1]) / 6.0));
+      const int pieces = std::max(1, static_cast<int>(glm::length(path[k] - path[k - 1]) / 2.0));
       for (int s = 1; s <= pieces; ++s) fine.push_back(path[k - 1] + (path[k] - path[k - 1]) * (double(s) / pieces));
     }
     if (as.emitted() + Assembler::tubeTriangles(fine.size(), sides) > stop) break;
@@ -308,9 +333,9 @@ void buildWires(Assembler& as, std::uint64_t budget) {
     const int n = 4 + static_cast<int>(r.below(5));
     for (int k = 1; k < n; ++k) {
       glm::dvec3 p = ctrl.back() + glm::dvec3(r.uniformD(-25, 25), r.uniformD(-4, 4), r.uniformD(-4, 4));
-      for (int tries = 0; tries < 6 && !Assembler::inside(p, 1.2); ++tries)
+      for (int tries = 0; tries < 6 && !as.inside(p, 1.2); ++tries)
         p = ctrl.back() + glm::dvec3(r.uniformD(-25, 25), r.uniformD(-4, 4), r.uniformD(-4, 4));
-      if (Assembler::inside(p, 1.2)) ctrl.push_back(p);
+      if (as.inside(p, 1.2)) ctrl.push_back(p);
     }
     if (ctrl.size() < 2) continue;
     std::vector<glm::dvec3> axis;
@@ -393,11 +418,11 @@ void buildSlivers(Assembler& as) {
     const glm::dvec3 dir = glm::normalize(glm::dvec3(r.uniformD(-1, 1) * 3, r.uniformD(-1, 1), r.uniformD(-1, 1)));
     double len = r.uniformD(5.0, 25.0);
     glm::dvec3 b = a + dir * len;
-    for (int tries = 0; tries < 6 && !Assembler::inside(b, 0.5); ++tries) {
+    for (int tries = 0; tries < 6 && !as.inside(b, 0.5); ++tries) {
       len *= 0.7;
       b = a + ((tries & 1) ? dir : -dir) * len;
     }
-    if (!Assembler::inside(b, 0.5)) continue;
+    if (!as.inside(b, 0.5)) continue;
     const glm::dvec3 side = glm::normalize(glm::cross(dir, randomUnit(r)));
     const double width = len * r.uniformD(0.6e-4, 1.5e-4);
     if (as.left() >= 2) as.ribbon(a, b, width, side, as.color(palette));

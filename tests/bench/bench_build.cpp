@@ -1,0 +1,67 @@
+// bench_build [--triangles N] [--kinds assembly,isosurface] [--threads T] [--occlusion-comparison]
+// Build throughput at the paper's parameters (leaf 8192, 16384 voxels, 262144 rays,
+// theta-max 0.5): generates each model with fv-gen's library, builds it, and prints
+// input triangles/s per core, where the time goes, bytes per million vertices and
+// peak RSS. With --occlusion-comparison it also builds with --no-occlusion and
+// prints the fraction of voxels environment occlusion removed (paper: 25%
+// isosurface, 43% Boeing 777).
+
+#include "../support/TestUtil.h"
+
+#include <fv/build/ForestBuilder.h>
+#include <fv/gen/Generators.h>
+#include <fv/gen/PlyWriter.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <sstream>
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_build: forest construction throughput"};
+  std::uint64_t triangles = 2000000;
+  std::string kinds = "assembly,isosurface";
+  int threads = 0;
+  bool comparison = false;
+  app.add_option("--triangles", triangles);
+  app.add_option("--kinds", kinds);
+  app.add_option("--threads", threads);
+  app.add_flag("--occlusion-comparison", comparison);
+  CLI11_PARSE(app, argc, argv);
+  fv::test::ScratchDir dir("fvbench");
+  std::printf("%-11s %9s %8s %12s %7s %8s %6s %9s %8s %7s %8s %9s\n", "model", "triangles", "seconds", "tris/s/core",
+              "MB/Mv", "peak MB", "bsp%", "sampling%", "fitting%", "leaves%", "writing%", "occl.rm%");
+  std::stringstream ks(kinds);
+  for (std::string kind; std::getline(ks, kind, ',');) {
+    const auto ply = dir / (kind + ".ply");
+    {
+      fv::PlyWriter w(ply, {});
+      fv::GenOptions g;
+      g.triangles = triangles;
+      fv::generate(kind, g, w);
+      w.finish();
+    }
+    fv::ForestBuildOptions o;
+    o.threads = threads;
+    const nlohmann::json r = fv::buildForest({ply}, dir / (kind + ".fvf"), o);
+    double removed = -1;
+    if (comparison) {
+      fv::ForestBuildOptions n = o;
+      n.params.occlusion = false;
+      const nlohmann::json rn = fv::buildForest({ply}, dir / (kind + "-noocc.fvf"), n);
+      const double with = r["voxels"]["total"].get<double>(), without = rn["voxels"]["total"].get<double>();
+      removed = without > 0 ? 100.0 * (1.0 - with / without) : 0.0;
+    }
+    double total = 0;
+    for (const char* p : {"bsp", "sampling", "fitting", "leaves", "writing"}) total += r["node_seconds"][p].get<double>();
+    auto share = [&](const char* p) { return total > 0 ? 100.0 * r["node_seconds"][p].get<double>() / total : 0.0; };
+    std::printf("%-11s %9llu %8.1f %12.0f %7.1f %8.0f %6.1f %9.1f %8.1f %7.1f %8.1f %9s\n", kind.c_str(),
+                static_cast<unsigned long long>(triangles), r["seconds"]["total"].get<double>(),
+                r["input_triangles_per_second_per_core"].get<double>(), r["mb_per_million_input_vertices"].get<double>(),
+                r["peak_rss_bytes"].get<double>() / 1e6, share("bsp"), share("sampling"), share("fitting"),
+                share("leaves"), share("writing"), removed < 0 ? "-" : std::to_string(int(removed + 0.5)).c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}

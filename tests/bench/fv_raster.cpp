@@ -1,0 +1,74 @@
+// fv-raster FOREST -o OUT.png [--tolerance T | --level L] [--classes] [view options]
+// CPU rendering of a forest's cut, for inspecting builds without GL.
+
+#include "../support/ForestRasterizer.h"
+#include "../support/RayCastReference.h"
+
+#include <fv/image/ImageMetrics.h>
+#include <fv/stage/InputFormat.h>
+
+#include <fv/core/ProcessStats.h>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+int main(int argc, char** argv) {
+  CLI::App app{"fv-raster: CPU rendering of a forest's cut"};
+  std::string forest, output;
+  double azimuth = 35, elevation = 25, distance = 1, fov = 50, tolerance = 1;
+  int width = 1024, height = 768, level = -1;
+  bool classes = false;
+  std::string model;
+  int supersample = 4;
+  std::vector<double> eye, target;
+  app.add_option("forest", forest)->required();
+  app.add_option("-o,--output", output)->required();
+  app.add_option("--tolerance", tolerance, "pixels");
+  app.add_option("--level", level, "draw this level instead of a tolerance cut");
+  app.add_flag("--classes", classes, "primitive classes: red K2, yellow K1, white triangles");
+  int only = -1;
+  app.add_option("--only-class", only, "draw only voxels of class 0 (K1a), 1 (K1b) or 2 (K2)");
+  app.add_option("--azimuth", azimuth);
+  app.add_option("--elevation", elevation);
+  app.add_option("--distance", distance);
+  app.add_option("--fov", fov);
+  app.add_option("--eye", eye)->expected(3);
+  app.add_option("--target", target)->expected(3);
+  app.add_option("--width", width);
+  app.add_option("--height", height);
+  app.add_option("--compare", model, "also render MODEL with Embree (S x S rays per pixel) and print the image error");
+  app.add_option("--supersample", supersample, "reference rays per pixel side");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const fv::LocalForest f = fv::openLocalForest(forest);
+    fv::View v = fv::framingView(f.manifest.boundsMin, f.manifest.boundsMax, azimuth, elevation, width, height, fov, distance);
+    if (!eye.empty()) v.eye = {eye[0], eye[1], eye[2]};
+    if (!target.empty()) v.target = {target[0], target[1], target[2]};
+    fv::RasterOptions o;
+    o.tolerancePx = tolerance;
+    o.level = level;
+    o.classColors = classes;
+    o.onlyClass = only;
+    fv::RasterStats st;
+    const double t0 = fv::wallSeconds();
+    const fv::Image img = fv::rasterizeForest(f, v, fv::Lighting{}, o, &st);
+    fv::writePng(output, img);
+    if (!model.empty()) {
+      fv::MemorySoup soup;
+      fv::Stager stager(soup);
+      fv::stageInput(model, stager);
+      fv::RayCastReference ref(soup.triangles, soup.origin());
+      const fv::Image truth = ref.render(v, fv::Lighting{}, supersample);
+      const fv::ImageError e = fv::compareImages(img, truth);
+      std::printf("vs %s: PSNR %.2f dB, SSIM %.4f, coverage error %.4f\n", model.c_str(), e.psnr, e.ssim, e.coverageError);
+    }
+    std::printf("%s: %llu nodes, %llu voxels, %llu triangles, %.2f s\n", output.c_str(),
+                static_cast<unsigned long long>(st.nodes), static_cast<unsigned long long>(st.voxels),
+                static_cast<unsigned long long>(st.triangles), fv::wallSeconds() - t0);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fv-raster: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,390 @@
+// Forest construction end to end: fv-build's pipeline in process and on the command
+// line, fv-info --verify, determinism, occlusion, offsets, cancellation, replacement.
+
+#include "../support/PlyFixture.h"
+#include "../support/TestUtil.h"
+
+#include <fv/build/ForestBuilder.h>
+#include <fv/core/Error.h>
+#include <fv/format/ForestFiles.h>
+#include <fv/format/LeafGrid.h>
+#include <fv/format/PayloadCodec.h>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+extern char** environ;
+
+using fv::test::runTool;
+namespace fs = std::filesystem;
+
+namespace {
+
+fv::ForestBuildOptions smallOptions() {
+  fv::ForestBuildOptions o;
+  o.params.leafTris = 256;
+  o.params.voxels = 512;
+  o.params.rays = 4096;
+  o.threads = 2;
+  return o;
+}
+
+// A UV sphere (closed, outward) into a fixture.
+void addSphere(fv::test::PlyFixture& f, glm::dvec3 c, double r, int rings, int segs, std::uint8_t red) {
+  const auto base = static_cast<std::int64_t>(f.vertices.size());
+  for (int i = 0; i <= rings; ++i)
+    for (int j = 0; j < segs; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segs;
+      const glm::dvec3 n(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      const glm::dvec3 p = c + r * n;
+      f.vertices.push_back({p.x, p.y, p.z, float(n.x), float(n.y), float(n.z), red, 80, 80});
+    }
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segs; ++j) {
+      const std::int64_t a = base + i * segs + j, b = base + i * segs + (j + 1) % segs, c2 = a + segs,
+                         d = b + segs;
+      if (i > 0) f.faces.push_back({a, d, b});
+      if (i + 1 < rings) f.faces.push_back({a, c2, d});
+    }
+}
+
+// A closed box shell of half size h around the origin, subdivided n x n per face, facing in.
+void addShell(fv::test::PlyFixture& f, double h, int n) {
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = -1; side <= 1; side += 2) {
+      const auto base = static_cast<std::int64_t>(f.vertices.size());
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) {
+          glm::dvec3 p(0.0);
+          p[axis] = side * h;
+          p[u] = -h + 2 * h * i / n;
+          p[v] = -h + 2 * h * j / n;
+          glm::vec3 nn(0.0f);
+          nn[axis] = float(-side);
+          f.vertices.push_back({p.x, p.y, p.z, nn.x, nn.y, nn.z, 200, 200, 200});
+        }
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const std::int64_t a = base + i * (n + 1) + j, b = a + 1, c = a + (n + 1), d = c + 1;
+          f.faces.push_back({a, b, d});
+          f.faces.push_back({a, d, c});
+        }
+    }
+}
+
+fs::path writePly(const fv::test::ScratchDir& d, const std::string& name, const fv::test::PlyFixture& f) {
+  fv::test::writeFile(d / name, f.build());
+  return d / name;
+}
+
+fs::path generate(const fv::test::ScratchDir& d, const std::string& kind, int tris, const std::string& extra = "") {
+  const auto p = d / (kind + std::to_string(tris) + ".ply");
+  std::vector<std::string> args = {kind, "--triangles", std::to_string(tris), "-o", p.string(), "-q"};
+  if (!extra.empty()) {
+    args.push_back("--offset");
+    args.push_back(extra);
+    args.push_back("0");
+    args.push_back("0");
+  }
+  EXPECT_EQ(runTool("fv-gen", args).status, 0);
+  return p;
+}
+
+std::string verifyError(const fs::path& dir) {
+  try {
+    fv::verifyLocalForest(dir);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ForestBuild, BuildsVerifiesAndIsTheSameForAnyThreadCount) {
+  fv::test::ScratchDir d;
+  const auto ply = generate(d, "assembly", 30000);
+  auto o = smallOptions();
+  o.threads = 1;
+  fv::buildForest({ply}, d / "t1.fvf", o);
+  o.threads = 2;
+  const nlohmann::json r = fv::buildForest({ply}, d / "t2.fvf", o);
+  EXPECT_EQ(verifyError(d / "t1.fvf"), "");
+  EXPECT_EQ(verifyError(d / "t2.fvf"), "");
+  for (const char* f : {"forest.json", "tree-0.idx", "tree-0.dat"})
+    EXPECT_EQ(fv::test::readFile(d / "t1.fvf" / f), fv::test::readFile(d / "t2.fvf" / f)) << f;
+  EXPECT_EQ(r["triangles_kept"].get<int>(), 30000);
+  EXPECT_GT(r["voxels"]["total"].get<int>(), 0);
+  EXPECT_GT(r["leaves"].get<int>(), 30000 / 256 / 2);
+  for (const char* k : {"staging", "chunking", "trees", "total"}) EXPECT_TRUE(r["seconds"].contains(k)) << k;
+  for (const char* k : {"bsp", "sampling", "fitting", "leaves", "writing"}) EXPECT_TRUE(r["node_seconds"].contains(k)) << k;
+  EXPECT_GT(r["mb_per_million_input_vertices"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(d / "t2.fvf" / "build.json"));
+  // Nothing is left beside the forest.
+  for (const auto& e : fs::directory_iterator(d.path()))
+    EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
+}
+
+TEST(ForestBuild, VerifyCatchesEverySingleFlippedByte) {
+  fv::test::ScratchDir d;
+  fv::test::PlyFixture f;
+  addSphere(f, {0, 0, 0}, 1.0, 24, 48, 200);
+  const auto ply = writePly(d, "s.ply", f);
+  auto o = smallOptions();
+  o.params.leafTris = 400;
+  fv::buildForest({ply}, d / "f.fvf", o);
+  ASSERT_EQ(verifyError(d / "f.fvf"), "");
+  int checked = 0;
+  for (const char* name : {"forest.json", "tree-0.idx", "tree-0.dat"}) {
+    const fs::path p = d / "f.fvf" / name;
+    const std::string good = fv::test::readFile(p);
+    // Every byte of the manifest and the index; a stride over the data (all of its
+    // bytes are covered by a header or payload checksum, see TreeIndex.cpp).
+    const std::size_t stride = std::string(name) == "tree-0.dat" ? 7 : 1;
+    for (std::size_t i = 0; i < good.size(); i += stride)
+      for (unsigned char mask : {0x01, 0x80}) {
+        std::string bad = good;
+        bad[i] = static_cast<char>(bad[i] ^ mask);
+        fv::test::writeFile(p, bad);
+        EXPECT_NE(verifyError(d / "f.fvf"), "") << name << " byte " << i << " mask " << int(mask);
+        ++checked;
+      }
+    fv::test::writeFile(p, good);
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_EQ(verifyError(d / "f.fvf"), "");
+}
+
+TEST(ForestBuild, FvInfoVerifyNamesTheBadNode) {
+  fv::test::ScratchDir d;
+  fv::test::PlyFixture f;
+  addSphere(f, {0, 0, 0}, 1.0, 16, 32, 100);
+  const auto ply = writePly(d, "s.ply", f);
+  const auto b = runTool("fv-build", {ply.string(), "-o", (d / "f.fvf").string(), "-q", "--leaf-tris", "100",
+                                      "--voxels", "256", "--rays", "2048"});
+  ASSERT_EQ(b.status, 0) << b.err;
+  auto ok = runTool("fv-info", {(d / "f.fvf").string(), "--verify"});
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.out.find("verify    ok"), std::string::npos);
+  auto js = runTool("fv-info", {(d / "f.fvf").string(), "--json"});
+  EXPECT_EQ(nlohmann::json::parse(js.out)["trees"].get<int>(), 1);
+  // Damage the last payload.
+  const fs::path dat = d / "f.fvf" / "tree-0.dat";
+  std::string bytes = fv::test::readFile(dat);
+  bytes[bytes.size() - 9] ^= 0x10;
+  fv::test::writeFile(dat, bytes);
+  auto bad = runTool("fv-info", {(d / "f.fvf").string(), "--verify"});
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("node"), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.err.find('\n'), bad.err.size() - 1);
+}
+
+TEST(ForestBuild, OccluderRemovesTheVoxelsOfWhatItHides) {
+  fv::test::ScratchDir d;
+  fv::test::PlyFixture f;
+  addShell(f, 6.0, 24);
+  addSphere(f, {0.5, -0.3, 0.2}, 1.5, 40, 80, 250);
+  const auto ply = writePly(d, "hidden.ply", f);
+  auto o = smallOptions();
+  o.params.leafTris = 300;
+  o.measureOcclusion = true;
+  const nlohmann::json withOcc = fv::buildForest({ply}, d / "occ.fvf", o);
+  o.params.occlusion = false;
+  const nlohmann::json without = fv::buildForest({ply}, d / "noocc.fvf", o);
+  // Voxels of inner nodes lying inside the shell: none when occlusion counts.
+  auto hiddenVoxels = [](const fs::path& dir) {
+    const fv::LocalForest forest = fv::openLocalForest(dir);
+    std::uint64_t n = 0;
+    const auto& t = forest.trees[0];
+    const glm::dvec3 origin(t.header.origin[0], t.header.origin[1], t.header.origin[2]);
+    for (const auto& r : t.nodes) {
+      if (r.flags & fv::kNodeLeaf) continue;
+      const glm::dvec3 lo = origin + glm::dvec3(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
+      const glm::dvec3 hi = origin + glm::dvec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]);
+      if (glm::all(glm::greaterThan(lo, glm::dvec3(-5.5))) && glm::all(glm::lessThan(hi, glm::dvec3(5.5))))
+        n += r.count[0] + r.count[1] + r.count[2];
+    }
+    return n;
+  };
+  EXPECT_EQ(hiddenVoxels(d / "occ.fvf"), 0u);
+  EXPECT_GT(hiddenVoxels(d / "noocc.fvf"), 200u);
+  EXPECT_LT(withOcc["voxels"]["total"].get<double>(), without["voxels"]["total"].get<double>());
+  EXPECT_GT(withOcc["voxels_removed_by_occlusion"].get<double>(), 200.0);
+}
+
+TEST(ForestBuild, OffsetModelKeepsTheSameRelativeQuantizationError) {
+  fv::test::ScratchDir d;
+  fv::test::PlyFixture f;
+  f.doublePositions = true;
+  addSphere(f, {0, 0, 0}, 3.0, 30, 60, 120);
+  fv::test::PlyFixture far = f;
+  for (auto& v : far.vertices) v.x += 1e7, v.z -= 3e6;
+  const auto o = smallOptions();
+  fv::buildForest({writePly(d, "near.ply", f)}, d / "near.fvf", o);
+  fv::buildForest({writePly(d, "far.ply", far)}, d / "far.fvf", o);
+  // Worst distance of a leaf vertex from the true sphere, relative to its radius.
+  auto worst = [](const fs::path& dir, glm::dvec3 centre) {
+    const fv::LocalForest forest = fv::openLocalForest(dir);
+    double err = 0;
+    std::vector<std::uint8_t> buf;
+    const auto& t = forest.trees[0];
+    const glm::dvec3 origin(t.header.origin[0], t.header.origin[1], t.header.origin[2]);
+    for (std::uint32_t i = 0; i < t.nodes.size(); ++i) {
+      if (!(t.nodes[i].flags & fv::kNodeLeaf)) continue;
+      EXPECT_EQ(fv::readLocalPayload(forest, 0, i, buf), "");
+      fv::LeafView v;
+      fv::validateLeafPayload(t.nodes[i], buf.data(), buf.size(), &v);
+      for (std::uint32_t k = 0; k < v.vertexCount; ++k) {
+        std::uint64_t q;
+        std::memcpy(&q, buf.data() + v.positionsOffset + k * 8, 8);
+        // Clipped vertices lie on chords, inside the sphere: only outward errors count.
+        const double r = glm::length(origin + fv::unpackLeafPosition(q, t.header.quantStep) - centre);
+        err = std::max(err, r - 3.0);
+      }
+    }
+    return err / 3.0;
+  };
+  const double nearErr = worst(d / "near.fvf", {0, 0, 0}), farErr = worst(d / "far.fvf", {1e7, 0, -3e6});
+  EXPECT_LT(nearErr, 1e-5);
+  EXPECT_LT(farErr, 1e-5);
+  EXPECT_NEAR(farErr, nearErr, 0.1 * nearErr + 1e-7);
+}
+
+TEST(ForestBuild, CancelLeavesNothing) {
+  fv::test::ScratchDir d;
+  const auto ply = generate(d, "scan", 20000);
+  std::atomic<bool> cancel{true};
+  auto o = smallOptions();
+  o.cancel = &cancel;
+  EXPECT_THROW(fv::buildForest({ply}, d / "c.fvf", o), fv::BuildCancelled);
+  EXPECT_FALSE(fs::exists(d / "c.fvf"));
+  for (const auto& e : fs::directory_iterator(d.path()))
+    EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
+}
+
+TEST(ForestBuild, ReplacesAForestAtomicallyButNeverOtherData) {
+  fv::test::ScratchDir d;
+  const auto a = generate(d, "scan", 5000), b = generate(d, "isosurface", 5000);
+  const auto o = smallOptions();
+  fv::buildForest({a}, d / "x.fvf", o);
+  fv::buildForest({b}, d / "x.fvf", o);
+  EXPECT_NE(fv::readManifest(d / "x.fvf").sources[0].path.find("isosurface"), std::string::npos);
+  EXPECT_EQ(verifyError(d / "x.fvf"), "");
+  fs::create_directories(d / "mine");
+  fv::test::writeFile(d / "mine" / "thesis.tex", "precious");
+  EXPECT_THROW(fv::buildForest({a}, d / "mine", o), fv::Error);
+  EXPECT_EQ(fv::test::readFile(d / "mine" / "thesis.tex"), "precious");
+}
+
+TEST(ForestBuild, EmptyModelBuildsAnEmptyForest) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                                       "property float z\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n");
+  const auto r = fv::buildForest({d / "empty.ply"}, d / "e.fvf", smallOptions());
+  EXPECT_EQ(r["trees"].get<int>(), 0);
+  EXPECT_EQ(verifyError(d / "e.fvf"), "");
+}
+
+TEST(ForestBuild, DuplicatesAreRemovedAndReported) {
+  fv::test::ScratchDir d;
+  const auto ply = d / "dup.ply";
+  ASSERT_EQ(runTool("fv-gen", {"assembly", "--triangles", "30000", "--degenerate", "0.1", "--nonfinite", "0.01", "-o",
+                               ply.string(), "-q"}).status, 0);
+  const auto r = fv::buildForest({ply}, d / "dup.fvf", smallOptions());
+  EXPECT_EQ(r["dropped"]["duplicate"].get<int>(), 1000);
+  EXPECT_EQ(r["dropped"]["nonfinite"].get<int>(), 300);
+  EXPECT_EQ(r["triangles_kept"].get<int>(), 30000 - 3000 - 300);
+}
+
+TEST(ForestBuild, ChunksBecomeTreesOfOneForest) {
+  fv::test::ScratchDir d;
+  const auto ply = generate(d, "isosurface", 40000);
+  auto o = smallOptions();
+  o.params.chunkTris = 12000;
+  const auto r = fv::buildForest({ply}, d / "c.fvf", o);
+  EXPECT_GE(r["trees"].get<int>(), 4);
+  EXPECT_EQ(r["triangles_kept"].get<int>(), 40000 - r["dropped"]["degenerate"].get<int>() - r["dropped"]["collinear"].get<int>());
+  const fv::LocalForest f = fv::openLocalForest(d / "c.fvf");
+  std::uint64_t leafTris = 0;
+  for (const auto& t : f.manifest.trees) leafTris += t.triangles;
+  EXPECT_GE(leafTris, 40000u * 95 / 100);  // clipping adds, collapsed pieces drop a few
+  EXPECT_EQ(verifyError(d / "c.fvf"), "");
+}
+
+TEST(ForestBuild, KillMinus9NeverLeavesALoadableForest) {
+  fv::test::ScratchDir d;
+  const auto ply = generate(d, "isosurface", 200000);
+  const std::string exe = (fv::test::binDir() / "fv-build").string(), out = (d / "k.fvf").string();
+  std::vector<std::string> args = {exe, ply.string(), "-o", out, "-q"};
+  std::vector<char*> argv;
+  for (auto& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  // Kill it in the middle: once tree data is being written.
+  const fs::path work = d / ("k.fvf.work-" + std::to_string(pid));
+  bool writing = false;
+  for (int i = 0; i < 3000 && !writing; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(work, ec))
+      if (e.path().filename().string().rfind("tree-0.dat.tmp", 0) == 0) writing = true;
+  }
+  ::kill(pid, SIGKILL);
+  EXPECT_TRUE(writing) << "the build finished or never started writing";
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_FALSE(fs::exists(d / "k.fvf" / "forest.json"));
+  for (const auto& e : fs::directory_iterator(d.path()))
+    if (e.path().string().find(".work-") != std::string::npos) {
+      EXPECT_FALSE(fs::exists(e.path() / "forest.json"));
+      EXPECT_THROW(fv::openLocalForest(e.path()), fv::Error);
+    }
+  // The next build sweeps the killed one's work directory away.
+  ASSERT_EQ(runTool("fv-build", {ply.string(), "-o", out, "-q", "--voxels", "256", "--rays", "1024"}).status, 0);
+  for (const auto& e : fs::directory_iterator(d.path()))
+    EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
+  EXPECT_EQ(verifyError(d / "k.fvf"), "");
+}
+
+TEST(ForestBuild, BadArgumentsAndInputsFailCleanly) {
+  fv::test::ScratchDir d;
+  auto r = runTool("fv-build", {(d / "none.ply").string(), "-o", (d / "x.fvf").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_FALSE(fs::exists(d / "x.fvf"));
+  r = runTool("fv-build", {"x.ply", "-o", (d / "x.fvf").string(), "--leaf-tris", "0"});
+  EXPECT_NE(r.status, 0);
+  fv::test::writeFile(d / "bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n");
+  r = runTool("fv-build", {(d / "bad.ply").string(), "-o", (d / "x.fvf").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("bad.ply"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "x.fvf"));
+}
+
+TEST(ForestBuild, RealModelsBuildAndVerify) {
+  const fs::path models = "/usr/share/assimp/models";
+  if (!fs::exists(models)) GTEST_SKIP() << "assimp-testmodels not installed";
+  fv::test::ScratchDir d;
+  int built = 0;
+  for (const char* rel : {"PLY/Wuson.ply", "OBJ/spider.obj", "STL/sphereWithHole.stl", "OFF/Wuson.off",
+                          "glTF2/BoxTextured-glTF/BoxTextured.gltf", "STL/Spider_binary.stl"}) {
+    if (!fs::exists(models / rel)) continue;
+    const fs::path out = d / (fs::path(rel).stem().string() + ".fvf");
+    auto o = smallOptions();
+    o.params.leafTris = 512;
+    EXPECT_NO_THROW(fv::buildForest({models / rel}, out, o)) << rel;
+    EXPECT_EQ(verifyError(out), "") << rel;
+    ++built;
+  }
+  EXPECT_GE(built, 4);
+}
