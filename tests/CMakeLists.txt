@@ -36,6 +36,11 @@ fv_test(stage_tests
           preprocess/stage/MappedArrayTest.cpp preprocess/stage/AssimpReaderTest.cpp
   DEPS fv_stage)
 fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
+fv_test(runtime_tests
+  SOURCES engine/cache/LruCacheTest.cpp engine/io/FetchQueueTest.cpp engine/scene/SceneTest.cpp
+          engine/refine/RefinerTest.cpp
+  DEPS fv_refine fv_cache fv_build)
+add_dependencies(runtime_tests fv-gen)
 fv_test(build_tests
   SOURCES preprocess/build/ShaderFitTest.cpp preprocess/build/TriangleClipperTest.cpp preprocess/build/SahBspTest.cpp
   DEPS fv_build)
@@ -43,6 +48,8 @@ fv_test(integration_tests
   SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp
   DEPS fv_build)
 add_dependencies(integration_tests fv-gen fv-build fv-info)
+fv_test(render_tests SOURCES integration/RenderTest.cpp DEPS fv_app fv_build)
+add_dependencies(render_tests fv-gen farvoxels)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)
 fv_executable(fv-raster SOURCES bench/fv_raster.cpp DEPS fv_test_support CLI11::CLI11)

@@ -1,0 +1,107 @@
+#include "FrameDriver.h"
+
+#include <fv/core/ProcessStats.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace fv {
+
+std::string statsCsvHeader() {
+  return "frame,ms,nodes_visited,nodes_drawn,culled_frustum,culled_occlusion,prims_k1a,prims_k1b,prims_k2,prims_tri,"
+         "avg_proj_px,max_proj_px,ram_bytes,gpu_bytes,ram_hit_rate,gpu_hit_rate,bytes_fetched,pending_fetches,rss_bytes,"
+         "uploads,uploaded_bytes,splat_flushes,box_queries,draw_queries,fetch_requests,fetch_issued,fetch_dropped,bad_nodes";
+}
+
+std::string statsCsvRow(const FrameStats& s) {
+  char b[1024];
+  const RefineStats& r = s.refine;
+  std::snprintf(b, sizeof b,
+                "%llu,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.4f,%llu,%llu,%.4f,%.4f,%llu,%llu,%llu,%llu,%llu,"
+                "%llu,%llu,%llu,%llu,%llu,%llu,%llu",
+                (unsigned long long)s.frame, s.ms, (unsigned long long)r.visited, (unsigned long long)r.drawn,
+                (unsigned long long)r.culledFrustum, (unsigned long long)r.culledOcclusion, (unsigned long long)r.prims[0],
+                (unsigned long long)r.prims[1], (unsigned long long)r.prims[2], (unsigned long long)r.prims[3],
+                r.averageVoxelPx(), r.maxVoxelPx, (unsigned long long)s.ramBytes, (unsigned long long)s.gpuBytes,
+                s.ramHitRate, s.render.gpu.hitRate(), (unsigned long long)s.store.bytesArrived,
+                (unsigned long long)s.pendingFetches, (unsigned long long)s.rssBytes, (unsigned long long)s.render.uploads,
+                (unsigned long long)s.render.uploadedBytes, (unsigned long long)s.render.splatFlushes,
+                (unsigned long long)r.boxQueries, (unsigned long long)r.drawQueries, (unsigned long long)r.fetchRequests,
+                (unsigned long long)s.store.issued.issued, (unsigned long long)s.store.issued.dropped,
+                (unsigned long long)s.badNodes);
+  return b;
+}
+
+FrameDriver::FrameDriver(const DriverOptions& options, NodeStore::Log log) : mOptions(options) {
+  NodeStoreOptions so;
+  so.ramBudgetBytes = options.ramBudgetBytes;
+  so.ioWorkers = options.ioWorkers;
+  mStore = std::make_unique<NodeStore>(so, std::move(log));
+  mRenderer = std::make_unique<ForestRenderer>(*mStore, options.renderer);
+}
+
+FrameDriver::~FrameDriver() = default;
+
+FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
+  const double t0 = wallSeconds();
+  FrameStats s;
+  s.frame = mFrame++;
+  mStore->ram().setBudget(mOptions.ramBudgetBytes);
+  mRenderer->options() = mOptions.renderer;
+  s.store = mStore->collect();
+  mStore->ram().takeStats();
+
+  propagateTransforms(mScene);
+  mInstances = gatherInstances(mScene);
+  glm::dvec3 lo, hi;
+  sceneBounds(mScene, &lo, &hi);
+  const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
+  const FrameCamera camera = FrameCamera::from(view);
+  // Reversed-Z float depth is precise at any distance; the near plane only has to
+  // stay ahead of the eye.
+  mRenderer->beginFrame(target, camera, mInstances, std::max(radius * 1e-6, 1e-9));
+  if (mOptions.frozen && !mFrozen.empty()) {
+    mRenderer->drawItems(mFrozen);
+    s.refine.drawn = mFrozen.size();
+  } else {
+    RefineOptions ro;
+    ro.tolerancePx = mOptions.tolerancePx;
+    ro.occlusionCulling = mOptions.occlusionCulling;
+    s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
+    mFrozen = mRefiner.lastDrawn();
+  }
+  s.render = mRenderer->endFrame();
+  glFinish();
+
+  // The I/O budget: what the workers can read in about one frame at the target rate.
+  const double bw = mStore->fetch().bandwidth();
+  const std::uint64_t budget = bw > 0.0 ? static_cast<std::uint64_t>(std::clamp(bw / mOptions.targetFps, 2e6, 512e6))
+                                        : (16ull << 20);
+  s.store.issued = mStore->issue(budget);
+
+  s.ramBytes = mStore->ram().bytes();
+  s.gpuBytes = mRenderer->gpuCache().bytes();
+  s.ramHitRate = mStore->ram().takeStats().hitRate();
+  s.pendingFetches = mStore->fetch().inFlight();
+  s.badNodes = mStore->badCount();
+  s.rssBytes = currentRssBytes();
+  s.ms = (wallSeconds() - t0) * 1000.0;
+  mLastFrameSeconds = s.ms / 1000.0;
+  return s;
+}
+
+FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFrames) {
+  FrameStats s;
+  int quiet = 0;
+  for (int i = 0; i < maxFrames && quiet < 3; ++i) {
+    s = frame(view, target);
+    const bool still = s.pendingFetches == 0 && s.store.arrived == 0 && s.store.issued.issued == 0 &&
+                       s.render.refusedUploads == 0 && s.store.failed == 0;
+    quiet = still ? quiet + 1 : 0;
+  }
+  return s;
+}
+
+}  // namespace fv

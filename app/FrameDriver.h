@@ -1,0 +1,78 @@
+#pragma once
+// One frame, in the order of paper §5: collect arrived nodes into the RAM cache,
+// refine and draw (or redraw a frozen cut), resolve, then issue fetches within the
+// estimated I/O budget. Owns the scene, caches, refiner and renderer; used by the
+// window, the headless bench mode and the benchmarks alike.
+
+#include <fv/cache/NodeStore.h>
+#include <fv/refine/Refiner.h>
+#include <fv/render/ForestRenderer.h>
+#include <fv/render/RenderTarget.h>
+#include <fv/scene/Scene.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fv {
+
+struct DriverOptions {
+  double tolerancePx = 1.0;
+  bool occlusionCulling = true;
+  bool frozen = false;               // keep the last cut, draw it from the new camera
+  std::uint64_t ramBudgetBytes = 1024ull << 20;
+  double targetFps = 30.0;           // sets the per-frame I/O budget from the measured bandwidth
+  int ioWorkers = 2;
+  RendererOptions renderer;
+};
+
+struct FrameStats {
+  std::uint64_t frame = 0;
+  double ms = 0.0;
+  RefineStats refine;
+  RendererFrameStats render;
+  NodeStoreFrameStats store;
+  std::uint64_t ramBytes = 0, gpuBytes = 0, pendingFetches = 0, rssBytes = 0, badNodes = 0;
+  double ramHitRate = 1.0;
+  std::uint64_t primitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
+};
+
+// The stats.csv header and one row (the headless mode's contract; more columns
+// may follow the required ones).
+std::string statsCsvHeader();
+std::string statsCsvRow(const FrameStats& s);
+
+class FrameDriver {
+ public:
+  // Needs a current GL 4.5 context.
+  explicit FrameDriver(const DriverOptions& options, NodeStore::Log log = {});
+  ~FrameDriver();
+
+  Scene& scene() { return mScene; }
+  ForestLibrary& library() { return mLibrary; }
+  DriverOptions& options() { return mOptions; }
+  NodeStore& store() { return *mStore; }
+  ForestRenderer& renderer() { return *mRenderer; }
+
+  // Renders one frame of `view` into `target` and waits for the GPU (the time is
+  // the whole frame's).
+  FrameStats frame(const View& view, RenderTarget& target);
+  // Renders `view` until the cut stops changing: nothing in flight, arriving,
+  // issued or held back by the upload budget for three frames in a row.
+  FrameStats settle(const View& view, RenderTarget& target, int maxFrames = 400);
+
+ private:
+  DriverOptions mOptions;
+  Scene mScene;
+  ForestLibrary mLibrary;
+  std::unique_ptr<NodeStore> mStore;
+  std::unique_ptr<ForestRenderer> mRenderer;
+  Refiner mRefiner;
+  std::vector<DrawItem> mFrozen;
+  std::vector<RenderInstance> mInstances;
+  std::uint64_t mFrame = 0;
+  double mLastFrameSeconds = 1.0 / 30.0;
+};
+
+}  // namespace fv

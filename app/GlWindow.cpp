@@ -1,0 +1,64 @@
+#include "GlWindow.h"
+
+#include <fv/core/Error.h>
+
+#include <epoxy/gl.h>
+#include <GLFW/glfw3.h>
+
+#include <cstdio>
+
+namespace fv {
+namespace {
+
+std::string gLastGlfwError;
+
+void onGlfwError(int, const char* text) { gLastGlfwError = text ? text : ""; }
+
+void GLAPIENTRY onGlMessage(GLenum, GLenum type, GLuint, GLenum severity, GLsizei, const GLchar* message, const void*) {
+  if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
+  std::fprintf(stderr, "GL %s: %s\n", type == GL_DEBUG_TYPE_ERROR ? "error" : "message", message);
+}
+
+}  // namespace
+
+GlWindow::GlWindow(int width, int height, const std::string& title, bool visible, bool debug) {
+  glfwSetErrorCallback(onGlfwError);
+  if (!glfwInit())
+    throw Error("cannot open a window: " + (gLastGlfwError.empty() ? std::string("no display (set DISPLAY, or run under xvfb-run)") : gLastGlfwError));
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_OPENGL_DEBUG_CONTEXT, debug ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
+  mWindow = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+  if (!mWindow) {
+    const std::string why = gLastGlfwError;
+    glfwTerminate();
+    throw Error("cannot create an OpenGL 4.5 core context: " + why);
+  }
+  glfwMakeContextCurrent(mWindow);
+  glfwSwapInterval(0);
+  if (debug && epoxy_has_gl_extension("GL_KHR_debug")) {
+    glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+    glDebugMessageCallback(onGlMessage, nullptr);
+  }
+}
+
+GlWindow::~GlWindow() {
+  if (mWindow) glfwDestroyWindow(mWindow);
+  glfwTerminate();
+}
+
+bool GlWindow::shouldClose() const { return glfwWindowShouldClose(mWindow); }
+void GlWindow::swap() { glfwSwapBuffers(mWindow); }
+void GlWindow::framebufferSize(int* w, int* h) const { glfwGetFramebufferSize(mWindow, w, h); }
+
+std::string GlWindow::glDescription() const {
+  const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const auto* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  return std::string(r ? r : "?") + ", OpenGL " + (v ? v : "?");
+}
+
+}  // namespace fv

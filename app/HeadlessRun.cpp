@@ -1,0 +1,90 @@
+#include "HeadlessRun.h"
+
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+#include <fv/core/ProcessStats.h>
+#include <fv/image/Image.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace fv {
+
+HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const CameraPath& path,
+                              const HeadlessOptions& o) {
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) throw errorInFile(o.out.string(), "cannot create: " + ec.message());
+  const auto count = static_cast<std::uint64_t>(std::floor(path.duration() * o.fps + 1e-9)) + 1;
+  const std::uint64_t frames = o.maxFrames >= 0 ? std::min<std::uint64_t>(count, std::uint64_t(o.maxFrames)) : count;
+  for (int w = 0; w < o.warmup; ++w) driver.frame(path.at(path.keys.front().t, o.width, o.height), target);
+  if (o.settle) driver.settle(path.at(path.keys.front().t, o.width, o.height), target);
+
+  std::string csv = statsCsvHeader() + "\n";
+  std::vector<double> ms;
+  HeadlessSummary s;
+  double prims = 0, seconds = 0, projSum = 0;
+  for (std::uint64_t i = 0; i < frames; ++i) {
+    const double t = path.keys.front().t + double(i) / o.fps;
+    FrameStats f = driver.frame(path.at(t, o.width, o.height), target);
+    f.frame = i;
+    csv += statsCsvRow(f) + "\n";
+    ms.push_back(f.ms);
+    prims += double(f.primitives());
+    seconds += f.ms / 1000.0;
+    projSum += f.refine.averageVoxelPx();
+    s.maxProjPx = std::max(s.maxProjPx, f.refine.maxVoxelPx);
+    s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
+    s.maxGpuBytes = std::max(s.maxGpuBytes, f.gpuBytes);
+    if (!o.frames.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "frame-%05llu.%s", static_cast<unsigned long long>(i), o.frames.c_str());
+      const Image img = target.readColor();
+      if (o.frames == "exr") writeExr(o.out / name, img);
+      else writePng(o.out / name, img);
+    }
+    if (!o.quiet && (i % 30 == 0 || i + 1 == frames))
+      std::fprintf(stderr, "\rfarvoxels: frame %llu/%llu  %.1f ms  %llu primitives   ", static_cast<unsigned long long>(i + 1),
+                   static_cast<unsigned long long>(frames), f.ms, static_cast<unsigned long long>(f.primitives()));
+  }
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  writeFileAtomically(o.out / "stats.csv", csv);
+
+  s.frames = frames;
+  if (!ms.empty()) {
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    s.medianMs = sorted[sorted.size() / 2];
+    s.p99Ms = sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * double(sorted.size()))) - 1)];
+    s.maxMs = sorted.back();
+    s.meanMs = seconds * 1000.0 / double(ms.size());
+    s.meanPrimitives = prims / double(ms.size());
+    s.meanAvgProjPx = projSum / double(ms.size());
+  }
+  s.primitivesPerSecond = seconds > 0 ? prims / seconds : 0.0;
+  s.peakRssBytes = peakRssBytes();
+  nlohmann::json j = {{"frames", s.frames},
+                      {"mean_ms", s.meanMs},
+                      {"median_ms", s.medianMs},
+                      {"p99_ms", s.p99Ms},
+                      {"max_ms", s.maxMs},
+                      {"p99_over_median", s.medianMs > 0 ? s.p99Ms / s.medianMs : 0.0},
+                      {"primitives_per_second", s.primitivesPerSecond},
+                      {"mean_primitives", s.meanPrimitives},
+                      {"mean_avg_proj_px", s.meanAvgProjPx},
+                      {"max_proj_px", s.maxProjPx},
+                      {"peak_rss_bytes", s.peakRssBytes},
+                      {"max_ram_cache_bytes", s.maxRamBytes},
+                      {"max_gpu_cache_bytes", s.maxGpuBytes},
+                      {"width", o.width},
+                      {"height", o.height},
+                      {"tolerance_px", driver.options().tolerancePx},
+                      {"splats", driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points"}};
+  writeFileAtomically(o.out / "summary.json", j.dump(2) + "\n");
+  return s;
+}
+
+}  // namespace fv

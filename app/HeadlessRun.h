@@ -1,0 +1,38 @@
+#pragma once
+// Headless bench mode: renders a camera path at a fixed frame rate (path time, not
+// wall time) and writes DIR/stats.csv (one row per frame), DIR/summary.json and,
+// on request, DIR/frame-00000.png (or .exr) for every frame.
+
+#include "FrameDriver.h"
+
+#include <fv/scene/CameraPath.h>
+
+#include <filesystem>
+#include <string>
+
+namespace fv {
+
+struct HeadlessOptions {
+  std::filesystem::path out;
+  int width = 1024, height = 768;
+  double fps = 30.0;
+  std::string frames;   // "", "png" or "exr"
+  int maxFrames = -1;   // stop early (for quick checks)
+  int warmup = 0;       // render the first view this often before recording (warm caches)
+  bool settle = false;  // render the first view until its cut is complete before recording
+  bool quiet = false;
+};
+
+struct HeadlessSummary {
+  std::uint64_t frames = 0;
+  double meanMs = 0, medianMs = 0, p99Ms = 0, maxMs = 0;
+  double primitivesPerSecond = 0;   // all primitives drawn / all frame time
+  double meanPrimitives = 0;
+  double meanAvgProjPx = 0, maxProjPx = 0;
+  std::uint64_t peakRssBytes = 0, maxRamBytes = 0, maxGpuBytes = 0;
+};
+
+HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const CameraPath& path,
+                              const HeadlessOptions& options);
+
+}  // namespace fv

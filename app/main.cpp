@@ -1,0 +1,212 @@
+// farvoxels [FOREST.fvf ...] [--scene S.json] [options]          interactive window
+// farvoxels --headless ... --camera-path P.json|orbit --out DIR    bench mode
+// Out-of-core view-dependent rendering of Far Voxels forests (paper §5).
+
+#include "FrameDriver.h"
+#include "GlWindow.h"
+#include "HeadlessRun.h"
+#include "OrbitController.h"
+
+#include <fv/core/Error.h>
+#include <fv/core/ProcessStats.h>
+#include <fv/image/Image.h>
+#include <fv/scene/CameraPath.h>
+
+#include <CLI/CLI.hpp>
+#include <GLFW/glfw3.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace {
+
+struct Input {
+  double lastX = 0, lastY = 0;
+  double wheel = 0;
+};
+
+void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::string& screenshotDir) {
+  fv::OrbitController orbit;
+  glm::dvec3 lo, hi;
+  fv::sceneBounds(driver.scene(), &lo, &hi);
+  orbit.frame(lo, hi);
+  Input in;
+  GLFWwindow* w = window.handle();
+  glfwSetWindowUserPointer(w, &in);
+  glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) {
+    static_cast<Input*>(glfwGetWindowUserPointer(win))->wheel += dy;
+  });
+  glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
+    if (action == GLFW_PRESS && key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
+  });
+  fv::RenderTarget target(16, 16);
+  int shots = 0;
+  bool keyDown[512] = {};
+  double fpsTime = fv::wallSeconds();
+  int fpsFrames = 0;
+  while (!window.shouldClose()) {
+    glfwPollEvents();
+    double x, y;
+    glfwGetCursorPos(w, &x, &y);
+    const bool left = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+    const bool right = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+    const bool shift = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+    int fw, fh;
+    window.framebufferSize(&fw, &fh);
+    if (left && !shift) orbit.orbit(x - in.lastX, y - in.lastY);
+    if (right || (left && shift)) orbit.pan(x - in.lastX, y - in.lastY, fh);
+    in.lastX = x;
+    in.lastY = y;
+    if (in.wheel != 0) {
+      orbit.dolly(in.wheel);
+      in.wheel = 0;
+    }
+    // Keys act on press (edge), not while held.
+    auto pressed = [&](int key) {
+      const bool down = glfwGetKey(w, key) == GLFW_PRESS;
+      const bool edge = down && !keyDown[key];
+      keyDown[key] = down;
+      return edge;
+    };
+    fv::DriverOptions& o = driver.options();
+    if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25);
+    if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) o.tolerancePx = std::min(64.0, o.tolerancePx * 1.25);
+    if (pressed(GLFW_KEY_C)) o.renderer.classColors = !o.renderer.classColors;
+    if (pressed(GLFW_KEY_B)) o.renderer.showBoxes = !o.renderer.showBoxes;
+    if (pressed(GLFW_KEY_F)) o.frozen = !o.frozen;
+    if (pressed(GLFW_KEY_O)) o.occlusionCulling = !o.occlusionCulling;
+    if (pressed(GLFW_KEY_S))
+      o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    if (pressed(GLFW_KEY_HOME)) orbit.frame(lo, hi);
+    const bool shoot = pressed(GLFW_KEY_P);
+    if (fw <= 0 || fh <= 0) continue;
+    target.resize(fw, fh);
+    const fv::FrameStats s = driver.frame(orbit.view(fw, fh), target);
+    target.blitToWindow(fw, fh);
+    window.swap();
+    if (shoot) {
+      const std::string path = screenshotDir + "/farvoxels-" + std::to_string(shots++) + ".png";
+      fv::writePng(path, target.readColor());
+      std::printf("farvoxels: screenshot %s\n", path.c_str());
+    }
+    ++fpsFrames;
+    if (fv::wallSeconds() - fpsTime > 0.5) {
+      char title[256];
+      std::snprintf(title, sizeof title,
+                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s%s%s [%s]",
+                    fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
+                    o.tolerancePx, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
+                    o.renderer.classColors ? ", classes" : "",
+                    o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
+      glfwSetWindowTitle(w, title);
+      fpsTime = fv::wallSeconds();
+      fpsFrames = 0;
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"farvoxels: view-dependent out-of-core rendering of Far Voxels forests"};
+  std::vector<std::string> forests;
+  std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;
+  bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
+       settle = false;
+  int width = 1024, height = 768, maxFrames = -1, warmup = 0;
+  double tolerance = 1.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48;
+  app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
+  app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
+  app.add_flag("--headless", headless, "no window: render --camera-path and write --out");
+  app.add_option("--camera-path", pathArg, "camera path (JSON) or 'orbit' (10 s around the scene)");
+  app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)");
+  app.add_option("--frames", frames, "headless: also write every frame")->check(CLI::IsMember({"png", "exr"}));
+  app.add_option("--fps", fps, "headless: frames per second of path time")->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames");
+  app.add_option("--warmup", warmup, "headless: render the first view this often before recording");
+  app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)");
+  app.add_option("--width", width)->check(CLI::Range(16, 16384));
+  app.add_option("--height", height)->check(CLI::Range(16, 16384));
+  app.add_option("--tolerance", tolerance, "pixel tolerance (projected voxel size); 0 = full resolution")->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(CLI::Range(1.0, 1e7));
+  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
+  app.add_option("--upload", uploadMb, "GPU upload budget per frame, MB")->check(CLI::Range(0.1, 1e6));
+  app.add_option("--splats", splats, "voxel splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
+  app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
+  app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
+  app.add_option("--screenshot", screenshot, "render one frame of the framing view to this PNG and exit");
+  app.add_flag("-q,--quiet", quiet, "no progress output");
+  app.add_flag("--gl-debug", glDebug, "print GL debug messages");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (forests.empty() && scenePath.empty()) throw fv::Error("nothing to show: give forests or --scene");
+    if (headless && (pathArg.empty() || out.empty())) throw fv::Error("--headless needs --camera-path and --out");
+    fv::DriverOptions o;
+    o.tolerancePx = tolerance > 0 ? tolerance : 1e-9;  // 0: refine to the leaves everywhere
+    o.occlusionCulling = !noOcclusion;
+    o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
+    o.targetFps = fps;
+    o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
+    o.renderer.uploadBytesPerFrame = static_cast<std::uint64_t>(uploadMb * 1048576.0);
+    o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    o.renderer.classColors = classes;
+    o.renderer.showBoxes = boxes;
+    // Load what is to be shown before opening a window: bad input fails fast.
+    fv::Scene probe;
+    fv::ForestLibrary probeLib;
+    if (!scenePath.empty()) fv::loadScene(scenePath, probe, probeLib);
+    for (const auto& f : forests) fv::addForest(probe, probeLib, f);
+
+    const bool visible = !headless && screenshot.empty();
+    fv::GlWindow window(width, height, "farvoxels", visible, glDebug);
+    fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
+    if (!scenePath.empty()) fv::loadScene(scenePath, driver.scene(), driver.library());
+    for (const auto& f : forests) fv::addForest(driver.scene(), driver.library(), f);
+    fv::propagateTransforms(driver.scene());
+    glm::dvec3 lo, hi;
+    fv::sceneBounds(driver.scene(), &lo, &hi);
+
+    if (!screenshot.empty()) {
+      // A settled frame of the framing view: render until nothing is in flight.
+      fv::RenderTarget target(width, height);
+      const fv::View v = fv::framingView(lo, hi, 35.0, 25.0, width, height);
+      const fv::FrameStats s = driver.settle(v, target);
+      fv::writePng(screenshot, target.readColor());
+      std::printf("farvoxels: screenshot %s (%s; %llu primitives, %.1f ms)\n", screenshot.c_str(),
+                  window.glDescription().c_str(), static_cast<unsigned long long>(s.primitives()), s.ms);
+      return 0;
+    }
+    if (headless) {
+      const fv::CameraPath path =
+          pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
+      fv::RenderTarget target(width, height);
+      fv::HeadlessOptions ho;
+      ho.out = out;
+      ho.width = width;
+      ho.height = height;
+      ho.fps = fps;
+      ho.frames = frames;
+      ho.maxFrames = maxFrames;
+      ho.warmup = warmup;
+      ho.settle = settle;
+      ho.quiet = quiet;
+      const fv::HeadlessSummary s = fv::runCameraPath(driver, target, path, ho);
+      if (!quiet)
+        std::printf("farvoxels: %llu frames, median %.1f ms, p99 %.1f ms, %.1fM primitives/s, avg voxel %.2f px (%s)\n",
+                    static_cast<unsigned long long>(s.frames), s.medianMs, s.p99Ms, s.primitivesPerSecond / 1e6,
+                    s.meanAvgProjPx, window.glDescription().c_str());
+      return 0;
+    }
+    runInteractive(window, driver, std::filesystem::current_path().string());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "farvoxels: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,4 @@
+uniform vec4 uColor;
+out vec4 oColor;
+
+void main() { oColor = uColor; }

@@ -1,0 +1,124 @@
+// Compute-shader splatting (after Schütz et al. 2021), with 32-bit atomics only:
+// pass 0 keeps the nearest linear depth per pixel (atomicMin on float bits, which
+// order like the floats for positive values); pass 1 adds the colour of every splat
+// within a depth epsilon of that nearest one, so overlapping splats of one surface
+// average (which also antialiases). splat_resolve.frag then writes the averages and
+// depths into the frame, depth-tested against what the raster pipeline drew (and
+// earlier resolves): splats behind it lose there, so the passes need not read the
+// raster depth (binding it doubled the depth pass on llvmpipe).
+//
+// One dispatch covers every queued node of one GPU-cache page. Each node's voxels
+// start on a workgroup boundary, so a workgroup reads its node index once from a
+// table (a per-invocation binary search cost a third of the frame on llvmpipe).
+// Colour sums are packed two channels to a word: 2 atomics per pixel, not 4.
+layout(local_size_x = 64) in;
+
+layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
+layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
+layout(std430, binding = 2) readonly buffer Page { uint words[]; };
+
+struct Node {
+  uint first, count, pos, normal;  // first voxel (a multiple of 64); byte offsets into the page
+  uint color, back, k2, transform;
+  vec4 boxLo;   // w: voxel side, local units
+  vec4 boxExt;  // w: voxel side in eye units (the depth epsilon)
+  // clip(q) = clip0 + q.x clipX + q.y clipY + q.z clipZ for q in [0,1]^3 (box corner
+  // and edges through the MVP, done once per node on the CPU); the same for eye depth.
+  vec4 clip0, clipX, clipY, clipZ;
+  vec4 depth;   // eye depth = depth.w + dot(depth.xyz, q)
+};
+struct Transform {
+  mat4 mvp;
+  mat4 modelView;
+  vec4 eyeLocal;  // w: pixel scale (focal length in pixels times instance scale)
+  vec4 sunLocal;
+};
+layout(std430, binding = 3) readonly buffer Nodes { Node nodes[]; };
+layout(std430, binding = 4) readonly buffer Transforms { Transform transforms[]; };
+layout(std430, binding = 5) readonly buffer Groups { uint groupNode[]; };  // node of each workgroup
+
+uniform float uSplatScale;
+uniform ivec2 uSize;
+uniform int uPass;
+uniform uint uGroupBase;  // first workgroup of this dispatch (dispatches are capped in size)
+
+uint readU16(uint byteOffset) {
+  uint w = words[byteOffset >> 2];
+  return (byteOffset & 2u) != 0u ? (w >> 16) : (w & 0xFFFFu);
+}
+vec2 readSnorm2(uint byteOffset) {
+  uint w = words[byteOffset >> 2];
+  return max(vec2(float(int(w << 16) >> 16), float(int(w) >> 16)) / 32767.0, vec2(-1.0));
+}
+vec4 readUnorm4(uint byteOffset) { return unpackUnorm4x8(words[byteOffset >> 2]); }
+
+void main() {
+  uint group = gl_WorkGroupID.x + uGroupBase;
+  Node nd = nodes[groupNode[group]];
+  uint i = group * 64u + gl_LocalInvocationID.x - nd.first;
+  if (i >= nd.count) return;
+  Transform tf = transforms[nd.transform];
+
+  uint pb = nd.pos + i * 6u;
+  vec3 q = vec3(readU16(pb), readU16(pb + 2u), readU16(pb + 4u)) / 65535.0;
+  vec4 clip = nd.clip0 + q.x * nd.clipX + q.y * nd.clipY + q.z * nd.clipZ;
+  if (clip.w <= 0.0) return;
+  float z = nd.depth.w + dot(nd.depth.xyz, q);
+  if (z <= 0.0) return;
+  vec2 pix = (clip.xy / clip.w * 0.5 + 0.5) * vec2(uSize);
+  float radius = 0.5 * clamp(nd.boxLo.w * tf.eyeLocal.w / z * uSplatScale, 1.0, 64.0);
+  ivec2 a = ivec2(floor(pix - vec2(radius) + 0.5)), b = ivec2(floor(pix + vec2(radius) - 0.5));
+  if (radius <= 0.5) a = b = ivec2(floor(pix));
+  a = max(a, ivec2(0));
+  b = min(b, uSize - 1);
+  if (any(greaterThan(a, b))) return;
+  float r2 = max(radius * radius, 0.5);
+
+  if (uPass == 0) {
+    uint zb = floatBitsToUint(z);
+    for (int y = a.y; y <= b.y; ++y)
+      for (int x = a.x; x <= b.x; ++x) {
+        vec2 dd = vec2(x, y) + 0.5 - pix;
+        if (radius > 0.5 && dot(dd, dd) > r2) continue;
+        // Nodes come front to back: most splats behind are seen without an atomic.
+        uint idx = uint(y * uSize.x + x);
+        if (zb < depthBits[idx]) atomicMin(depthBits[idx], zb);
+      }
+    return;
+  }
+  // Shade only splats that are front-most somewhere (most hidden ones are not).
+  bool front = false;
+  for (int y = a.y; y <= b.y && !front; ++y)
+    for (int x = a.x; x <= b.x; ++x)
+      if (z <= uintBitsToFloat(depthBits[y * uSize.x + x]) + nd.boxExt.w) {
+        front = true;
+        break;
+      }
+  if (!front) return;
+  vec3 p = nd.boxLo.xyz + q * nd.boxExt.xyz;
+  vec3 albedo, n, d;
+  if (nd.k2 != 0u) {
+    vec2 nk[6];
+    vec4 ck[6];
+    for (int k = 0; k < 6; ++k) {
+      nk[k] = readSnorm2(nd.normal + (i * 6u + uint(k)) * 4u);
+      ck[k] = readUnorm4(nd.color + (i * 6u + uint(k)) * 4u);
+    }
+    evalK2(p, tf.eyeLocal.xyz, nk, ck, albedo, n, d);
+  } else {
+    evalK1(p, tf.eyeLocal.xyz, readSnorm2(nd.normal + i * 4u), readUnorm4(nd.color + i * 4u),
+           readUnorm4(nd.back + i * 4u), albedo, n, d);
+  }
+  vec3 color = uClassColors != 0 ? (nd.k2 != 0u ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20))
+                                 : shadeWith(albedo, n, -d, tf.sunLocal.xyz);
+  uvec3 c8 = uvec3(clamp(color, 0.0, 1.0) * 255.0 + 0.5);
+  for (int y = a.y; y <= b.y; ++y)
+    for (int x = a.x; x <= b.x; ++x) {
+      vec2 dd = vec2(x, y) + 0.5 - pix;
+      if (radius > 0.5 && dot(dd, dd) > r2) continue;
+      uint idx = uint(y * uSize.x + x);
+      if (z > uintBitsToFloat(depthBits[idx]) + nd.boxExt.w) continue;
+      atomicAdd(accum[idx].x, c8.r | (c8.g << 16));
+      atomicAdd(accum[idx].y, c8.b | (1u << 16));
+    }
+}

@@ -1,0 +1,42 @@
+#include <fv/cache/NodeStore.h>
+
+namespace fv {
+
+NodeStore::NodeStore(const NodeStoreOptions& o, Log log)
+    : mRam(o.ramBudgetBytes), mFetch(o.ioWorkers), mLog(std::move(log)) {}
+
+NodeStoreFrameStats NodeStore::collect() {
+  NodeStoreFrameStats s;
+  for (FetchResult& r : mFetch.drain()) {
+    if (!r.data) {
+      ++s.failed;
+      if (mBad.insert(r.key).second && mLog) mLog("skipping a node: " + r.error);
+      continue;
+    }
+    ++s.arrived;
+    s.bytesArrived += r.data->payload.size();
+    const std::uint64_t bytes = r.data->bytes();
+    mRam.put(r.key, std::move(r.data), bytes);
+  }
+  return s;
+}
+
+std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
+  return mRam.get(nodeKey(forest.id(), tree, node));
+}
+
+bool NodeStore::contains(const Forest& forest, std::uint32_t tree, std::uint32_t node) const {
+  return mRam.contains(nodeKey(forest.id(), tree, node));
+}
+
+bool NodeStore::bad(const Forest& forest, std::uint32_t tree, std::uint32_t node) const {
+  return mBad.count(nodeKey(forest.id(), tree, node)) != 0;
+}
+
+void NodeStore::request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority) {
+  // In RAM already (only the upload budget held it back this frame), or known bad.
+  if (bad(*forest, tree, node) || contains(*forest, tree, node)) return;
+  mFetch.request(forest, tree, node, priority);
+}
+
+}  // namespace fv

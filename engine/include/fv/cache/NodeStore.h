@@ -1,0 +1,54 @@
+#pragma once
+// Node payloads in RAM for the renderer: the RAM cache (hard byte budget, LRU)
+// fed by the asynchronous fetch queue. A node whose payload fails its checks is
+// logged once and marked bad: it is never asked for again, and the refiner draws
+// its parent instead.
+
+#include <fv/cache/LruCache.h>
+#include <fv/io/FetchQueue.h>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <unordered_set>
+
+namespace fv {
+
+struct NodeStoreOptions {
+  std::uint64_t ramBudgetBytes = 1024ull << 20;
+  int ioWorkers = 2;
+};
+
+struct NodeStoreFrameStats {
+  std::uint64_t arrived = 0, failed = 0, bytesArrived = 0;
+  FetchIssueStats issued;
+};
+
+class NodeStore {
+ public:
+  using Log = std::function<void(const std::string&)>;
+  explicit NodeStore(const NodeStoreOptions& options = {}, Log log = {});
+
+  // Start of frame: moves completed fetches into the RAM cache.
+  NodeStoreFrameStats collect();
+  // The node's data if in RAM (counts a hit or a miss).
+  std::shared_ptr<NodeData> get(const Forest& forest, std::uint32_t tree, std::uint32_t node);
+  bool contains(const Forest& forest, std::uint32_t tree, std::uint32_t node) const;
+  bool bad(const Forest& forest, std::uint32_t tree, std::uint32_t node) const;
+  void request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority);
+  // End of frame: issues this frame's requests within `budgetBytes` of in-flight data.
+  FetchIssueStats issue(std::uint64_t budgetBytes) { return mFetch.issue(budgetBytes); }
+
+  LruCache<NodeData>& ram() { return mRam; }
+  FetchQueue& fetch() { return mFetch; }
+  std::uint64_t badCount() const { return mBad.size(); }
+
+ private:
+  LruCache<NodeData> mRam;
+  FetchQueue mFetch;
+  std::unordered_set<std::uint64_t> mBad;
+  Log mLog;
+};
+
+}  // namespace fv

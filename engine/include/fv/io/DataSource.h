@@ -1,0 +1,29 @@
+#pragma once
+// The data access layer (paper §5): hides whether a forest's files are local or
+// remote. Reads are whole ranges into caller-owned storage; any thread may call.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fv {
+
+class DataSource {
+ public:
+  virtual ~DataSource() = default;
+  // Where the forest lives ("/data/x.fvf", "http://host/x.fvf"), for messages.
+  virtual std::string location() const = 0;
+  // Reads `size` bytes of `file` (a name inside the forest) at `offset` into `out`.
+  // Returns false and sets `error` on any failure, including a short read.
+  virtual bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
+                    std::string* error) = 0;
+  // Reads a whole (small) file.
+  virtual bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error) = 0;
+};
+
+// Local files through pread; file descriptors stay open, one per file.
+std::unique_ptr<DataSource> openLocalDataSource(const std::string& directory);
+
+}  // namespace fv

@@ -1,0 +1,95 @@
+#pragma once
+// Asynchronous node fetching (paper §5, "Asynchronous I/O"). During a frame the
+// refiner asks for missing nodes with a priority (the parent's projected voxel
+// size); at the end of the frame issue() hands the highest-priority requests to the
+// I/O workers, as many as the estimated bandwidth allows in one frame, and forgets
+// the rest — they are asked for again if still needed. Workers read, check (size,
+// CRC, layout, index range) and publish NodeData; the render thread collects them
+// with drain(). Nothing here ever makes the render thread wait for I/O.
+
+#include <fv/format/PayloadCodec.h>
+#include <fv/io/Forest.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+namespace fv {
+
+// A checked payload in RAM, ready to become a GPU buffer as it is.
+struct NodeData {
+  std::uint64_t key = 0;
+  std::uint32_t tree = 0, node = 0;
+  std::vector<std::uint8_t> payload;
+  LeafView leaf;    // offsets, for leaves
+  InnerView inner;  // offsets, for inner nodes
+  std::uint64_t bytes() const { return payload.size() + sizeof(NodeData); }
+};
+
+struct FetchResult {
+  std::uint64_t key = 0;
+  std::shared_ptr<NodeData> data;  // null when the read or the checks failed
+  std::string error;
+};
+
+struct FetchIssueStats {
+  std::uint64_t requested = 0, issued = 0, dropped = 0, bytesIssued = 0;
+};
+
+class FetchQueue {
+ public:
+  explicit FetchQueue(int workers = 2);
+  ~FetchQueue();
+  FetchQueue(const FetchQueue&) = delete;
+  FetchQueue& operator=(const FetchQueue&) = delete;
+
+  // Render thread: asks for a node for this frame; repeated asks keep the highest
+  // priority. Nodes already in flight are ignored.
+  void request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority);
+  // Render thread, end of frame: issues requests in priority order until about
+  // budgetBytes of payload are in flight, and forgets the others.
+  FetchIssueStats issue(std::uint64_t budgetBytes);
+  // Render thread: everything completed since the last call.
+  std::vector<FetchResult> drain();
+
+  std::uint64_t inFlight() const { return mInFlightCount.load(); }
+  std::uint64_t inFlightBytes() const { return mInFlightBytes.load(); }
+  std::uint64_t bytesRead() const { return mBytesRead.load(); }
+  // Measured worker throughput (bytes per second of reading), 0 until measured.
+  double bandwidth() const;
+
+ private:
+  struct Job {
+    std::shared_ptr<Forest> forest;
+    std::uint64_t key;
+    std::uint32_t tree, node;
+    float priority;
+    std::uint64_t bytes;
+  };
+  void work();
+
+  std::unordered_map<std::uint64_t, Job> mRequests;  // this frame's asks (render thread only)
+  std::unordered_set<std::uint64_t> mInFlight;       // render thread only
+  std::mutex mMutex;
+  std::condition_variable mWake;
+  std::deque<Job> mQueue;
+  std::vector<FetchResult> mDone;
+  bool mStop = false;
+  std::atomic<std::uint64_t> mInFlightCount{0}, mInFlightBytes{0}, mBytesRead{0};
+  double mBusySeconds = 0.0;
+  std::uint64_t mBusyBytes = 0;
+  std::vector<std::thread> mWorkers;
+};
+
+// Reads and checks one payload now (the workers' job, also for tools and tests).
+FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t node);
+
+}  // namespace fv

@@ -1,0 +1,132 @@
+#pragma once
+// The GL 4.5 side of a frame: the RefineBackend that draws nodes and runs
+// occlusion queries, and the GPU cache (one buffer per node holding its payload
+// exactly as it sits on disk: the streams are the vertex attributes). Uploads are
+// capped per frame so a burst of arrivals cannot stall one.
+//
+// Splat paths:
+//  - Points (the paper's, the reference): GL_POINTS with the view-dependent voxel
+//    shaders in the vertex program, round splats sized to the projected voxel;
+//  - Compute: SplatRasterizer (compute-shader splatting, a depth pass then an
+//    averaging colour pass, resolved into the frame's colour and depth).
+// Leaves are always triangles on the raster pipeline; both share one depth buffer.
+
+#include <fv/cache/NodeStore.h>
+#include <fv/refine/Refiner.h>
+#include <fv/render/GlProgram.h>
+#include <fv/render/GpuArena.h>
+#include <fv/render/RenderTarget.h>
+#include <fv/render/Shading.h>
+
+#include <epoxy/gl.h>
+
+#include <cstdint>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+namespace fv {
+
+class SplatRasterizer;
+
+enum class SplatPath { Points, Compute };
+
+struct RendererOptions {
+  SplatPath splats = SplatPath::Compute;
+  float splatScale = 1.4f;  // splat diameter over the projected voxel side (a disc covering the square)
+  bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
+  bool showBoxes = false;   // outline the boxes of drawn nodes
+  std::uint64_t gpuBudgetBytes = 512ull << 20;
+  std::uint64_t uploadBytesPerFrame = 48ull << 20;
+  Lighting lighting;
+};
+
+// A node's payload in the GPU arena. The block is freed when the last reference
+// goes, not at eviction: a node queued for the splat pass stays valid until drawn.
+struct GpuNode {
+  GpuArena* arena = nullptr;
+  ArenaBlock block;
+  bool leaf = false;
+  LeafView leafView;
+  InnerView innerView;
+  GpuNode() = default;
+  GpuNode(const GpuNode&) = delete;
+  GpuNode& operator=(const GpuNode&) = delete;
+  ~GpuNode() {
+    if (arena) arena->release(block);
+  }
+};
+
+struct RendererFrameStats {
+  std::uint64_t uploads = 0, uploadedBytes = 0, refusedUploads = 0;
+  std::uint64_t splatFlushes = 0;
+  CacheStats gpu;
+};
+
+class ForestRenderer final : public RefineBackend {
+ public:
+  // Needs a current GL 4.5 context.
+  ForestRenderer(NodeStore& store, const RendererOptions& options);
+  ~ForestRenderer() override;
+
+  RendererOptions& options() { return mOptions; }
+  LruCache<GpuNode>& gpuCache() { return *mGpu; }
+
+  // Clears the target and sets the camera; `nearPlane` for the reversed-Z projection.
+  void beginFrame(RenderTarget& target, const FrameCamera& camera, const std::vector<RenderInstance>& instances,
+                  double nearPlane);
+  // Resolves pending splats, draws overlays; returns this frame's figures.
+  RendererFrameStats endFrame();
+  // Draws a list of nodes without refining or querying (freeze mode).
+  void drawItems(const std::vector<DrawItem>& items);
+
+  bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
+  void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) override;
+  std::uint32_t draw(const RenderInstance& inst, const DrawItem& item) override;
+  std::uint32_t queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
+  bool queryReady(std::uint32_t query) override;
+  std::uint64_t queryResult(std::uint32_t query) override;
+  void flush() override;
+
+ private:
+  struct TreeFrame {
+    std::uint32_t splatTransform;  // index in the splat pass's transform table
+    glm::mat4 mvp, modelView;
+    glm::vec3 eyeLocal, sunLocal;
+    float pixelScale;
+    float quantStep;
+    bool mirrored;
+  };
+  const TreeFrame& treeFrame(std::uint32_t instance, const RenderInstance& inst, std::uint32_t tree);
+  std::shared_ptr<GpuNode> upload(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, bool force);
+  void setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r, glm::vec3 tint);
+  void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
+  void drawLeaf(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
+  GLuint takeQuery();
+  std::uint32_t instanceIndex(const RenderInstance& inst) const;
+
+  NodeStore& mStore;
+  RendererOptions mOptions;
+  std::unique_ptr<GpuArena> mArena;
+  std::unique_ptr<LruCache<GpuNode>> mGpu;
+  std::unique_ptr<SplatRasterizer> mSplats;
+  GlProgram mK1, mK2, mLeaf, mBox;
+  GLuint mVaoK1 = 0, mVaoK2 = 0, mVaoLeaf = 0, mVaoBox = 0, mBoxBuffer = 0;
+  std::vector<GLuint> mFreeQueries;
+  // Frame state.
+  RenderTarget* mTarget = nullptr;
+  FrameCamera mCamera;
+  glm::dmat4 mProjection{1.0};
+  const std::vector<RenderInstance>* mInstances = nullptr;
+  std::unordered_map<std::uint64_t, TreeFrame> mTreeFrames;
+  std::uint64_t mUploadLeft = 0;
+  RendererFrameStats mFrame;
+  std::vector<std::pair<std::uint32_t, DrawItem>> mBoxesToShow;
+  bool mNoQueries = false;
+};
+
+// Infinite reversed-Z projection for a zero-to-one clip range (glClipControl):
+// depth = near / distance, 1 at the near plane, 0 at infinity.
+glm::dmat4 reversedZProjection(double fovYDeg, double aspect, double nearPlane);
+
+}  // namespace fv

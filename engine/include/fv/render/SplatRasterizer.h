@@ -1,0 +1,76 @@
+#pragma once
+// The fast splat path: voxels splatted by compute shaders into storage buffers
+// (assets/shaders/splat.comp: a depth pass, then a colour pass that averages the
+// splats within a depth epsilon of the nearest), then resolved into the frame's
+// colour and depth, where the raster pipeline's depth test merges them with the
+// leaf triangles. Nodes queue up between resolves; each resolve is one dispatch per
+// GPU-cache page and pass, whatever the number of nodes. The renderer resolves
+// before any occlusion query must see them, and at the end of the frame. Each
+// node's voxels start on a workgroup boundary; a table gives every workgroup its
+// node.
+
+#include <fv/format/PayloadCodec.h>
+#include <fv/render/GlProgram.h>
+
+#include <epoxy/gl.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace fv {
+
+struct GpuNode;
+class GpuArena;
+class RenderTarget;
+
+// Per (instance, tree) data the splat shader needs, shared by that tree's nodes.
+struct SplatTransform {
+  glm::mat4 mvp, modelView;
+  glm::vec4 eyeLocal;  // w: pixel scale
+  glm::vec4 sunLocal;
+};
+static_assert(sizeof(SplatTransform) == 160);
+
+class SplatRasterizer {
+ public:
+  SplatRasterizer();
+  ~SplatRasterizer();
+  SplatRasterizer(const SplatRasterizer&) = delete;
+  SplatRasterizer& operator=(const SplatRasterizer&) = delete;
+
+  void beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light, bool classColors);
+  // A transform for the nodes that follow; returns its index.
+  std::uint32_t addTransform(const SplatTransform& t);
+  // Queues a voxel node; `scale` is the instance's uniform scale.
+  void add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& record, float scale);
+  bool pending() const { return mPendingCount != 0; }
+  // Splats everything queued into the target and empties the queue.
+  void resolve(RenderTarget& target, const GpuArena& arena);
+  std::uint64_t splats() const { return mSplats; }
+
+ private:
+  // Matches `struct Node` in splat.comp (std430).
+  struct Descriptor {
+    std::uint32_t first, count, pos, normal;
+    std::uint32_t color, back, k2, transform;
+    float boxLo[4];
+    float boxExt[4];
+    float clip[4][4];  // clip0, clipX, clipY, clipZ
+    float depth[4];
+  };
+  static_assert(sizeof(Descriptor) == 144);
+
+  GlProgram mCompute, mResolve;
+  GLuint mDepth = 0, mAccum = 0, mVao = 0, mNodes = 0, mTransforms = 0, mGroups = 0;
+  std::uint64_t mNodesCapacity = 0, mTransformsCapacity = 0, mGroupsCapacity = 0;
+  int mWidth = 0, mHeight = 0;
+  float mNear = 1e-3f;
+  std::vector<std::vector<Descriptor>> mPerPage;     // pending descriptors by arena page
+  std::vector<std::shared_ptr<GpuNode>> mKeepAlive;  // nodes queued (eviction may not free them yet)
+  std::vector<SplatTransform> mTransformData;
+  std::uint64_t mPendingCount = 0;
+  std::uint64_t mSplats = 0;
+};
+
+}  // namespace fv

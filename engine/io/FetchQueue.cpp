@@ -1,0 +1,138 @@
+#include <fv/io/FetchQueue.h>
+
+#include <fv/cache/LruCache.h>
+#include <fv/core/ProcessStats.h>
+
+#include <algorithm>
+
+namespace fv {
+
+FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
+  FetchResult r;
+  r.key = nodeKey(forest.id(), tree, node);
+  if (tree >= forest.trees().size() || node >= forest.trees()[tree].nodes.size()) {
+    r.error = "no such node";
+    return r;
+  }
+  const NodeRecord& rec = forest.trees()[tree].nodes[node];
+  auto d = std::make_shared<NodeData>();
+  d->key = r.key;
+  d->tree = tree;
+  d->node = node;
+  const std::string& file = forest.manifest().trees[tree].datFile;
+  std::string error;
+  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d->payload, &error)) {
+    r.error = error;
+    return r;
+  }
+  const std::string why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d->payload.data(), d->payload.size(), &d->leaf)
+                                                  : validateInnerPayload(rec, d->payload.data(), d->payload.size(), &d->inner);
+  if (!why.empty()) {
+    r.error = forest.source().location() + "/" + file + ": tree " + std::to_string(tree) + " node " +
+              std::to_string(node) + ": " + why;
+    return r;
+  }
+  r.data = std::move(d);
+  return r;
+}
+
+FetchQueue::FetchQueue(int workers) {
+  for (int i = 0; i < std::max(1, workers); ++i) mWorkers.emplace_back([this] { work(); });
+}
+
+FetchQueue::~FetchQueue() {
+  {
+    std::lock_guard<std::mutex> lock(mMutex);
+    mStop = true;
+    mQueue.clear();
+  }
+  mWake.notify_all();
+  for (auto& t : mWorkers) t.join();
+}
+
+void FetchQueue::request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority) {
+  const std::uint64_t key = nodeKey(forest->id(), tree, node);
+  if (mInFlight.count(key)) return;
+  auto [it, fresh] = mRequests.try_emplace(key);
+  if (fresh) {
+    it->second = Job{forest, key, tree, node, priority, forest->trees()[tree].nodes[node].payloadBytes};
+  } else {
+    it->second.priority = std::max(it->second.priority, priority);
+  }
+}
+
+FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes) {
+  FetchIssueStats s;
+  s.requested = mRequests.size();
+  std::vector<Job> jobs;
+  jobs.reserve(mRequests.size());
+  for (auto& [key, job] : mRequests) jobs.push_back(std::move(job));
+  mRequests.clear();
+  // Highest priority first; the key breaks ties so the order is reproducible.
+  std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) {
+    return a.priority != b.priority ? a.priority > b.priority : a.key < b.key;
+  });
+  std::uint64_t flying = mInFlightBytes.load();
+  {
+    std::lock_guard<std::mutex> lock(mMutex);
+    for (Job& j : jobs) {
+      // Always let one request through, however large, so progress never stops.
+      if (flying + j.bytes > budgetBytes && flying > 0) {
+        ++s.dropped;
+        continue;
+      }
+      flying += j.bytes;
+      s.bytesIssued += j.bytes;
+      ++s.issued;
+      mInFlight.insert(j.key);
+      mInFlightCount += 1;
+      mInFlightBytes += j.bytes;
+      mQueue.push_back(std::move(j));
+    }
+  }
+  mWake.notify_all();
+  return s;
+}
+
+std::vector<FetchResult> FetchQueue::drain() {
+  std::vector<FetchResult> out;
+  {
+    std::lock_guard<std::mutex> lock(mMutex);
+    out.swap(mDone);
+  }
+  for (const auto& r : out) mInFlight.erase(r.key);
+  return out;
+}
+
+double FetchQueue::bandwidth() const {
+  std::lock_guard<std::mutex> lock(const_cast<std::mutex&>(mMutex));
+  return mBusySeconds > 0.0 ? double(mBusyBytes) / mBusySeconds : 0.0;
+}
+
+void FetchQueue::work() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(mMutex);
+      mWake.wait(lock, [this] { return mStop || !mQueue.empty(); });
+      if (mStop) return;
+      job = std::move(mQueue.front());
+      mQueue.pop_front();
+    }
+    const double t0 = wallSeconds();
+    FetchResult r = fetchNode(*job.forest, job.tree, job.node);
+    const double dt = wallSeconds() - t0;
+    mBytesRead += job.bytes;
+    {
+      std::lock_guard<std::mutex> lock(mMutex);
+      // A decaying sum: the estimate follows the current medium (page cache, disk).
+      mBusySeconds = mBusySeconds * 0.98 + dt;
+      mBusyBytes = static_cast<std::uint64_t>(double(mBusyBytes) * 0.98) + job.bytes;
+      mDone.push_back(std::move(r));
+      mInFlightCount -= 1;
+      mInFlightBytes -= job.bytes;
+    }
+  }
+}
+
+}  // namespace fv

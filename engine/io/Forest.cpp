@@ -1,0 +1,40 @@
+#include <fv/io/Forest.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Checksum.h>
+
+#include <atomic>
+
+namespace fv {
+
+std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
+  static std::atomic<std::uint32_t> nextId{1};
+  std::shared_ptr<Forest> f(new Forest());
+  f->mId = nextId++;
+  std::vector<std::uint8_t> bytes;
+  std::string error;
+  if (!source->readAll(kManifestName, bytes, &error)) throw Error(error + " (not a complete forest?)");
+  f->mManifest = manifestFromJson(std::string(bytes.begin(), bytes.end()), source->location() + "/" + kManifestName);
+  for (const TreeInfo& t : f->mManifest.trees) {
+    if (!source->readAll(t.idxFile, bytes, &error)) throw Error(error);
+    const std::string name = source->location() + "/" + t.idxFile;
+    if (bytes.size() != t.idxBytes || crc32c(bytes.data(), bytes.size()) != t.idxCrc32c)
+      throw errorInFile(name, "does not match forest.json (size or checksum)");
+    TreeIndex ti = parseIndex(bytes.data(), bytes.size(), name);
+    if (ti.header.treeIndex != t.index || ti.header.dataBytes != t.datBytes)
+      throw errorInFile(name, "header disagrees with forest.json");
+    f->mTrees.push_back(std::move(ti));
+  }
+  f->mSource = std::move(source);
+  return f;
+}
+
+std::shared_ptr<Forest> Forest::openLocal(const std::string& directory) { return open(openLocalDataSource(directory)); }
+
+std::uint64_t Forest::repositoryBytes() const {
+  std::uint64_t s = 0;
+  for (const auto& t : mManifest.trees) s += t.idxBytes + t.datBytes;
+  return s;
+}
+
+}  // namespace fv

@@ -1,0 +1,185 @@
+#include <fv/refine/Refiner.h>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fv {
+
+FrameCamera FrameCamera::from(const View& v) {
+  FrameCamera c;
+  c.view = v;
+  c.viewMatrix = glm::lookAt(v.eye, v.target, v.up);
+  const double t = std::tan(v.fovYDeg * 0.5 * 3.14159265358979323846 / 180.0);
+  c.focalPx = v.height * 0.5 / t;
+  // Planes through the eye (sides) and a near plane just in front of it; no far plane.
+  const glm::dvec3 f = v.forward(), r = v.right(), u = v.trueUp();
+  const double tx = t * v.aspect(), ty = t;
+  const glm::dvec3 n[5] = {glm::normalize(f * tx + r), glm::normalize(f * tx - r), glm::normalize(f * ty + u),
+                           glm::normalize(f * ty - u), f};
+  for (int i = 0; i < 4; ++i) c.planes[i] = glm::dvec4(n[i], -glm::dot(n[i], v.eye));
+  c.planes[4] = glm::dvec4(f, -glm::dot(f, v.eye));
+  c.planes[5] = glm::dvec4(0.0, 0.0, 0.0, 1.0);  // always inside
+  return c;
+}
+
+double FrameCamera::projectedSize(double size, const glm::dvec3& lo, const glm::dvec3& hi) const {
+  const glm::dvec3 d = glm::max(glm::max(lo - view.eye, view.eye - hi), glm::dvec3(0.0));
+  const double dist = glm::length(d);
+  return dist > 0.0 ? size * focalPx / dist : INFINITY;
+}
+
+bool FrameCamera::outside(const glm::dvec3& lo, const glm::dvec3& hi) const {
+  for (const glm::dvec4& p : planes) {
+    // The box corner farthest along the plane normal.
+    const glm::dvec3 v(p.x >= 0 ? hi.x : lo.x, p.y >= 0 ? hi.y : lo.y, p.z >= 0 ? hi.z : lo.z);
+    if (p.x * v.x + p.y * v.y + p.z * v.z + p.w < 0.0) return true;
+  }
+  return false;
+}
+
+std::vector<std::uint32_t>& Refiner::visibility(const RenderInstance& inst, std::uint32_t tree) {
+  const std::uint64_t key = (std::uint64_t(inst.entity.id) << 32) ^ (std::uint64_t(inst.forest->id()) << 16) ^ tree;
+  auto& v = mVisible[key];
+  const std::size_t n = inst.forest->trees()[tree].nodes.size();
+  if (v.size() != n) v.assign(n, 0);
+  return v;
+}
+
+void Refiner::markVisible(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+  auto& vis = visibility(inst, tree);
+  const auto& nodes = inst.forest->trees()[tree].nodes;
+  for (std::uint32_t n = node; n != kNoNode && vis[n] != mFrame; n = nodes[n].parent) vis[n] = mFrame;
+}
+
+void Refiner::worldBox(const RenderInstance& inst, std::uint32_t tree, const NodeRecord& r, glm::dvec3* lo,
+                       glm::dvec3* hi) const {
+  const IndexHeader& h = inst.forest->trees()[tree].header;
+  const glm::dvec3 o(h.origin[0], h.origin[1], h.origin[2]);
+  *lo = glm::dvec3(INFINITY);
+  *hi = glm::dvec3(-INFINITY);
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 c = o + glm::dvec3((k & 1) ? r.boundsMax[0] : r.boundsMin[0], (k & 2) ? r.boundsMax[1] : r.boundsMin[1],
+                                        (k & 4) ? r.boundsMax[2] : r.boundsMin[2]);
+    const glm::dvec3 w = glm::dvec3(inst.world * glm::dvec4(c, 1.0));
+    *lo = glm::min(*lo, w);
+    *hi = glm::max(*hi, w);
+  }
+}
+
+RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const FrameCamera& cam, const RefineOptions& opt,
+                            RefineBackend& backend) {
+  ++mFrame;
+  RefineStats st;
+  mDrawn.clear();
+  std::priority_queue<Pending> nodes;
+  std::deque<Query> queries;
+  bool drewSinceFlush = false;
+
+  auto push = [&](std::uint32_t i, std::uint32_t tree, std::uint32_t node) {
+    glm::dvec3 lo, hi;
+    worldBox(instances[i], tree, instances[i].forest->trees()[tree].nodes[node], &lo, &hi);
+    const double d = glm::length(glm::max(glm::max(lo - cam.view.eye, cam.view.eye - hi), glm::dvec3(0.0)));
+    nodes.push({d, i, tree, node});
+  };
+  for (std::uint32_t i = 0; i < instances.size(); ++i)
+    for (std::uint32_t t = 0; t < instances[i].forest->trees().size(); ++t) {
+      if (instances[i].forest->trees()[t].nodes.empty()) continue;
+      if (backend.resident(instances[i], t, 0)) {
+        push(i, t, 0);
+      } else {
+        backend.request(instances[i], t, 0, INFINITY);
+        ++st.fetchRequests;
+      }
+    }
+
+  auto pushChildren = [&](std::uint32_t i, std::uint32_t tree, const NodeRecord& r) {
+    for (std::uint32_t c : r.child)
+      if (c != kNoNode) push(i, tree, c);
+  };
+
+  while (!nodes.empty() || !queries.empty()) {
+    if (!queries.empty() && (nodes.empty() || backend.queryReady(queries.front().id))) {
+      const Query q = queries.front();
+      queries.pop_front();
+      if (nodes.empty() && drewSinceFlush && !backend.queryReady(q.id)) {
+        backend.flush();
+        drewSinceFlush = false;
+      }
+      const std::uint64_t samples = backend.queryResult(q.id);
+      const RenderInstance& inst = instances[q.instance];
+      if (samples == 0) {
+        if (q.box) ++st.culledOcclusion;
+        continue;
+      }
+      markVisible(inst, q.tree, q.node);
+      if (q.box) pushChildren(q.instance, q.tree, inst.forest->trees()[q.tree].nodes[q.node]);
+      continue;
+    }
+
+    const Pending p = nodes.top();
+    nodes.pop();
+    ++st.visited;
+    const RenderInstance& inst = instances[p.instance];
+    const NodeRecord& r = inst.forest->trees()[p.tree].nodes[p.node];
+    glm::dvec3 lo, hi;
+    worldBox(inst, p.tree, r, &lo, &hi);
+    if (cam.outside(lo, hi)) {
+      ++st.culledFrustum;
+      continue;
+    }
+    const bool leaf = r.flags & kNodeLeaf;
+    const double scale = std::cbrt(std::fabs(glm::determinant(glm::dmat3(inst.world))));
+    const double px = leaf ? 0.0 : cam.projectedSize(double(r.voxelSize) * scale, lo, hi);
+    const double tolerance = opt.tolerancePx * inst.settings.toleranceScale;
+    bool stop = leaf || px <= tolerance;
+    if (!stop) {
+      bool ready = true;
+      for (std::uint32_t c : r.child) {
+        if (c == kNoNode || backend.resident(inst, p.tree, c)) continue;
+        ready = false;
+        backend.request(inst, p.tree, c, static_cast<float>(std::min(px, 1e30)));
+        ++st.fetchRequests;
+      }
+      stop = !ready;
+    }
+    if (stop) {
+      const DrawItem item{p.instance, p.tree, p.node, static_cast<float>(std::min(px, 1e30))};
+      const std::uint32_t q = backend.draw(inst, item);
+      mDrawn.push_back(item);
+      drewSinceFlush = true;
+      ++st.drawn;
+      for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];
+      if (!leaf) {
+        const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
+        st.voxelPxSum += px * double(vox);
+        if (vox) st.maxVoxelPx = std::max(st.maxVoxelPx, px);
+      }
+      if (q) {
+        ++st.drawQueries;
+        queries.push_back({q, p.instance, p.tree, p.node, false});
+      } else {
+        markVisible(inst, p.tree, p.node);
+      }
+      continue;
+    }
+    // Visible last frame (or already this frame): no query. Visibility starts at 0,
+    // so on the first frame everything counts as visible and nothing is queried.
+    if (!opt.occlusionCulling || visibility(inst, p.tree)[p.node] + 1 >= mFrame) {
+      pushChildren(p.instance, p.tree, r);
+      continue;
+    }
+    const std::uint32_t q = backend.queryBox(inst, p.tree, p.node);
+    if (!q) {
+      pushChildren(p.instance, p.tree, r);
+      continue;
+    }
+    ++st.boxQueries;
+    queries.push_back({q, p.instance, p.tree, p.node, true});
+  }
+  return st;
+}
+
+}  // namespace fv

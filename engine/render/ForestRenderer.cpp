@@ -1,0 +1,384 @@
+#include <fv/render/ForestRenderer.h>
+
+#include <fv/core/Error.h>
+#include <fv/render/SplatRasterizer.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/matrix.hpp>
+
+#include <cmath>
+#include <cstring>
+
+namespace fv {
+
+glm::dmat4 reversedZProjection(double fovYDeg, double aspect, double n) {
+  const double f = 1.0 / std::tan(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0);
+  glm::dmat4 p(0.0);
+  p[0][0] = f / aspect;
+  p[1][1] = f;
+  p[2][3] = -1.0;
+  p[3][2] = n;
+  return p;
+}
+
+namespace {
+
+const glm::vec3 kTintK1(0.95f, 0.85f, 0.20f), kTintK2(0.90f, 0.15f, 0.10f), kTintTri(0.95f, 0.95f, 0.95f);
+
+// Unit cube corners and its 12 triangles, then its 12 edges.
+const float kCube[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+const std::uint8_t kCubeTris[36] = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                    2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+const std::uint8_t kCubeEdges[24] = {0, 1, 2, 3, 4, 5, 6, 7, 0, 2, 1, 3, 4, 6, 5, 7, 0, 4, 1, 5, 2, 6, 3, 7};
+
+}  // namespace
+
+ForestRenderer::ForestRenderer(NodeStore& store, const RendererOptions& options) : mStore(store), mOptions(options) {
+  mArena = std::make_unique<GpuArena>(options.gpuBudgetBytes);
+  mGpu = std::make_unique<LruCache<GpuNode>>(options.gpuBudgetBytes);
+  mK1 = GlProgram("k1", {{GL_VERTEX_SHADER, {"common.glsl", "voxel_eval.glsl", "splat_common.glsl", "k1.vert"}},
+                         {GL_FRAGMENT_SHADER, {"common.glsl", "splat.frag"}}});
+  mK2 = GlProgram("k2", {{GL_VERTEX_SHADER, {"common.glsl", "voxel_eval.glsl", "splat_common.glsl", "k2.vert"}},
+                         {GL_FRAGMENT_SHADER, {"common.glsl", "splat.frag"}}});
+  mLeaf = GlProgram("leaf", {{GL_VERTEX_SHADER, {"common.glsl", "leaf.vert"}}, {GL_FRAGMENT_SHADER, {"common.glsl", "leaf.frag"}}});
+  mBox = GlProgram("box", {{GL_VERTEX_SHADER, {"common.glsl", "box.vert"}}, {GL_FRAGMENT_SHADER, {"common.glsl", "box.frag"}}});
+
+  // Attribute formats are fixed per class; per node only the buffer offsets change.
+  glCreateVertexArrays(1, &mVaoK1);
+  glVertexArrayAttribFormat(mVaoK1, 0, 3, GL_UNSIGNED_SHORT, GL_TRUE, 0);
+  glVertexArrayAttribFormat(mVaoK1, 1, 2, GL_SHORT, GL_TRUE, 0);
+  glVertexArrayAttribFormat(mVaoK1, 2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
+  glVertexArrayAttribFormat(mVaoK1, 3, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
+  for (GLuint a = 0; a < 4; ++a) {
+    glEnableVertexArrayAttrib(mVaoK1, a);
+    glVertexArrayAttribBinding(mVaoK1, a, a);
+  }
+  glCreateVertexArrays(1, &mVaoK2);
+  glVertexArrayAttribFormat(mVaoK2, 0, 3, GL_UNSIGNED_SHORT, GL_TRUE, 0);
+  for (GLuint k = 0; k < 6; ++k) {
+    glVertexArrayAttribFormat(mVaoK2, 1 + k, 2, GL_SHORT, GL_TRUE, 0);
+    glVertexArrayAttribFormat(mVaoK2, 7 + k, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
+  }
+  for (GLuint a = 0; a < 13; ++a) {
+    glEnableVertexArrayAttrib(mVaoK2, a);
+    glVertexArrayAttribBinding(mVaoK2, a, a);
+  }
+  glCreateVertexArrays(1, &mVaoLeaf);
+  glVertexArrayAttribIFormat(mVaoLeaf, 0, 2, GL_UNSIGNED_INT, 0);
+  glVertexArrayAttribFormat(mVaoLeaf, 1, 2, GL_SHORT, GL_TRUE, 0);
+  glVertexArrayAttribFormat(mVaoLeaf, 2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
+  for (GLuint a = 0; a < 3; ++a) {
+    glEnableVertexArrayAttrib(mVaoLeaf, a);
+    glVertexArrayAttribBinding(mVaoLeaf, a, a);
+  }
+  // The box: 8 corners, then 36 triangle indices and 24 edge indices.
+  glCreateBuffers(1, &mBoxBuffer);
+  std::vector<std::uint8_t> boxData(sizeof kCube + sizeof kCubeTris + sizeof kCubeEdges);
+  std::memcpy(boxData.data(), kCube, sizeof kCube);
+  std::memcpy(boxData.data() + sizeof kCube, kCubeTris, sizeof kCubeTris);
+  std::memcpy(boxData.data() + sizeof kCube + sizeof kCubeTris, kCubeEdges, sizeof kCubeEdges);
+  glNamedBufferStorage(mBoxBuffer, static_cast<GLsizeiptr>(boxData.size()), boxData.data(), 0);
+  glCreateVertexArrays(1, &mVaoBox);
+  glVertexArrayAttribFormat(mVaoBox, 0, 3, GL_FLOAT, GL_FALSE, 0);
+  glEnableVertexArrayAttrib(mVaoBox, 0);
+  glVertexArrayAttribBinding(mVaoBox, 0, 0);
+  glVertexArrayVertexBuffer(mVaoBox, 0, mBoxBuffer, 0, 12);
+  glVertexArrayElementBuffer(mVaoBox, mBoxBuffer);
+
+  mSplats = std::make_unique<SplatRasterizer>();
+}
+
+ForestRenderer::~ForestRenderer() {
+  mSplats.reset();
+  mGpu->clear();
+  if (!mFreeQueries.empty()) glDeleteQueries(static_cast<GLsizei>(mFreeQueries.size()), mFreeQueries.data());
+  GLuint vaos[4] = {mVaoK1, mVaoK2, mVaoLeaf, mVaoBox};
+  glDeleteVertexArrays(4, vaos);
+  glDeleteBuffers(1, &mBoxBuffer);
+}
+
+void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera, const std::vector<RenderInstance>& instances,
+                                double nearPlane) {
+  mTarget = &target;
+  mCamera = camera;
+  mInstances = &instances;
+  mTreeFrames.clear();
+  mBoxesToShow.clear();
+  mFrame = RendererFrameStats{};
+  mUploadLeft = mOptions.uploadBytesPerFrame;
+  if (mOptions.gpuBudgetBytes > mArena->capacity()) {
+    // A larger budget needs a larger arena: start the GPU cache afresh.
+    mGpu->clear();
+    mArena = std::make_unique<GpuArena>(mOptions.gpuBudgetBytes);
+  }
+  mGpu->setBudget(std::min(mOptions.gpuBudgetBytes, mArena->capacity()));
+  mGpu->takeStats();
+  mProjection = reversedZProjection(camera.view.fovYDeg, camera.view.aspect(), nearPlane);
+
+  target.bind();
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDisable(GL_CULL_FACE);  // two-sided: thin sheets are seen from both sides
+  glDisable(GL_BLEND);
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glEnable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
+  const glm::vec3 bg = mOptions.lighting.background;
+  glClearColor(bg.r, bg.g, bg.b, 1.0f);
+  glClearDepth(0.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const Lighting& l = mOptions.lighting;
+  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, glm::vec3(l.ambient, l.sun, l.headlight), mOptions.classColors);
+}
+
+RendererFrameStats ForestRenderer::endFrame() {
+  flush();
+  if (mOptions.showBoxes && !mBoxesToShow.empty()) {
+    mBox.use();
+    glBindVertexArray(mVaoBox);
+    glDepthMask(GL_FALSE);
+    for (const auto& [instance, item] : mBoxesToShow) {
+      const RenderInstance& inst = (*mInstances)[instance];
+      const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
+      const TreeFrame& f = treeFrame(instance, inst, item.tree);
+      mBox.set("uMvp", f.mvp);
+      mBox.set("uBoxLo", glm::vec3(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]));
+      mBox.set("uBoxExt", glm::vec3(r.boundsMax[0] - r.boundsMin[0], r.boundsMax[1] - r.boundsMin[1], r.boundsMax[2] - r.boundsMin[2]));
+      const bool leaf = r.flags & kNodeLeaf;
+      mBox.set("uColor", leaf ? glm::vec4(0.3f, 0.9f, 0.4f, 1.0f) : glm::vec4(0.3f, 0.6f, 1.0f, 1.0f));
+      glDrawElements(GL_LINES, 24, GL_UNSIGNED_BYTE, reinterpret_cast<const void*>(sizeof kCube + sizeof kCubeTris));
+    }
+    glDepthMask(GL_TRUE);
+  }
+  mFrame.gpu = mGpu->takeStats();
+  return mFrame;
+}
+
+std::uint32_t ForestRenderer::instanceIndex(const RenderInstance& inst) const {
+  return static_cast<std::uint32_t>(&inst - mInstances->data());
+}
+
+const ForestRenderer::TreeFrame& ForestRenderer::treeFrame(std::uint32_t instance, const RenderInstance& inst,
+                                                            std::uint32_t tree) {
+  const std::uint64_t key = (std::uint64_t(instance) << 32) | tree;
+  auto it = mTreeFrames.find(key);
+  if (it != mTreeFrames.end()) return it->second;
+  // Camera-relative in double: the translation left after subtracting the eye is
+  // small wherever the camera is near the data, so float keeps full precision at 1e7.
+  const IndexHeader& h = inst.forest->trees()[tree].header;
+  const glm::dmat4 local = inst.world * glm::translate(glm::dmat4(1.0), glm::dvec3(h.origin[0], h.origin[1], h.origin[2]));
+  const View& v = mCamera.view;
+  const glm::dmat4 rotation = glm::lookAt(glm::dvec3(0.0), v.target - v.eye, v.up);
+  const glm::dmat4 modelView = rotation * glm::translate(glm::dmat4(1.0), -v.eye) * local;
+  TreeFrame f;
+  f.modelView = glm::mat4(modelView);
+  f.mvp = glm::mat4(mProjection * modelView);
+  const glm::dmat4 inv = glm::inverse(local);
+  f.eyeLocal = glm::vec3(inv * glm::dvec4(v.eye, 1.0));
+  f.sunLocal = glm::vec3(glm::normalize(glm::inverse(glm::dmat3(inst.world)) * glm::dvec3(mOptions.lighting.sunDirection)));
+  const double det = glm::determinant(glm::dmat3(inst.world));
+  f.pixelScale = static_cast<float>(mCamera.focalPx * std::cbrt(std::fabs(det)));
+  f.mirrored = det < 0.0;
+  f.quantStep = static_cast<float>(h.quantStep);
+  f.splatTransform = mSplats->addTransform(
+      SplatTransform{f.mvp, f.modelView, glm::vec4(f.eyeLocal, f.pixelScale), glm::vec4(f.sunLocal, 0.0f)});
+  return mTreeFrames.emplace(key, f).first->second;
+}
+
+std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, bool force) {
+  const std::uint64_t key = nodeKey(inst.forest->id(), tree, node);
+  if (auto g = mGpu->get(key)) return g;
+  std::shared_ptr<NodeData> d = mStore.get(*inst.forest, tree, node);
+  if (!d) return nullptr;
+  const std::uint64_t bytes = std::max<std::uint64_t>(d->payload.size(), 4);
+  if (bytes > mUploadLeft && !force) {
+    ++mFrame.refusedUploads;
+    return nullptr;
+  }
+  auto g = std::make_shared<GpuNode>();
+  // Room in the arena: evict least recently used nodes until a block fits.
+  while (!mArena->allocate(bytes, &g->block))
+    if (!mGpu->evictOldest()) {
+      ++mFrame.refusedUploads;
+      return nullptr;  // everything left is still queued for drawing, or the node is too big
+    }
+  g->arena = mArena.get();
+  mArena->upload(g->block, d->payload.data(), d->payload.size());
+  g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
+  g->leafView = d->leaf;
+  g->innerView = d->inner;
+  mUploadLeft -= std::min(mUploadLeft, bytes);
+  ++mFrame.uploads;
+  mFrame.uploadedBytes += d->payload.size();
+  const std::uint64_t charged = (bytes + GpuArena::kAlignment - 1) / GpuArena::kAlignment * GpuArena::kAlignment;
+  if (!mGpu->put(key, g, charged)) return nullptr;  // larger than the whole GPU budget
+  return g;
+}
+
+bool ForestRenderer::resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+  return upload(inst, tree, node, false) != nullptr;
+}
+
+void ForestRenderer::request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) {
+  mStore.request(inst.forest, tree, node, priority);
+}
+
+void ForestRenderer::setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r, glm::vec3 tint) {
+  const Lighting& l = mOptions.lighting;
+  p.set("uMvp", f.mvp);
+  p.set("uModelView", f.modelView);
+  p.set("uEyeLocal", f.eyeLocal);
+  p.set("uSunLocal", f.sunLocal);
+  p.set("uLight", glm::vec3(l.ambient, l.sun, l.headlight));
+  p.set("uClassColors", mOptions.classColors ? 1 : 0);
+  p.set("uClassTint", tint);
+  p.set("uBoxLo", glm::vec3(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]));
+  p.set("uBoxExt", glm::vec3(r.boundsMax[0] - r.boundsMin[0], r.boundsMax[1] - r.boundsMin[1], r.boundsMax[2] - r.boundsMin[2]));
+  p.set("uVoxelSize", r.voxelSize);
+  p.set("uPixelScale", f.pixelScale);
+  p.set("uSplatScale", mOptions.splatScale);
+}
+
+void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g) {
+  const GLuint buffer = mArena->buffer(g.block.page);
+  const GLintptr base = static_cast<GLintptr>(g.block.offset);
+  for (int c = 0; c < 2; ++c) {
+    const VoxelStreams& s = g.innerView.cls[c];
+    if (!s.count) continue;
+    mK1.use();
+    setCommon(mK1, f, r, kTintK1);
+    glVertexArrayVertexBuffer(mVaoK1, 0, buffer, base + static_cast<GLintptr>(s.positionsOffset), 6);
+    glVertexArrayVertexBuffer(mVaoK1, 1, buffer, base + static_cast<GLintptr>(s.normalsOffset), 4);
+    glVertexArrayVertexBuffer(mVaoK1, 2, buffer, base + static_cast<GLintptr>(s.frontOffset), 4);
+    glVertexArrayVertexBuffer(mVaoK1, 3, buffer, base + static_cast<GLintptr>(s.backOffset), 4);
+    glBindVertexArray(mVaoK1);
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
+  }
+  const VoxelStreams& s = g.innerView.cls[2];
+  if (!s.count) return;
+  mK2.use();
+  setCommon(mK2, f, r, kTintK2);
+  glVertexArrayVertexBuffer(mVaoK2, 0, buffer, base + static_cast<GLintptr>(s.positionsOffset), 6);
+  for (GLuint k = 0; k < 6; ++k) {
+    glVertexArrayVertexBuffer(mVaoK2, 1 + k, buffer, base + static_cast<GLintptr>(s.normalsOffset + 4 * k), 24);
+    glVertexArrayVertexBuffer(mVaoK2, 7 + k, buffer, base + static_cast<GLintptr>(s.frontOffset + 4 * k), 24);
+  }
+  glBindVertexArray(mVaoK2);
+  glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
+}
+
+void ForestRenderer::drawLeaf(const TreeFrame& f, const NodeRecord& r, const GpuNode& g) {
+  const LeafView& v = g.leafView;
+  if (!v.indexCount) return;
+  mLeaf.use();
+  const Lighting& l = mOptions.lighting;
+  mLeaf.set("uMvp", f.mvp);
+  mLeaf.set("uEyeLocal", f.eyeLocal);
+  mLeaf.set("uSunLocal", f.sunLocal);
+  mLeaf.set("uLight", glm::vec3(l.ambient, l.sun, l.headlight));
+  mLeaf.set("uClassColors", mOptions.classColors ? 1 : 0);
+  mLeaf.set("uClassTint", kTintTri);
+  mLeaf.set("uQuantStep", f.quantStep);
+  (void)r;
+  const GLuint buffer = mArena->buffer(g.block.page);
+  const std::size_t base = static_cast<std::size_t>(g.block.offset);
+  glVertexArrayVertexBuffer(mVaoLeaf, 0, buffer, static_cast<GLintptr>(base + v.positionsOffset), 8);
+  glVertexArrayVertexBuffer(mVaoLeaf, 1, buffer, static_cast<GLintptr>(base + v.normalsOffset), 4);
+  glVertexArrayVertexBuffer(mVaoLeaf, 2, buffer, static_cast<GLintptr>(base + v.colorsOffset), 4);
+  glVertexArrayElementBuffer(mVaoLeaf, buffer);
+  glBindVertexArray(mVaoLeaf);
+  if (f.mirrored) glFrontFace(GL_CW);
+  glDrawElements(v.strip ? GL_TRIANGLE_STRIP : GL_TRIANGLES, static_cast<GLsizei>(v.indexCount),
+                 v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT, reinterpret_cast<const void*>(base + v.indicesOffset));
+  if (f.mirrored) glFrontFace(GL_CCW);
+}
+
+GLuint ForestRenderer::takeQuery() {
+  if (mFreeQueries.empty()) {
+    GLuint q[64];
+    glGenQueries(64, q);
+    mFreeQueries.assign(q, q + 64);
+  }
+  const GLuint q = mFreeQueries.back();
+  mFreeQueries.pop_back();
+  return q;
+}
+
+std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& item) {
+  const std::uint32_t instance = instanceIndex(inst);
+  const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
+  // Drawing this frame is a promise resident() made: upload if it was evicted since.
+  const std::shared_ptr<GpuNode> g = upload(inst, item.tree, item.node, true);
+  if (!g) return 0;
+  const TreeFrame& f = treeFrame(instance, inst, item.tree);
+  if (mOptions.showBoxes) mBoxesToShow.push_back({instance, item});
+  if (!g->leaf && mOptions.splats == SplatPath::Compute) {
+    mSplats->add(g, f.splatTransform, r, static_cast<float>(f.pixelScale / mCamera.focalPx));
+    return 0;  // deferred splats carry no query; the node counts as visible
+  }
+  const GLuint q = mNoQueries ? 0 : takeQuery();
+  if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
+  if (g->leaf) drawLeaf(f, r, *g);
+  else drawVoxelsWithPoints(f, r, *g);
+  if (q) glEndQuery(GL_ANY_SAMPLES_PASSED);
+  return q;
+}
+
+void ForestRenderer::drawItems(const std::vector<DrawItem>& items) {
+  mNoQueries = true;
+  for (const DrawItem& item : items) {
+    if (item.instance >= mInstances->size()) continue;
+    const RenderInstance& inst = (*mInstances)[item.instance];
+    if (item.tree >= inst.forest->trees().size() || item.node >= inst.forest->trees()[item.tree].nodes.size()) continue;
+    draw(inst, item);
+  }
+  mNoQueries = false;
+}
+
+std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+  const std::uint32_t instance = instanceIndex(inst);
+  const NodeRecord& r = inst.forest->trees()[tree].nodes[node];
+  const TreeFrame& f = treeFrame(instance, inst, tree);
+  // With the eye in (or at) the box its faces would be clipped away: no query.
+  const glm::vec3 lo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]), hi(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]);
+  const glm::vec3 margin = (hi - lo) * 0.01f + glm::vec3(1e-6f);
+  if (glm::all(glm::greaterThan(f.eyeLocal, lo - margin)) && glm::all(glm::lessThan(f.eyeLocal, hi + margin))) return 0;
+  mBox.use();
+  mBox.set("uMvp", f.mvp);
+  mBox.set("uBoxLo", lo);
+  mBox.set("uBoxExt", hi - lo);
+  glBindVertexArray(mVaoBox);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glDepthMask(GL_FALSE);
+  const GLuint q = takeQuery();
+  glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
+  glDrawElements(GL_TRIANGLES, 36, GL_UNSIGNED_BYTE, reinterpret_cast<const void*>(sizeof kCube));
+  glEndQuery(GL_ANY_SAMPLES_PASSED);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
+  return q;
+}
+
+bool ForestRenderer::queryReady(std::uint32_t q) {
+  GLuint ready = 0;
+  glGetQueryObjectuiv(q, GL_QUERY_RESULT_AVAILABLE, &ready);
+  return ready != 0;
+}
+
+std::uint64_t ForestRenderer::queryResult(std::uint32_t q) {
+  GLuint samples = 0;
+  glGetQueryObjectuiv(q, GL_QUERY_RESULT, &samples);
+  mFreeQueries.push_back(q);
+  return samples;
+}
+
+void ForestRenderer::flush() {
+  if (mSplats->pending()) {
+    mSplats->resolve(*mTarget, *mArena);
+    ++mFrame.splatFlushes;
+  }
+}
+
+}  // namespace fv

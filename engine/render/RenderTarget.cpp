@@ -1,0 +1,68 @@
+#include <fv/render/RenderTarget.h>
+
+#include <fv/core/Error.h>
+
+#include <vector>
+
+namespace fv {
+
+RenderTarget::RenderTarget(int width, int height) : mWidth(width), mHeight(height) { create(); }
+
+RenderTarget::~RenderTarget() { destroy(); }
+
+void RenderTarget::create() {
+  glCreateTextures(GL_TEXTURE_2D, 1, &mColor);
+  glTextureStorage2D(mColor, 1, GL_RGBA8, mWidth, mHeight);
+  glCreateTextures(GL_TEXTURE_2D, 1, &mDepth);
+  glTextureStorage2D(mDepth, 1, GL_DEPTH_COMPONENT32F, mWidth, mHeight);
+  glTextureParameteri(mDepth, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(mDepth, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glCreateFramebuffers(1, &mFbo);
+  glNamedFramebufferTexture(mFbo, GL_COLOR_ATTACHMENT0, mColor, 0);
+  glNamedFramebufferTexture(mFbo, GL_DEPTH_ATTACHMENT, mDepth, 0);
+  if (glCheckNamedFramebufferStatus(mFbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("cannot create a " + std::to_string(mWidth) + "x" + std::to_string(mHeight) + " framebuffer");
+}
+
+void RenderTarget::destroy() {
+  if (mFbo) glDeleteFramebuffers(1, &mFbo);
+  if (mColor) glDeleteTextures(1, &mColor);
+  if (mDepth) glDeleteTextures(1, &mDepth);
+  mFbo = mColor = mDepth = 0;
+}
+
+void RenderTarget::resize(int width, int height) {
+  if (width == mWidth && height == mHeight) return;
+  destroy();
+  mWidth = width;
+  mHeight = height;
+  create();
+}
+
+void RenderTarget::bind() const {
+  glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
+  glViewport(0, 0, mWidth, mHeight);
+}
+
+Image RenderTarget::readColor() const {
+  std::vector<unsigned char> px(std::size_t(mWidth) * mHeight * 4);
+  std::vector<float> depth(std::size_t(mWidth) * mHeight);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(mColor, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(px.size()), px.data());
+  glGetTextureImage(mDepth, 0, GL_DEPTH_COMPONENT, GL_FLOAT, static_cast<GLsizei>(depth.size() * 4), depth.data());
+  Image img(mWidth, mHeight);
+  for (int y = 0; y < mHeight; ++y)
+    for (int x = 0; x < mWidth; ++x) {
+      const std::size_t src = std::size_t(mHeight - 1 - y) * mWidth + x;
+      const unsigned char* p = &px[src * 4];
+      // Reversed Z: depth 0 is the cleared far plane, nothing drawn.
+      img.at(x, y) = glm::vec4(p[0] / 255.0f, p[1] / 255.0f, p[2] / 255.0f, depth[src] > 0.0f ? 1.0f : 0.0f);
+    }
+  return img;
+}
+
+void RenderTarget::blitToWindow(int w, int h) const {
+  glBlitNamedFramebuffer(mFbo, 0, 0, 0, mWidth, mHeight, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+}
+
+}  // namespace fv

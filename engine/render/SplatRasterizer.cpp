@@ -1,0 +1,186 @@
+#include <fv/render/SplatRasterizer.h>
+
+#include <fv/render/ForestRenderer.h>
+#include <fv/render/GpuArena.h>
+#include <fv/render/RenderTarget.h>
+
+#include <algorithm>
+
+namespace fv {
+
+namespace {
+constexpr GLuint kGroup = 64;
+constexpr std::uint32_t kMaxGroups = 65535;  // GL's guaranteed minimum per dispatch axis
+
+void ensureCapacity(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes) {
+  if (*buffer && *capacity >= bytes) return;
+  if (*buffer) glDeleteBuffers(1, buffer);
+  *capacity = std::max<std::uint64_t>(bytes, 4096) * 2;
+  glCreateBuffers(1, buffer);
+  glNamedBufferStorage(*buffer, static_cast<GLsizeiptr>(*capacity), nullptr, GL_DYNAMIC_STORAGE_BIT);
+}
+}  // namespace
+
+SplatRasterizer::SplatRasterizer() {
+  mCompute = GlProgram("splat.comp", {{GL_COMPUTE_SHADER, {"common.glsl", "voxel_eval.glsl", "splat.comp"}}});
+  mResolve = GlProgram("splat_resolve", {{GL_VERTEX_SHADER, {"common.glsl", "fullscreen.vert"}},
+                                         {GL_FRAGMENT_SHADER, {"common.glsl", "splat_resolve.frag"}}});
+  glCreateVertexArrays(1, &mVao);
+}
+
+SplatRasterizer::~SplatRasterizer() {
+  for (GLuint b : {mDepth, mAccum, mNodes, mTransforms, mGroups})
+    if (b) glDeleteBuffers(1, &b);
+  glDeleteVertexArrays(1, &mVao);
+}
+
+void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light,
+                                 bool classColors) {
+  mNear = static_cast<float>(nearPlane);
+  mPerPage.clear();
+  mKeepAlive.clear();
+  mTransformData.clear();
+  mPendingCount = 0;
+  mSplats = 0;
+  if (target.width() != mWidth || target.height() != mHeight || !mDepth) {
+    if (mDepth) glDeleteBuffers(1, &mDepth);
+    if (mAccum) glDeleteBuffers(1, &mAccum);
+    mWidth = target.width();
+    mHeight = target.height();
+    const GLsizeiptr px = GLsizeiptr(mWidth) * mHeight;
+    glCreateBuffers(1, &mDepth);
+    glNamedBufferStorage(mDepth, px * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glCreateBuffers(1, &mAccum);
+    glNamedBufferStorage(mAccum, px * 8, nullptr, GL_DYNAMIC_STORAGE_BIT);
+  }
+  const GLuint far = 0x7F800000u;  // +infinity: nothing yet
+  glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
+  glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+  mCompute.set("uSplatScale", splatScale);
+  mCompute.set("uLight", light);
+  mCompute.set("uClassColors", classColors ? 1 : 0);
+}
+
+std::uint32_t SplatRasterizer::addTransform(const SplatTransform& t) {
+  mTransformData.push_back(t);
+  return static_cast<std::uint32_t>(mTransformData.size() - 1);
+}
+
+void SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& r, float scale) {
+  const std::uint32_t page = node->block.page;
+  if (mPerPage.size() <= page) mPerPage.resize(page + 1);
+  auto& list = mPerPage[page];
+  const auto base = static_cast<std::uint32_t>(node->block.offset);
+  for (int c = 0; c < 3; ++c) {
+    const VoxelStreams& s = node->innerView.cls[c];
+    if (!s.count) continue;
+    Descriptor d{};
+    // Each node starts on a workgroup boundary (SplatRasterizer.h).
+    d.first = list.empty() ? 0u : (list.back().first + list.back().count + kGroup - 1) / kGroup * kGroup;
+    d.count = s.count;
+    d.pos = base + static_cast<std::uint32_t>(s.positionsOffset);
+    d.normal = base + static_cast<std::uint32_t>(s.normalsOffset);
+    d.color = base + static_cast<std::uint32_t>(s.frontOffset);
+    d.back = base + static_cast<std::uint32_t>(c == 2 ? s.frontOffset : s.backOffset);
+    d.k2 = c == 2 ? 1u : 0u;
+    d.transform = transform;
+    for (int a = 0; a < 3; ++a) {
+      d.boxLo[a] = r.boundsMin[a];
+      d.boxExt[a] = r.boundsMax[a] - r.boundsMin[a];
+    }
+    d.boxLo[3] = r.voxelSize;
+    d.boxExt[3] = r.voxelSize * scale;
+    // The affine map from q in [0,1]^3 to clip space and eye depth.
+    const SplatTransform& t = mTransformData[transform];
+    const glm::vec3 lo(d.boxLo[0], d.boxLo[1], d.boxLo[2]), ext(d.boxExt[0], d.boxExt[1], d.boxExt[2]);
+    const glm::vec4 c0 = t.mvp * glm::vec4(lo, 1.0f);
+    const glm::vec4 cols[3] = {t.mvp[0] * ext.x, t.mvp[1] * ext.y, t.mvp[2] * ext.z};
+    for (int k = 0; k < 4; ++k) {
+      d.clip[0][k] = c0[k];
+      for (int a = 0; a < 3; ++a) d.clip[1 + a][k] = cols[a][k];
+    }
+    const glm::vec4 row(t.modelView[0][2], t.modelView[1][2], t.modelView[2][2], t.modelView[3][2]);  // eye z
+    d.depth[0] = -row.x * ext.x;
+    d.depth[1] = -row.y * ext.y;
+    d.depth[2] = -row.z * ext.z;
+    d.depth[3] = -(row.x * lo.x + row.y * lo.y + row.z * lo.z + row.w);
+    list.push_back(d);
+    mPendingCount += s.count;
+    mSplats += s.count;
+  }
+  mKeepAlive.push_back(std::move(node));
+}
+
+void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
+  if (!mPendingCount) return;
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+
+  // All descriptors in one buffer, page after page, and the node of every workgroup
+  // (indices within its page's range).
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges(mPerPage.size());      // offset, count
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> groupRanges(mPerPage.size());  // offset, groups
+  std::vector<Descriptor> all;
+  std::vector<std::uint32_t> groups;
+  for (std::size_t p = 0; p < mPerPage.size(); ++p) {
+    ranges[p] = {all.size() * sizeof(Descriptor), mPerPage[p].size()};
+    // Group ranges start on a 16-byte boundary (SSBO offset alignment).
+    while (groups.size() % 4) groups.push_back(0);
+    const std::size_t g0 = groups.size();
+    for (std::uint32_t n = 0; n < mPerPage[p].size(); ++n) {
+      const Descriptor& d = mPerPage[p][n];
+      for (std::uint32_t g = d.first / kGroup; g < (d.first + d.count + kGroup - 1) / kGroup; ++g) groups.push_back(n);
+    }
+    groupRanges[p] = {g0 * 4, groups.size() - g0};
+    all.insert(all.end(), mPerPage[p].begin(), mPerPage[p].end());
+  }
+  ensureCapacity(&mNodes, &mNodesCapacity, all.size() * sizeof(Descriptor));
+  glNamedBufferSubData(mNodes, 0, static_cast<GLsizeiptr>(all.size() * sizeof(Descriptor)), all.data());
+  ensureCapacity(&mGroups, &mGroupsCapacity, groups.size() * 4);
+  glNamedBufferSubData(mGroups, 0, static_cast<GLsizeiptr>(groups.size() * 4), groups.data());
+  ensureCapacity(&mTransforms, &mTransformsCapacity, mTransformData.size() * sizeof(SplatTransform));
+  glNamedBufferSubData(mTransforms, 0, static_cast<GLsizeiptr>(mTransformData.size() * sizeof(SplatTransform)),
+                       mTransformData.data());
+
+  mCompute.use();
+  glProgramUniform2i(mCompute.id(), mCompute.location("uSize"), mWidth, mHeight);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mDepth);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, mAccum);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, mTransforms);
+  for (int pass = 0; pass < 2; ++pass) {
+    mCompute.set("uPass", pass);
+    for (std::size_t p = 0; p < mPerPage.size(); ++p) {
+      const auto& list = mPerPage[p];
+      if (list.empty()) continue;
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, arena.buffer(static_cast<std::uint32_t>(p)));
+      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 3, mNodes, static_cast<GLintptr>(ranges[p].first),
+                        static_cast<GLsizeiptr>(ranges[p].second * sizeof(Descriptor)));
+      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 5, mGroups, static_cast<GLintptr>(groupRanges[p].first),
+                        static_cast<GLsizeiptr>(groupRanges[p].second * 4));
+      const auto total = static_cast<std::uint32_t>(groupRanges[p].second);
+      for (std::uint32_t base = 0; base < total; base += kMaxGroups) {
+        glProgramUniform1ui(mCompute.id(), mCompute.location("uGroupBase"), base);
+        glDispatchCompute(std::min<std::uint32_t>(kMaxGroups, total - base), 1, 1);
+      }
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  }
+
+  // Resolve: averages and depths into the frame, depth-tested against the raster.
+  target.bind();
+  mResolve.use();
+  glProgramUniform2i(mResolve.id(), mResolve.location("uSize"), mWidth, mHeight);
+  mResolve.set("uNear", mNear);
+  glBindVertexArray(mVao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+
+  // Ready for the next batch: later splats test against the depth just written.
+  const GLuint far = 0x7F800000u;
+  glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
+  glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+  mPerPage.clear();
+  mKeepAlive.clear();
+  mPendingCount = 0;
+}
+
+}  // namespace fv

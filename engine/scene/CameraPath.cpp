@@ -1,0 +1,145 @@
+#include <fv/scene/CameraPath.h>
+
+#include <fv/core/Error.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace fv {
+namespace {
+
+glm::dvec3 catmullRom(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2, const glm::dvec3& p3, double t) {
+  const double t2 = t * t, t3 = t2 * t;
+  return 0.5 * ((2.0 * p1) + (-p0 + p2) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
+                (-p0 + 3.0 * p1 - 3.0 * p2 + p3) * t3);
+}
+
+glm::dvec3 vec(const nlohmann::json& j, const char* key) {
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.size() != 3) throw Error(std::string("'") + key + "' must be [x, y, z]");
+  glm::dvec3 v(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  if (!std::isfinite(v.x + v.y + v.z)) throw Error(std::string("'") + key + "' is not finite");
+  return v;
+}
+
+}  // namespace
+
+View CameraPath::at(double t, int width, int height) const {
+  View v;
+  v.width = width;
+  v.height = height;
+  v.fovYDeg = fovYDeg;
+  if (keys.empty()) return v;
+  if (keys.size() == 1 || t <= keys.front().t) {
+    v.eye = keys.front().eye;
+    v.target = keys.front().target;
+    v.up = keys.front().up;
+    return v;
+  }
+  if (t >= keys.back().t) {
+    v.eye = keys.back().eye;
+    v.target = keys.back().target;
+    v.up = keys.back().up;
+    return v;
+  }
+  std::size_t i = 0;
+  while (i + 2 < keys.size() && keys[i + 1].t <= t) ++i;
+  const CameraKey& a = keys[i];
+  const CameraKey& b = keys[i + 1];
+  const CameraKey& a0 = keys[i > 0 ? i - 1 : i];
+  const CameraKey& b1 = keys[std::min(i + 2, keys.size() - 1)];
+  const double u = (t - a.t) / (b.t - a.t);
+  v.eye = catmullRom(a0.eye, a.eye, b.eye, b1.eye, u);
+  v.target = catmullRom(a0.target, a.target, b.target, b1.target, u);
+  v.up = glm::normalize(glm::mix(a.up, b.up, u));
+  return v;
+}
+
+CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    throw errorInFile(name, std::string("not valid JSON: ") + e.what());
+  }
+  try {
+    CameraPath p;
+    p.fovYDeg = j.value("fov_y_deg", 50.0);
+    const std::string space = j.value("space", "world");
+    if (space != "world" && space != "bounds") throw Error("space must be \"world\" or \"bounds\"");
+    p.boundsSpace = space == "bounds";
+    if (!(p.fovYDeg > 0.5 && p.fovYDeg < 179.0)) throw Error("fov_y_deg must be between 0.5 and 179");
+    if (!j.contains("keyframes") || !j["keyframes"].is_array() || j["keyframes"].empty())
+      throw Error("needs a non-empty \"keyframes\" array");
+    for (const auto& k : j["keyframes"]) {
+      CameraKey c;
+      c.t = k.at("t").get<double>();
+      c.eye = vec(k, "eye");
+      c.target = vec(k, "target");
+      c.up = k.contains("up") ? vec(k, "up") : glm::dvec3(0, 0, 1);
+      if (glm::length(c.up) == 0.0 || glm::length(c.target - c.eye) == 0.0) throw Error("degenerate keyframe");
+      if (!p.keys.empty() && !(c.t > p.keys.back().t)) throw Error("keyframe times must increase");
+      p.keys.push_back(c);
+    }
+    return p;
+  } catch (const Error& e) {
+    throw errorInFile(name, e.what());
+  } catch (const std::exception& e) {
+    throw errorInFile(name, std::string("bad field: ") + e.what());
+  }
+}
+
+CameraPath CameraPath::load(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw errorInFile(file.string(), "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), file.string());
+}
+
+std::string CameraPath::toJson() const {
+  nlohmann::json k = nlohmann::json::array();
+  for (const auto& c : keys)
+    k.push_back({{"t", c.t}, {"eye", {c.eye.x, c.eye.y, c.eye.z}}, {"target", {c.target.x, c.target.y, c.target.z}},
+                 {"up", {c.up.x, c.up.y, c.up.z}}});
+  nlohmann::json j{{"fov_y_deg", fovYDeg}, {"keyframes", k}};
+  if (boundsSpace) j["space"] = "bounds";
+  return j.dump(2) + "\n";
+}
+
+CameraPath CameraPath::resolve(const glm::dvec3& lo, const glm::dvec3& hi) const {
+  if (!boundsSpace) return *this;
+  CameraPath p = *this;
+  p.boundsSpace = false;
+  const glm::dvec3 e = glm::max(hi - lo, glm::dvec3(1e-12));
+  for (auto& k : p.keys) {
+    k.eye = lo + k.eye * e;
+    k.target = lo + k.target * e;
+  }
+  return p;
+}
+
+CameraPath CameraPath::orbit(const glm::dvec3& lo, const glm::dvec3& hi, double seconds, double fovYDeg) {
+  CameraPath p;
+  p.fovYDeg = fovYDeg;
+  const glm::dvec3 c = 0.5 * (lo + hi);
+  const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
+  const double dist = radius / std::sin(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) * 1.05;
+  const int n = 24;
+  for (int k = 0; k <= n; ++k) {
+    const double f = double(k) / n, a = 2.0 * 3.14159265358979323846 * f;
+    const double e = (25.0 + 10.0 * std::sin(a * 2.0)) * 3.14159265358979323846 / 180.0;
+    CameraKey key;
+    key.t = seconds * f;
+    key.eye = c + dist * glm::dvec3(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+    key.target = c;
+    p.keys.push_back(key);
+  }
+  return p;
+}
+
+}  // namespace fv

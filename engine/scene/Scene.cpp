@@ -1,0 +1,227 @@
+#include <fv/scene/Scene.h>
+
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace fv {
+
+glm::dmat4 Transform::matrix() const {
+  const double k = 3.14159265358979323846 / 180.0;
+  glm::dmat4 m = glm::translate(glm::dmat4(1.0), translate);
+  m = glm::rotate(m, rotateDeg.z * k, glm::dvec3(0, 0, 1));
+  m = glm::rotate(m, rotateDeg.y * k, glm::dvec3(0, 1, 0));
+  m = glm::rotate(m, rotateDeg.x * k, glm::dvec3(1, 0, 0));
+  return glm::scale(m, glm::dvec3(scale));
+}
+
+Entity Scene::create(const std::string& name) {
+  const Entity e = mRegistry.create();
+  if (!name.empty()) names.add(e, Name{name});
+  transforms.add(e);
+  hierarchy.add(e);
+  world.add(e);
+  return e;
+}
+
+void Scene::detach(Entity child) {
+  Hierarchy* h = hierarchy.get(child);
+  if (!h || !h->parent) return;
+  Hierarchy* p = hierarchy.get(h->parent);
+  if (p) {
+    if (p->firstChild == child) {
+      p->firstChild = h->nextSibling;
+    } else {
+      for (Entity s = p->firstChild; s;) {
+        Hierarchy* sh = hierarchy.get(s);
+        if (!sh) break;
+        if (sh->nextSibling == child) {
+          sh->nextSibling = h->nextSibling;
+          break;
+        }
+        s = sh->nextSibling;
+      }
+    }
+  }
+  h->parent = Entity{};
+  h->nextSibling = Entity{};
+}
+
+void Scene::setParent(Entity child, Entity parent) {
+  if (!alive(child) || (parent && !alive(parent)) || child == parent) return;
+  for (Entity a = parent; a;) {  // refuse cycles
+    if (a == child) return;
+    const Hierarchy* ah = hierarchy.get(a);
+    a = ah ? ah->parent : Entity{};
+  }
+  detach(child);
+  if (!parent) return;
+  Hierarchy* h = hierarchy.get(child);
+  Hierarchy* p = hierarchy.get(parent);
+  h->parent = parent;
+  h->nextSibling = p->firstChild;
+  p->firstChild = child;
+}
+
+void Scene::destroy(Entity e) {
+  if (!alive(e)) return;
+  while (Hierarchy* h = hierarchy.get(e)) {
+    if (!h->firstChild) break;
+    destroy(h->firstChild);
+  }
+  detach(e);
+  names.remove(e);
+  transforms.remove(e);
+  hierarchy.remove(e);
+  world.remove(e);
+  forests.remove(e);
+  cameras.remove(e);
+  lights.remove(e);
+  mRegistry.destroy(e);
+}
+
+void propagateTransforms(Scene& scene) {
+  // Roots first, then depth first down the links.
+  std::vector<std::pair<Entity, glm::dmat4>> stack;
+  for (std::size_t i = 0; i < scene.hierarchy.size(); ++i)
+    if (!scene.hierarchy.at(i).parent) stack.push_back({scene.hierarchy.entity(i), glm::dmat4(1.0)});
+  while (!stack.empty()) {
+    auto [e, parentWorld] = stack.back();
+    stack.pop_back();
+    const Transform* t = scene.transforms.get(e);
+    const glm::dmat4 w = parentWorld * (t ? t->matrix() : glm::dmat4(1.0));
+    if (WorldTransform* wt = scene.world.get(e)) wt->matrix = w;
+    if (const Hierarchy* h = scene.hierarchy.get(e))
+      for (Entity c = h->firstChild; c;) {
+        stack.push_back({c, w});
+        const Hierarchy* ch = scene.hierarchy.get(c);
+        c = ch ? ch->nextSibling : Entity{};
+      }
+  }
+}
+
+std::vector<RenderInstance> gatherInstances(const Scene& scene) {
+  std::vector<RenderInstance> out;
+  for (std::size_t i = 0; i < scene.forests.size(); ++i) {
+    const ForestInstance& f = scene.forests.at(i);
+    if (!f.forest || !f.settings.visible) continue;
+    const Entity e = scene.forests.entity(i);
+    const WorldTransform* w = scene.world.get(e);
+    out.push_back({e, f.forest, w ? w->matrix : glm::dmat4(1.0), f.settings});
+  }
+  return out;
+}
+
+void sceneBounds(const Scene& scene, glm::dvec3* lo, glm::dvec3* hi) {
+  *lo = glm::dvec3(INFINITY);
+  *hi = glm::dvec3(-INFINITY);
+  for (const RenderInstance& ri : gatherInstances(scene))
+    for (const TreeInfo& t : ri.forest->manifest().trees)
+      for (int k = 0; k < 8; ++k) {
+        const glm::dvec3 c((k & 1) ? t.boundsMax.x : t.boundsMin.x, (k & 2) ? t.boundsMax.y : t.boundsMin.y,
+                           (k & 4) ? t.boundsMax.z : t.boundsMin.z);
+        const glm::dvec3 w = glm::dvec3(ri.world * glm::dvec4(c, 1.0));
+        *lo = glm::min(*lo, w);
+        *hi = glm::max(*hi, w);
+      }
+  if (lo->x > hi->x) *lo = *hi = glm::dvec3(0.0);
+}
+
+std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
+  const std::string key = std::filesystem::weakly_canonical(location).string();
+  if (auto it = mOpen.find(key); it != mOpen.end())
+    if (auto f = it->second.lock()) return f;
+  std::shared_ptr<Forest> f = Forest::openLocal(location);
+  mOpen[key] = f;
+  return f;
+}
+
+Entity addForest(Scene& scene, ForestLibrary& library, const std::string& location) {
+  const Entity e = scene.create(std::filesystem::path(location).filename().string());
+  scene.forests.add(e, ForestInstance{library.open(location), location, {}});
+  return e;
+}
+
+namespace {
+glm::dvec3 vec3Field(const nlohmann::json& j, const char* key, glm::dvec3 fallback) {
+  if (!j.contains(key)) return fallback;
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.size() != 3) throw Error(std::string("'") + key + "' must be [x, y, z]");
+  return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
+}
+}  // namespace
+
+void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
+  std::ifstream in(file);
+  if (!in) throw errorInFile(file.string(), "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ss.str());
+  } catch (const std::exception& e) {
+    throw errorInFile(file.string(), std::string("not valid JSON: ") + e.what());
+  }
+  try {
+    if (!j.is_object() || !j.contains("instances") || !j["instances"].is_array())
+      throw Error("expected {\"instances\": [...]}");
+    std::size_t index = 0;
+    for (const auto& inst : j["instances"]) {
+      const std::string where = "instance " + std::to_string(index++);
+      if (!inst.is_object() || !inst.contains("forest")) throw Error(where + ": no \"forest\"");
+      const std::string src = inst["forest"].get<std::string>();
+      std::filesystem::path p = src;
+      if (p.is_relative()) p = file.parent_path() / p;
+      std::shared_ptr<Forest> forest;
+      try {
+        forest = library.open(p.string());
+      } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+      }
+      const Entity e = scene.create(inst.value("name", std::filesystem::path(src).filename().string()));
+      Transform& t = *scene.transforms.get(e);
+      t.translate = vec3Field(inst, "translate", glm::dvec3(0.0));
+      t.rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
+      t.scale = inst.value("scale", 1.0);
+      if (!(t.scale > 0.0) || !std::isfinite(t.scale)) throw Error(where + ": scale must be positive");
+      ForestInstance fi{forest, src, {}};
+      fi.settings.visible = inst.value("visible", true);
+      fi.settings.toleranceScale = inst.value("tolerance_scale", 1.0f);
+      scene.forests.add(e, std::move(fi));
+    }
+  } catch (const Error& e) {
+    throw errorInFile(file.string(), e.what());
+  } catch (const std::exception& e) {
+    throw errorInFile(file.string(), std::string("bad field: ") + e.what());
+  }
+  propagateTransforms(scene);
+}
+
+void saveScene(const std::filesystem::path& file, const Scene& scene) {
+  nlohmann::json inst = nlohmann::json::array();
+  for (std::size_t i = 0; i < scene.forests.size(); ++i) {
+    const Entity e = scene.forests.entity(i);
+    const ForestInstance& f = scene.forests.at(i);
+    const Transform* t = scene.transforms.get(e);
+    nlohmann::json o;
+    o["forest"] = f.source;
+    if (const Name* n = scene.names.get(e)) o["name"] = n->value;
+    if (t) {
+      o["translate"] = {t->translate.x, t->translate.y, t->translate.z};
+      o["rotate_deg"] = {t->rotateDeg.x, t->rotateDeg.y, t->rotateDeg.z};
+      o["scale"] = t->scale;
+    }
+    o["visible"] = f.settings.visible;
+    o["tolerance_scale"] = f.settings.toleranceScale;
+    inst.push_back(o);
+  }
+  writeFileAtomically(file, nlohmann::json{{"instances", inst}}.dump(2) + "\n");
+}
+
+}  // namespace fv

@@ -1,0 +1,83 @@
+#include <fv/cache/LruCache.h>
+#include <fv/core/Random.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+TEST(LruCache, EvictsLeastRecentlyUsedAndRefusesOversized) {
+  std::vector<std::uint64_t> evicted;
+  fv::LruCache<int> c(100, [&](std::uint64_t k, int&) { evicted.push_back(k); });
+  for (std::uint64_t k = 1; k <= 4; ++k) EXPECT_TRUE(c.put(k, std::make_shared<int>(int(k)), 30));
+  EXPECT_EQ(c.size(), 3u);  // 4 x 30 > 100: key 1 went
+  EXPECT_EQ(evicted, std::vector<std::uint64_t>{1});
+  EXPECT_NE(c.get(2), nullptr);  // 2 is now the most recent
+  c.put(5, std::make_shared<int>(5), 30);
+  EXPECT_FALSE(c.contains(3));
+  EXPECT_TRUE(c.contains(2));
+  EXPECT_FALSE(c.put(9, std::make_shared<int>(9), 101));
+  EXPECT_EQ(c.stats().refused, 1u);
+  EXPECT_LE(c.bytes(), 100u);
+}
+
+TEST(LruCache, LoweringTheBudgetEvictsAtOnce) {
+  fv::LruCache<int> c(1000);
+  for (std::uint64_t k = 0; k < 10; ++k) c.put(k, std::make_shared<int>(0), 100);
+  EXPECT_EQ(c.bytes(), 1000u);
+  c.setBudget(250);
+  EXPECT_LE(c.bytes(), 250u);
+  EXPECT_TRUE(c.contains(9));
+  EXPECT_TRUE(c.contains(8));
+  EXPECT_FALSE(c.contains(0));
+}
+
+TEST(LruCache, EvictedValuesStayAliveWhileInUse) {
+  fv::LruCache<int> c(10);
+  c.put(1, std::make_shared<int>(42), 10);
+  std::shared_ptr<int> held = c.get(1);
+  c.put(2, std::make_shared<int>(7), 10);
+  EXPECT_FALSE(c.contains(1));
+  EXPECT_EQ(*held, 42);
+}
+
+TEST(LruCache, BudgetHoldsUnderRandomMultiThreadedAccess) {
+  fv::LruCache<std::vector<char>> c(64 * 1024);
+  std::atomic<bool> overBudget{false};
+  std::atomic<std::uint64_t> ops{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 6; ++t)
+    threads.emplace_back([&, t] {
+      fv::Rng r(t + 1);
+      for (int i = 0; i < 20000; ++i) {
+        const std::uint64_t key = r.below(500);
+        switch (r.below(4)) {
+          case 0:
+          case 1: {
+            const std::uint64_t bytes = 1 + r.below(4096);
+            c.put(key, std::make_shared<std::vector<char>>(bytes), bytes);
+            break;
+          }
+          case 2:
+            if (auto v = c.get(key)) (void)v->size();
+            break;
+          default:
+            if (r.below(50) == 0) c.setBudget(16 * 1024 + r.below(64 * 1024));
+            else c.erase(key);
+        }
+        const auto [bytes, budget] = c.usage();
+        if (bytes > budget) overBudget = true;
+        ++ops;
+      }
+    });
+  std::thread watcher([&] {
+    while (ops < 6 * 20000) {
+      const auto [bytes, budget] = c.usage();
+      if (bytes > budget) overBudget = true;  // a hard limit, at every instant
+    }
+  });
+  for (auto& t : threads) t.join();
+  watcher.join();
+  EXPECT_FALSE(overBudget);
+  EXPECT_LE(c.bytes(), c.budget());
+}

@@ -1,0 +1,107 @@
+#include "../../support/TestUtil.h"
+
+#include <fv/build/ForestBuilder.h>
+#include <fv/cache/NodeStore.h>
+#include <fv/io/FetchQueue.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <set>
+#include <thread>
+
+namespace {
+
+// A small forest, built once for these tests.
+const fv::test::ScratchDir& forestDir() {
+  static fv::test::ScratchDir d("fvfetch");
+  static bool built = false;
+  if (!built) {
+    const auto ply = d / "s.ply";
+    EXPECT_EQ(fv::test::runTool("fv-gen", {"scan", "--triangles", "20000", "-o", ply.string(), "-q"}).status, 0);
+    fv::ForestBuildOptions o;
+    o.params.leafTris = 512;
+    o.params.voxels = 512;
+    o.params.rays = 4096;
+    fv::buildForest({ply}, d / "s.fvf", o);
+    built = true;
+  }
+  return d;
+}
+
+std::vector<fv::FetchResult> waitFor(fv::FetchQueue& q, std::size_t n) {
+  std::vector<fv::FetchResult> all;
+  for (int i = 0; i < 2000 && all.size() < n; ++i) {
+    auto got = q.drain();
+    all.insert(all.end(), std::make_move_iterator(got.begin()), std::make_move_iterator(got.end()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return all;
+}
+
+}  // namespace
+
+TEST(FetchQueue, FetchesCheckedPayloadsAsynchronously) {
+  auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  fv::FetchQueue q(2);
+  const auto& nodes = forest->trees()[0].nodes;
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) q.request(forest, 0, n, float(n));
+  const auto s = q.issue(1ull << 30);
+  EXPECT_EQ(s.issued, nodes.size());
+  const auto done = waitFor(q, nodes.size());
+  ASSERT_EQ(done.size(), nodes.size());
+  for (const auto& r : done) {
+    ASSERT_TRUE(r.data) << r.error;
+    EXPECT_EQ(r.data->payload.size(), nodes[r.data->node].payloadBytes);
+  }
+  EXPECT_EQ(q.inFlight(), 0u);
+  EXPECT_GT(q.bandwidth(), 0.0);
+}
+
+TEST(FetchQueue, BudgetIssuesHighestPriorityFirstAndForgetsTheRest) {
+  auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  fv::FetchQueue q(1);
+  const auto& nodes = forest->trees()[0].nodes;
+  ASSERT_GE(nodes.size(), 5u);
+  for (std::uint32_t n = 0; n < 5; ++n) q.request(forest, 0, n, float(n));
+  q.request(forest, 0, 1, 100.0f);  // asked again, more urgently
+  const std::uint64_t budget = nodes[1].payloadBytes + nodes[4].payloadBytes;
+  const auto s = q.issue(budget);
+  EXPECT_EQ(s.requested, 5u);
+  EXPECT_EQ(s.issued, 2u);
+  EXPECT_EQ(s.dropped, 3u);
+  const auto done = waitFor(q, 2);
+  std::set<std::uint32_t> got;
+  for (const auto& r : done) got.insert(r.data->node);
+  EXPECT_EQ(got, (std::set<std::uint32_t>{1, 4}));
+  // Forgotten requests are not issued later unless asked again.
+  EXPECT_EQ(q.issue(1ull << 30).issued, 0u);
+}
+
+TEST(NodeStore, ACorruptPayloadIsLoggedOnceAndNeverAskedForAgain) {
+  fv::test::ScratchDir d;
+  std::filesystem::copy(forestDir() / "s.fvf", d / "c.fvf");
+  auto forest0 = fv::Forest::openLocal((d / "c.fvf").string());
+  const auto& r = forest0->trees()[0].nodes[1];
+  std::string dat = fv::test::readFile(d / "c.fvf" / "tree-0.dat");
+  dat[r.payloadOffset + r.payloadBytes / 2] ^= 0x55;
+  fv::test::writeFile(d / "c.fvf" / "tree-0.dat", dat);
+  auto forest = fv::Forest::openLocal((d / "c.fvf").string());  // the index is fine: loads
+  std::vector<std::string> log;
+  fv::NodeStore store({}, [&](const std::string& m) { log.push_back(m); });
+  store.request(forest, 0, 1, 1.0f);
+  store.request(forest, 0, 0, 1.0f);
+  store.issue(1ull << 30);
+  for (int i = 0; i < 1000 && !(store.contains(*forest, 0, 0) && store.bad(*forest, 0, 1)); ++i) {
+    store.collect();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_TRUE(store.contains(*forest, 0, 0));
+  EXPECT_TRUE(store.bad(*forest, 0, 1));
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_NE(log[0].find("node 1"), std::string::npos) << log[0];
+  EXPECT_NE(log[0].find("checksum"), std::string::npos) << log[0];
+  store.request(forest, 0, 1, 5.0f);
+  EXPECT_EQ(store.issue(1ull << 30).issued, 0u);
+}

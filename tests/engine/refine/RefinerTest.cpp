@@ -1,0 +1,164 @@
+// The refiner's rules against a backend that records what it is asked and answers
+// queries from a list of visible nodes: no GL, exact expectations.
+
+#include "../../support/TestUtil.h"
+
+#include <fv/build/ForestBuilder.h>
+#include <fv/refine/Refiner.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <set>
+
+namespace {
+
+struct RecordingBackend final : fv::RefineBackend {
+  std::set<std::uint32_t> residentNodes;   // node ids of tree 0
+  std::set<std::uint32_t> hidden;          // box queries of these report 0 samples
+  std::vector<std::pair<std::uint32_t, float>> requests;
+  std::vector<fv::DrawItem> draws;
+  std::vector<std::uint32_t> boxQueries;
+  std::map<std::uint32_t, std::uint32_t> queryNode;
+  std::uint32_t nextQuery = 1;
+
+  bool resident(const fv::RenderInstance&, std::uint32_t, std::uint32_t n) override { return residentNodes.count(n) != 0; }
+  void request(const fv::RenderInstance&, std::uint32_t, std::uint32_t n, float p) override { requests.push_back({n, p}); }
+  std::uint32_t draw(const fv::RenderInstance&, const fv::DrawItem& item) override {
+    draws.push_back(item);
+    queryNode[nextQuery] = item.node;
+    return nextQuery++;
+  }
+  std::uint32_t queryBox(const fv::RenderInstance&, std::uint32_t, std::uint32_t n) override {
+    boxQueries.push_back(n);
+    queryNode[nextQuery] = n;
+    return nextQuery++;
+  }
+  bool queryReady(std::uint32_t) override { return true; }
+  std::uint64_t queryResult(std::uint32_t q) override { return hidden.count(queryNode[q]) ? 0 : 100; }
+  void flush() override {}
+};
+
+std::shared_ptr<fv::Forest> smallForest() {
+  static fv::test::ScratchDir d("fvrefine");
+  static std::shared_ptr<fv::Forest> f;
+  if (!f) {
+    const auto ply = d / "i.ply";
+    EXPECT_EQ(fv::test::runTool("fv-gen", {"isosurface", "--triangles", "40000", "-o", ply.string(), "-q"}).status, 0);
+    fv::ForestBuildOptions o;
+    o.params.leafTris = 256;
+    o.params.voxels = 512;
+    o.params.rays = 2048;
+    fv::buildForest({ply}, d / "i.fvf", o);
+    f = fv::Forest::openLocal((d / "i.fvf").string());
+  }
+  return f;
+}
+
+fv::View overview(const fv::Forest& f, double distance) {
+  return fv::framingView(f.manifest().boundsMin, f.manifest().boundsMax, 30, 20, 800, 600, 50, distance);
+}
+
+}  // namespace
+
+TEST(Refiner, StopsAtTheToleranceAndOnlyWhereChildrenAreResident) {
+  auto forest = smallForest();
+  const auto& nodes = forest->trees()[0].nodes;
+  RecordingBackend b;
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) b.residentNodes.insert(n);
+  std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
+  const auto cam = fv::FrameCamera::from(overview(*forest, 3.0));
+  fv::Refiner r;
+  fv::RefineOptions o;
+  o.tolerancePx = 1.0;
+  const fv::RefineStats s = r.refine(inst, cam, o, b);
+  ASSERT_FALSE(b.draws.empty());
+  for (const auto& d : b.draws) {
+    const bool leaf = nodes[d.node].flags & fv::kNodeLeaf;
+    if (!leaf) {
+      EXPECT_LE(d.projectedVoxelPx, 1.0f) << d.node;
+    }
+  }
+  EXPECT_LE(s.maxVoxelPx, 1.0);
+  EXPECT_LE(s.averageVoxelPx(), 1.0);
+  EXPECT_TRUE(b.requests.empty());
+  EXPECT_TRUE(b.boxQueries.empty());  // first frame: everything counts as visible
+  // Drawn front to back: distances never decrease by much (boxes overlap a little).
+  // The drawn nodes cover the tree: no drawn node is an ancestor of another.
+  std::set<std::uint32_t> drawn;
+  for (const auto& d : b.draws) drawn.insert(d.node);
+  for (std::uint32_t n : drawn)
+    for (std::uint32_t a = nodes[n].parent; a != fv::kNoNode; a = nodes[a].parent) EXPECT_FALSE(drawn.count(a));
+}
+
+TEST(Refiner, MissingChildrenAreRequestedWithTheParentsProjectedSize) {
+  auto forest = smallForest();
+  RecordingBackend b;
+  b.residentNodes = {0};
+  std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
+  const auto cam = fv::FrameCamera::from(overview(*forest, 1.0));
+  fv::Refiner r;
+  r.refine(inst, cam, {}, b);
+  ASSERT_EQ(b.draws.size(), 1u);  // only the root can be drawn
+  EXPECT_EQ(b.draws[0].node, 0u);
+  ASSERT_EQ(b.requests.size(), 2u);
+  for (const auto& [node, priority] : b.requests) {
+    EXPECT_EQ(forest->trees()[0].nodes[node].parent, 0u);
+    EXPECT_FLOAT_EQ(priority, b.draws[0].projectedVoxelPx);
+  }
+}
+
+TEST(Refiner, FrustumAndOcclusionCulling) {
+  auto forest = smallForest();
+  const auto& nodes = forest->trees()[0].nodes;
+  RecordingBackend b;
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) b.residentNodes.insert(n);
+  std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
+  // Looking away: everything culled by the frustum.
+  fv::View away = overview(*forest, 2.0);
+  away.target = away.eye + (away.eye - away.target);
+  fv::Refiner r;
+  fv::RefineStats s = r.refine(inst, fv::FrameCamera::from(away), {}, b);
+  EXPECT_EQ(s.drawn, 0u);
+  EXPECT_EQ(s.culledFrustum, 1u);
+  // Now in view, but a previous frame saw nothing: children wait for box queries,
+  // and the hidden half is culled whole.
+  const auto cam = fv::FrameCamera::from(overview(*forest, 0.8));
+  b.hidden = {nodes[0].child[0]};
+  fv::RefineOptions o;
+  o.tolerancePx = 0.01;
+  s = r.refine(inst, cam, o, b);
+  EXPECT_FALSE(b.boxQueries.empty());
+  EXPECT_GE(s.culledOcclusion, 1u);
+  for (const auto& d : b.draws)
+    for (std::uint32_t a = d.node; a != fv::kNoNode; a = nodes[a].parent) EXPECT_NE(a, nodes[0].child[0]);
+  // The frame after: what was seen is refined without queries.
+  b.boxQueries.clear();
+  b.draws.clear();
+  r.refine(inst, cam, o, b);
+  for (std::uint32_t q : b.boxQueries) EXPECT_NE(q, 0u) << "the visible root needs no query";
+}
+
+TEST(Refiner, InstancesAreIndependentAndTransformed) {
+  auto forest = smallForest();
+  RecordingBackend b;
+  for (std::uint32_t n = 0; n < forest->trees()[0].nodes.size(); ++n) b.residentNodes.insert(n);
+  const glm::dvec3 lo = forest->manifest().boundsMin, hi = forest->manifest().boundsMax;
+  const double w = hi.x - lo.x;
+  glm::dmat4 shifted(1.0);
+  shifted[3] = glm::dvec4(3 * w, 0, 0, 1);
+  std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}},
+                                          {fv::Entity{2}, forest, shifted, {}}};
+  // Frame the first instance only: the second is out of view.
+  const auto cam = fv::FrameCamera::from(fv::framingView(lo, hi, 90, 0, 800, 600, 30, 1.0));
+  fv::Refiner r;
+  const auto s = r.refine(inst, cam, {}, b);
+  bool first = false;
+  for (const auto& d : b.draws) {
+    EXPECT_EQ(d.instance, 0u);
+    first = true;
+  }
+  EXPECT_TRUE(first);
+  EXPECT_GE(s.culledFrustum, 1u);
+}

@@ -1,0 +1,99 @@
+#include "../../support/TestUtil.h"
+
+#include <fv/core/Error.h>
+#include <fv/scene/CameraPath.h>
+#include <fv/scene/Scene.h>
+
+#include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+TEST(Entity, GenerationalIdsNeverAliasAfterReuse) {
+  fv::EntityRegistry r;
+  const fv::Entity a = r.create();
+  EXPECT_TRUE(bool(a));
+  EXPECT_TRUE(r.alive(a));
+  r.destroy(a);
+  const fv::Entity b = r.create();
+  EXPECT_EQ(a.index(), b.index());  // slot reused
+  EXPECT_FALSE(r.alive(a));         // the old id is stale
+  EXPECT_TRUE(r.alive(b));
+  EXPECT_FALSE(r.alive(fv::Entity{}));
+}
+
+TEST(ComponentStore, DenseAfterRemovalAndStaleIdsMiss) {
+  fv::EntityRegistry r;
+  fv::ComponentStore<int> s;
+  std::vector<fv::Entity> e;
+  for (int i = 0; i < 5; ++i) {
+    e.push_back(r.create());
+    s.add(e.back(), i * 10);
+  }
+  s.remove(e[1]);
+  EXPECT_EQ(s.size(), 4u);
+  EXPECT_FALSE(s.has(e[1]));
+  EXPECT_EQ(*s.get(e[4]), 40);  // moved into the hole, still found
+  for (std::size_t i = 0; i < s.size(); ++i) EXPECT_EQ(*s.get(s.entity(i)), s.at(i));
+  r.destroy(e[2]);
+  const fv::Entity reused = r.create();
+  EXPECT_FALSE(s.has(reused));  // same slot, new generation
+}
+
+TEST(Scene, TransformsPropagateDownTheHierarchyAndDestroyTakesChildren) {
+  fv::Scene s;
+  const fv::Entity root = s.create("root"), child = s.create("child"), grandchild = s.create("grandchild");
+  s.setParent(child, root);
+  s.setParent(grandchild, child);
+  s.setParent(root, grandchild);  // a cycle: refused
+  s.transforms.get(root)->translate = {1e7, 0, 0};
+  s.transforms.get(child)->rotateDeg = {0, 0, 90};
+  s.transforms.get(child)->scale = 2.0;
+  s.transforms.get(grandchild)->translate = {1, 0, 0};
+  fv::propagateTransforms(s);
+  const glm::dvec3 p = glm::dvec3(s.world.get(grandchild)->matrix * glm::dvec4(0, 0, 0, 1));
+  EXPECT_NEAR(p.x, 1e7, 1e-6);
+  EXPECT_NEAR(p.y, 2.0, 1e-9);  // rotated 90 degrees about z and scaled by 2
+  EXPECT_FALSE(s.hierarchy.get(root)->parent);
+  s.destroy(child);
+  EXPECT_FALSE(s.alive(grandchild));
+  EXPECT_TRUE(s.alive(root));
+  EXPECT_FALSE(s.hierarchy.get(root)->firstChild);
+  EXPECT_EQ(s.entityCount(), 1u);
+}
+
+TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
+  fv::test::ScratchDir d;
+  fv::ForestLibrary lib;
+  const std::vector<std::string> bad = {"", "{", "[]", R"({"instances": 3})", R"({"instances": [{}]})",
+                                        R"({"instances": [{"forest": "nope.fvf"}]})"};
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    fv::test::writeFile(d / "s.json", bad[i]);
+    fv::Scene s;
+    try {
+      fv::loadScene(d / "s.json", s, lib);
+      FAIL() << bad[i];
+    } catch (const fv::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("s.json"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CameraPath, PassesThroughKeyframesAndRejectsBadFiles) {
+  const auto p = fv::CameraPath::parse(
+      R"({"fov_y_deg": 40, "keyframes": [{"t": 0, "eye": [0, -10, 0], "target": [0, 0, 0]},
+          {"t": 1, "eye": [10, 0, 0], "target": [0, 0, 0]}, {"t": 3, "eye": [0, 10, 5], "target": [0, 0, 1], "up": [0, 0, 1]}]})",
+      "p.json");
+  EXPECT_DOUBLE_EQ(p.duration(), 3.0);
+  EXPECT_EQ(p.at(1.0, 100, 100).eye, glm::dvec3(10, 0, 0));
+  EXPECT_EQ(p.at(-5.0, 100, 100).eye, glm::dvec3(0, -10, 0));
+  EXPECT_EQ(p.at(9.0, 100, 100).target, glm::dvec3(0, 0, 1));
+  EXPECT_EQ(p.at(0.5, 64, 48).fovYDeg, 40.0);
+  const fv::CameraPath round = fv::CameraPath::parse(p.toJson(), "round");
+  EXPECT_EQ(round.keys.size(), 3u);
+  for (const char* bad : {R"({"keyframes": []})", R"({"keyframes": [{"t": 1, "eye": [0,0,0], "target": [0,0,0]}]})",
+                          R"({"keyframes": [{"t": 1, "eye": [0,0,1], "target": [0,0,0]}, {"t": 1, "eye": [0,1,1], "target": [0,0,0]}]})",
+                          R"({"fov_y_deg": 0, "keyframes": [{"t": 0, "eye": [0,0,1], "target": [0,0,0]}]})", "nope"})
+    EXPECT_THROW(fv::CameraPath::parse(bad, "bad.json"), fv::Error) << bad;
+  const auto orbit = fv::CameraPath::orbit(glm::dvec3(-1), glm::dvec3(1));
+  EXPECT_DOUBLE_EQ(orbit.duration(), 10.0);
+  for (double t = 0; t <= 10; t += 0.7) EXPECT_GT(glm::length(orbit.at(t, 10, 10).eye), std::sqrt(3.0));
+}

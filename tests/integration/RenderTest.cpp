@@ -1,0 +1,219 @@
+// The renderer end to end under a (virtual) X display: forests built here, frames
+// rendered by the same FrameDriver as the farvoxels executable, compared as images.
+
+#include "../support/PlyFixture.h"
+#include "../support/TestUtil.h"
+
+#include <FrameDriver.h>
+#include <GlWindow.h>
+
+#include <fv/build/ForestBuilder.h>
+#include <fv/format/ForestFiles.h>
+#include <fv/image/ImageMetrics.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+#include <memory>
+
+namespace fs = std::filesystem;
+using fv::test::runTool;
+
+namespace {
+
+// One hidden GL window for the whole test program.
+fv::GlWindow* window() {
+  static std::unique_ptr<fv::GlWindow> w;
+  static bool tried = false;
+  if (!tried) {
+    tried = true;
+    if (std::getenv("DISPLAY")) w = std::make_unique<fv::GlWindow>(64, 64, "test", false);
+  }
+  return w.get();
+}
+
+#define REQUIRE_GL()                                               \
+  if (!window()) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)"
+
+fs::path buildForest(const fv::test::ScratchDir& d, const std::string& name, const std::vector<std::string>& gen,
+                     std::uint32_t leafTris = 512) {
+  const auto ply = d / (name + ".ply");
+  std::vector<std::string> args = gen;
+  args.insert(args.end(), {"-o", ply.string(), "-q"});
+  EXPECT_EQ(runTool("fv-gen", args).status, 0);
+  fv::ForestBuildOptions o;
+  o.params.leafTris = leafTris;
+  o.params.voxels = 2048;
+  o.params.rays = 16384;
+  const fs::path out = d / (name + ".fvf");
+  fv::buildForest({ply}, out, o);
+  return out;
+}
+
+fv::FrameStats settle(fv::FrameDriver& driver, const fv::View& view, fv::RenderTarget& target) {
+  return driver.settle(view, target);
+}
+
+fv::DriverOptions options(double tolerance) {
+  fv::DriverOptions o;
+  o.tolerancePx = tolerance;
+  o.ramBudgetBytes = 256ull << 20;
+  o.renderer.gpuBudgetBytes = 256ull << 20;
+  return o;
+}
+
+}  // namespace
+
+TEST(Render, ToleranceOneAgreesWithFullResolution) {
+  REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"});
+  fv::RenderTarget target(512, 384);
+  fv::Image images[2];
+  fv::FrameStats stats[2];
+  const double tolerance[2] = {1.0, 1e-9};
+  for (int k = 0; k < 2; ++k) {
+    fv::FrameDriver driver(options(tolerance[k]));
+    fv::addForest(driver.scene(), driver.library(), forest.string());
+    fv::propagateTransforms(driver.scene());
+    glm::dvec3 lo, hi;
+    fv::sceneBounds(driver.scene(), &lo, &hi);
+    const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384, 50, 2.5);
+    stats[k] = settle(driver, v, target);
+    images[k] = target.readColor();
+  }
+  const auto& lod = stats[0].refine;
+  EXPECT_GT(lod.prims[0] + lod.prims[1] + lod.prims[2], 1000u) << "the cut must use voxels";
+  EXPECT_EQ(stats[1].refine.prims[0] + stats[1].refine.prims[1] + stats[1].refine.prims[2], 0u);
+  EXPECT_LE(lod.averageVoxelPx(), 1.0);
+  const fv::ImageError e = fv::compareImages(images[0], images[1]);
+  std::printf("tolerance 1 vs full resolution: PSNR %.2f dB, SSIM %.4f, coverage error %.4f, %llu voxels\n", e.psnr, e.ssim,
+              e.coverageError, static_cast<unsigned long long>(lod.prims[0] + lod.prims[1] + lod.prims[2]));
+  // At 1 px the voxel cut differs from the triangles only in sub-pixel detail and at
+  // silhouettes; measured 33-35 dB on this model. Below 28 dB something is wrong
+  // (a misplaced, mis-shaded or missing node shows as a block of error).
+  EXPECT_GT(e.psnr, 28.0);
+  EXPECT_GT(e.ssim, 0.90);
+  EXPECT_LT(e.coverageError, 0.03);
+}
+
+TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
+  REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
+  const auto idx = fv::openLocalForest(forest).trees[0];
+  std::uint32_t leaf = 0;
+  for (std::uint32_t i = 0; i < idx.nodes.size(); ++i)
+    if (idx.nodes[i].flags & fv::kNodeLeaf) leaf = i;
+  std::string dat = fv::test::readFile(forest / "tree-0.dat");
+  dat[idx.nodes[leaf].payloadOffset + 20] ^= 0x7F;
+  fv::test::writeFile(forest / "tree-0.dat", dat);
+  std::vector<std::string> log;
+  fv::FrameDriver driver(options(1e-9), [&](const std::string& m) { log.push_back(m); });
+  fv::addForest(driver.scene(), driver.library(), forest.string());
+  fv::propagateTransforms(driver.scene());
+  glm::dvec3 lo, hi;
+  fv::sceneBounds(driver.scene(), &lo, &hi);
+  fv::RenderTarget target(320, 240);
+  const fv::FrameStats s = settle(driver, fv::framingView(lo, hi, 0, 10, 320, 240), target);
+  EXPECT_EQ(s.badNodes, 1u);
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_NE(log[0].find("node " + std::to_string(leaf)), std::string::npos) << log[0];
+  EXPECT_GT(s.refine.drawn, 1u);
+  const fv::Image img = target.readColor();
+  double covered = 0;
+  for (const auto& p : img.pixels) covered += p.a;
+  EXPECT_GT(covered / double(img.pixels.size()), 0.05);  // the statue is there, its parent fills the hole
+}
+
+TEST(Render, ModelAt1e7LooksTheSameAsAtTheOrigin) {
+  REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path nearF = buildForest(d, "near", {"scan", "--triangles", "60000"});
+  const fs::path farF = buildForest(d, "far", {"scan", "--triangles", "60000", "--offset", "1e7", "-3e6", "0"});
+  fv::Image img[2];
+  for (int k = 0; k < 2; ++k) {
+    fv::FrameDriver driver(options(1.0));
+    fv::addForest(driver.scene(), driver.library(), (k ? farF : nearF).string());
+    fv::propagateTransforms(driver.scene());
+    glm::dvec3 lo, hi;
+    fv::sceneBounds(driver.scene(), &lo, &hi);
+    fv::RenderTarget target(400, 300);
+    settle(driver, fv::framingView(lo, hi, 20, 15, 400, 300, 50, 0.7), target);
+    img[k] = target.readColor();
+  }
+  const fv::ImageError e = fv::compareImages(img[1], img[0]);
+  EXPECT_GT(e.psnr, 45.0);  // float rounding of the offset only
+  EXPECT_LT(e.coverageError, 0.002);
+}
+
+TEST(Render, TwoInstancesShareOneForest) {
+  REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "30000"});
+  fv::test::writeFile(d / "scene.json", R"({"instances": [{"forest": "iso.fvf"},
+      {"forest": "iso.fvf", "translate": [150, 0, 0], "rotate_deg": [0, 0, 45], "scale": 0.5}]})");
+  fv::FrameDriver driver(options(1.0));
+  fv::loadScene(d / "scene.json", driver.scene(), driver.library());
+  ASSERT_EQ(driver.scene().forests.size(), 2u);
+  EXPECT_EQ(driver.scene().forests.at(0).forest, driver.scene().forests.at(1).forest);
+  glm::dvec3 lo, hi;
+  fv::sceneBounds(driver.scene(), &lo, &hi);
+  EXPECT_GT(hi.x, 150.0);  // the second instance sits beyond x = 150
+  fv::RenderTarget target(400, 200);
+  const fv::FrameStats s = settle(driver, fv::framingView(lo, hi, -90, 30, 400, 200), target);
+  EXPECT_GT(s.refine.drawn, 2u);
+  const fv::Image img = target.readColor();
+  // Both halves of the picture hold a model.
+  double left = 0, right = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) (x < img.width / 2 ? left : right) += img.at(x, y).a;
+  EXPECT_GT(left, 100.0);
+  EXPECT_GT(right, 100.0);
+}
+
+TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
+  REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "a", {"assembly", "--triangles", "30000"});
+  const auto r = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height",
+                                       "120", "--out", (d / "run").string(), "--frames", "png", "--max-frames", "6", "-q"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = fv::test::readFile(d / "run" / "stats.csv");
+  const std::string required =
+      "frame,ms,nodes_visited,nodes_drawn,culled_frustum,culled_occlusion,prims_k1a,prims_k1b,prims_k2,prims_tri,"
+      "avg_proj_px,max_proj_px,ram_bytes,gpu_bytes,ram_hit_rate,gpu_hit_rate,bytes_fetched,pending_fetches,rss_bytes";
+  EXPECT_EQ(csv.rfind(required, 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+  for (int i = 0; i < 6; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame-%05d.png", i);
+    EXPECT_TRUE(fs::exists(d / "run" / name)) << name;
+  }
+  const auto summary = nlohmann::json::parse(fv::test::readFile(d / "run" / "summary.json"));
+  EXPECT_EQ(summary["frames"].get<int>(), 6);
+  // A scene file and a camera-path file work the same way.
+  fv::test::writeFile(d / "s.json", R"({"instances": [{"forest": "a.fvf", "translate": [1e7, 0, 0]}]})");
+  fv::test::writeFile(d / "p.json", R"({"keyframes": [{"t": 0, "eye": [10000300, -100, 50], "target": [10000100, 0, 0]},
+      {"t": 0.2, "eye": [10000300, 100, 50], "target": [10000100, 0, 0]}]})");
+  const auto r2 = runTool("farvoxels", {"--headless", "--scene", (d / "s.json").string(), "--camera-path", (d / "p.json").string(),
+                                        "--width", "64", "--height", "48", "--out", (d / "run2").string(), "-q", "--splats", "points"});
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  EXPECT_TRUE(fs::exists(d / "run2" / "stats.csv"));
+}
+
+TEST(Render, BadInputFailsWithOneLine) {
+  fv::test::ScratchDir d;
+  auto r = runTool("farvoxels", {"--headless", (d / "none.fvf").string(), "--camera-path", "orbit", "--out", (d / "o").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  EXPECT_NE(r.err.find("none.fvf"), std::string::npos) << r.err;
+  fv::test::writeFile(d / "p.json", "{\"keyframes\": 5}");
+  r = runTool("farvoxels", {"--scene", (d / "p.json").string()});
+  EXPECT_EQ(r.status, 1);
+  r = runTool("farvoxels", {"--headless", (d / "none.fvf").string()});
+  EXPECT_EQ(r.status, 1);
+}
