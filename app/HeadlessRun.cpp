@@ -39,6 +39,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     s.maxProjPx = std::max(s.maxProjPx, f.refine.maxVoxelPx);
     s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
     s.maxGpuBytes = std::max(s.maxGpuBytes, f.gpuBytes);
+    s.maxRssOverCachesBytes = std::max(s.maxRssOverCachesBytes, std::int64_t(f.rssBytes) - std::int64_t(f.ramBytes) - std::int64_t(f.gpuBytes));
     if (!o.frames.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "frame-%05llu.%s", static_cast<unsigned long long>(i), o.frames.c_str());
@@ -54,6 +55,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   writeFileAtomically(o.out / "stats.csv", csv);
 
   s.frames = frames;
+  s.frameMs = ms;
   if (!ms.empty()) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
@@ -79,6 +81,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
                       {"peak_rss_bytes", s.peakRssBytes},
                       {"max_ram_cache_bytes", s.maxRamBytes},
                       {"max_gpu_cache_bytes", s.maxGpuBytes},
+                      {"max_rss_over_caches_bytes", s.maxRssOverCachesBytes},
                       {"width", o.width},
                       {"height", o.height},
                       {"tolerance_px", driver.options().tolerancePx},

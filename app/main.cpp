@@ -24,6 +24,9 @@ namespace {
 struct Input {
   double lastX = 0, lastY = 0;
   double wheel = 0;
+  // Keys pressed since the last frame, from the callback: a tap shorter than a slow
+  // frame still counts (polling glfwGetKey would miss it).
+  std::vector<std::pair<int, int>> pressed;  // key, modifiers
 };
 
 void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::string& screenshotDir) {
@@ -37,12 +40,13 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
   glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) {
     static_cast<Input*>(glfwGetWindowUserPointer(win))->wheel += dy;
   });
-  glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
-    if (action == GLFW_PRESS && key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
+  glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int mods) {
+    if (action != GLFW_PRESS) return;
+    if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
+    static_cast<Input*>(glfwGetWindowUserPointer(win))->pressed.emplace_back(key, mods);
   });
   fv::RenderTarget target(16, 16);
   int shots = 0;
-  bool keyDown[512] = {};
   double fpsTime = fv::wallSeconds();
   int fpsFrames = 0;
   while (!window.shouldClose()) {
@@ -62,12 +66,16 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
       orbit.dolly(in.wheel);
       in.wheel = 0;
     }
-    // Keys act on press (edge), not while held.
+    std::vector<std::pair<int, int>> keys;
+    keys.swap(in.pressed);
+    bool keyShift = false;
     auto pressed = [&](int key) {
-      const bool down = glfwGetKey(w, key) == GLFW_PRESS;
-      const bool edge = down && !keyDown[key];
-      keyDown[key] = down;
-      return edge;
+      for (const auto& [k, mods] : keys)
+        if (k == key) {
+          keyShift = mods & GLFW_MOD_SHIFT;
+          return true;
+        }
+      return false;
     };
     fv::DriverOptions& o = driver.options();
     if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25);
@@ -79,6 +87,12 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     if (pressed(GLFW_KEY_S))
       o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
     if (pressed(GLFW_KEY_HOME)) orbit.frame(lo, hi);
+    // [ and ] halve and double the RAM cache budget, with shift the GPU cache's:
+    // the caches shrink to a new budget at the next frame.
+    const bool halve = pressed(GLFW_KEY_LEFT_BRACKET), twice = pressed(GLFW_KEY_RIGHT_BRACKET);
+    std::uint64_t& budget = keyShift ? o.renderer.gpuBudgetBytes : o.ramBudgetBytes;
+    if (halve) budget = std::max<std::uint64_t>(budget / 2, 8ull << 20);
+    if (twice) budget = std::min<std::uint64_t>(budget * 2, 1ull << 40);
     const bool shoot = pressed(GLFW_KEY_P);
     if (fw <= 0 || fh <= 0) continue;
     target.resize(fw, fh);
@@ -92,11 +106,13 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     }
     ++fpsFrames;
     if (fv::wallSeconds() - fpsTime > 0.5) {
-      char title[256];
+      char title[384];
       std::snprintf(title, sizeof title,
-                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s%s%s [%s]",
+                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px, RAM %.0f/%.0f MB, GPU "
+                    "%.0f/%.0f MB%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
-                    o.tolerancePx, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
+                    o.tolerancePx, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
+                    o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
                     o.renderer.classColors ? ", classes" : "",
                     o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
       glfwSetWindowTitle(w, title);
@@ -113,11 +129,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> forests;
   std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
-       settle = false;
+       settle = false, row = false;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0;
   double tolerance = 1.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48;
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
   app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
+  app.add_flag("--row", row, "stand the forests given on the command line side by side along x instead of all at the origin");
   app.add_flag("--headless", headless, "no window: render --camera-path and write --out");
   app.add_option("--camera-path", pathArg, "camera path (JSON) or 'orbit' (10 s around the scene)");
   app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)");
@@ -167,7 +184,9 @@ int main(int argc, char** argv) {
     fv::GlWindow window(width, height, "farvoxels", visible, glDebug);
     fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
     if (!scenePath.empty()) fv::loadScene(scenePath, driver.scene(), driver.library());
-    for (const auto& f : forests) fv::addForest(driver.scene(), driver.library(), f);
+    std::vector<fv::Entity> added;
+    for (const auto& f : forests) added.push_back(fv::addForest(driver.scene(), driver.library(), f));
+    if (row) fv::layOutInRow(driver.scene(), added);
     fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
     fv::sceneBounds(driver.scene(), &lo, &hi);

@@ -20,5 +20,6 @@ vec3 shadeWith(vec3 albedo, vec3 n, vec3 toEye, vec3 sun) {
 }
 
 vec3 shade(vec3 albedo, vec3 n, vec3 toEye) {
-  return uClassColors != 0 ? uClassTint : shadeWith(albedo, n, toEye, uSunLocal);
+  // Class colours are lit like albedo, so the shape stays readable (paper Fig. 5).
+  return shadeWith(uClassColors != 0 ? uClassTint : albedo, n, toEye, uSunLocal);
 }

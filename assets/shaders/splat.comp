@@ -109,8 +109,8 @@ void main() {
     evalK1(p, tf.eyeLocal.xyz, readSnorm2(nd.normal + i * 4u), readUnorm4(nd.color + i * 4u),
            readUnorm4(nd.back + i * 4u), albedo, n, d);
   }
-  vec3 color = uClassColors != 0 ? (nd.k2 != 0u ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20))
-                                 : shadeWith(albedo, n, -d, tf.sunLocal.xyz);
+  if (uClassColors != 0) albedo = nd.k2 != 0u ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20);
+  vec3 color = shadeWith(albedo, n, -d, tf.sunLocal.xyz);
   uvec3 c8 = uvec3(clamp(color, 0.0, 1.0) * 255.0 + 0.5);
   for (int y = a.y; y <= b.y; ++y)
     for (int x = a.x; x <= b.x; ++x) {

@@ -13,13 +13,7 @@ GpuArena::GpuArena(std::uint64_t capacity) {
   const std::uint64_t pages = std::max<std::uint64_t>(1, (capacity + maxPage - 1) / maxPage);
   mPageBytes = std::max<std::uint64_t>(kAlignment, (capacity + pages - 1) / pages / kAlignment * kAlignment);
   mPageBytes = std::min(mPageBytes, maxPage / kAlignment * kAlignment);
-  mPages.resize(pages);
-  for (Page& p : mPages) {
-    glCreateBuffers(1, &p.buffer);
-    glNamedBufferStorage(p.buffer, static_cast<GLsizeiptr>(mPageBytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
-    p.free.emplace(0, mPageBytes);
-  }
-  if (glGetError() != GL_NO_ERROR) throw Error("cannot allocate a GPU cache of " + std::to_string(capacity >> 20) + " MB");
+  mMaxPages = pages;
 }
 
 GpuArena::~GpuArena() {
@@ -27,22 +21,37 @@ GpuArena::~GpuArena() {
     if (p.buffer) glDeleteBuffers(1, &p.buffer);
 }
 
-bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out) {
-  const std::uint64_t need = std::max<std::uint64_t>(kAlignment, (bytes + kAlignment - 1) / kAlignment * kAlignment);
-  for (std::uint32_t pi = 0; pi < mPages.size(); ++pi) {
-    Page& p = mPages[pi];
-    for (auto it = p.free.begin(); it != p.free.end(); ++it) {
-      if (it->second < need) continue;
-      const std::uint64_t at = it->first, size = it->second;
-      p.free.erase(it);
-      if (size > need) p.free.emplace(at + need, size - need);
-      p.taken.emplace(at, need);
-      mUsed += need;
-      *out = ArenaBlock{pi, at};
-      return true;
-    }
+bool GpuArena::allocateIn(std::uint32_t pi, std::uint64_t need, ArenaBlock* out) {
+  Page& p = mPages[pi];
+  for (auto it = p.free.begin(); it != p.free.end(); ++it) {
+    if (it->second < need) continue;
+    const std::uint64_t at = it->first, size = it->second;
+    p.free.erase(it);
+    if (size > need) p.free.emplace(at + need, size - need);
+    p.taken.emplace(at, need);
+    mUsed += need;
+    *out = ArenaBlock{pi, at};
+    return true;
   }
   return false;
+}
+
+bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out) {
+  const std::uint64_t need = std::max<std::uint64_t>(kAlignment, (bytes + kAlignment - 1) / kAlignment * kAlignment);
+  if (need > mPageBytes) return false;
+  for (std::uint32_t pi = 0; pi < mPages.size(); ++pi)
+    if (allocateIn(pi, need, out)) return true;
+  if (mPages.size() >= mMaxPages) return false;
+  Page& p = mPages.emplace_back();
+  glCreateBuffers(1, &p.buffer);
+  glNamedBufferStorage(p.buffer, static_cast<GLsizeiptr>(mPageBytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  if (glGetError() != GL_NO_ERROR) {
+    glDeleteBuffers(1, &p.buffer);
+    mPages.pop_back();
+    throw Error("cannot allocate " + std::to_string(mPageBytes >> 20) + " MB more of GPU cache");
+  }
+  p.free.emplace(0, mPageBytes);
+  return allocateIn(static_cast<std::uint32_t>(mPages.size() - 1), need, out);
 }
 
 void GpuArena::release(const ArenaBlock& b) {

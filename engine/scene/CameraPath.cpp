@@ -123,12 +123,13 @@ CameraPath CameraPath::resolve(const glm::dvec3& lo, const glm::dvec3& hi) const
   return p;
 }
 
-CameraPath CameraPath::orbit(const glm::dvec3& lo, const glm::dvec3& hi, double seconds, double fovYDeg) {
+CameraPath CameraPath::orbit(const glm::dvec3& lo, const glm::dvec3& hi, double seconds, double fovYDeg,
+                              double distanceScale) {
   CameraPath p;
   p.fovYDeg = fovYDeg;
   const glm::dvec3 c = 0.5 * (lo + hi);
   const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
-  const double dist = radius / std::sin(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) * 1.05;
+  const double dist = radius / std::sin(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) * 1.05 * distanceScale;
   const int n = 24;
   for (int k = 0; k <= n; ++k) {
     const double f = double(k) / n, a = 2.0 * 3.14159265358979323846 * f;

@@ -148,6 +148,30 @@ Entity addForest(Scene& scene, ForestLibrary& library, const std::string& locati
   return e;
 }
 
+void layOutInRow(Scene& scene, const std::vector<Entity>& entities, double gap) {
+  std::vector<std::pair<glm::dvec3, glm::dvec3>> boxes;
+  double largest = 0.0;
+  for (Entity e : entities) {
+    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+    if (const ForestInstance* f = scene.forests.get(e))
+      for (const TreeInfo& t : f->forest->manifest().trees) {
+        lo = glm::min(lo, t.boundsMin);
+        hi = glm::max(hi, t.boundsMax);
+      }
+    if (lo.x > hi.x) lo = hi = glm::dvec3(0.0);
+    boxes.emplace_back(lo, hi);
+    largest = std::max(largest, std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}));
+  }
+  double x = 0.0;
+  for (std::size_t i = 0; i < entities.size(); ++i) {
+    Transform* t = scene.transforms.get(entities[i]);
+    if (!t) continue;
+    const auto& [lo, hi] = boxes[i];
+    t->translate = glm::dvec3(x - lo.x, -0.5 * (lo.y + hi.y), -lo.z);
+    x += (hi.x - lo.x) + gap * largest;
+  }
+}
+
 namespace {
 glm::dvec3 vec3Field(const nlohmann::json& j, const char* key, glm::dvec3 fallback) {
   if (!j.contains(key)) return fallback;

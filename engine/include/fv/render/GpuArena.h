@@ -4,7 +4,9 @@
 // compute dispatch per page reaches every resident node through offsets in a
 // descriptor table, instead of one dispatch per node. First-fit over free lists
 // ordered by offset, with coalescing; 256-byte alignment (enough for any vertex
-// stream and SSBO binding offset). Render thread only.
+// stream and SSBO binding offset). Pages are created as the cache fills, so an
+// idle budget costs nothing (on llvmpipe GPU buffers are this process's memory).
+// Render thread only.
 
 #include <epoxy/gl.h>
 
@@ -23,7 +25,8 @@ class GpuArena {
  public:
   static constexpr std::uint64_t kAlignment = 256;
 
-  // Pages of at most the GL limit for shader storage blocks, together `capacityBytes`.
+  // Up to `capacityBytes` in pages of at most the GL limit for shader storage blocks;
+  // none is allocated until needed.
   explicit GpuArena(std::uint64_t capacityBytes);
   ~GpuArena();
   GpuArena(const GpuArena&) = delete;
@@ -32,9 +35,11 @@ class GpuArena {
   std::uint32_t pages() const { return static_cast<std::uint32_t>(mPages.size()); }
   GLuint buffer(std::uint32_t page) const { return mPages[page].buffer; }
   std::uint64_t pageBytes() const { return mPageBytes; }
-  std::uint64_t capacity() const { return mPageBytes * mPages.size(); }
+  std::uint64_t capacity() const { return mPageBytes * mMaxPages; }
+  std::uint64_t allocatedBytes() const { return mPageBytes * mPages.size(); }
   std::uint64_t used() const { return mUsed; }
-  // An aligned block of at least `bytes`; false when no free block is large enough.
+  // An aligned block of at least `bytes`; false when no free block is large enough
+  // and every page exists. Throws fv::Error when the GL cannot create a page.
   bool allocate(std::uint64_t bytes, ArenaBlock* out);
   void release(const ArenaBlock& block);
   void upload(const ArenaBlock& block, const void* data, std::uint64_t bytes);
@@ -45,8 +50,11 @@ class GpuArena {
     std::map<std::uint64_t, std::uint64_t> free;   // offset -> size
     std::map<std::uint64_t, std::uint64_t> taken;  // offset -> size
   };
+  bool allocateIn(std::uint32_t page, std::uint64_t need, ArenaBlock* out);
+
   std::vector<Page> mPages;
   std::uint64_t mPageBytes = 0;
+  std::uint64_t mMaxPages = 0;
   std::uint64_t mUsed = 0;
 };
 

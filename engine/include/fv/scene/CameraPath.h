@@ -37,8 +37,10 @@ class CameraPath {
   static CameraPath load(const std::filesystem::path& file);
   static CameraPath parse(const std::string& json, const std::string& name);
   std::string toJson() const;
-  // A 10-second overview orbit around the box (two laps of a tilted circle).
-  static CameraPath orbit(const glm::dvec3& lo, const glm::dvec3& hi, double seconds = 10.0, double fovYDeg = 50.0);
+  // A 10-second overview orbit around the box (one lap, elevation swinging 15-35
+  // degrees), far enough for the bounding sphere to fill the view times distanceScale.
+  static CameraPath orbit(const glm::dvec3& lo, const glm::dvec3& hi, double seconds = 10.0, double fovYDeg = 50.0,
+                          double distanceScale = 1.0);
 };
 
 }  // namespace fv

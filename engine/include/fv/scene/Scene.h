@@ -117,6 +117,10 @@ class ForestLibrary {
 void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library);
 // A scene of one forest at the origin.
 Entity addForest(Scene& scene, ForestLibrary& library, const std::string& location);
+// Sets the translations of `entities` (forest instances, unscaled and unrotated)
+// so that their boxes stand in a row along +x, a gap of `gap` times the largest
+// extent apart, centred on y, bottoms at z = 0: several datasets side by side.
+void layOutInRow(Scene& scene, const std::vector<Entity>& entities, double gap = 0.25);
 void saveScene(const std::filesystem::path& file, const Scene& scene);
 
 }  // namespace fv

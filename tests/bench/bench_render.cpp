@@ -1,0 +1,259 @@
+// bench_render: the renderer's figures (paper §6, Table 2) in one run, so that every
+// ratio compares numbers taken on the same machine minutes apart:
+//   1. cold-cache fly-in (page cache dropped, empty RAM/GPU caches): p99 / median
+//      frame time, and the resident set beyond the cache budgets;
+//   2. overview orbit of FOREST at each orbit distance: primitives/s, frame time,
+//      average and largest projected voxel size;
+//   3. the same orbit on SMALL (the same class with 10x fewer triangles): the output
+//      sensitivity ratio of frame times;
+//   4. sampled views of the orbit rendered at the tolerance and at full resolution
+//      (every leaf), both settled: the speed ratio and the image error between them.
+// Prints a table and writes --json. Not a test: nothing here asserts a time.
+//
+//   bench_render --forest iso10M.fvf --small iso1M.fvf --flyin assets/paths/isosurface-flyin.json
+
+#include "FrameDriver.h"
+#include "GlWindow.h"
+#include "HeadlessRun.h"
+
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+#include <fv/core/ProcessStats.h>
+#include <fv/image/Image.h>
+#include <fv/image/ImageMetrics.h>
+#include <fv/scene/CameraPath.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Evicts the forest's files from the OS page cache, so the next reads hit the disk.
+void dropPageCache(const fs::path& forest) {
+  for (const auto& e : fs::directory_iterator(forest)) {
+    const int fd = ::open(e.path().c_str(), O_RDONLY);
+    if (fd < 0) continue;
+    ::fdatasync(fd);
+    ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+    ::close(fd);
+  }
+}
+
+struct Setup {
+  fv::DriverOptions options;
+  int width = 1024, height = 768;
+  double fps = 3.0;
+  fs::path out;
+};
+
+std::unique_ptr<fv::FrameDriver> openDriver(const Setup& s, const std::string& forest, double tolerance,
+                                            std::uint64_t gpuBudget = 0) {
+  fv::DriverOptions o = s.options;
+  o.tolerancePx = tolerance > 0 ? tolerance : 1e-9;
+  if (gpuBudget) o.renderer.gpuBudgetBytes = gpuBudget;
+  auto d = std::make_unique<fv::FrameDriver>(o, [](const std::string& m) { std::fprintf(stderr, "bench_render: %s\n", m.c_str()); });
+  fv::addForest(d->scene(), d->library(), forest);
+  fv::propagateTransforms(d->scene());
+  return d;
+}
+
+fv::CameraPath orbitOf(fv::FrameDriver& d, double distance) {
+  glm::dvec3 lo, hi;
+  fv::sceneBounds(d.scene(), &lo, &hi);
+  return fv::CameraPath::orbit(lo, hi, 10.0, 50.0, distance);
+}
+
+nlohmann::json summaryJson(const fv::HeadlessSummary& s) {
+  return {{"frames", s.frames},
+          {"median_ms", s.medianMs},
+          {"p99_ms", s.p99Ms},
+          {"max_ms", s.maxMs},
+          {"p99_over_median", s.medianMs > 0 ? s.p99Ms / s.medianMs : 0.0},
+          {"primitives_per_second", s.primitivesPerSecond},
+          {"mean_primitives", s.meanPrimitives},
+          {"mean_avg_proj_px", s.meanAvgProjPx},
+          {"max_proj_px", s.maxProjPx},
+          {"max_ram_cache_bytes", s.maxRamBytes},
+          {"max_gpu_cache_bytes", s.maxGpuBytes},
+          {"max_rss_over_caches_bytes", s.maxRssOverCachesBytes}};
+}
+
+fv::HeadlessSummary runPath(const Setup& s, fv::FrameDriver& d, const fv::CameraPath& path, const std::string& name,
+                            bool warm) {
+  fv::RenderTarget target(s.width, s.height);
+  fv::HeadlessOptions ho;
+  ho.out = s.out / name;
+  ho.width = s.width;
+  ho.height = s.height;
+  ho.fps = s.fps;
+  ho.settle = warm;
+  ho.quiet = true;
+  std::fprintf(stderr, "bench_render: %s ...\n", name.c_str());
+  return fv::runCameraPath(d, target, path, ho);
+}
+
+// Settles a view, then times it: the median of three frames of the complete cut.
+double settledMs(fv::FrameDriver& d, const fv::View& v, fv::RenderTarget& target, std::uint64_t* prims) {
+  d.settle(v, target);
+  std::vector<double> ms;
+  for (int i = 0; i < 3; ++i) {
+    const fv::FrameStats f = d.frame(v, target);
+    ms.push_back(f.ms);
+    *prims = f.primitives();
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[1];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
+  std::string forest, small, flyin, jsonOut, splats = "compute";
+  std::vector<double> distances{1.0, 2.0};
+  Setup s;
+  double tolerance = 1.0, ramMb = 256, gpuMb = 512, fullresGpuMb = 4096;
+  int views = 4;
+  app.add_option("--forest", forest, "the large forest (e.g. 10M triangles)")->required();
+  app.add_option("--small", small, "the same class at a tenth of the triangles (output sensitivity)");
+  app.add_option("--flyin", flyin, "fly-in camera path for the cold-cache run (JSON; bounds space allowed)");
+  app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',');
+  app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
+  app.add_option("--width", s.width);
+  app.add_option("--height", s.height);
+  app.add_option("--fps", s.fps, "frames per path-second of the orbit (the path lasts 10 s)");
+  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
+  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
+  app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)");
+  app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_option("--out", s.out, "directory for the stats.csv of each run")->default_val("bench-render-out");
+  app.add_option("--json", jsonOut, "also write the figures to this JSON file");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    s.options.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
+    s.options.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
+    s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    fs::create_directories(s.out);
+    fv::GlWindow window(s.width, s.height, "bench_render", false);
+    nlohmann::json j = {{"gl", window.glDescription()},
+                        {"forest", forest},
+                        {"small", small},
+                        {"width", s.width},
+                        {"height", s.height},
+                        {"tolerance_px", tolerance},
+                        {"ram_budget_bytes", s.options.ramBudgetBytes},
+                        {"gpu_budget_bytes", s.options.renderer.gpuBudgetBytes},
+                        {"splats", splats}};
+    std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats\n",
+                window.glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str());
+
+    // 1. Cold fly-in first: the process is still small, so its RSS is the cleanest.
+    j["rss_with_gl_context_bytes"] = fv::currentRssBytes();
+    if (!flyin.empty()) {
+      dropPageCache(forest);
+      auto d = openDriver(s, forest, tolerance);
+      j["rss_with_forest_open_bytes"] = fv::currentRssBytes();
+      std::printf("RSS: %.1f MB with the GL context, %.1f MB with the forest's index loaded\n",
+                  j["rss_with_gl_context_bytes"].get<double>() / 1048576.0, fv::currentRssBytes() / 1048576.0);
+      glm::dvec3 lo, hi;
+      fv::sceneBounds(d->scene(), &lo, &hi);
+      const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
+      Setup cold = s;
+      cold.fps = 30.0;  // the fly-in at the real rate: every frame counts
+      const fv::HeadlessSummary r = runPath(cold, *d, path, "flyin-cold", false);
+      j["flyin_cold"] = summaryJson(r);
+      std::printf("cold fly-in: %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px\n",
+                  (unsigned long long)r.frames, r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
+                  r.meanAvgProjPx, r.maxProjPx);
+      std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond both caches at most %.1f MB\n",
+                  r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
+    }
+
+    // 2-3. Warm overview orbits.
+    nlohmann::json orbits = nlohmann::json::array();
+    for (double dist : distances) {
+      nlohmann::json o = {{"distance", dist}};
+      auto big = openDriver(s, forest, tolerance);
+      const fv::HeadlessSummary rb = runPath(s, *big, orbitOf(*big, dist), "orbit-" + std::to_string(dist) + "-large", true);
+      big.reset();
+      o["large"] = summaryJson(rb);
+      std::printf("orbit x%.1f, large: median %.1f ms, %.2fM primitives/frame, %.1fM primitives/s, avg voxel %.2f px, max %.1f px\n",
+                  dist, rb.medianMs, rb.meanPrimitives / 1e6, rb.primitivesPerSecond / 1e6, rb.meanAvgProjPx, rb.maxProjPx);
+      if (!small.empty()) {
+        auto sm = openDriver(s, small, tolerance);
+        const fv::HeadlessSummary rs = runPath(s, *sm, orbitOf(*sm, dist), "orbit-" + std::to_string(dist) + "-small", true);
+        o["small"] = summaryJson(rs);
+        o["large_over_small_median_ms"] = rs.medianMs > 0 ? rb.medianMs / rs.medianMs : 0.0;
+        std::printf("orbit x%.1f, small: median %.1f ms, %.2fM primitives/frame; large/small frame time %.2f\n", dist,
+                    rs.medianMs, rs.meanPrimitives / 1e6, rs.medianMs > 0 ? rb.medianMs / rs.medianMs : 0.0);
+      }
+      orbits.push_back(o);
+    }
+    j["orbits"] = orbits;
+
+    // 4. Tolerance against full resolution on sampled orbit views, both settled.
+    if (views > 0) {
+      nlohmann::json cmp = nlohmann::json::array();
+      for (double dist : distances) {
+        auto fvd = openDriver(s, forest, tolerance);
+        auto full = openDriver(s, forest, 0.0, static_cast<std::uint64_t>(fullresGpuMb * 1048576.0));
+        full->options().ramBudgetBytes = 8ull << 30;
+        const fv::CameraPath path = orbitOf(*fvd, dist);
+        fv::RenderTarget target(s.width, s.height);
+        double sumFv = 0, sumFull = 0, psnr = 0, ssim = 0, cov = 0;
+        std::uint64_t primsFv = 0, primsFull = 0;
+        for (int v = 0; v < views; ++v) {
+          const fv::View view = path.at(path.duration() * v / views, s.width, s.height);
+          std::uint64_t p = 0;
+          sumFv += settledMs(*fvd, view, target, &p);
+          primsFv += p;
+          const fv::Image a = target.readColor();
+          sumFull += settledMs(*full, view, target, &p);
+          primsFull += p;
+          const fv::Image b = target.readColor();
+          const fv::ImageError e = fv::compareImages(a, b);
+          psnr += e.psnr;
+          ssim += e.ssim;
+          cov += e.coverageError;
+          if (v == 0) {
+            fv::writePng(s.out / ("view0-x" + std::to_string(dist) + "-tolerance.png"), a);
+            fv::writePng(s.out / ("view0-x" + std::to_string(dist) + "-fullres.png"), b);
+          }
+        }
+        const double n = views;
+        cmp.push_back({{"distance", dist},
+                       {"views", views},
+                       {"tolerance_ms", sumFv / n},
+                       {"fullres_ms", sumFull / n},
+                       {"speedup", sumFv > 0 ? sumFull / sumFv : 0.0},
+                       {"tolerance_primitives", primsFv / n},
+                       {"fullres_primitives", primsFull / n},
+                       {"psnr_vs_fullres", psnr / n},
+                       {"ssim_vs_fullres", ssim / n},
+                       {"coverage_error_vs_fullres", cov / n}});
+        std::printf("full resolution x%.1f (%d views): %.1f ms / %.1f ms = %.1fx faster; %.2fM vs %.2fM primitives; "
+                    "vs full res PSNR %.1f dB, SSIM %.3f, coverage error %.4f\n",
+                    dist, views, sumFull / n, sumFv / n, sumFv > 0 ? sumFull / sumFv : 0.0, primsFv / n / 1e6,
+                    primsFull / n / 1e6, psnr / n, ssim / n, cov / n);
+      }
+      j["fullres"] = cmp;
+    }
+    j["peak_rss_bytes"] = fv::peakRssBytes();
+    if (!jsonOut.empty()) fv::writeFileAtomically(jsonOut, j.dump(2) + "\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_render: error: %s\n", e.what());
+    return 1;
+  }
+}
