@@ -34,6 +34,7 @@ struct FrameStats {
   RendererFrameStats render;
   NodeStoreFrameStats store;
   std::uint64_t ramBytes = 0, gpuBytes = 0, pendingFetches = 0, rssBytes = 0, badNodes = 0;
+  std::uint64_t gpuAllocatedBytes = 0;  // GL buffer pages of the GPU cache, used or not
   double ramHitRate = 1.0;
   std::uint64_t primitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
 };

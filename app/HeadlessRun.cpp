@@ -39,7 +39,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     s.maxProjPx = std::max(s.maxProjPx, f.refine.maxVoxelPx);
     s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
     s.maxGpuBytes = std::max(s.maxGpuBytes, f.gpuBytes);
-    s.maxRssOverCachesBytes = std::max(s.maxRssOverCachesBytes, std::int64_t(f.rssBytes) - std::int64_t(f.ramBytes) - std::int64_t(f.gpuBytes));
+    s.maxRssOverCachesBytes = std::max(s.maxRssOverCachesBytes, std::int64_t(f.rssBytes) - std::int64_t(f.ramBytes) - std::int64_t(f.gpuAllocatedBytes));
     if (!o.frames.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "frame-%05llu.%s", static_cast<unsigned long long>(i), o.frames.c_str());

@@ -31,8 +31,8 @@ struct HeadlessSummary {
   double meanPrimitives = 0;
   double meanAvgProjPx = 0, maxProjPx = 0;
   std::uint64_t peakRssBytes = 0, maxRamBytes = 0, maxGpuBytes = 0;
-  // The largest resident set beyond the caches in any frame: RSS - RAM cache - GPU
-  // cache (on llvmpipe GPU buffers live in this process's memory).
+  // The largest resident set beyond the caches in any frame: RSS - RAM cache - the
+  // GPU cache's allocated pages (on llvmpipe GPU buffers are this process's memory).
   std::int64_t maxRssOverCachesBytes = 0;
   std::vector<double> frameMs;
 };

@@ -15,7 +15,6 @@ layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
 layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
-layout(std430, binding = 2) readonly buffer Page { uint words[]; };
 
 struct Node {
   uint first, count, pos, normal;  // first voxel (a multiple of 64); byte offsets into the page
@@ -42,16 +41,6 @@ uniform ivec2 uSize;
 uniform int uPass;
 uniform uint uGroupBase;  // first workgroup of this dispatch (dispatches are capped in size)
 
-uint readU16(uint byteOffset) {
-  uint w = words[byteOffset >> 2];
-  return (byteOffset & 2u) != 0u ? (w >> 16) : (w & 0xFFFFu);
-}
-vec2 readSnorm2(uint byteOffset) {
-  uint w = words[byteOffset >> 2];
-  return max(vec2(float(int(w << 16) >> 16), float(int(w) >> 16)) / 32767.0, vec2(-1.0));
-}
-vec4 readUnorm4(uint byteOffset) { return unpackUnorm4x8(words[byteOffset >> 2]); }
-
 void main() {
   uint group = gl_WorkGroupID.x + uGroupBase;
   Node nd = nodes[groupNode[group]];
@@ -60,7 +49,7 @@ void main() {
   Transform tf = transforms[nd.transform];
 
   uint pb = nd.pos + i * 6u;
-  vec3 q = vec3(readU16(pb), readU16(pb + 2u), readU16(pb + 4u)) / 65535.0;
+  vec3 q = readUnorm16x3(pb);
   vec4 clip = nd.clip0 + q.x * nd.clipX + q.y * nd.clipY + q.z * nd.clipZ;
   if (clip.w <= 0.0) return;
   float z = nd.depth.w + dot(nd.depth.xyz, q);

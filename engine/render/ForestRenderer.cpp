@@ -97,6 +97,8 @@ ForestRenderer::~ForestRenderer() {
   glDeleteBuffers(1, &mBoxBuffer);
 }
 
+std::uint64_t ForestRenderer::gpuAllocatedBytes() const { return mArena->allocatedBytes(); }
+
 void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera, const std::vector<RenderInstance>& instances,
                                 double nearPlane) {
   mTarget = &target;

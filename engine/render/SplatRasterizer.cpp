@@ -22,7 +22,7 @@ void ensureCapacity(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes
 }  // namespace
 
 SplatRasterizer::SplatRasterizer() {
-  mCompute = GlProgram("splat.comp", {{GL_COMPUTE_SHADER, {"common.glsl", "voxel_eval.glsl", "splat.comp"}}});
+  mCompute = GlProgram("splat.comp", {{GL_COMPUTE_SHADER, {"common.glsl", "voxel_eval.glsl", "page_read.glsl", "splat.comp"}}});
   mResolve = GlProgram("splat_resolve", {{GL_VERTEX_SHADER, {"common.glsl", "fullscreen.vert"}},
                                          {GL_FRAGMENT_SHADER, {"common.glsl", "splat_resolve.frag"}}});
   glCreateVertexArrays(1, &mVao);

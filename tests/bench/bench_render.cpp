@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
       std::printf("cold fly-in: %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px\n",
                   (unsigned long long)r.frames, r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
                   r.meanAvgProjPx, r.maxProjPx);
-      std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond both caches at most %.1f MB\n",
+      std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond the RAM cache and the GPU cache's pages at most %.1f MB\n",
                   r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
     }
 

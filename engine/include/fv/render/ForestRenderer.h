@@ -71,6 +71,8 @@ class ForestRenderer final : public RefineBackend {
 
   RendererOptions& options() { return mOptions; }
   LruCache<GpuNode>& gpuCache() { return *mGpu; }
+  // Bytes of GL buffer the GPU cache has allocated (pages), used or not.
+  std::uint64_t gpuAllocatedBytes() const;
 
   // Clears the target and sets the camera; `nearPlane` for the reversed-Z projection.
   void beginFrame(RenderTarget& target, const FrameCamera& camera, const std::vector<RenderInstance>& instances,
