@@ -73,6 +73,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     mFrozen = mRefiner.lastDrawn();
   }
   s.render = mRenderer->endFrame();
+  target.resolve();
   glFinish();
 
   // The I/O budget: what the workers can read in about one frame at the target rate.

@@ -7,6 +7,11 @@ fv_library(fv_test_support
   SOURCES support/RayCastReference.cpp support/ForestRasterizer.cpp support/TestUtil.cpp support/PlyFixture.cpp
   PUBLIC_DEPS fv_stage fv_format fv_image embree TBB::tbb)
 target_compile_definitions(fv_test_support PUBLIC FV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+# The bench's peers and plots: one indexed mesh (meshoptimizer), drawn with GL.
+fv_library(fv_bench_support
+  SOURCES support/MeshModel.cpp support/GlMeshRenderer.cpp support/Plot.cpp
+  PUBLIC_DEPS fv_stage fv_render fv_image
+  PRIVATE_DEPS meshoptimizer::meshoptimizer PkgConfig::STB)
 
 if(FV_FUZZ)
   foreach(target PlyReaderFuzz AssimpReaderFuzz)
@@ -28,6 +33,7 @@ function(fv_test name)
 endfunction()
 
 fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp DEPS fv_core)
+fv_test(image_tests SOURCES engine/image/ImageMetricsTest.cpp DEPS fv_image)
 fv_test(format_tests
   SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp engine/format/PayloadCodecTest.cpp
   DEPS fv_format)
@@ -48,11 +54,12 @@ fv_test(integration_tests
   SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp
   DEPS fv_build)
 add_dependencies(integration_tests fv-gen fv-build fv-info)
-fv_test(render_tests SOURCES integration/RenderTest.cpp DEPS fv_app fv_build)
+fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp DEPS fv_app fv_build)
 add_dependencies(render_tests fv-gen farvoxels)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)
 fv_executable(fv-raster SOURCES bench/fv_raster.cpp DEPS fv_test_support CLI11::CLI11)
 fv_executable(bench_sampling SOURCES bench/bench_sampling.cpp DEPS fv_build CLI11::CLI11)
+fv_executable(fv-bench SOURCES bench/fv_bench.cpp DEPS fv_app fv_bench_support fv_test_support CLI11::CLI11)
 fv_executable(bench_render SOURCES bench/bench_render.cpp DEPS fv_app CLI11::CLI11 nlohmann_json::nlohmann_json)
 fv_executable(bench_build SOURCES bench/bench_build.cpp DEPS fv_build fv_gen fv_test_support CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -6,7 +6,13 @@
 
 namespace fv {
 
-RenderTarget::RenderTarget(int width, int height) : mWidth(width), mHeight(height) { create(); }
+RenderTarget::RenderTarget(int width, int height, int samples) : mWidth(width), mHeight(height), mSamples(samples) {
+  GLint most = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &most);
+  if (mSamples < 1 || mSamples > most)
+    throw Error(std::to_string(mSamples) + " samples per pixel: this GL offers 1 to " + std::to_string(most));
+  create();
+}
 
 RenderTarget::~RenderTarget() { destroy(); }
 
@@ -22,13 +28,28 @@ void RenderTarget::create() {
   glNamedFramebufferTexture(mFbo, GL_DEPTH_ATTACHMENT, mDepth, 0);
   if (glCheckNamedFramebufferStatus(mFbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error("cannot create a " + std::to_string(mWidth) + "x" + std::to_string(mHeight) + " framebuffer");
+  if (mSamples > 1) {
+    glCreateRenderbuffers(1, &mMsColor);
+    glNamedRenderbufferStorageMultisample(mMsColor, mSamples, GL_RGBA8, mWidth, mHeight);
+    glCreateRenderbuffers(1, &mMsDepth);
+    glNamedRenderbufferStorageMultisample(mMsDepth, mSamples, GL_DEPTH_COMPONENT32F, mWidth, mHeight);
+    glCreateFramebuffers(1, &mMsFbo);
+    glNamedFramebufferRenderbuffer(mMsFbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, mMsColor);
+    glNamedFramebufferRenderbuffer(mMsFbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, mMsDepth);
+    if (glCheckNamedFramebufferStatus(mMsFbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw Error("cannot create a " + std::to_string(mWidth) + "x" + std::to_string(mHeight) + " framebuffer with " +
+                  std::to_string(mSamples) + " samples");
+  }
 }
 
 void RenderTarget::destroy() {
   if (mFbo) glDeleteFramebuffers(1, &mFbo);
   if (mColor) glDeleteTextures(1, &mColor);
   if (mDepth) glDeleteTextures(1, &mDepth);
-  mFbo = mColor = mDepth = 0;
+  if (mMsFbo) glDeleteFramebuffers(1, &mMsFbo);
+  if (mMsColor) glDeleteRenderbuffers(1, &mMsColor);
+  if (mMsDepth) glDeleteRenderbuffers(1, &mMsDepth);
+  mFbo = mColor = mDepth = mMsFbo = mMsColor = mMsDepth = 0;
 }
 
 void RenderTarget::resize(int width, int height) {
@@ -40,11 +61,20 @@ void RenderTarget::resize(int width, int height) {
 }
 
 void RenderTarget::bind() const {
-  glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, mMsFbo ? mMsFbo : mFbo);
   glViewport(0, 0, mWidth, mHeight);
+  mDirty = true;
+}
+
+void RenderTarget::resolve() const {
+  if (!mMsFbo || !mDirty) return;
+  glBlitNamedFramebuffer(mMsFbo, mFbo, 0, 0, mWidth, mHeight, 0, 0, mWidth, mHeight,
+                         GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+  mDirty = false;
 }
 
 Image RenderTarget::readColor() const {
+  resolve();
   std::vector<unsigned char> px(std::size_t(mWidth) * mHeight * 4);
   std::vector<float> depth(std::size_t(mWidth) * mHeight);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -62,6 +92,7 @@ Image RenderTarget::readColor() const {
 }
 
 void RenderTarget::blitToWindow(int w, int h) const {
+  resolve();
   glBlitNamedFramebuffer(mFbo, 0, 0, 0, mWidth, mHeight, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
 }
 

@@ -174,9 +174,19 @@ double minViewDistance(const VoxelGrid& grid, double thetaMaxDeg) {
 }
 
 void sampleNode(const ChunkScene& scene, const std::vector<StagedTriangle>& tris, const glm::dvec3& toTree,
-                const Aabb& box, const VoxelGrid& grid, const SamplerOptions& o, std::uint64_t seed,
+                const Aabb& nodeBox, const VoxelGrid& grid, const SamplerOptions& o, std::uint64_t seed,
                 std::vector<Sample>& out, SamplingStats& stats) {
   out.clear();
+  // Rays are clipped to B padded by a millionth of its size: a flat model has boxes of
+  // zero thickness, where every ray would enter and leave B at the same t and be
+  // thrown away, leaving the node without voxels. Hits stay in B's cells (cellOf clamps).
+  Aabb box = nodeBox;
+  {
+    const glm::dvec3 e = box.extent();
+    const double pad = 1e-6 * std::max({e.x, e.y, e.z, 1e-30});
+    box.lo -= glm::dvec3(pad);
+    box.hi += glm::dvec3(pad);
+  }
   const double dmin = minViewDistance(grid, o.thetaMaxDeg);
   const glm::dvec3 c = box.center();
   const double radius = 0.5 * glm::length(box.extent());

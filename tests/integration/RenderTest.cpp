@@ -1,11 +1,11 @@
 // The renderer end to end under a (virtual) X display: forests built here, frames
 // rendered by the same FrameDriver as the farvoxels executable, compared as images.
 
+#include "../support/GlTestWindow.h"
 #include "../support/PlyFixture.h"
 #include "../support/TestUtil.h"
 
 #include <FrameDriver.h>
-#include <GlWindow.h>
 
 #include <fv/build/ForestBuilder.h>
 #include <fv/format/ForestFiles.h>
@@ -23,20 +23,6 @@ namespace fs = std::filesystem;
 using fv::test::runTool;
 
 namespace {
-
-// One hidden GL window for the whole test program.
-fv::GlWindow* window() {
-  static std::unique_ptr<fv::GlWindow> w;
-  static bool tried = false;
-  if (!tried) {
-    tried = true;
-    if (std::getenv("DISPLAY")) w = std::make_unique<fv::GlWindow>(64, 64, "test", false);
-  }
-  return w.get();
-}
-
-#define REQUIRE_GL()                                               \
-  if (!window()) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)"
 
 fs::path buildForest(const fv::test::ScratchDir& d, const std::string& name, const std::vector<std::string>& gen,
                      std::uint32_t leafTris = 512) {
@@ -68,7 +54,7 @@ fv::DriverOptions options(double tolerance) {
 }  // namespace
 
 TEST(Render, ToleranceOneAgreesWithFullResolution) {
-  REQUIRE_GL();
+  FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"});
   fv::RenderTarget target(512, 384);
@@ -101,7 +87,7 @@ TEST(Render, ToleranceOneAgreesWithFullResolution) {
 }
 
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
-  REQUIRE_GL();
+  FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
   const auto idx = fv::openLocalForest(forest).trees[0];
@@ -130,7 +116,7 @@ TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
 }
 
 TEST(Render, ModelAt1e7LooksTheSameAsAtTheOrigin) {
-  REQUIRE_GL();
+  FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path nearF = buildForest(d, "near", {"scan", "--triangles", "60000"});
   const fs::path farF = buildForest(d, "far", {"scan", "--triangles", "60000", "--offset", "1e7", "-3e6", "0"});
@@ -151,7 +137,7 @@ TEST(Render, ModelAt1e7LooksTheSameAsAtTheOrigin) {
 }
 
 TEST(Render, TwoInstancesShareOneForest) {
-  REQUIRE_GL();
+  FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "30000"});
   fv::test::writeFile(d / "scene.json", R"({"instances": [{"forest": "iso.fvf"},
@@ -176,7 +162,7 @@ TEST(Render, TwoInstancesShareOneForest) {
 }
 
 TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
-  REQUIRE_GL();
+  FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "a", {"assembly", "--triangles", "30000"});
   const auto r = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height",

@@ -1,6 +1,9 @@
 #pragma once
 // An off-screen frame: RGBA8 colour and 32-bit float depth (the renderer uses
 // reversed Z). Rendering always goes here; windows get a blit, files a read-back.
+// With samples > 1 drawing goes to a multisampled framebuffer (antialiased
+// triangle edges: at one sample per pixel a dense model aliases by itself), which
+// resolves into the single-sampled one before anything reads it.
 
 #include <fv/image/Image.h>
 
@@ -10,7 +13,7 @@ namespace fv {
 
 class RenderTarget {
  public:
-  RenderTarget(int width, int height);
+  RenderTarget(int width, int height, int samples = 1);
   ~RenderTarget();
   RenderTarget(const RenderTarget&) = delete;
   RenderTarget& operator=(const RenderTarget&) = delete;
@@ -18,9 +21,11 @@ class RenderTarget {
   void resize(int width, int height);
   int width() const { return mWidth; }
   int height() const { return mHeight; }
-  GLuint framebuffer() const { return mFbo; }
-  GLuint depthTexture() const { return mDepth; }
+  int samples() const { return mSamples; }
+  // Binds the framebuffer drawing goes to (the multisampled one, if any).
   void bind() const;
+  // Resolves multisampled drawing into the single-sampled images (once per change).
+  void resolve() const;
   // The colour (top row first) with alpha set where something was drawn.
   Image readColor() const;
   // Copies the colour into the default framebuffer of a window of that size.
@@ -29,8 +34,10 @@ class RenderTarget {
  private:
   void create();
   void destroy();
-  int mWidth, mHeight;
+  int mWidth, mHeight, mSamples;
   GLuint mFbo = 0, mColor = 0, mDepth = 0;
+  GLuint mMsFbo = 0, mMsColor = 0, mMsDepth = 0;
+  mutable bool mDirty = false;
 };
 
 }  // namespace fv

@@ -1,0 +1,302 @@
+// fv-bench --model MESH --forest NAME.fvf --camera-path P.json|orbit --tolerances 0.5,1,2,4,8 --out DIR
+// Speed against error. For sampled frames of each camera path it renders
+//   the ground truth: Embree ray casting of the original triangles, 4x4 per pixel;
+//   farvoxels at each tolerance, and at full resolution (every leaf);
+//   meshopt_simplify and meshopt_simplifySloppy of the whole model, simplified to the
+//     primitives farvoxels drew at that tolerance, drawn with the same GL shading;
+//   an Embree ray cast at 1 ray per pixel (interactive ray tracing, timed);
+// and writes DIR/results.csv (one row per path, tolerance and method, averaged over
+// the sampled frames), DIR/report.md and PNG plots of error against frame time and
+// against primitives. Frames are timed warm: each view is rendered until its cut is
+// complete, then the median of three frames is taken.
+
+#include "../support/GlMeshRenderer.h"
+#include "../support/MeshModel.h"
+#include "../support/Plot.h"
+#include "../support/RayCastReference.h"
+
+#include "FrameDriver.h"
+#include "GlWindow.h"
+
+#include <fv/core/AtomicFile.h>
+#include <fv/core/Error.h>
+#include <fv/core/ProcessStats.h>
+#include <fv/image/Image.h>
+#include <fv/image/ImageMetrics.h>
+#include <fv/scene/CameraPath.h>
+#include <fv/stage/InputFormat.h>
+#include <fv/stage/Stager.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// One method at one tolerance on one path, summed over the sampled frames.
+struct Result {
+  std::string path, method;
+  double tolerance = 0;
+  int frames = 0;
+  double ms = 0, primitives = 0, psnr = 0, ssim = 0, coverage = 0;
+  void add(double frameMs, double prims, const fv::ImageError& e) {
+    ++frames;
+    ms += frameMs;
+    primitives += prims;
+    psnr += e.psnr;
+    ssim += e.ssim;
+    coverage += e.coverageError;
+  }
+  double mean(double v) const { return frames ? v / frames : 0.0; }
+};
+
+class Progress {
+ public:
+  Progress(std::size_t total, bool quiet) : mTotal(std::max<std::size_t>(total, 1)), mQuiet(quiet) {}
+  void step(const std::string& what) {
+    ++mDone;
+    if (mQuiet) return;
+    const int width = 30, filled = static_cast<int>(width * mDone / mTotal);
+    std::fprintf(stderr, "\r[%s%s] %3d%%  %-60.60s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), static_cast<int>(100 * mDone / mTotal), what.c_str());
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (!mQuiet) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  std::size_t mTotal, mDone = 0;
+  bool mQuiet;
+};
+
+double median3(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Warm timing of the engine: settle the view, then the median of three frames.
+double timedFrame(fv::FrameDriver& d, const fv::View& v, fv::RenderTarget& target, double* prims) {
+  d.settle(v, target);
+  std::vector<double> ms;
+  for (int i = 0; i < 3; ++i) {
+    const fv::FrameStats s = d.frame(v, target);
+    ms.push_back(s.ms);
+    *prims = double(s.primitives());
+  }
+  return median3(ms);
+}
+
+std::string fmt(double v, int decimals) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fv-bench: speed against error of farvoxels and its peers on camera paths"};
+  std::string model, forest, out, name, splats = "compute";
+  std::vector<std::string> paths;
+  std::vector<double> tolerances{0.5, 1, 2, 4, 8};
+  int samples = 6, width = 1024, height = 768, supersample = 4, msaa = 1;
+  double ramMb = 4096, gpuMb = 4096;
+  bool noMeshopt = false, quiet = false;
+  app.add_option("--model", model, "the original model (.ply .obj .stl .off .gltf .glb)")->required();
+  app.add_option("--forest", forest, "its forest (NAME.fvf, built by fv-build from the model)")->required();
+  app.add_option("--camera-path", paths, "camera path (JSON) or 'orbit'; repeat for several")->required();
+  app.add_option("--tolerances", tolerances, "pixel tolerances")->delimiter(',')->check(CLI::PositiveNumber);
+  app.add_option("--out", out, "output directory: results.csv, report.md, plots")->required();
+  app.add_option("--samples", samples, "frames sampled evenly along each path")->check(CLI::Range(1, 1000));
+  app.add_option("--width", width)->check(CLI::Range(16, 8192));
+  app.add_option("--height", height)->check(CLI::Range(16, 8192));
+  app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
+  app.add_option("--msaa", msaa, "GL samples per pixel (farvoxels and the GL peers)")->check(CLI::Range(1, 16));
+  app.add_option("--name", name, "model name in the results (default: the model's file name)");
+  app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
+  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
+  app.add_flag("--no-meshopt", noMeshopt, "skip the meshoptimizer peers");
+  app.add_flag("-q,--quiet", quiet, "no progress bar");
+  CLI11_PARSE(app, argc, argv);
+  std::sort(tolerances.begin(), tolerances.end());
+  if (name.empty()) name = fs::path(model).stem().string();
+
+  try {
+    if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
+    for (const auto& p : paths)
+      if (p != "orbit" && !fs::is_regular_file(p)) throw fv::errorInFile(p, "no such camera path");
+    std::error_code ec;
+    fs::create_directories(fs::path(out) / "images", ec);
+    if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
+
+    // The model, for the reference and the peers.
+    if (!quiet) std::fprintf(stderr, "fv-bench: loading %s\n", model.c_str());
+    fv::MemorySoup soup;
+    fv::Stager stager(soup);
+    fv::stageInput(model, stager);
+    fv::RayCastReference reference(soup.triangles, soup.origin());
+    const fv::MeshModel mesh = noMeshopt ? fv::MeshModel{} : fv::weldSoup(soup.triangles, soup.origin());
+
+    fv::GlWindow window(width, height, "fv-bench", false);
+    fv::DriverOptions o;
+    o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
+    o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
+    o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
+    fv::addForest(driver.scene(), driver.library(), forest);
+    fv::propagateTransforms(driver.scene());
+    glm::dvec3 lo, hi;
+    fv::sceneBounds(driver.scene(), &lo, &hi);
+    // A forest of another model would make every figure meaningless.
+    const glm::dvec3 mlo = stager.boundsMin(), mhi = stager.boundsMax();
+    const double extent = std::max(1e-12, glm::length(hi - lo));
+    if (glm::length(mlo - lo) > 0.01 * extent || glm::length(mhi - hi) > 0.01 * extent)
+      throw fv::Error("the forest " + forest + " was not built from " + model + " (their bounds differ)");
+    fv::RenderTarget target(width, height, msaa);
+
+    const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
+    Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);
+    std::vector<Result> results;
+    std::map<std::pair<std::size_t, int>, fv::MeshModel> simplified;  // (target, method) -> mesh
+
+    for (const std::string& pathArg : paths) {
+      const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
+      const std::string pathName = pathArg == "orbit" ? "orbit" : fs::path(pathArg).stem().string();
+      std::vector<fv::View> views;
+      for (std::size_t i = 0; i < S; ++i) {
+        const double f = S == 1 ? 0.5 : double(i) / double(S - 1);
+        views.push_back(path.at(path.keys.front().t + f * path.duration(), width, height));
+      }
+      std::vector<fv::Image> refs;
+      Result rt{pathName, "embree_rt"}, full{pathName, "fullres"};
+      for (std::size_t i = 0; i < S; ++i) {
+        refs.push_back(reference.render(views[i], fv::Lighting{}, supersample));
+        progress.step(pathName + ": reference " + std::to_string(i + 1) + "/" + std::to_string(S));
+        if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-reference.png"), refs.back());
+        const double t0 = fv::wallSeconds();
+        const fv::Image one = reference.render(views[i], fv::Lighting{}, 1);
+        rt.add((fv::wallSeconds() - t0) * 1000.0, double(soup.triangles.size()), fv::compareImages(one, refs[i]));
+        progress.step(pathName + ": Embree 1 ray/pixel " + std::to_string(i + 1) + "/" + std::to_string(S));
+      }
+      driver.options().tolerancePx = 1e-9;
+      for (std::size_t i = 0; i < S; ++i) {
+        double prims = 0;
+        const double ms = timedFrame(driver, views[i], target, &prims);
+        const fv::Image img = target.readColor();
+        full.add(ms, prims, fv::compareImages(img, refs[i]));
+        if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-fullres.png"), img);
+        progress.step(pathName + ": full resolution " + std::to_string(i + 1) + "/" + std::to_string(S));
+      }
+      for (double tol : tolerances) {
+        Result fvr{pathName, "farvoxels", tol};
+        driver.options().tolerancePx = tol;
+        for (std::size_t i = 0; i < S; ++i) {
+          double prims = 0;
+          const double ms = timedFrame(driver, views[i], target, &prims);
+          const fv::Image img = target.readColor();
+          fvr.add(ms, prims, fv::compareImages(img, refs[i]));
+          if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-farvoxels-" + fmt(tol, 2) + ".png"), img);
+          progress.step(pathName + ": farvoxels " + fmt(tol, 2) + " px " + std::to_string(i + 1) + "/" + std::to_string(S));
+        }
+        results.push_back(fvr);
+        results.push_back(full), results.back().tolerance = tol;
+        results.push_back(rt), results.back().tolerance = tol;
+        if (noMeshopt) continue;
+        // The peers get the primitives farvoxels used at this tolerance (mean over the frames).
+        const std::size_t targetTris = static_cast<std::size_t>(std::max(1.0, fvr.mean(fvr.primitives)));
+        for (int m = 0; m < 2; ++m) {
+          const fv::Simplifier how = m == 0 ? fv::Simplifier::Simplify : fv::Simplifier::Sloppy;
+          const std::string method = m == 0 ? "meshopt_simplify" : "meshopt_sloppy";
+          auto it = simplified.find({targetTris, m});
+          if (it == simplified.end()) it = simplified.emplace(std::make_pair(targetTris, m), fv::simplifyMesh(mesh, targetTris, how)).first;
+          progress.step(pathName + ": " + method + " to " + std::to_string(targetTris) + " triangles");
+          fv::GlMeshRenderer peer(it->second);
+          Result r{pathName, method, tol};
+          for (std::size_t i = 0; i < S; ++i) {
+            std::vector<double> ms;
+            for (int k = 0; k < 3; ++k) ms.push_back(peer.draw(views[i], target));
+            const fv::Image img = target.readColor();
+            r.add(median3(ms), double(it->second.triangles()), fv::compareImages(img, refs[i]));
+            if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-" + method + "-" + fmt(tol, 2) + ".png"), img);
+            progress.step(pathName + ": " + method + " " + std::to_string(i + 1) + "/" + std::to_string(S));
+          }
+          results.push_back(r);
+        }
+      }
+    }
+    progress.finish();
+
+    // results.csv
+    std::string csv = "model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n";
+    for (const Result& r : results)
+      csv += name + "," + r.path + "," + fmt(r.tolerance, 3) + "," + r.method + "," + std::to_string(r.frames) + "," +
+             fmt(r.mean(r.ms), 3) + "," + fmt(r.mean(r.primitives), 0) + "," + fmt(r.mean(r.psnr), 3) + "," +
+             fmt(r.mean(r.ssim), 5) + "," + fmt(r.mean(r.coverage), 6) + "\n";
+    fv::writeFileAtomically(fs::path(out) / "results.csv", csv);
+
+    // Plots and report, per path.
+    const std::vector<std::pair<std::string, glm::vec3>> methods = {{"farvoxels", {0.85f, 0.2f, 0.15f}},
+                                                                    {"fullres", {0.2f, 0.2f, 0.2f}},
+                                                                    {"meshopt_simplify", {0.15f, 0.45f, 0.85f}},
+                                                                    {"meshopt_sloppy", {0.3f, 0.7f, 0.3f}},
+                                                                    {"embree_rt", {0.75f, 0.5f, 0.1f}}};
+    std::ostringstream md;
+    md << "# fv-bench: " << name << "\n\n"
+       << "Model `" << model << "` (" << soup.triangles.size() << " triangles), forest `" << forest << "`, " << width << "x"
+       << height << ", " << S << " frames sampled per path, reference: Embree " << supersample << "x" << supersample
+       << " rays per pixel. Renderer: " << window.glDescription() << ". Frame times are warm (cut complete, median of 3).\n"
+       << "PSNR, SSIM (luminance) and coverage error are against the reference, averaged over the frames. `fullres` and "
+       << "`embree_rt` do not depend on the tolerance (repeated per tolerance); the meshoptimizer peers are the whole "
+       << "model simplified to the primitives farvoxels drew at that tolerance.\n\n";
+    for (const std::string& pathArg : paths) {
+      const std::string pathName = pathArg == "orbit" ? "orbit" : fs::path(pathArg).stem().string();
+      std::vector<fv::PlotSeries> byMs, byPrims;
+      for (const auto& [m, color] : methods) {
+        fv::PlotSeries a{m, color, {}, true}, b{m, color, {}, true};
+        for (const Result& r : results) {
+          if (r.path != pathName || r.method != m) continue;
+          if ((m == "fullres" || m == "embree_rt") && !a.points.empty()) continue;  // once, not per tolerance
+          a.points.push_back({r.mean(r.ms), r.mean(r.psnr)});
+          b.points.push_back({r.mean(r.primitives), r.mean(r.psnr)});
+        }
+        if (m == "embree_rt") b.points.clear();  // not a primitive count comparison
+        byMs.push_back(a);
+        if (!b.points.empty()) byPrims.push_back(b);
+      }
+      fv::writePng(fs::path(out) / (pathName + "-psnr-vs-frame-ms.png"),
+                   fv::renderPlot({name + ", " + pathName + ": error against frame time", "frame time, ms (log)", "PSNR, dB", true}, byMs));
+      fv::writePng(fs::path(out) / (pathName + "-psnr-vs-primitives.png"),
+                   fv::renderPlot({name + ", " + pathName + ": error against primitives", "primitives per frame (log)", "PSNR, dB", true}, byPrims));
+      md << "## " << pathName << "\n\n![error against frame time](" << pathName << "-psnr-vs-frame-ms.png)\n"
+         << "![error against primitives](" << pathName << "-psnr-vs-primitives.png)\n\n"
+         << "| tolerance px | method | frame ms | primitives | PSNR dB | SSIM | coverage error | frame time / Embree 1 ray/px |\n"
+         << "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+      for (const Result& r : results) {
+        if (r.path != pathName) continue;
+        double rtMs = 0;
+        for (const Result& q : results)
+          if (q.path == pathName && q.method == "embree_rt") rtMs = q.mean(q.ms);
+        md << "| " << fmt(r.tolerance, 2) << " | " << r.method << " | " << fmt(r.mean(r.ms), 1) << " | "
+           << fmt(r.mean(r.primitives), 0) << " | " << fmt(r.mean(r.psnr), 2) << " | " << fmt(r.mean(r.ssim), 4) << " | "
+           << fmt(r.mean(r.coverage), 5) << " | " << (rtMs > 0 ? fmt(r.mean(r.ms) / rtMs, 3) : "") << " |\n";
+      }
+      md << "\n";
+    }
+    fv::writeFileAtomically(fs::path(out) / "report.md", md.str());
+    if (!quiet) std::printf("fv-bench: wrote %s/results.csv, report.md and plots\n", out.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fv-bench: error: %s\n", e.what());
+    return 1;
+  }
+}
