@@ -84,6 +84,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     if (pressed(GLFW_KEY_B)) o.renderer.showBoxes = !o.renderer.showBoxes;
     if (pressed(GLFW_KEY_F)) o.frozen = !o.frozen;
     if (pressed(GLFW_KEY_O)) o.occlusionCulling = !o.occlusionCulling;
+    if (pressed(GLFW_KEY_H)) o.renderer.fillHoles = !o.renderer.fillHoles;
     if (pressed(GLFW_KEY_S))
       o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
     if (pressed(GLFW_KEY_HOME)) orbit.frame(lo, hi);
@@ -109,11 +110,11 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
       char title[384];
       std::snprintf(title, sizeof title,
                     "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px, RAM %.0f/%.0f MB, GPU "
-                    "%.0f/%.0f MB%s%s%s [%s]",
+                    "%.0f/%.0f MB%s%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
                     o.tolerancePx, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
                     o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
-                    o.renderer.classColors ? ", classes" : "",
+                    o.renderer.classColors ? ", classes" : "", o.renderer.fillHoles ? "" : ", holes unfilled",
                     o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
       glfwSetWindowTitle(w, title);
       fpsTime = fv::wallSeconds();
@@ -129,9 +130,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> forests;
   std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
-       settle = false, row = false;
+       settle = false, row = false, noHoleFill = false;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0;
-  double tolerance = 1.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48;
+  double tolerance = 1.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale;
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
   app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
   app.add_flag("--row", row, "stand the forests given on the command line side by side along x instead of all at the origin");
@@ -150,6 +151,8 @@ int main(int argc, char** argv) {
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--upload", uploadMb, "GPU upload budget per frame, MB")->check(CLI::Range(0.1, 1e6));
   app.add_option("--splats", splats, "voxel splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_option("--splat-scale", splatScale, "splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
+  app.add_flag("--no-hole-fill", noHoleFill, "compute splats: leave one-pixel holes between splats unfilled");
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
@@ -172,6 +175,8 @@ int main(int argc, char** argv) {
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     o.renderer.uploadBytesPerFrame = static_cast<std::uint64_t>(uploadMb * 1048576.0);
     o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    o.renderer.splatScale = static_cast<float>(splatScale);
+    o.renderer.fillHoles = !noHoleFill;
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;
     // Load what is to be shown before opening a window: bad input fails fast.

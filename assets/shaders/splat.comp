@@ -1,8 +1,8 @@
 // Compute-shader splatting (after Schütz et al. 2021), with 32-bit atomics only:
 // pass 0 keeps the nearest linear depth per pixel (atomicMin on float bits, which
 // order like the floats for positive values); pass 1 adds the colour of every splat
-// within a depth epsilon of that nearest one, so overlapping splats of one surface
-// average (which also antialiases). splat_resolve.frag then writes the averages and
+// within a depth epsilon of that nearest one, weighted by distance to its centre, so
+// overlapping splats of one surface blend (which also antialiases). splat_resolve.frag then writes the averages and
 // depths into the frame, depth-tested against what the raster pipeline drew (and
 // earlier resolves): splats behind it lose there, so the passes need not read the
 // raster depth (binding it doubled the depth pass on llvmpipe).
@@ -10,11 +10,10 @@
 // One dispatch covers every queued node of one GPU-cache page. Each node's voxels
 // start on a workgroup boundary, so a workgroup reads its node index once from a
 // table (a per-invocation binary search cost a third of the frame on llvmpipe).
-// Colour sums are packed two channels to a word: 2 atomics per pixel, not 4.
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
-layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
+layout(std430, binding = 1) buffer Accum { uvec4 accum[]; };  // weighted R, G, B sums and the weight sum
 
 struct Node {
   uint first, count, pos, normal;  // first voxel (a multiple of 64); byte offsets into the page
@@ -63,12 +62,37 @@ void main() {
   if (any(greaterThan(a, b))) return;
   float r2 = max(radius * radius, 0.5);
 
+  // The splat is the voxel's surface patch seen from the eye: a disc in the plane
+  // of its normal, so an ellipse on screen, squeezed along the projected normal by
+  // |n . v| (surface splatting). Screen-aligned discs of edge-on voxels covered as
+  // much as facing ones: they stuck out of folds and silhouettes as dark specks.
+  vec3 p = nd.boxLo.xyz + q * nd.boxExt.xyz;
+  vec3 v = normalize(tf.eyeLocal.xyz - p);
+  vec3 sn;
+  if (nd.k2 != 0u) {
+    vec3 av = abs(v);
+    int slot = av.x >= av.y && av.x >= av.z ? (v.x <= 0.0 ? 0 : 1) : av.y >= av.z ? (v.y <= 0.0 ? 2 : 3) : (v.z <= 0.0 ? 4 : 5);
+    sn = octDecode(readSnorm2(nd.normal + (i * 6u + uint(slot)) * 4u));
+  } else {
+    sn = octDecode(readSnorm2(nd.normal + i * 4u));
+  }
+  // Never thinner than 0.15 of the disc: the voxel's normal is a fit, and curved
+  // patches seen edge-on still cover a sliver (fv-bench best of 0.08-1.0).
+  float squeeze = max(0.15, abs(dot(sn, v)));
+  vec3 ne = mat3(tf.modelView) * sn, ve = mat3(tf.modelView) * v;
+  vec2 major = (ne - dot(ne, ve) * ve).xy;  // the projected normal: the squeezed axis
+  float ml = length(major);
+  vec2 axis = ml > 1e-6 ? major / ml : vec2(1.0, 0.0);
+  if (ml <= 1e-6) squeeze = 1.0;
+  float invSq = 1.0 / (squeeze * squeeze);
+
   if (uPass == 0) {
     uint zb = floatBitsToUint(z);
     for (int y = a.y; y <= b.y; ++y)
       for (int x = a.x; x <= b.x; ++x) {
         vec2 dd = vec2(x, y) + 0.5 - pix;
-        if (radius > 0.5 && dot(dd, dd) > r2) continue;
+        float t = dot(dd, axis), u = dd.x * axis.y - dd.y * axis.x;
+        if (radius > 0.5 && u * u + t * t * invSq > r2) continue;
         // Nodes come front to back: most splats behind are seen without an atomic.
         uint idx = uint(y * uSize.x + x);
         if (zb < depthBits[idx]) atomicMin(depthBits[idx], zb);
@@ -84,7 +108,6 @@ void main() {
         break;
       }
   if (!front) return;
-  vec3 p = nd.boxLo.xyz + q * nd.boxExt.xyz;
   vec3 albedo, n, d;
   if (nd.k2 != 0u) {
     vec2 nk[6];
@@ -101,13 +124,27 @@ void main() {
   if (uClassColors != 0) albedo = nd.k2 != 0u ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20);
   vec3 color = shadeWith(albedo, n, -d, tf.sunLocal.xyz);
   uvec3 c8 = uvec3(clamp(color, 0.0, 1.0) * 255.0 + 0.5);
+  // Weighted by a Gaussian of the distance to the splat's centre (1 there, e^-2 at
+  // the rim): a pixel takes its colour mostly from the voxels nearest to it, not
+  // the flat average of every disc that reaches it (a box blur over 2.4 voxels).
+  // And by how squarely the voxel's surface faces the viewer: a disc covers the same
+  // pixels whatever its normal, but a surface seen edge-on covers almost none, so
+  // unweighted, edge-on voxels (dark: lit at grazing angles) showed as black specks
+  // along every fold; fv-bench measured them at 40% of the squared error at 2 px.
+  float facing = max(0.05, dot(n, -d));
+  float inv = 1.0 / max(r2, 0.25);
   for (int y = a.y; y <= b.y; ++y)
     for (int x = a.x; x <= b.x; ++x) {
       vec2 dd = vec2(x, y) + 0.5 - pix;
-      if (radius > 0.5 && dot(dd, dd) > r2) continue;
+      float t = dot(dd, axis), u = dd.x * axis.y - dd.y * axis.x;
+      float d2 = u * u + t * t * invSq;
+      if (radius > 0.5 && d2 > r2) continue;
       uint idx = uint(y * uSize.x + x);
       if (z > uintBitsToFloat(depthBits[idx]) + nd.boxExt.w) continue;
-      atomicAdd(accum[idx].x, c8.r | (c8.g << 16));
-      atomicAdd(accum[idx].y, c8.b | (1u << 16));
+      uint w = uint(exp(-2.0 * d2 * inv) * facing * 255.0 + 0.5) + 1u;
+      atomicAdd(accum[idx].x, c8.r * w);
+      atomicAdd(accum[idx].y, c8.g * w);
+      atomicAdd(accum[idx].z, c8.b * w);
+      atomicAdd(accum[idx].w, w);
     }
 }

@@ -1,17 +1,60 @@
 // Writes the averaged splat colours and their depths into the frame; the depth test
 // against the raster depth keeps whichever is nearer.
+//
+// Hole filling: splats sit at their voxel's sample centroid, which may be anywhere in
+// the voxel, so neighbouring centroids can be up to 1.7 voxel sides apart on screen
+// and leave pinholes and one-pixel cracks that show the background. fv-bench
+// measured this on the isosurface: at 2 px those holes cost more than the splat
+// size could buy back (bigger splats grow the silhouettes instead). A pixel no splat
+// reached takes the nearest surface of its 8 neighbours when at least 5 of them are
+// covered and they lie on both sides of it along two directions: a hole or a crack,
+// never the pixel just outside a straight silhouette (3 covered, on one side).
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
-layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
+layout(std430, binding = 1) buffer Accum { uvec4 accum[]; };  // weighted R, G, B sums and the weight sum
 uniform ivec2 uSize;
 uniform float uNear;
+uniform int uFillHoles;
 out vec4 oColor;
+
+vec3 average(uvec4 a) { return vec3(a.xyz) / (255.0 * float(a.w)); }
 
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
   uint idx = uint(p.y * uSize.x + p.x);
-  uvec2 a = accum[idx];
-  uint count = a.y >> 16;
-  if (count == 0u) discard;
-  oColor = vec4(vec3(a.x & 0xFFFFu, a.x >> 16, a.y & 0xFFFFu) / (255.0 * float(count)), 1.0);
-  gl_FragDepth = uNear / uintBitsToFloat(depthBits[idx]);
+  uvec4 a = accum[idx];
+  if (a.w != 0u) {
+    oColor = vec4(average(a), 1.0);
+    gl_FragDepth = uNear / uintBitsToFloat(depthBits[idx]);
+    return;
+  }
+  if (uFillHoles == 0 || p.x == 0 || p.y == 0 || p.x == uSize.x - 1 || p.y == uSize.y - 1) discard;
+  // Neighbours 0..7 row by row; k and 7 - k are opposite.
+  const ivec2 offs[8] = ivec2[8](ivec2(-1, -1), ivec2(0, -1), ivec2(1, -1), ivec2(-1, 0), ivec2(1, 0), ivec2(-1, 1),
+                                 ivec2(0, 1), ivec2(1, 1));
+  uvec4 n[8];
+  float z[8];
+  uint covered = 0u;
+  float zmin = 1e30;
+  for (int k = 0; k < 8; ++k) {
+    uint j = uint((p.y + offs[k].y) * uSize.x + p.x + offs[k].x);
+    n[k] = accum[j];
+    z[k] = uintBitsToFloat(depthBits[j]);
+    if (n[k].w != 0u) {
+      covered |= 1u << k;
+      zmin = min(zmin, z[k]);
+    }
+  }
+  int pairs = 0;
+  for (int k = 0; k < 4; ++k) pairs += int((covered >> k & 1u) != 0u && (covered >> (7 - k) & 1u) != 0u);
+  if (bitCount(covered) < 5 || pairs < 2) discard;
+  // The nearest surface among them: neighbours within 2% of the nearest depth.
+  vec3 sum = vec3(0.0);
+  float w = 0.0;
+  for (int k = 0; k < 8; ++k)
+    if ((covered >> k & 1u) != 0u && z[k] <= zmin * 1.02) {
+      sum += average(n[k]);
+      w += 1.0;
+    }
+  oColor = vec4(sum / w, 1.0);
+  gl_FragDepth = uNear / zmin;
 }

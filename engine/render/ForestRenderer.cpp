@@ -132,7 +132,8 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   glClearDepth(0.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   const Lighting& l = mOptions.lighting;
-  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, glm::vec3(l.ambient, l.sun, l.headlight), mOptions.classColors);
+  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, glm::vec3(l.ambient, l.sun, l.headlight), mOptions.classColors,
+                     mOptions.fillHoles);
 }
 
 RendererFrameStats ForestRenderer::endFrame() {

@@ -35,8 +35,9 @@ SplatRasterizer::~SplatRasterizer() {
 }
 
 void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light,
-                                 bool classColors) {
+                                 bool classColors, bool fillHoles) {
   mNear = static_cast<float>(nearPlane);
+  mFillHoles = fillHoles;
   mPerPage.clear();
   mKeepAlive.clear();
   mTransformData.clear();
@@ -51,7 +52,7 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
     glCreateBuffers(1, &mDepth);
     glNamedBufferStorage(mDepth, px * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glCreateBuffers(1, &mAccum);
-    glNamedBufferStorage(mAccum, px * 8, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(mAccum, px * 16, nullptr, GL_DYNAMIC_STORAGE_BIT);
   }
   const GLuint far = 0x7F800000u;  // +infinity: nothing yet
   glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
@@ -170,6 +171,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   mResolve.use();
   glProgramUniform2i(mResolve.id(), mResolve.location("uSize"), mWidth, mHeight);
   mResolve.set("uNear", mNear);
+  mResolve.set("uFillHoles", mFillHoles ? 1 : 0);
   glBindVertexArray(mVao);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

@@ -1,5 +1,7 @@
 #include <fv/build/ShaderFit.h>
 
+#include <fv/render/Shading.h>
+
 #include <fv/core/Random.h>
 
 #include <glm/geometric.hpp>
@@ -243,10 +245,16 @@ double shaderError(int cls, const K1Shader& k1, const K2Shader& k2, const Sample
     glm::vec3 albedo, normal;
     if (cls == 2) evalK2(k2, d, &albedo, &normal);
     else evalK1(k1, d, &albedo, &normal);
+    // The renderer's shading model with the sun at each random light and the
+    // headlight along the sample's ray: a shader whose normal turns away from the
+    // viewer (K1 on a fold, seen from one side) is dark on screen even where the sun
+    // would light it, and must lose to one that follows the view (K2) — measured
+    // with the sun alone it did not, and folds showed as black voxels.
+    Lighting lit;
+    const glm::vec3 toEye = -d;
     for (const glm::vec3& l : lights) {
-      const glm::vec3 truth = c * std::max(0.0f, glm::dot(o, l));
-      const glm::vec3 pred = albedo * std::max(0.0f, glm::dot(normal, l));
-      const glm::vec3 diff = truth - pred;
+      lit.sunDirection = l;
+      const glm::vec3 diff = shadeLambert(c, o, toEye, lit) - shadeLambert(albedo, normal, toEye, lit);
       e += glm::dot(diff, diff);
     }
   }

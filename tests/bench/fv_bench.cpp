@@ -109,6 +109,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   std::vector<double> tolerances{0.5, 1, 2, 4, 8};
   int samples = 6, width = 1024, height = 768, supersample = 4, msaa = 1;
+  double splatScale = fv::RendererOptions{}.splatScale;
+  bool noHoleFill = false;
   double ramMb = 4096, gpuMb = 4096;
   bool noMeshopt = false, quiet = false;
   app.add_option("--model", model, "the original model (.ply .obj .stl .off .gltf .glb)")->required();
@@ -123,6 +125,8 @@ int main(int argc, char** argv) {
   app.add_option("--msaa", msaa, "GL samples per pixel (farvoxels and the GL peers)")->check(CLI::Range(1, 16));
   app.add_option("--name", name, "model name in the results (default: the model's file name)");
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes between splats unfilled");
+  app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
   app.add_flag("--no-meshopt", noMeshopt, "skip the meshoptimizer peers");
@@ -152,6 +156,8 @@ int main(int argc, char** argv) {
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    o.renderer.splatScale = static_cast<float>(splatScale);
+    o.renderer.fillHoles = !noHoleFill;
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);
     fv::propagateTransforms(driver.scene());

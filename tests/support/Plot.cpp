@@ -60,9 +60,14 @@ std::vector<double> linearTicks(double lo, double hi, int n) {
   return t;
 }
 
+// Short labels: 20K, 5M rather than 2e+04, so that log-axis ticks do not run together.
 std::string label(double v) {
   char b[32];
-  if (std::fabs(v) >= 1e4 || (std::fabs(v) < 1e-2 && v != 0.0)) std::snprintf(b, sizeof b, "%.0e", v);
+  const double a = std::fabs(v);
+  if (a >= 1e9) std::snprintf(b, sizeof b, "%gG", v / 1e9);
+  else if (a >= 1e6) std::snprintf(b, sizeof b, "%gM", v / 1e6);
+  else if (a >= 1e4) std::snprintf(b, sizeof b, "%gK", v / 1e3);
+  else if (a < 1e-2 && v != 0.0) std::snprintf(b, sizeof b, "%.0e", v);
   else std::snprintf(b, sizeof b, "%g", v);
   return b;
 }
@@ -107,11 +112,15 @@ Image renderPlot(const PlotOptions& o, const std::vector<PlotSeries>& series) {
   } else {
     xt = linearTicks(ax0, ax1, 6);
   }
+  double lastRight = -INFINITY;
   for (double v : xt) {
     const double x = toPx({v, ay0}).x;
     cv.fill(int(x), py0, int(x) + 1, py1, grid);
     const std::string s = label(v);
-    cv.text(x - Canvas::textWidth(s, 1.5) / 2, py1 + 8, s, 1.5, ink);
+    const double w = Canvas::textWidth(s, 1.5);
+    if (x - w / 2 < lastRight + 8) continue;  // would touch the previous label: grid line only
+    cv.text(x - w / 2, py1 + 8, s, 1.5, ink);
+    lastRight = x + w / 2;
   }
   for (double v : linearTicks(ay0, ay1, 6)) {
     const double y = toPx({xlo, v}).y;

@@ -33,7 +33,8 @@ enum class SplatPath { Points, Compute };
 
 struct RendererOptions {
   SplatPath splats = SplatPath::Compute;
-  float splatScale = 1.4f;  // splat diameter over the projected voxel side (a disc covering the square)
+  float splatScale = 1.4f;  // splat diameter over the projected voxel side (fv-bench: best of 1.0-1.7)
+  bool fillHoles = true;    // compute splats: fill one-pixel holes and cracks between splats
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;

@@ -39,7 +39,8 @@ class SplatRasterizer {
   SplatRasterizer(const SplatRasterizer&) = delete;
   SplatRasterizer& operator=(const SplatRasterizer&) = delete;
 
-  void beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light, bool classColors);
+  void beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light, bool classColors,
+                  bool fillHoles);
   // A transform for the nodes that follow; returns its index.
   std::uint32_t addTransform(const SplatTransform& t);
   // Queues a voxel node; `scale` is the instance's uniform scale.
@@ -66,6 +67,7 @@ class SplatRasterizer {
   std::uint64_t mNodesCapacity = 0, mTransformsCapacity = 0, mGroupsCapacity = 0;
   int mWidth = 0, mHeight = 0;
   float mNear = 1e-3f;
+  bool mFillHoles = true;
   std::vector<std::vector<Descriptor>> mPerPage;     // pending descriptors by arena page
   std::vector<std::shared_ptr<GpuNode>> mKeepAlive;  // nodes queued (eviction may not free them yet)
   std::vector<SplatTransform> mTransformData;
