@@ -1,8 +1,10 @@
 // Compute-shader splatting (after Schütz et al. 2021), with 32-bit atomics only:
 // pass 0 keeps the nearest linear depth per pixel (atomicMin on float bits, which
 // order like the floats for positive values); pass 1 adds the colour of every splat
-// within a depth epsilon of that nearest one, weighted by distance to its centre, so
-// overlapping splats of one surface blend (which also antialiases). splat_resolve.frag then writes the averages and
+// within a depth epsilon of that nearest one, so overlapping splats of one surface
+// average (which also antialiases). Colour sums are packed two channels to a word: 2
+// atomics per pixel, not 4 (weighting by the distance to each splat's centre, with 4,
+// gained 0.1 dB for 12% more time on large splats). splat_resolve.frag then writes the averages and
 // depths into the frame, depth-tested against what the raster pipeline drew (and
 // earlier resolves): splats behind it lose there, so the passes need not read the
 // raster depth (binding it doubled the depth pass on llvmpipe).
@@ -13,7 +15,7 @@
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
-layout(std430, binding = 1) buffer Accum { uvec4 accum[]; };  // weighted R, G, B sums and the weight sum
+layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
 
 struct Node {
   uint first, count, pos, normal;  // first voxel (a multiple of 64); byte offsets into the page
@@ -55,11 +57,6 @@ void main() {
   if (z <= 0.0) return;
   vec2 pix = (clip.xy / clip.w * 0.5 + 0.5) * vec2(uSize);
   float radius = 0.5 * clamp(nd.boxLo.w * tf.eyeLocal.w / z * uSplatScale, 1.0, 64.0);
-  ivec2 a = ivec2(floor(pix - vec2(radius) + 0.5)), b = ivec2(floor(pix + vec2(radius) - 0.5));
-  if (radius <= 0.5) a = b = ivec2(floor(pix));
-  a = max(a, ivec2(0));
-  b = min(b, uSize - 1);
-  if (any(greaterThan(a, b))) return;
   float r2 = max(radius * radius, 0.5);
 
   // The splat is the voxel's surface patch seen from the eye: a disc in the plane
@@ -85,6 +82,17 @@ void main() {
   vec2 axis = ml > 1e-6 ? major / ml : vec2(1.0, 0.0);
   if (ml <= 1e-6) squeeze = 1.0;
   float invSq = 1.0 / (squeeze * squeeze);
+  // The ellipse's bounding box: semi-axes radius * squeeze along `axis` and radius
+  // across it.
+  vec2 extent = radius * sqrt(squeeze * squeeze * axis * axis + axis.yx * axis.yx);
+  ivec2 a = ivec2(floor(pix - extent + 0.5)), b = ivec2(floor(pix + extent - 0.5));
+  if (radius <= 0.5) a = b = ivec2(floor(pix));
+  bvec2 thin = greaterThan(a, b);  // under a pixel across: the centre's pixel
+  a = mix(a, ivec2(floor(pix)), thin);
+  b = mix(b, ivec2(floor(pix)), thin);
+  a = max(a, ivec2(0));
+  b = min(b, uSize - 1);
+  if (any(greaterThan(a, b))) return;
 
   if (uPass == 0) {
     uint zb = floatBitsToUint(z);
@@ -124,27 +132,14 @@ void main() {
   if (uClassColors != 0) albedo = nd.k2 != 0u ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20);
   vec3 color = shadeWith(albedo, n, -d, tf.sunLocal.xyz);
   uvec3 c8 = uvec3(clamp(color, 0.0, 1.0) * 255.0 + 0.5);
-  // Weighted by a Gaussian of the distance to the splat's centre (1 there, e^-2 at
-  // the rim): a pixel takes its colour mostly from the voxels nearest to it, not
-  // the flat average of every disc that reaches it (a box blur over 2.4 voxels).
-  // And by how squarely the voxel's surface faces the viewer: a disc covers the same
-  // pixels whatever its normal, but a surface seen edge-on covers almost none, so
-  // unweighted, edge-on voxels (dark: lit at grazing angles) showed as black specks
-  // along every fold; fv-bench measured them at 40% of the squared error at 2 px.
-  float facing = max(0.05, dot(n, -d));
-  float inv = 1.0 / max(r2, 0.25);
   for (int y = a.y; y <= b.y; ++y)
     for (int x = a.x; x <= b.x; ++x) {
       vec2 dd = vec2(x, y) + 0.5 - pix;
       float t = dot(dd, axis), u = dd.x * axis.y - dd.y * axis.x;
-      float d2 = u * u + t * t * invSq;
-      if (radius > 0.5 && d2 > r2) continue;
+      if (radius > 0.5 && u * u + t * t * invSq > r2) continue;
       uint idx = uint(y * uSize.x + x);
       if (z > uintBitsToFloat(depthBits[idx]) + nd.boxExt.w) continue;
-      uint w = uint(exp(-2.0 * d2 * inv) * facing * 255.0 + 0.5) + 1u;
-      atomicAdd(accum[idx].x, c8.r * w);
-      atomicAdd(accum[idx].y, c8.g * w);
-      atomicAdd(accum[idx].z, c8.b * w);
-      atomicAdd(accum[idx].w, w);
+      atomicAdd(accum[idx].x, c8.r | (c8.g << 16));
+      atomicAdd(accum[idx].y, c8.b | (1u << 16));
     }
 }

@@ -10,40 +10,42 @@
 // covered and they lie on both sides of it along two directions: a hole or a crack,
 // never the pixel just outside a straight silhouette (3 covered, on one side).
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
-layout(std430, binding = 1) buffer Accum { uvec4 accum[]; };  // weighted R, G, B sums and the weight sum
+layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
 uniform ivec2 uSize;
 uniform float uNear;
 uniform int uFillHoles;
 out vec4 oColor;
 
-vec3 average(uvec4 a) { return vec3(a.xyz) / (255.0 * float(a.w)); }
+vec3 average(uvec2 a) { return vec3(a.x & 0xFFFFu, a.x >> 16, a.y & 0xFFFFu) / (255.0 * float(a.y >> 16)); }
 
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
   uint idx = uint(p.y * uSize.x + p.x);
-  uvec4 a = accum[idx];
-  if (a.w != 0u) {
-    oColor = vec4(average(a), 1.0);
-    gl_FragDepth = uNear / uintBitsToFloat(depthBits[idx]);
+  const float inf = uintBitsToFloat(0x7F800000u);
+  float depth = uintBitsToFloat(depthBits[idx]);
+  if (depth < inf) {  // a splat's pixels all get a depth and a weight
+    oColor = vec4(average(accum[idx]), 1.0);
+    gl_FragDepth = uNear / depth;
     return;
   }
   if (uFillHoles == 0 || p.x == 0 || p.y == 0 || p.x == uSize.x - 1 || p.y == uSize.y - 1) discard;
-  // Neighbours 0..7 row by row; k and 7 - k are opposite.
+  // Neighbours 0..7 row by row; k and 7 - k are opposite. Depths only: the
+  // background, most of the frame, is rejected after the four edge neighbours
+  // (5 covered of 8 need one of them), and colours are read for a fill only.
   const ivec2 offs[8] = ivec2[8](ivec2(-1, -1), ivec2(0, -1), ivec2(1, -1), ivec2(-1, 0), ivec2(1, 0), ivec2(-1, 1),
                                  ivec2(0, 1), ivec2(1, 1));
-  uvec4 n[8];
+  const int order[8] = int[8](1, 3, 4, 6, 0, 2, 5, 7);  // edges, then corners
   float z[8];
   uint covered = 0u;
-  float zmin = 1e30;
-  for (int k = 0; k < 8; ++k) {
-    uint j = uint((p.y + offs[k].y) * uSize.x + p.x + offs[k].x);
-    n[k] = accum[j];
-    z[k] = uintBitsToFloat(depthBits[j]);
-    if (n[k].w != 0u) {
-      covered |= 1u << k;
-      zmin = min(zmin, z[k]);
-    }
+  for (int e = 0; e < 8; ++e) {
+    if (e == 4 && covered == 0u) discard;
+    int k = order[e];
+    z[k] = uintBitsToFloat(depthBits[uint((p.y + offs[k].y) * uSize.x + p.x + offs[k].x)]);
+    if (z[k] < inf) covered |= 1u << k;
   }
+  float zmin = inf;
+  for (int k = 0; k < 8; ++k)
+    if ((covered >> k & 1u) != 0u) zmin = min(zmin, z[k]);
   int pairs = 0;
   for (int k = 0; k < 4; ++k) pairs += int((covered >> k & 1u) != 0u && (covered >> (7 - k) & 1u) != 0u);
   if (bitCount(covered) < 5 || pairs < 2) discard;
@@ -52,7 +54,7 @@ void main() {
   float w = 0.0;
   for (int k = 0; k < 8; ++k)
     if ((covered >> k & 1u) != 0u && z[k] <= zmin * 1.02) {
-      sum += average(n[k]);
+      sum += average(accum[uint((p.y + offs[k].y) * uSize.x + p.x + offs[k].x)]);
       w += 1.0;
     }
   oColor = vec4(sum / w, 1.0);

@@ -52,7 +52,7 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
     glCreateBuffers(1, &mDepth);
     glNamedBufferStorage(mDepth, px * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glCreateBuffers(1, &mAccum);
-    glNamedBufferStorage(mAccum, px * 16, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferStorage(mAccum, px * 8, nullptr, GL_DYNAMIC_STORAGE_BIT);
   }
   const GLuint far = 0x7F800000u;  // +infinity: nothing yet
   glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
