@@ -64,23 +64,30 @@ void main() {
   // |n . v| (surface splatting). Screen-aligned discs of edge-on voxels covered as
   // much as facing ones: they stuck out of folds and silhouettes as dark specks.
   vec3 p = nd.boxLo.xyz + q * nd.boxExt.xyz;
-  vec3 v = normalize(tf.eyeLocal.xyz - p);
-  vec3 sn;
-  if (nd.k2 != 0u) {
-    vec3 av = abs(v);
-    int slot = av.x >= av.y && av.x >= av.z ? (v.x <= 0.0 ? 0 : 1) : av.y >= av.z ? (v.y <= 0.0 ? 2 : 3) : (v.z <= 0.0 ? 4 : 5);
-    sn = octDecode(readSnorm2(nd.normal + (i * 6u + uint(slot)) * 4u));
-  } else {
-    sn = octDecode(readSnorm2(nd.normal + i * 4u));
+  // Small splats too: drawn as circles below 1.5 px across, the isosurface at 1 px
+  // lost 2.4 dB (fv-bench, 2.5x the framing distance) for 20% less frame time.
+  float squeeze = 1.0;
+  vec2 axis = vec2(1.0, 0.0);
+  {
+    vec3 v = normalize(tf.eyeLocal.xyz - p);
+    vec3 sn;
+    if (nd.k2 != 0u) {
+      vec3 av = abs(v);
+      int slot = av.x >= av.y && av.x >= av.z ? (v.x <= 0.0 ? 0 : 1) : av.y >= av.z ? (v.y <= 0.0 ? 2 : 3) : (v.z <= 0.0 ? 4 : 5);
+      sn = octDecode(readSnorm2(nd.normal + (i * 6u + uint(slot)) * 4u));
+    } else {
+      sn = octDecode(readSnorm2(nd.normal + i * 4u));
+    }
+    // Never thinner than 0.15 of the disc: the voxel's normal is a fit, and curved
+    // patches seen edge-on still cover a sliver (fv-bench best of 0.08-1.0).
+    vec3 ne = mat3(tf.modelView) * sn, ve = mat3(tf.modelView) * v;
+    vec2 major = (ne - dot(ne, ve) * ve).xy;  // the projected normal: the squeezed axis
+    float ml = length(major);
+    if (ml > 1e-6) {
+      squeeze = max(0.15, abs(dot(sn, v)));
+      axis = major / ml;
+    }
   }
-  // Never thinner than 0.15 of the disc: the voxel's normal is a fit, and curved
-  // patches seen edge-on still cover a sliver (fv-bench best of 0.08-1.0).
-  float squeeze = max(0.15, abs(dot(sn, v)));
-  vec3 ne = mat3(tf.modelView) * sn, ve = mat3(tf.modelView) * v;
-  vec2 major = (ne - dot(ne, ve) * ve).xy;  // the projected normal: the squeezed axis
-  float ml = length(major);
-  vec2 axis = ml > 1e-6 ? major / ml : vec2(1.0, 0.0);
-  if (ml <= 1e-6) squeeze = 1.0;
   float invSq = 1.0 / (squeeze * squeeze);
   // The ellipse's bounding box: semi-axes radius * squeeze along `axis` and radius
   // across it.
