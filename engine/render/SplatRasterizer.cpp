@@ -53,10 +53,12 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
     glNamedBufferStorage(mDepth, px * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glCreateBuffers(1, &mAccum);
     glNamedBufferStorage(mAccum, px * 8, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    // Only the compute passes in resolve() write these, and resolve() clears them
+    // when done: a new frame finds them clear, except after (re)allocation.
+    const GLuint far = 0x7F800000u;  // +infinity: nothing yet
+    glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
+    glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
   }
-  const GLuint far = 0x7F800000u;  // +infinity: nothing yet
-  glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
-  glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
   mCompute.set("uSplatScale", splatScale);
   mCompute.set("uLight", light);
   mCompute.set("uClassColors", classColors ? 1 : 0);

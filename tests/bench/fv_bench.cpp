@@ -260,7 +260,9 @@ int main(int argc, char** argv) {
     md << "# fv-bench: " << name << "\n\n"
        << "Model `" << model << "` (" << soup.triangles.size() << " triangles), forest `" << forest << "`, " << width << "x"
        << height << ", " << S << " frames sampled per path, reference: Embree " << supersample << "x" << supersample
-       << " rays per pixel. Renderer: " << window.glDescription() << ". Frame times are warm (cut complete, median of 3).\n"
+       << " rays per pixel. Renderer: " << window.glDescription() << "; farvoxels with " << splats << " splats, splat scale "
+       << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on") << ", " << msaa
+       << " GL sample(s) per pixel. Frame times are warm (cut complete, median of 3).\n"
        << "PSNR, SSIM (luminance) and coverage error are against the reference, averaged over the frames. `fullres` and "
        << "`embree_rt` do not depend on the tolerance (repeated per tolerance); the meshoptimizer peers are the whole "
        << "model simplified to the primitives farvoxels drew at that tolerance.\n\n";
