@@ -54,7 +54,8 @@ fv_test(integration_tests
   SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp
   DEPS fv_build)
 add_dependencies(integration_tests fv-gen fv-build fv-info)
-fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp DEPS fv_app fv_build)
+fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp integration/GroundTruthTest.cpp
+        support/RenderCompare.cpp DEPS fv_app fv_build)
 add_dependencies(render_tests fv-gen farvoxels)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)

@@ -12,13 +12,10 @@
 
 #include "../support/GlTestWindow.h"
 #include "../support/PlyFixture.h"
-#include "../support/RayCastReference.h"
+#include "../support/RenderCompare.h"
 #include "../support/TestUtil.h"
 
-#include <FrameDriver.h>
-
 #include <fv/build/ForestBuilder.h>
-#include <fv/image/ImageMetrics.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
 
@@ -29,7 +26,11 @@
 #include <cstdio>
 
 namespace fs = std::filesystem;
+using fv::test::buildSmallForest;
+using fv::test::Outcome;
+using fv::test::renderAndCompare;
 using fv::test::runTool;
+using fv::test::voxels;
 
 namespace {
 
@@ -75,62 +76,6 @@ void addGrid(std::vector<Tri>& out, int w, int h, double x0, double x1, double y
     }
 }
 
-fs::path build(const fv::test::ScratchDir& d, const std::string& name, const std::vector<fs::path>& inputs,
-               std::uint32_t leafTris = 256) {
-  fv::ForestBuildOptions o;
-  o.params.leafTris = leafTris;
-  o.params.voxels = 2048;
-  o.params.rays = 16384;
-  const fs::path out = d / (name + ".fvf");
-  fv::buildForest(inputs, out, o);
-  return out;
-}
-
-struct Outcome {
-  fv::ImageError error;
-  fv::FrameStats stats;
-  fv::Image image, reference;
-};
-
-// Renders `forest` at 1 px from a framing view of its bounds and compares it with
-// the reference ray cast of `inputs`.
-Outcome renderAndCompare(const fs::path& forest, const std::vector<fs::path>& inputs, double azimuth, double elevation,
-                         double distance, const std::string& tag) {
-  const int w = 256, h = 192;
-  fv::DriverOptions o;
-  o.tolerancePx = 1.0;
-  o.ramBudgetBytes = 128ull << 20;
-  o.renderer.gpuBudgetBytes = 128ull << 20;
-  fv::FrameDriver driver(o);
-  fv::addForest(driver.scene(), driver.library(), forest.string());
-  fv::propagateTransforms(driver.scene());
-  fv::MemorySoup soup;
-  fv::Stager stager(soup);
-  for (const fs::path& in : inputs) fv::stageInput(in, stager);
-  glm::dvec3 lo, hi;
-  fv::sceneBounds(driver.scene(), &lo, &hi);
-  if (soup.triangles.empty()) lo = glm::dvec3(-1.0), hi = glm::dvec3(1.0);  // nothing to frame
-  const fv::View view = fv::framingView(lo, hi, azimuth, elevation, w, h, 50, distance);
-  fv::RenderTarget target(w, h);
-  Outcome r;
-  r.stats = driver.settle(view, target);
-  r.image = target.readColor();
-  fv::RayCastReference ref(soup.triangles, soup.origin());
-  r.reference = ref.render(view, fv::Lighting{}, 4);
-  r.error = fv::compareImages(r.image, r.reference);
-  std::printf("%s: PSNR %.2f dB, SSIM %.4f, coverage error %.4f; %llu voxels, %llu triangles, avg voxel %.2f px\n",
-              tag.c_str(), r.error.psnr, r.error.ssim, r.error.coverageError,
-              static_cast<unsigned long long>(r.stats.refine.prims[0] + r.stats.refine.prims[1] + r.stats.refine.prims[2]),
-              static_cast<unsigned long long>(r.stats.refine.prims[3]), r.stats.refine.averageVoxelPx());
-  for (const glm::vec4& p : r.image.pixels)
-    EXPECT_TRUE(std::isfinite(p.r) && std::isfinite(p.g) && std::isfinite(p.b)) << tag;
-  EXPECT_TRUE(std::isfinite(r.stats.refine.averageVoxelPx()) && std::isfinite(r.stats.refine.maxVoxelPx)) << tag;
-  EXPECT_EQ(r.stats.badNodes, 0u) << tag;
-  return r;
-}
-
-std::uint64_t voxels(const Outcome& o) { return o.stats.refine.prims[0] + o.stats.refine.prims[1] + o.stats.refine.prims[2]; }
-
 glm::dvec3 meanCovered(const fv::Image& img) {
   glm::dvec3 s(0.0);
   double n = 0;
@@ -146,7 +91,7 @@ TEST(HardCases, ModelAtAnOffsetOf1e7) {
   fv::test::ScratchDir d;
   const fs::path ply = d / "far.ply";
   ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "40000", "--offset", "1e7", "1e7", "0", "-o", ply.string(), "-q"}).status, 0);
-  const fs::path forest = build(d, "far", {ply});
+  const fs::path forest = buildSmallForest(d, "far", {ply});
   const Outcome nearView = renderAndCompare(forest, {ply}, 30, 20, 1.0, "offset 1e7, framing");
   const Outcome farView = renderAndCompare(forest, {ply}, 30, 20, 4.0, "offset 1e7, 4x distance");
   EXPECT_GT(voxels(farView), 0u);
@@ -171,7 +116,7 @@ TEST(HardCases, SliversWithAspectRatio1e4) {
     tris.push_back({{{0, y0, 0}, {1, y1, 0}, {0, y1, 0}}, {0, 0, 1}, c});
   }
   const fs::path ply = writeModel(d, "slivers", tris);
-  const fs::path forest = build(d, "slivers", {ply});
+  const fs::path forest = buildSmallForest(d, "slivers", {ply});
   const Outcome a = renderAndCompare(forest, {ply}, 20, 50, 1.0, "slivers, framing");
   const Outcome b = renderAndCompare(forest, {ply}, 20, 50, 3.0, "slivers, 3x distance");
   // Measured 33.8 / 37.9 dB. Before the sampler padded zero-thickness boxes this
@@ -211,7 +156,7 @@ TEST(HardCases, CoplanarOverlappingSheetsOfDifferentColours) {
   addGrid(tris, 20, 20, 0, 1, 0, 1, 0, {0, 0, 1}, [](int, int) { return glm::u8vec3(230, 0, 0); });
   addGrid(tris, 20, 20, 0.5, 1.5, 0, 1, 0, {0, 0, 1}, [](int, int) { return glm::u8vec3(0, 230, 0); });
   const fs::path ply = writeModel(d, "coplanar", tris);
-  const fs::path forest = build(d, "coplanar", {ply}, 64);
+  const fs::path forest = buildSmallForest(d, "coplanar", {ply}, 64);
   for (double dist : {1.0, 4.0}) {
     const Outcome o = renderAndCompare(forest, {ply}, 15, 55, dist, "coplanar sheets, distance " + std::to_string(dist));
     // Which sheet wins in the overlap is undefined (z-fighting, in the reference too),
@@ -234,7 +179,7 @@ TEST(HardCases, ThinTwoSidedSheetShowsBothColours) {
   addGrid(tris, 16, 16, 0, 1, 0, 1, t, {0, 0, 1}, [](int, int) { return glm::u8vec3(230, 30, 20); });
   addGrid(tris, 16, 16, 0, 1, 0, 1, -t, {0, 0, -1}, [](int, int) { return glm::u8vec3(20, 40, 230); });
   const fs::path ply = writeModel(d, "sheet", tris);
-  const fs::path forest = build(d, "sheet", {ply}, 64);
+  const fs::path forest = buildSmallForest(d, "sheet", {ply}, 64);
   for (double dist : {1.0, 4.0}) {
     const Outcome top = renderAndCompare(forest, {ply}, 30, 50, dist, "two-sided sheet from above, distance " + std::to_string(dist));
     const Outcome bottom = renderAndCompare(forest, {ply}, 30, -50, dist, "two-sided sheet from below, distance " + std::to_string(dist));
@@ -255,7 +200,7 @@ TEST(HardCases, FlatModelOfZeroThickness) {
     return ((i / 8 + j / 8) & 1) ? glm::u8vec3(240, 200, 40) : glm::u8vec3(40, 90, 200);
   });
   const fs::path ply = writeModel(d, "flat", tris);
-  const fs::path forest = build(d, "flat", {ply}, 128);
+  const fs::path forest = buildSmallForest(d, "flat", {ply}, 128);
   const Outcome a = renderAndCompare(forest, {ply}, 25, 40, 1.0, "flat, framing");
   const Outcome b = renderAndCompare(forest, {ply}, 25, 40, 4.0, "flat, 4x distance");
   // Measured 31.5 / 38.2 dB (voxels at both distances).
@@ -268,7 +213,7 @@ TEST(HardCases, SingleTriangleModel) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path ply = writeModel(d, "one", {{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0.5}}, {0, -0.447f, 0.894f}, {240, 140, 30}}});
-  const fs::path forest = build(d, "one", {ply});
+  const fs::path forest = buildSmallForest(d, "one", {ply});
   const Outcome a = renderAndCompare(forest, {ply}, 200, 30, 1.0, "single triangle");
   EXPECT_GT(a.error.psnr, 35.0);  // measured 39.9 dB
   EXPECT_LT(a.error.coverageError, 0.02);
@@ -278,7 +223,7 @@ TEST(HardCases, EmptyModelBuildsAndRendersNothing) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path ply = writeModel(d, "empty", {});
-  const fs::path forest = build(d, "empty", {ply});
+  const fs::path forest = buildSmallForest(d, "empty", {ply});
   const Outcome a = renderAndCompare(forest, {ply}, 30, 30, 1.0, "empty model");
   EXPECT_EQ(a.stats.refine.drawn, 0u);
   EXPECT_EQ(a.error.coverageError, 0.0);
@@ -300,7 +245,7 @@ TEST(HardCases, OneHugeTriangleSpanningEveryNode) {
                                                  {c.x, c.y + 3 * e.y, c.z}},
                                                 {0, -0.15f, 0.99f},
                                                 {90, 200, 90}}});
-  const fs::path forest = build(d, "huge", {scan, huge});
+  const fs::path forest = buildSmallForest(d, "huge", {scan, huge});
   const Outcome a = renderAndCompare(forest, {scan, huge}, 35, 30, 1.0, "huge triangle, framing");
   const Outcome b = renderAndCompare(forest, {scan, huge}, 35, 30, 3.0, "huge triangle, 3x distance");
   // Measured 36.6 / 41.5 dB.
