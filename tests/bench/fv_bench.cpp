@@ -139,9 +139,6 @@ int main(int argc, char** argv) {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
     for (const auto& p : paths)
       if (p != "orbit" && !fs::is_regular_file(p)) throw fv::errorInFile(p, "no such camera path");
-    std::error_code ec;
-    fs::create_directories(fs::path(out) / "images", ec);
-    if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
 
     // The model, for the reference and the peers.
     if (!quiet) std::fprintf(stderr, "fv-bench: loading %s\n", model.c_str());
@@ -169,6 +166,10 @@ int main(int argc, char** argv) {
     if (glm::length(mlo - lo) > 0.01 * extent || glm::length(mhi - hi) > 0.01 * extent)
       throw fv::Error("the forest " + forest + " was not built from " + model + " (their bounds differ)");
     fv::RenderTarget target(width, height, msaa);
+    // Only once the inputs are known good: a failed run leaves no empty output behind.
+    std::error_code ec;
+    fs::create_directories(fs::path(out) / "images", ec);
+    if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
 
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
     Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);
