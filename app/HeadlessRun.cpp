@@ -55,7 +55,6 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   writeFileAtomically(o.out / "stats.csv", csv);
 
   s.frames = frames;
-  s.frameMs = ms;
   if (!ms.empty()) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
@@ -68,26 +67,30 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   }
   s.primitivesPerSecond = seconds > 0 ? prims / seconds : 0.0;
   s.peakRssBytes = peakRssBytes();
-  nlohmann::json j = {{"frames", s.frames},
-                      {"mean_ms", s.meanMs},
-                      {"median_ms", s.medianMs},
-                      {"p99_ms", s.p99Ms},
-                      {"max_ms", s.maxMs},
-                      {"p99_over_median", s.medianMs > 0 ? s.p99Ms / s.medianMs : 0.0},
-                      {"primitives_per_second", s.primitivesPerSecond},
-                      {"mean_primitives", s.meanPrimitives},
-                      {"mean_avg_proj_px", s.meanAvgProjPx},
-                      {"max_proj_px", s.maxProjPx},
-                      {"peak_rss_bytes", s.peakRssBytes},
-                      {"max_ram_cache_bytes", s.maxRamBytes},
-                      {"max_gpu_cache_bytes", s.maxGpuBytes},
-                      {"max_rss_over_caches_bytes", s.maxRssOverCachesBytes},
-                      {"width", o.width},
-                      {"height", o.height},
-                      {"tolerance_px", driver.options().tolerancePx},
-                      {"splats", driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points"}};
+  nlohmann::json j = summaryJson(s);
+  j["width"] = o.width;
+  j["height"] = o.height;
+  j["tolerance_px"] = driver.options().tolerancePx;
+  j["splats"] = driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points";
   writeFileAtomically(o.out / "summary.json", j.dump(2) + "\n");
   return s;
+}
+
+nlohmann::json summaryJson(const HeadlessSummary& s) {
+  return {{"frames", s.frames},
+          {"mean_ms", s.meanMs},
+          {"median_ms", s.medianMs},
+          {"p99_ms", s.p99Ms},
+          {"max_ms", s.maxMs},
+          {"p99_over_median", s.medianMs > 0 ? s.p99Ms / s.medianMs : 0.0},
+          {"primitives_per_second", s.primitivesPerSecond},
+          {"mean_primitives", s.meanPrimitives},
+          {"mean_avg_proj_px", s.meanAvgProjPx},
+          {"max_proj_px", s.maxProjPx},
+          {"peak_rss_bytes", s.peakRssBytes},
+          {"max_ram_cache_bytes", s.maxRamBytes},
+          {"max_gpu_cache_bytes", s.maxGpuBytes},
+          {"max_rss_over_caches_bytes", s.maxRssOverCachesBytes}};
 }
 
 }  // namespace fv

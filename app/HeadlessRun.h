@@ -7,6 +7,8 @@
 
 #include <fv/scene/CameraPath.h>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -34,8 +36,10 @@ struct HeadlessSummary {
   // The largest resident set beyond the caches in any frame: RSS - RAM cache - the
   // GPU cache's allocated pages (on llvmpipe GPU buffers are this process's memory).
   std::int64_t maxRssOverCachesBytes = 0;
-  std::vector<double> frameMs;
 };
+
+// The summary's figures as summary.json writes them.
+nlohmann::json summaryJson(const HeadlessSummary& s);
 
 HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const CameraPath& path,
                               const HeadlessOptions& options);

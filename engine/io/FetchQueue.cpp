@@ -64,8 +64,8 @@ void FetchQueue::request(const std::shared_ptr<Forest>& forest, std::uint32_t tr
 FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes) {
   FetchIssueStats s;
   s.requested = mRequests.size();
-  std::vector<Job> jobs;
-  jobs.reserve(mRequests.size());
+  std::vector<Job>& jobs = mIssuing;
+  jobs.clear();
   for (auto& [key, job] : mRequests) jobs.push_back(std::move(job));
   mRequests.clear();
   // Highest priority first; the key breaks ties so the order is reproducible.
@@ -90,7 +90,8 @@ FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes) {
       mQueue.push_back(std::move(j));
     }
   }
-  mWake.notify_all();
+  jobs.clear();  // the dropped ones hold their forests: let them go now
+  if (s.issued) mWake.notify_all();
   return s;
 }
 
@@ -105,7 +106,7 @@ std::vector<FetchResult> FetchQueue::drain() {
 }
 
 double FetchQueue::bandwidth() const {
-  std::lock_guard<std::mutex> lock(const_cast<std::mutex&>(mMutex));
+  std::lock_guard<std::mutex> lock(mMutex);
   return mBusySeconds > 0.0 ? double(mBusyBytes) / mBusySeconds : 0.0;
 }
 

@@ -74,15 +74,20 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
   ++mFrame;
   RefineStats st;
   mDrawn.clear();
-  std::priority_queue<Pending> nodes;
-  std::deque<Query> queries;
+  std::vector<Pending>& nodes = mHeap;
+  std::deque<Query>& queries = mQueries;
+  nodes.clear();
+  queries.clear();
+  mScale.resize(instances.size());
+  for (std::size_t i = 0; i < instances.size(); ++i) mScale[i] = std::cbrt(std::fabs(glm::determinant(glm::dmat3(instances[i].world))));
   bool drewSinceFlush = false;
 
   auto push = [&](std::uint32_t i, std::uint32_t tree, std::uint32_t node) {
-    glm::dvec3 lo, hi;
-    worldBox(instances[i], tree, instances[i].forest->trees()[tree].nodes[node], &lo, &hi);
-    const double d = glm::length(glm::max(glm::max(lo - cam.view.eye, cam.view.eye - hi), glm::dvec3(0.0)));
-    nodes.push({d, i, tree, node});
+    Pending p{0.0, i, tree, node, {}, {}};
+    worldBox(instances[i], tree, instances[i].forest->trees()[tree].nodes[node], &p.lo, &p.hi);
+    p.distance = glm::length(glm::max(glm::max(p.lo - cam.view.eye, cam.view.eye - p.hi), glm::dvec3(0.0)));
+    nodes.push_back(p);
+    std::push_heap(nodes.begin(), nodes.end());
   };
   for (std::uint32_t i = 0; i < instances.size(); ++i)
     for (std::uint32_t t = 0; t < instances[i].forest->trees().size(); ++t) {
@@ -119,20 +124,18 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       continue;
     }
 
-    const Pending p = nodes.top();
-    nodes.pop();
+    std::pop_heap(nodes.begin(), nodes.end());
+    const Pending p = nodes.back();
+    nodes.pop_back();
     ++st.visited;
     const RenderInstance& inst = instances[p.instance];
     const NodeRecord& r = inst.forest->trees()[p.tree].nodes[p.node];
-    glm::dvec3 lo, hi;
-    worldBox(inst, p.tree, r, &lo, &hi);
-    if (cam.outside(lo, hi)) {
+    if (cam.outside(p.lo, p.hi)) {
       ++st.culledFrustum;
       continue;
     }
     const bool leaf = r.flags & kNodeLeaf;
-    const double scale = std::cbrt(std::fabs(glm::determinant(glm::dmat3(inst.world))));
-    const double px = leaf ? 0.0 : cam.projectedSize(double(r.voxelSize) * scale, lo, hi);
+    const double px = leaf ? 0.0 : cam.projectedSize(double(r.voxelSize) * mScale[p.instance], p.lo, p.hi);
     const double tolerance = opt.tolerancePx * inst.settings.toleranceScale;
     bool stop = leaf || px <= tolerance;
     if (!stop) {

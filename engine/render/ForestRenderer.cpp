@@ -23,6 +23,14 @@ glm::dmat4 reversedZProjection(double fovYDeg, double aspect, double n) {
 
 namespace {
 
+// Attributes 0..count-1, each read from the binding of the same number.
+void enableAttribs(GLuint vao, GLuint count) {
+  for (GLuint a = 0; a < count; ++a) {
+    glEnableVertexArrayAttrib(vao, a);
+    glVertexArrayAttribBinding(vao, a, a);
+  }
+}
+
 const glm::vec3 kTintK1(0.95f, 0.85f, 0.20f), kTintK2(0.90f, 0.15f, 0.10f), kTintTri(0.95f, 0.95f, 0.95f);
 
 // Unit cube corners and its 12 triangles, then its 12 edges.
@@ -49,28 +57,19 @@ ForestRenderer::ForestRenderer(NodeStore& store, const RendererOptions& options)
   glVertexArrayAttribFormat(mVaoK1, 1, 2, GL_SHORT, GL_TRUE, 0);
   glVertexArrayAttribFormat(mVaoK1, 2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
   glVertexArrayAttribFormat(mVaoK1, 3, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
-  for (GLuint a = 0; a < 4; ++a) {
-    glEnableVertexArrayAttrib(mVaoK1, a);
-    glVertexArrayAttribBinding(mVaoK1, a, a);
-  }
+  enableAttribs(mVaoK1, 4);
   glCreateVertexArrays(1, &mVaoK2);
   glVertexArrayAttribFormat(mVaoK2, 0, 3, GL_UNSIGNED_SHORT, GL_TRUE, 0);
   for (GLuint k = 0; k < 6; ++k) {
     glVertexArrayAttribFormat(mVaoK2, 1 + k, 2, GL_SHORT, GL_TRUE, 0);
     glVertexArrayAttribFormat(mVaoK2, 7 + k, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
   }
-  for (GLuint a = 0; a < 13; ++a) {
-    glEnableVertexArrayAttrib(mVaoK2, a);
-    glVertexArrayAttribBinding(mVaoK2, a, a);
-  }
+  enableAttribs(mVaoK2, 13);
   glCreateVertexArrays(1, &mVaoLeaf);
   glVertexArrayAttribIFormat(mVaoLeaf, 0, 2, GL_UNSIGNED_INT, 0);
   glVertexArrayAttribFormat(mVaoLeaf, 1, 2, GL_SHORT, GL_TRUE, 0);
   glVertexArrayAttribFormat(mVaoLeaf, 2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0);
-  for (GLuint a = 0; a < 3; ++a) {
-    glEnableVertexArrayAttrib(mVaoLeaf, a);
-    glVertexArrayAttribBinding(mVaoLeaf, a, a);
-  }
+  enableAttribs(mVaoLeaf, 3);
   // The box: 8 corners, then 36 triangle indices and 24 edge indices.
   glCreateBuffers(1, &mBoxBuffer);
   std::vector<std::uint8_t> boxData(sizeof kCube + sizeof kCubeTris + sizeof kCubeEdges);
@@ -132,8 +131,17 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   glClearDepth(0.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   const Lighting& l = mOptions.lighting;
-  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, glm::vec3(l.ambient, l.sun, l.headlight), mOptions.classColors,
-                     mOptions.fillHoles);
+  // What is the same for every draw of the frame is set once here, not per node.
+  const glm::vec3 light(l.ambient, l.sun, l.headlight);
+  const int classes = mOptions.classColors ? 1 : 0;
+  for (auto [p, tint] : {std::pair<GlProgram*, glm::vec3>{&mLeaf, kTintTri}, {&mK1, kTintK1}, {&mK2, kTintK2}}) {
+    p->set("uLight", light);
+    p->set("uClassColors", classes);
+    p->set("uClassTint", tint);
+  }
+  mK1.set("uSplatScale", mOptions.splatScale);
+  mK2.set("uSplatScale", mOptions.splatScale);
+  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, light, mOptions.classColors, mOptions.fillHoles);
 }
 
 RendererFrameStats ForestRenderer::endFrame() {
@@ -228,20 +236,15 @@ void ForestRenderer::request(const RenderInstance& inst, std::uint32_t tree, std
   mStore.request(inst.forest, tree, node, priority);
 }
 
-void ForestRenderer::setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r, glm::vec3 tint) {
-  const Lighting& l = mOptions.lighting;
+void ForestRenderer::setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r) {
   p.set("uMvp", f.mvp);
   p.set("uModelView", f.modelView);
   p.set("uEyeLocal", f.eyeLocal);
   p.set("uSunLocal", f.sunLocal);
-  p.set("uLight", glm::vec3(l.ambient, l.sun, l.headlight));
-  p.set("uClassColors", mOptions.classColors ? 1 : 0);
-  p.set("uClassTint", tint);
   p.set("uBoxLo", glm::vec3(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]));
   p.set("uBoxExt", glm::vec3(r.boundsMax[0] - r.boundsMin[0], r.boundsMax[1] - r.boundsMin[1], r.boundsMax[2] - r.boundsMin[2]));
   p.set("uVoxelSize", r.voxelSize);
   p.set("uPixelScale", f.pixelScale);
-  p.set("uSplatScale", mOptions.splatScale);
 }
 
 void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g) {
@@ -251,7 +254,7 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
     const VoxelStreams& s = g.innerView.cls[c];
     if (!s.count) continue;
     mK1.use();
-    setCommon(mK1, f, r, kTintK1);
+    setCommon(mK1, f, r);
     glVertexArrayVertexBuffer(mVaoK1, 0, buffer, base + static_cast<GLintptr>(s.positionsOffset), 6);
     glVertexArrayVertexBuffer(mVaoK1, 1, buffer, base + static_cast<GLintptr>(s.normalsOffset), 4);
     glVertexArrayVertexBuffer(mVaoK1, 2, buffer, base + static_cast<GLintptr>(s.frontOffset), 4);
@@ -262,7 +265,7 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
   const VoxelStreams& s = g.innerView.cls[2];
   if (!s.count) return;
   mK2.use();
-  setCommon(mK2, f, r, kTintK2);
+  setCommon(mK2, f, r);
   glVertexArrayVertexBuffer(mVaoK2, 0, buffer, base + static_cast<GLintptr>(s.positionsOffset), 6);
   for (GLuint k = 0; k < 6; ++k) {
     glVertexArrayVertexBuffer(mVaoK2, 1 + k, buffer, base + static_cast<GLintptr>(s.normalsOffset + 4 * k), 24);
@@ -272,19 +275,14 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
   glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
 }
 
-void ForestRenderer::drawLeaf(const TreeFrame& f, const NodeRecord& r, const GpuNode& g) {
+void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g) {
   const LeafView& v = g.leafView;
   if (!v.indexCount) return;
   mLeaf.use();
-  const Lighting& l = mOptions.lighting;
   mLeaf.set("uMvp", f.mvp);
   mLeaf.set("uEyeLocal", f.eyeLocal);
   mLeaf.set("uSunLocal", f.sunLocal);
-  mLeaf.set("uLight", glm::vec3(l.ambient, l.sun, l.headlight));
-  mLeaf.set("uClassColors", mOptions.classColors ? 1 : 0);
-  mLeaf.set("uClassTint", kTintTri);
   mLeaf.set("uQuantStep", f.quantStep);
-  (void)r;
   const GLuint buffer = mArena->buffer(g.block.page);
   const std::size_t base = static_cast<std::size_t>(g.block.offset);
   glVertexArrayVertexBuffer(mVaoLeaf, 0, buffer, static_cast<GLintptr>(base + v.positionsOffset), 8);
@@ -323,7 +321,7 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   }
   const GLuint q = mNoQueries ? 0 : takeQuery();
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
-  if (g->leaf) drawLeaf(f, r, *g);
+  if (g->leaf) drawLeaf(f, *g);
   else drawVoxelsWithPoints(f, r, *g);
   if (q) glEndQuery(GL_ANY_SAMPLES_PASSED);
   return q;

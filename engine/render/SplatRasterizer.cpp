@@ -38,7 +38,7 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
                                  bool classColors, bool fillHoles) {
   mNear = static_cast<float>(nearPlane);
   mFillHoles = fillHoles;
-  mPerPage.clear();
+  clearQueue();
   mKeepAlive.clear();
   mTransformData.clear();
   mPendingCount = 0;
@@ -62,6 +62,10 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
   mCompute.set("uSplatScale", splatScale);
   mCompute.set("uLight", light);
   mCompute.set("uClassColors", classColors ? 1 : 0);
+}
+
+void SplatRasterizer::clearQueue() {
+  for (auto& list : mPerPage) list.clear();  // keep each page's list and its memory
 }
 
 std::uint32_t SplatRasterizer::addTransform(const SplatTransform& t) {
@@ -120,10 +124,14 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
 
   // All descriptors in one buffer, page after page, and the node of every workgroup
   // (indices within its page's range).
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges(mPerPage.size());      // offset, count
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> groupRanges(mPerPage.size());  // offset, groups
-  std::vector<Descriptor> all;
-  std::vector<std::uint32_t> groups;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>>& ranges = mRanges;            // offset, count
+  std::vector<std::pair<std::uint64_t, std::uint64_t>>& groupRanges = mGroupRanges;  // offset, groups
+  std::vector<Descriptor>& all = mAll;
+  std::vector<std::uint32_t>& groups = mGroupNodes;
+  ranges.resize(mPerPage.size());
+  groupRanges.resize(mPerPage.size());
+  all.clear();
+  groups.clear();
   for (std::size_t p = 0; p < mPerPage.size(); ++p) {
     ranges[p] = {all.size() * sizeof(Descriptor), mPerPage[p].size()};
     // Group ranges start on a 16-byte boundary (SSBO offset alignment).
@@ -182,7 +190,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   const GLuint far = 0x7F800000u;
   glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
   glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
-  mPerPage.clear();
+  clearQueue();
   mKeepAlive.clear();
   mPendingCount = 0;
 }

@@ -73,21 +73,6 @@ fv::CameraPath orbitOf(fv::FrameDriver& d, double distance) {
   return fv::CameraPath::orbit(lo, hi, 10.0, 50.0, distance);
 }
 
-nlohmann::json summaryJson(const fv::HeadlessSummary& s) {
-  return {{"frames", s.frames},
-          {"median_ms", s.medianMs},
-          {"p99_ms", s.p99Ms},
-          {"max_ms", s.maxMs},
-          {"p99_over_median", s.medianMs > 0 ? s.p99Ms / s.medianMs : 0.0},
-          {"primitives_per_second", s.primitivesPerSecond},
-          {"mean_primitives", s.meanPrimitives},
-          {"mean_avg_proj_px", s.meanAvgProjPx},
-          {"max_proj_px", s.maxProjPx},
-          {"max_ram_cache_bytes", s.maxRamBytes},
-          {"max_gpu_cache_bytes", s.maxGpuBytes},
-          {"max_rss_over_caches_bytes", s.maxRssOverCachesBytes}};
-}
-
 fv::HeadlessSummary runPath(const Setup& s, fv::FrameDriver& d, const fv::CameraPath& path, const std::string& name,
                             bool warm) {
   fv::RenderTarget target(s.width, s.height);
@@ -172,7 +157,7 @@ int main(int argc, char** argv) {
       Setup cold = s;
       cold.fps = 30.0;  // the fly-in at the real rate: every frame counts
       const fv::HeadlessSummary r = runPath(cold, *d, path, "flyin-cold", false);
-      j["flyin_cold"] = summaryJson(r);
+      j["flyin_cold"] = fv::summaryJson(r);
       std::printf("cold fly-in: %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px\n",
                   (unsigned long long)r.frames, r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
                   r.meanAvgProjPx, r.maxProjPx);
@@ -187,13 +172,13 @@ int main(int argc, char** argv) {
       auto big = openDriver(s, forest, tolerance);
       const fv::HeadlessSummary rb = runPath(s, *big, orbitOf(*big, dist), "orbit-" + std::to_string(dist) + "-large", true);
       big.reset();
-      o["large"] = summaryJson(rb);
+      o["large"] = fv::summaryJson(rb);
       std::printf("orbit x%.1f, large: median %.1f ms, %.2fM primitives/frame, %.1fM primitives/s, avg voxel %.2f px, max %.1f px\n",
                   dist, rb.medianMs, rb.meanPrimitives / 1e6, rb.primitivesPerSecond / 1e6, rb.meanAvgProjPx, rb.maxProjPx);
       if (!small.empty()) {
         auto sm = openDriver(s, small, tolerance);
         const fv::HeadlessSummary rs = runPath(s, *sm, orbitOf(*sm, dist), "orbit-" + std::to_string(dist) + "-small", true);
-        o["small"] = summaryJson(rs);
+        o["small"] = fv::summaryJson(rs);
         o["large_over_small_median_ms"] = rs.medianMs > 0 ? rb.medianMs / rs.medianMs : 0.0;
         std::printf("orbit x%.1f, small: median %.1f ms, %.2fM primitives/frame; large/small frame time %.2f\n", dist,
                     rs.medianMs, rs.meanPrimitives / 1e6, rs.medianMs > 0 ? rb.medianMs / rs.medianMs : 0.0);

@@ -33,7 +33,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <sstream>
 
@@ -174,7 +173,6 @@ int main(int argc, char** argv) {
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
     Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);
     std::vector<Result> results;
-    std::map<std::pair<std::size_t, int>, fv::MeshModel> simplified;  // (target, method) -> mesh
 
     for (const std::string& pathArg : paths) {
       const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
@@ -224,16 +222,17 @@ int main(int argc, char** argv) {
         for (int m = 0; m < 2; ++m) {
           const fv::Simplifier how = m == 0 ? fv::Simplifier::Simplify : fv::Simplifier::Sloppy;
           const std::string method = m == 0 ? "meshopt_simplify" : "meshopt_sloppy";
-          auto it = simplified.find({targetTris, m});
-          if (it == simplified.end()) it = simplified.emplace(std::make_pair(targetTris, m), fv::simplifyMesh(mesh, targetTris, how)).first;
+          // Simplified, drawn and dropped: targets differ per path and tolerance, and
+          // a 10M model's simplifications would otherwise pile up in memory.
+          const fv::MeshModel simple = fv::simplifyMesh(mesh, targetTris, how);
           progress.step(pathName + ": " + method + " to " + std::to_string(targetTris) + " triangles");
-          fv::GlMeshRenderer peer(it->second);
+          fv::GlMeshRenderer peer(simple);
           Result r{pathName, method, tol};
           for (std::size_t i = 0; i < S; ++i) {
             std::vector<double> ms;
             for (int k = 0; k < 3; ++k) ms.push_back(peer.draw(views[i], target));
             const fv::Image img = target.readColor();
-            r.add(median3(ms), double(it->second.triangles()), fv::compareImages(img, refs[i]));
+            r.add(median3(ms), double(simple.triangles()), fv::compareImages(img, refs[i]));
             if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-" + method + "-" + fmt(tol, 2) + ".png"), img);
             progress.step(pathName + ": " + method + " " + std::to_string(i + 1) + "/" + std::to_string(S));
           }

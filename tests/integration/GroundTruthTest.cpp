@@ -15,7 +15,6 @@
 
 namespace fs = std::filesystem;
 using fv::test::CompareView;
-using fv::test::renderAndCompare;
 
 TEST(GroundTruth, EmbreeReferenceAgreesWithTheFullResolutionRaster) {
   FV_REQUIRE_GL();
@@ -28,7 +27,7 @@ TEST(GroundTruth, EmbreeReferenceAgreesWithTheFullResolutionRaster) {
     v.tolerancePx = 0;  // every leaf: the original triangles, quantized
     v.width = 320;
     v.height = 240;
-    const fv::test::Outcome o = renderAndCompare(forest, {ply}, v, kind + ", full resolution vs Embree 4x4");
+    const fv::test::Outcome o = fv::test::ReferenceComparison(forest, {ply}).render(v, kind + ", full resolution vs Embree 4x4");
     // Measured 40.5 (scan) / 40.2 dB (assembly): the difference is edge aliasing at
     // 1 sample per pixel and 21-bit position / 8-bit colour quantization. A wrong
     // transform, winding or shading term costs 10 dB or more.
@@ -45,13 +44,13 @@ TEST(GroundTruth, RealCadModelMeetsTheTargetAtOnePixel) {
   fv::test::ScratchDir d;
   const fs::path forest = d / "engine.fvf";
   fv::buildForest({model}, forest, fv::ForestBuildOptions{});  // the paper's parameters
+  fv::test::ReferenceComparison cmp(forest, {model});
   for (double distance : {1.0, 3.0}) {
     CompareView v;
     v.distance = distance;
     v.width = 512;
     v.height = 384;
-    const fv::test::Outcome o =
-        renderAndCompare(forest, {model}, v, "2CylinderEngine at 1 px, distance " + std::to_string(distance));
+    const fv::test::Outcome o = cmp.render(v, "2CylinderEngine at 1 px, distance " + std::to_string(distance));
     EXPECT_GT(o.error.psnr, 32.0);  // measured 37.4 (framing, all leaves) and 41.8 dB (3x, voxels)
     EXPECT_GT(o.error.ssim, 0.95);
   }

@@ -15,7 +15,6 @@
 #include "../support/RenderCompare.h"
 #include "../support/TestUtil.h"
 
-#include <fv/build/ForestBuilder.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
 
@@ -28,7 +27,6 @@
 namespace fs = std::filesystem;
 using fv::test::buildSmallForest;
 using fv::test::Outcome;
-using fv::test::renderAndCompare;
 using fv::test::runTool;
 using fv::test::voxels;
 
@@ -92,10 +90,11 @@ TEST(HardCases, ModelAtAnOffsetOf1e7) {
   const fs::path ply = d / "far.ply";
   ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "40000", "--offset", "1e7", "1e7", "0", "-o", ply.string(), "-q"}).status, 0);
   const fs::path forest = buildSmallForest(d, "far", {ply});
-  const Outcome nearView = renderAndCompare(forest, {ply}, 30, 20, 1.0, "offset 1e7, framing");
-  const Outcome farView = renderAndCompare(forest, {ply}, 30, 20, 4.0, "offset 1e7, 4x distance");
+  fv::test::ReferenceComparison cmp(forest, {ply});
+  const Outcome nearView = cmp.render(30, 20, 1.0, "offset 1e7, framing");
+  const Outcome farView = cmp.render(30, 20, 4.0, "offset 1e7, 4x distance");
   EXPECT_GT(voxels(farView), 0u);
-  // Measured 34.8 / 38.9 dB, as at the origin: float rounding at 1e7 would show as
+  // Measured 35.4 / 40.3 dB, as at the origin: float rounding at 1e7 would show as
   // cracks and jitter and cost far more than the 4 dB of slack.
   EXPECT_GT(nearView.error.psnr, 31.0);
   EXPECT_GT(farView.error.psnr, 34.0);
@@ -117,9 +116,10 @@ TEST(HardCases, SliversWithAspectRatio1e4) {
   }
   const fs::path ply = writeModel(d, "slivers", tris);
   const fs::path forest = buildSmallForest(d, "slivers", {ply});
-  const Outcome a = renderAndCompare(forest, {ply}, 20, 50, 1.0, "slivers, framing");
-  const Outcome b = renderAndCompare(forest, {ply}, 20, 50, 3.0, "slivers, 3x distance");
-  // Measured 33.8 / 37.9 dB. Before the sampler padded zero-thickness boxes this
+  fv::test::ReferenceComparison cmp(forest, {ply});
+  const Outcome a = cmp.render(20, 50, 1.0, "slivers, framing");
+  const Outcome b = cmp.render(20, 50, 3.0, "slivers, 3x distance");
+  // Measured 33.8 / 37.7 dB. Before the sampler padded zero-thickness boxes this
   // flat model got no voxels at all and showed nothing: 14 dB, coverage error 0.25.
   EXPECT_GT(a.error.psnr, 30.0);
   EXPECT_GT(b.error.psnr, 34.0);
@@ -132,19 +132,17 @@ TEST(HardCases, DegenerateDuplicateAndNonFiniteTriangles) {
   const fs::path ply = d / "bad.ply";
   ASSERT_EQ(runTool("fv-gen", {"isosurface", "--triangles", "40000", "--degenerate", "0.1", "--nonfinite", "0.02", "-o",
                                ply.string(), "-q"}).status, 0);
-  fv::ForestBuildOptions o;
-  o.params.leafTris = 256;
-  o.params.voxels = 2048;
-  o.params.rays = 16384;
-  const nlohmann::json report = fv::buildForest({ply}, d / "bad.fvf", o);
+  nlohmann::json report;
+  const fs::path forest = buildSmallForest(d, "bad", {ply}, 256, &report);
   EXPECT_GT(report["dropped"]["nonfinite"].get<std::uint64_t>(), 0u);
   EXPECT_GT(report["dropped"]["duplicate"].get<std::uint64_t>() + report["dropped"]["degenerate"].get<std::uint64_t>() +
                 report["dropped"]["collinear"].get<std::uint64_t>(),
             0u);
-  const Outcome a = renderAndCompare(d / "bad.fvf", {ply}, 35, 25, 1.0, "degenerate/duplicate/NaN, framing");
-  const Outcome b = renderAndCompare(d / "bad.fvf", {ply}, 35, 25, 3.0, "degenerate/duplicate/NaN, 3x distance");
+  fv::test::ReferenceComparison cmp(forest, {ply});
+  const Outcome a = cmp.render(35, 25, 1.0, "degenerate/duplicate/NaN, framing");
+  const Outcome b = cmp.render(35, 25, 3.0, "degenerate/duplicate/NaN, 3x distance");
   EXPECT_GT(voxels(b), 0u);
-  // Measured 32.2 / 34.0 dB; a detailed isosurface, edges everywhere.
+  // Measured 32.2 / 34.2 dB; a detailed isosurface, edges everywhere.
   EXPECT_GT(a.error.psnr, 28.0);
   EXPECT_GT(b.error.psnr, 30.0);
 }
@@ -157,8 +155,9 @@ TEST(HardCases, CoplanarOverlappingSheetsOfDifferentColours) {
   addGrid(tris, 20, 20, 0.5, 1.5, 0, 1, 0, {0, 0, 1}, [](int, int) { return glm::u8vec3(0, 230, 0); });
   const fs::path ply = writeModel(d, "coplanar", tris);
   const fs::path forest = buildSmallForest(d, "coplanar", {ply}, 64);
+  fv::test::ReferenceComparison cmp(forest, {ply});
   for (double dist : {1.0, 4.0}) {
-    const Outcome o = renderAndCompare(forest, {ply}, 15, 55, dist, "coplanar sheets, distance " + std::to_string(dist));
+    const Outcome o = cmp.render(15, 55, dist, "coplanar sheets, distance " + std::to_string(dist));
     // Which sheet wins in the overlap is undefined (z-fighting, in the reference too),
     // so the test asks for the right coverage and for colours that come from the
     // sheets only: red, green or a mix of them lit the same way — never blue, never
@@ -180,13 +179,14 @@ TEST(HardCases, ThinTwoSidedSheetShowsBothColours) {
   addGrid(tris, 16, 16, 0, 1, 0, 1, -t, {0, 0, -1}, [](int, int) { return glm::u8vec3(20, 40, 230); });
   const fs::path ply = writeModel(d, "sheet", tris);
   const fs::path forest = buildSmallForest(d, "sheet", {ply}, 64);
+  fv::test::ReferenceComparison cmp(forest, {ply});
   for (double dist : {1.0, 4.0}) {
-    const Outcome top = renderAndCompare(forest, {ply}, 30, 50, dist, "two-sided sheet from above, distance " + std::to_string(dist));
-    const Outcome bottom = renderAndCompare(forest, {ply}, 30, -50, dist, "two-sided sheet from below, distance " + std::to_string(dist));
+    const Outcome top = cmp.render(30, 50, dist, "two-sided sheet from above, distance " + std::to_string(dist));
+    const Outcome bottom = cmp.render(30, -50, dist, "two-sided sheet from below, distance " + std::to_string(dist));
     const glm::dvec3 up = meanCovered(top.image), down = meanCovered(bottom.image);
     EXPECT_GT(up.r, 2.0 * up.b) << "red from above";
     EXPECT_GT(down.b, 2.0 * down.r) << "blue from below";
-    // Measured 34.4-49.4 dB.
+    // Measured 34.1-49.2 dB.
     EXPECT_GT(top.error.psnr, 30.0);
     EXPECT_GT(bottom.error.psnr, 30.0);
   }
@@ -201,9 +201,10 @@ TEST(HardCases, FlatModelOfZeroThickness) {
   });
   const fs::path ply = writeModel(d, "flat", tris);
   const fs::path forest = buildSmallForest(d, "flat", {ply}, 128);
-  const Outcome a = renderAndCompare(forest, {ply}, 25, 40, 1.0, "flat, framing");
-  const Outcome b = renderAndCompare(forest, {ply}, 25, 40, 4.0, "flat, 4x distance");
-  // Measured 31.5 / 38.2 dB (voxels at both distances).
+  fv::test::ReferenceComparison cmp(forest, {ply});
+  const Outcome a = cmp.render(25, 40, 1.0, "flat, framing");
+  const Outcome b = cmp.render(25, 40, 4.0, "flat, 4x distance");
+  // Measured 32.2 / 38.3 dB (voxels at both distances).
   EXPECT_GT(voxels(b), 0u);
   EXPECT_GT(a.error.psnr, 28.0);
   EXPECT_GT(b.error.psnr, 34.0);
@@ -214,7 +215,8 @@ TEST(HardCases, SingleTriangleModel) {
   fv::test::ScratchDir d;
   const fs::path ply = writeModel(d, "one", {{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0.5}}, {0, -0.447f, 0.894f}, {240, 140, 30}}});
   const fs::path forest = buildSmallForest(d, "one", {ply});
-  const Outcome a = renderAndCompare(forest, {ply}, 200, 30, 1.0, "single triangle");
+  fv::test::ReferenceComparison cmp(forest, {ply});
+  const Outcome a = cmp.render(200, 30, 1.0, "single triangle");
   EXPECT_GT(a.error.psnr, 35.0);  // measured 39.9 dB
   EXPECT_LT(a.error.coverageError, 0.02);
 }
@@ -224,7 +226,8 @@ TEST(HardCases, EmptyModelBuildsAndRendersNothing) {
   fv::test::ScratchDir d;
   const fs::path ply = writeModel(d, "empty", {});
   const fs::path forest = buildSmallForest(d, "empty", {ply});
-  const Outcome a = renderAndCompare(forest, {ply}, 30, 30, 1.0, "empty model");
+  fv::test::ReferenceComparison cmp(forest, {ply});
+  const Outcome a = cmp.render(30, 30, 1.0, "empty model");
   EXPECT_EQ(a.stats.refine.drawn, 0u);
   EXPECT_EQ(a.error.coverageError, 0.0);
   EXPECT_GT(a.error.psnr, 45.0);  // background against background
@@ -246,9 +249,10 @@ TEST(HardCases, OneHugeTriangleSpanningEveryNode) {
                                                 {0, -0.15f, 0.99f},
                                                 {90, 200, 90}}});
   const fs::path forest = buildSmallForest(d, "huge", {scan, huge});
-  const Outcome a = renderAndCompare(forest, {scan, huge}, 35, 30, 1.0, "huge triangle, framing");
-  const Outcome b = renderAndCompare(forest, {scan, huge}, 35, 30, 3.0, "huge triangle, 3x distance");
-  // Measured 36.6 / 41.5 dB.
+  fv::test::ReferenceComparison cmp(forest, {scan, huge});
+  const Outcome a = cmp.render(35, 30, 1.0, "huge triangle, framing");
+  const Outcome b = cmp.render(35, 30, 3.0, "huge triangle, 3x distance");
+  // Measured 38.0 / 41.2 dB.
   EXPECT_GT(a.error.psnr, 32.0);
   EXPECT_GT(b.error.psnr, 37.0);
   EXPECT_LT(b.error.coverageError, 0.03);

@@ -1,10 +1,7 @@
 #include "RenderCompare.h"
 
-#include "RayCastReference.h"
-
 #include <fv/build/ForestBuilder.h>
 #include <fv/stage/InputFormat.h>
-#include <fv/stage/Stager.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -15,38 +12,42 @@
 namespace fv::test {
 
 std::filesystem::path buildSmallForest(const ScratchDir& d, const std::string& name,
-                                       const std::vector<std::filesystem::path>& inputs, std::uint32_t leafTris) {
+                                       const std::vector<std::filesystem::path>& inputs, std::uint32_t leafTris,
+                                       nlohmann::json* report) {
   ForestBuildOptions o;
   o.params.leafTris = leafTris;
   o.params.voxels = 2048;
   o.params.rays = 16384;
   const std::filesystem::path out = d / (name + ".fvf");
-  buildForest(inputs, out, o);
+  nlohmann::json r = buildForest(inputs, out, o);
+  if (report) *report = std::move(r);
   return out;
 }
 
-Outcome renderAndCompare(const std::filesystem::path& forest, const std::vector<std::filesystem::path>& inputs,
-                         const CompareView& v, const std::string& tag) {
+ReferenceComparison::ReferenceComparison(const std::filesystem::path& forest,
+                                         const std::vector<std::filesystem::path>& inputs) {
+  Stager stager(mSoup);
+  for (const std::filesystem::path& in : inputs) stageInput(in, stager);
+  mReference = std::make_unique<RayCastReference>(mSoup.triangles, mSoup.origin());
   DriverOptions o;
-  o.tolerancePx = v.tolerancePx > 0 ? v.tolerancePx : 1e-9;  // 0: every leaf
   o.ramBudgetBytes = 128ull << 20;
   o.renderer.gpuBudgetBytes = 128ull << 20;
-  FrameDriver driver(o);
-  addForest(driver.scene(), driver.library(), forest.string());
-  propagateTransforms(driver.scene());
-  MemorySoup soup;
-  Stager stager(soup);
-  for (const std::filesystem::path& in : inputs) stageInput(in, stager);
-  glm::dvec3 lo, hi;
-  sceneBounds(driver.scene(), &lo, &hi);
-  if (soup.triangles.empty()) lo = glm::dvec3(-1.0), hi = glm::dvec3(1.0);  // nothing to frame
-  const View view = framingView(lo, hi, v.azimuthDeg, v.elevationDeg, v.width, v.height, 50, v.distance);
+  mDriver = std::make_unique<FrameDriver>(o);
+  addForest(mDriver->scene(), mDriver->library(), forest.string());
+  propagateTransforms(mDriver->scene());
+  if (!mSoup.triangles.empty()) sceneBounds(mDriver->scene(), &mLo, &mHi);  // else nothing to frame: a unit box
+}
+
+ReferenceComparison::~ReferenceComparison() = default;
+
+Outcome ReferenceComparison::render(const CompareView& v, const std::string& tag) {
+  mDriver->options().tolerancePx = v.tolerancePx > 0 ? v.tolerancePx : 1e-9;  // 0: every leaf
+  const View view = framingView(mLo, mHi, v.azimuthDeg, v.elevationDeg, v.width, v.height, 50, v.distance);
   RenderTarget target(v.width, v.height);
   Outcome r;
-  r.stats = driver.settle(view, target);
+  r.stats = mDriver->settle(view, target);
   r.image = target.readColor();
-  RayCastReference ref(soup.triangles, soup.origin());
-  r.reference = ref.render(view, Lighting{}, 4);
+  r.reference = mReference->render(view, Lighting{}, 4);
   r.error = compareImages(r.image, r.reference);
   std::printf("%s: PSNR %.2f dB, SSIM %.4f, coverage error %.4f; %llu voxels, %llu triangles, avg voxel %.2f px\n",
               tag.c_str(), r.error.psnr, r.error.ssim, r.error.coverageError,

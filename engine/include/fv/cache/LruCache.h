@@ -96,12 +96,7 @@ class LruCache {
     {
       std::lock_guard<std::mutex> lock(mMutex);
       if (mOrder.empty()) return false;
-      Entry& e = mOrder.back();
-      mBytes -= e.bytes;
-      mMap.erase(e.key);
-      evicted.push_back(std::move(e));
-      mOrder.pop_back();
-      ++mStats.evictions;
+      evictBackLocked(evicted);
     }
     release(evicted);
     return true;
@@ -155,15 +150,18 @@ class LruCache {
     std::uint64_t bytes;
   };
 
+  // Moves the least recently used entry out; the caller holds the lock.
+  void evictBackLocked(std::vector<Entry>& evicted) {
+    Entry& e = mOrder.back();
+    mBytes -= e.bytes;
+    mMap.erase(e.key);
+    evicted.push_back(std::move(e));
+    mOrder.pop_back();
+    ++mStats.evictions;
+  }
+
   void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) {
-    while (mBytes > target && !mOrder.empty()) {
-      Entry& e = mOrder.back();
-      mBytes -= e.bytes;
-      mMap.erase(e.key);
-      evicted.push_back(std::move(e));
-      mOrder.pop_back();
-      ++mStats.evictions;
-    }
+    while (mBytes > target && !mOrder.empty()) evictBackLocked(evicted);
   }
   // Eviction callbacks run outside the lock (they may call back into the cache).
   void release(std::vector<Entry>& evicted) {

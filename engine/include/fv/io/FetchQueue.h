@@ -77,8 +77,9 @@ class FetchQueue {
   void work();
 
   std::unordered_map<std::uint64_t, Job> mRequests;  // this frame's asks (render thread only)
+  std::vector<Job> mIssuing;                         // issue()'s sorted copy, kept for its memory
   std::unordered_set<std::uint64_t> mInFlight;       // render thread only
-  std::mutex mMutex;
+  mutable std::mutex mMutex;
   std::condition_variable mWake;
   std::deque<Job> mQueue;
   std::vector<FetchResult> mDone;

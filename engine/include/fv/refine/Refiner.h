@@ -19,7 +19,6 @@
 
 #include <cstdint>
 #include <deque>
-#include <queue>
 #include <unordered_map>
 #include <vector>
 
@@ -91,6 +90,7 @@ class Refiner {
   struct Pending {
     double distance;
     std::uint32_t instance, tree, node;
+    glm::dvec3 lo, hi;  // world box, computed once when pushed
     bool operator<(const Pending& o) const { return distance > o.distance; }  // nearest first
   };
   struct Query {
@@ -106,6 +106,11 @@ class Refiner {
   // Last frame each node was seen visible, per (instance entity, forest, tree).
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> mVisible;
   std::vector<DrawItem> mDrawn;
+  // Per-frame working sets, kept to reuse their memory: the node heap (front to
+  // back), the FIFO of pending queries, and each instance's uniform scale.
+  std::vector<Pending> mHeap;
+  std::deque<Query> mQueries;
+  std::vector<double> mScale;
 };
 
 }  // namespace fv

@@ -102,9 +102,9 @@ class ForestRenderer final : public RefineBackend {
   };
   const TreeFrame& treeFrame(std::uint32_t instance, const RenderInstance& inst, std::uint32_t tree);
   std::shared_ptr<GpuNode> upload(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, bool force);
-  void setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r, glm::vec3 tint);
+  void setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r);  // per node
   void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
-  void drawLeaf(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
+  void drawLeaf(const TreeFrame& f, const GpuNode& g);
   GLuint takeQuery();
   std::uint32_t instanceIndex(const RenderInstance& inst) const;
 

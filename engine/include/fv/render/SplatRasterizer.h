@@ -51,6 +51,7 @@ class SplatRasterizer {
   std::uint64_t splats() const { return mSplats; }
 
  private:
+  void clearQueue();
   // Matches `struct Node` in splat.comp (std430).
   struct Descriptor {
     std::uint32_t first, count, pos, normal;
@@ -71,6 +72,10 @@ class SplatRasterizer {
   std::vector<std::vector<Descriptor>> mPerPage;     // pending descriptors by arena page
   std::vector<std::shared_ptr<GpuNode>> mKeepAlive;  // nodes queued (eviction may not free them yet)
   std::vector<SplatTransform> mTransformData;
+  // resolve()'s working sets, kept between flushes for their memory.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> mRanges, mGroupRanges;
+  std::vector<Descriptor> mAll;
+  std::vector<std::uint32_t> mGroupNodes;
   std::uint64_t mPendingCount = 0;
   std::uint64_t mSplats = 0;
 };
