@@ -18,7 +18,7 @@
 namespace fv {
 
 struct DriverOptions {
-  double tolerancePx = 1.0;
+  double tolerancePx = 1.0;          // 0: every leaf (full resolution)
   bool occlusionCulling = true;
   bool frozen = false;               // keep the last cut, draw it from the new camera
   std::uint64_t ramBudgetBytes = 1024ull << 20;

@@ -79,7 +79,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     };
     fv::DriverOptions& o = driver.options();
     if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25);
-    if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) o.tolerancePx = std::min(64.0, o.tolerancePx * 1.25);
+    if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) o.tolerancePx = std::clamp(o.tolerancePx * 1.25, 0.125, 64.0);
     if (pressed(GLFW_KEY_C)) o.renderer.classColors = !o.renderer.classColors;
     if (pressed(GLFW_KEY_B)) o.renderer.showBoxes = !o.renderer.showBoxes;
     if (pressed(GLFW_KEY_F)) o.frozen = !o.frozen;
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
     if (forests.empty() && scenePath.empty()) throw fv::Error("nothing to show: give forests or --scene");
     if (headless && (pathArg.empty() || out.empty())) throw fv::Error("--headless needs --camera-path and --out");
     fv::DriverOptions o;
-    o.tolerancePx = tolerance > 0 ? tolerance : 1e-9;  // 0: refine to the leaves everywhere
+    o.tolerancePx = tolerance;
     o.occlusionCulling = !noOcclusion;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.targetFps = fps;

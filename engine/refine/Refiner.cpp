@@ -137,7 +137,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     const bool leaf = r.flags & kNodeLeaf;
     const double px = leaf ? 0.0 : cam.projectedSize(double(r.voxelSize) * mScale[p.instance], p.lo, p.hi);
     const double tolerance = opt.tolerancePx * inst.settings.toleranceScale;
-    bool stop = leaf || px <= tolerance;
+    bool stop = leaf || (tolerance > 0.0 && px <= tolerance);  // 0: every leaf
     if (!stop) {
       bool ready = true;
       for (std::uint32_t c : r.child) {

@@ -59,7 +59,7 @@ struct Setup {
 std::unique_ptr<fv::FrameDriver> openDriver(const Setup& s, const std::string& forest, double tolerance,
                                             std::uint64_t gpuBudget = 0) {
   fv::DriverOptions o = s.options;
-  o.tolerancePx = tolerance > 0 ? tolerance : 1e-9;
+  o.tolerancePx = tolerance;
   if (gpuBudget) o.renderer.gpuBudgetBytes = gpuBudget;
   auto d = std::make_unique<fv::FrameDriver>(o, [](const std::string& m) { std::fprintf(stderr, "bench_render: %s\n", m.c_str()); });
   fv::addForest(d->scene(), d->library(), forest);

@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
         rt.add((fv::wallSeconds() - t0) * 1000.0, double(soup.triangles.size()), fv::compareImages(one, refs[i]));
         progress.step(pathName + ": Embree 1 ray/pixel " + std::to_string(i + 1) + "/" + std::to_string(S));
       }
-      driver.options().tolerancePx = 1e-9;
+      driver.options().tolerancePx = 0.0;  // every leaf
       for (std::size_t i = 0; i < S; ++i) {
         double prims = 0;
         const double ms = timedFrame(driver, views[i], target, &prims);

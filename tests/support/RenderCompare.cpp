@@ -41,7 +41,7 @@ ReferenceComparison::ReferenceComparison(const std::filesystem::path& forest,
 ReferenceComparison::~ReferenceComparison() = default;
 
 Outcome ReferenceComparison::render(const CompareView& v, const std::string& tag) {
-  mDriver->options().tolerancePx = v.tolerancePx > 0 ? v.tolerancePx : 1e-9;  // 0: every leaf
+  mDriver->options().tolerancePx = v.tolerancePx;
   const View view = framingView(mLo, mHi, v.azimuthDeg, v.elevationDeg, v.width, v.height, 50, v.distance);
   RenderTarget target(v.width, v.height);
   Outcome r;

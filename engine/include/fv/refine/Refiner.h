@@ -50,7 +50,7 @@ class RefineBackend {
 };
 
 struct RefineOptions {
-  double tolerancePx = 1.0;
+  double tolerancePx = 1.0;  // projected voxel size to stop at; 0: every leaf
   bool occlusionCulling = true;
 };
 
