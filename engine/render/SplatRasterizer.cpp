@@ -78,10 +78,33 @@ void SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform
   if (mPerPage.size() <= page) mPerPage.resize(page + 1);
   auto& list = mPerPage[page];
   const auto base = static_cast<std::uint32_t>(node->block.offset);
+  // The node's box and its affine map from q in [0,1]^3 to clip space and eye depth,
+  // shared by the node's classes.
+  Descriptor box{};
+  for (int a = 0; a < 3; ++a) {
+    box.boxLo[a] = r.boundsMin[a];
+    box.boxExt[a] = r.boundsMax[a] - r.boundsMin[a];
+  }
+  box.boxLo[3] = r.voxelSize;
+  box.boxExt[3] = r.voxelSize * scale;
+  box.transform = transform;
+  const SplatTransform& t = mTransformData[transform];
+  const glm::vec3 lo(box.boxLo[0], box.boxLo[1], box.boxLo[2]), ext(box.boxExt[0], box.boxExt[1], box.boxExt[2]);
+  const glm::vec4 c0 = t.mvp * glm::vec4(lo, 1.0f);
+  const glm::vec4 cols[3] = {t.mvp[0] * ext.x, t.mvp[1] * ext.y, t.mvp[2] * ext.z};
+  for (int k = 0; k < 4; ++k) {
+    box.clip[0][k] = c0[k];
+    for (int a = 0; a < 3; ++a) box.clip[1 + a][k] = cols[a][k];
+  }
+  const glm::vec4 row(t.modelView[0][2], t.modelView[1][2], t.modelView[2][2], t.modelView[3][2]);  // eye z
+  box.depth[0] = -row.x * ext.x;
+  box.depth[1] = -row.y * ext.y;
+  box.depth[2] = -row.z * ext.z;
+  box.depth[3] = -(row.x * lo.x + row.y * lo.y + row.z * lo.z + row.w);
   for (int c = 0; c < 3; ++c) {
     const VoxelStreams& s = node->innerView.cls[c];
     if (!s.count) continue;
-    Descriptor d{};
+    Descriptor d = box;
     // Each node starts on a workgroup boundary (SplatRasterizer.h).
     d.first = list.empty() ? 0u : (list.back().first + list.back().count + kGroup - 1) / kGroup * kGroup;
     d.count = s.count;
@@ -90,27 +113,6 @@ void SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform
     d.color = base + static_cast<std::uint32_t>(s.frontOffset);
     d.back = base + static_cast<std::uint32_t>(c == 2 ? s.frontOffset : s.backOffset);
     d.k2 = c == 2 ? 1u : 0u;
-    d.transform = transform;
-    for (int a = 0; a < 3; ++a) {
-      d.boxLo[a] = r.boundsMin[a];
-      d.boxExt[a] = r.boundsMax[a] - r.boundsMin[a];
-    }
-    d.boxLo[3] = r.voxelSize;
-    d.boxExt[3] = r.voxelSize * scale;
-    // The affine map from q in [0,1]^3 to clip space and eye depth.
-    const SplatTransform& t = mTransformData[transform];
-    const glm::vec3 lo(d.boxLo[0], d.boxLo[1], d.boxLo[2]), ext(d.boxExt[0], d.boxExt[1], d.boxExt[2]);
-    const glm::vec4 c0 = t.mvp * glm::vec4(lo, 1.0f);
-    const glm::vec4 cols[3] = {t.mvp[0] * ext.x, t.mvp[1] * ext.y, t.mvp[2] * ext.z};
-    for (int k = 0; k < 4; ++k) {
-      d.clip[0][k] = c0[k];
-      for (int a = 0; a < 3; ++a) d.clip[1 + a][k] = cols[a][k];
-    }
-    const glm::vec4 row(t.modelView[0][2], t.modelView[1][2], t.modelView[2][2], t.modelView[3][2]);  // eye z
-    d.depth[0] = -row.x * ext.x;
-    d.depth[1] = -row.y * ext.y;
-    d.depth[2] = -row.z * ext.z;
-    d.depth[3] = -(row.x * lo.x + row.y * lo.y + row.z * lo.z + row.w);
     list.push_back(d);
     mPendingCount += s.count;
     mSplats += s.count;
