@@ -123,7 +123,6 @@ void FetchQueue::work() {
     const double t0 = wallSeconds();
     FetchResult r = fetchNode(*job.forest, job.tree, job.node);
     const double dt = wallSeconds() - t0;
-    mBytesRead += job.bytes;
     {
       std::lock_guard<std::mutex> lock(mMutex);
       // A decaying sum: the estimate follows the current medium (page cache, disk).

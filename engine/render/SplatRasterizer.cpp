@@ -42,7 +42,6 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
   mKeepAlive.clear();
   mTransformData.clear();
   mPendingCount = 0;
-  mSplats = 0;
   if (target.width() != mWidth || target.height() != mHeight || !mDepth) {
     if (mDepth) glDeleteBuffers(1, &mDepth);
     if (mAccum) glDeleteBuffers(1, &mAccum);
@@ -115,7 +114,6 @@ void SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform
     d.k2 = c == 2 ? 1u : 0u;
     list.push_back(d);
     mPendingCount += s.count;
-    mSplats += s.count;
   }
   mKeepAlive.push_back(std::move(node));
 }

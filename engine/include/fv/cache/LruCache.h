@@ -112,7 +112,15 @@ class LruCache {
     release(evicted);
   }
 
-  void clear() { setBudgetAndRestore(0); }
+  // Evicts everything; the budget stays.
+  void clear() {
+    std::vector<Entry> evicted;
+    {
+      std::lock_guard<std::mutex> lock(mMutex);
+      shrinkLocked(0, evicted);
+    }
+    release(evicted);
+  }
 
   std::uint64_t budget() const {
     std::lock_guard<std::mutex> lock(mMutex);
@@ -168,16 +176,6 @@ class LruCache {
     if (mOnEvict)
       for (Entry& e : evicted)
         if (e.value) mOnEvict(e.key, *e.value);
-  }
-  void setBudgetAndRestore(std::uint64_t) {
-    std::vector<Entry> evicted;
-    {
-      std::lock_guard<std::mutex> lock(mMutex);
-      const std::uint64_t keep = mBudget;
-      shrinkLocked(0, evicted);
-      mBudget = keep;
-    }
-    release(evicted);
   }
 
   mutable std::mutex mMutex;

@@ -62,7 +62,6 @@ class FetchQueue {
 
   std::uint64_t inFlight() const { return mInFlightCount.load(); }
   std::uint64_t inFlightBytes() const { return mInFlightBytes.load(); }
-  std::uint64_t bytesRead() const { return mBytesRead.load(); }
   // Measured worker throughput (bytes per second of reading), 0 until measured.
   double bandwidth() const;
 
@@ -84,7 +83,7 @@ class FetchQueue {
   std::deque<Job> mQueue;
   std::vector<FetchResult> mDone;
   bool mStop = false;
-  std::atomic<std::uint64_t> mInFlightCount{0}, mInFlightBytes{0}, mBytesRead{0};
+  std::atomic<std::uint64_t> mInFlightCount{0}, mInFlightBytes{0};
   double mBusySeconds = 0.0;
   std::uint64_t mBusyBytes = 0;
   std::vector<std::thread> mWorkers;

@@ -48,7 +48,6 @@ class SplatRasterizer {
   bool pending() const { return mPendingCount != 0; }
   // Splats everything queued into the target and empties the queue.
   void resolve(RenderTarget& target, const GpuArena& arena);
-  std::uint64_t splats() const { return mSplats; }
 
  private:
   void clearQueue();
@@ -77,7 +76,6 @@ class SplatRasterizer {
   std::vector<Descriptor> mAll;
   std::vector<std::uint32_t> mGroupNodes;
   std::uint64_t mPendingCount = 0;
-  std::uint64_t mSplats = 0;
 };
 
 }  // namespace fv
