@@ -19,7 +19,7 @@ layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B 
 
 struct Node {
   uint first, count, pos, normal;  // first voxel (a multiple of 64); byte offsets into the page
-  uint color, back, k2, transform;
+  uint color, back, flags, transform;  // flags: K2 | visibility slot << 1
   vec4 boxLo;   // w: voxel side, local units
   vec4 boxExt;  // w: voxel side in eye units (the depth epsilon)
   // clip(q) = clip0 + q.x clipX + q.y clipY + q.z clipZ for q in [0,1]^3 (box corner
@@ -36,6 +36,9 @@ struct Transform {
 layout(std430, binding = 3) readonly buffer Nodes { Node nodes[]; };
 layout(std430, binding = 4) readonly buffer Transforms { Transform transforms[]; };
 layout(std430, binding = 5) readonly buffer Groups { uint groupNode[]; };  // node of each workgroup
+// Per node drawn this frame: 1 once any of its splats is front-most in its batch
+// (the renderer's occlusion-query result for the node).
+layout(std430, binding = 6) writeonly buffer Visible { uint visibleFlags[]; };
 
 uniform float uSplatScale;
 uniform ivec2 uSize;
@@ -71,7 +74,7 @@ void main() {
   {
     vec3 v = normalize(tf.eyeLocal.xyz - p);
     vec3 sn;
-    if (nd.k2 != 0u) {
+    if ((nd.flags & 1u) != 0u) {
       vec3 av = abs(v);
       int slot = av.x >= av.y && av.x >= av.z ? (v.x <= 0.0 ? 0 : 1) : av.y >= av.z ? (v.y <= 0.0 ? 2 : 3) : (v.z <= 0.0 ? 4 : 5);
       sn = octDecode(readSnorm2(nd.normal + (i * 6u + uint(slot)) * 4u));
@@ -123,8 +126,10 @@ void main() {
         break;
       }
   if (!front) return;
+  visibleFlags[nd.flags >> 1] = 1u;
+  bool k2 = (nd.flags & 1u) != 0u;
   vec3 albedo, n, d;
-  if (nd.k2 != 0u) {
+  if (k2) {
     vec2 nk[6];
     vec4 ck[6];
     for (int k = 0; k < 6; ++k) {
@@ -136,7 +141,7 @@ void main() {
     evalK1(p, tf.eyeLocal.xyz, readSnorm2(nd.normal + i * 4u), readUnorm4(nd.color + i * 4u),
            readUnorm4(nd.back + i * 4u), albedo, n, d);
   }
-  if (uClassColors != 0) albedo = nd.k2 != 0u ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20);
+  if (uClassColors != 0) albedo = k2 ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20);
   vec3 color = shadeWith(albedo, n, -d, tf.sunLocal.xyz);
   uvec3 c8 = uvec3(clamp(color, 0.0, 1.0) * 255.0 + 0.5);
   for (int y = a.y; y <= b.y; ++y)

@@ -40,18 +40,25 @@ bool FrameCamera::outside(const glm::dvec3& lo, const glm::dvec3& hi) const {
   return false;
 }
 
-std::vector<std::uint32_t>& Refiner::visibility(const RenderInstance& inst, std::uint32_t tree) {
+Refiner::TreeVisibility& Refiner::visibility(const RenderInstance& inst, std::uint32_t tree) {
   const std::uint64_t key = (std::uint64_t(inst.entity.id) << 32) ^ (std::uint64_t(inst.forest->id()) << 16) ^ tree;
-  auto& v = mVisible[key];
+  TreeVisibility& v = mVisible[key];
   const std::size_t n = inst.forest->trees()[tree].nodes.size();
-  if (v.size() != n) v.assign(n, 0);
+  if (v.visible.size() != n) {
+    v.visible.assign(n, 0);
+    v.hidden.assign(n, 0);
+  }
   return v;
 }
 
 void Refiner::markVisible(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
-  auto& vis = visibility(inst, tree);
+  auto& vis = visibility(inst, tree).visible;
   const auto& nodes = inst.forest->trees()[tree].nodes;
   for (std::uint32_t n = node; n != kNoNode && vis[n] != mFrame; n = nodes[n].parent) vis[n] = mFrame;
+}
+
+void Refiner::markHidden(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+  visibility(inst, tree).hidden[node] = mFrame;
 }
 
 void Refiner::worldBox(const RenderInstance& inst, std::uint32_t tree, const NodeRecord& r, glm::dvec3* lo,
@@ -78,9 +85,10 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
   std::deque<Query>& queries = mQueries;
   nodes.clear();
   queries.clear();
+  mDeferred.clear();
+  mHeld.clear();
   mScale.resize(instances.size());
   for (std::size_t i = 0; i < instances.size(); ++i) mScale[i] = std::cbrt(std::fabs(glm::determinant(glm::dmat3(instances[i].world))));
-  bool drewSinceFlush = false;
 
   auto push = [&](std::uint32_t i, std::uint32_t tree, std::uint32_t node) {
     Pending p{0.0, i, tree, node, {}, {}};
@@ -100,27 +108,73 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       }
     }
 
-  auto pushChildren = [&](std::uint32_t i, std::uint32_t tree, const NodeRecord& r) {
-    for (std::uint32_t c : r.child)
-      if (c != kNoNode) push(i, tree, c);
+  auto pushChildren = [&](const Pending& p) {
+    for (std::uint32_t c : instances[p.instance].forest->trees()[p.tree].nodes[p.node].child)
+      if (c != kNoNode) push(p.instance, p.tree, c);
+  };
+  auto drawNode = [&](const Pending& p, double px) {
+    const RenderInstance& inst = instances[p.instance];
+    const NodeRecord& r = inst.forest->trees()[p.tree].nodes[p.node];
+    const DrawItem item{p.instance, p.tree, p.node, static_cast<float>(std::min(px, 1e30))};
+    const std::uint32_t q = backend.draw(inst, item);
+    mDrawn.push_back(item);
+    ++st.drawn;
+    for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];
+    if (!(r.flags & kNodeLeaf)) {
+      const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
+      st.voxelPxSum += px * double(vox);
+      if (vox) st.maxVoxelPx = std::max(st.maxVoxelPx, px);
+    }
+    if (!q) {
+      markVisible(inst, p.tree, p.node);
+    } else {
+      ++st.drawQueries;
+      if (backend.heldBack(q)) mHeld.push_back({q, Wait::Drawn, p, px});
+      else queries.push_back({q, Wait::Drawn, p, px});
+    }
+  };
+  // A box query, or its wait for a flush while drawing is held back.
+  auto queryBox = [&](const Pending& p, Wait wait, double px, bool mayWait) {
+    if (mayWait && backend.holdingBack()) {
+      mDeferred.push_back({0, wait, p, px});
+      return;
+    }
+    const std::uint32_t q = backend.queryBox(instances[p.instance], p.tree, p.node);
+    if (!q) {  // no query possible: counts as visible
+      if (wait == Wait::Draw) drawNode(p, px);
+      else pushChildren(p);
+      return;
+    }
+    ++st.boxQueries;
+    queries.push_back({q, wait, p, px});
   };
 
-  while (!nodes.empty() || !queries.empty()) {
+  while (!nodes.empty() || !queries.empty() || !mDeferred.empty()) {
     if (!queries.empty() && (nodes.empty() || backend.queryReady(queries.front().id))) {
       const Query q = queries.front();
       queries.pop_front();
-      if (nodes.empty() && drewSinceFlush && !backend.queryReady(q.id)) {
-        backend.flush();
-        drewSinceFlush = false;
-      }
-      const std::uint64_t samples = backend.queryResult(q.id);
-      const RenderInstance& inst = instances[q.instance];
-      if (samples == 0) {
-        if (q.box) ++st.culledOcclusion;
+      const RenderInstance& inst = instances[q.node.instance];
+      if (backend.queryResult(q.id) == 0) {
+        if (q.wait != Wait::Drawn) ++st.culledOcclusion;
+        markHidden(inst, q.node.tree, q.node.node);
         continue;
       }
-      markVisible(inst, q.tree, q.node);
-      if (q.box) pushChildren(q.instance, q.tree, inst.forest->trees()[q.tree].nodes[q.node]);
+      if (q.wait == Wait::Draw) {
+        drawNode(q.node, q.px);
+        continue;
+      }
+      markVisible(inst, q.node.tree, q.node.node);
+      if (q.wait == Wait::Children) pushChildren(q.node);
+      continue;
+    }
+    if (nodes.empty()) {
+      // Only box queries that waited for held-back drawing are left: flush it, then
+      // ask them all against the fuller depth buffer.
+      backend.flush();
+      std::swap(mDeferred, mDeferredBatch);
+      mDeferred.clear();
+      for (const Query& d : mDeferredBatch) queryBox(d.node, d.wait, d.px, false);
+      mDeferredBatch.clear();
       continue;
     }
 
@@ -149,38 +203,29 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       stop = !ready;
     }
     if (stop) {
-      const DrawItem item{p.instance, p.tree, p.node, static_cast<float>(std::min(px, 1e30))};
-      const std::uint32_t q = backend.draw(inst, item);
-      mDrawn.push_back(item);
-      drewSinceFlush = true;
-      ++st.drawn;
-      for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];
-      if (!leaf) {
-        const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
-        st.voxelPxSum += px * double(vox);
-        if (vox) st.maxVoxelPx = std::max(st.maxVoxelPx, px);
-      }
-      if (q) {
-        ++st.drawQueries;
-        queries.push_back({q, p.instance, p.tree, p.node, false});
-      } else {
-        markVisible(inst, p.tree, p.node);
-      }
+      // Found hidden last frame: ask its box before paying for its primitives (a
+      // box query costs a few microseconds, a node thousands of splats or triangles).
+      const std::uint32_t hidden = visibility(inst, p.tree).hidden[p.node];  // 0: never
+      if (opt.occlusionCulling && hidden != 0 && hidden + 1 == mFrame) queryBox(p, Wait::Draw, px, true);
+      else drawNode(p, px);
       continue;
     }
     // Visible last frame (or already this frame): no query. Visibility starts at 0,
     // so on the first frame everything counts as visible and nothing is queried.
-    if (!opt.occlusionCulling || visibility(inst, p.tree)[p.node] + 1 >= mFrame) {
-      pushChildren(p.instance, p.tree, r);
+    if (!opt.occlusionCulling || visibility(inst, p.tree).visible[p.node] + 1 >= mFrame) {
+      pushChildren(p);
       continue;
     }
-    const std::uint32_t q = backend.queryBox(inst, p.tree, p.node);
-    if (!q) {
-      pushChildren(p.instance, p.tree, r);
-      continue;
+    queryBox(p, Wait::Children, px, true);
+  }
+  // Queries around held-back drawing: answered once it is all in the frame.
+  if (!mHeld.empty()) {
+    backend.flush();
+    for (const Query& q : mHeld) {
+      if (backend.queryResult(q.id) != 0) markVisible(instances[q.node.instance], q.node.tree, q.node.node);
+      else markHidden(instances[q.node.instance], q.node.tree, q.node.node);
     }
-    ++st.boxQueries;
-    queries.push_back({q, p.instance, p.tree, p.node, true});
+    mHeld.clear();
   }
   return st;
 }

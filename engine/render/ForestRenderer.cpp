@@ -316,8 +316,10 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   const TreeFrame& f = treeFrame(instance, inst, item.tree);
   if (mOptions.showBoxes) mBoxesToShow.push_back({instance, item});
   if (!g->leaf && mOptions.splats == SplatPath::Compute) {
-    mSplats->add(g, f.splatTransform, r, static_cast<float>(f.pixelScale / mCamera.focalPx));
-    return 0;  // deferred splats carry no query; the node counts as visible
+    const std::uint32_t slot = mSplats->add(g, f.splatTransform, r, static_cast<float>(f.pixelScale / mCamera.focalPx));
+    // Held back until the next resolve; the splat pass itself says whether any of
+    // the node's splats came out in front.
+    return mNoQueries ? 0 : kHeldQuery | slot;
   }
   const GLuint q = mNoQueries ? 0 : takeQuery();
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
@@ -362,13 +364,22 @@ std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t
   return q;
 }
 
+bool ForestRenderer::heldBack(std::uint32_t q) const { return (q & kHeldQuery) != 0; }
+
+bool ForestRenderer::holdingBack() const { return mSplats->pending(); }
+
 bool ForestRenderer::queryReady(std::uint32_t q) {
+  if (heldBack(q)) return !mSplats->pending();
   GLuint ready = 0;
   glGetQueryObjectuiv(q, GL_QUERY_RESULT_AVAILABLE, &ready);
   return ready != 0;
 }
 
 std::uint64_t ForestRenderer::queryResult(std::uint32_t q) {
+  if (heldBack(q)) {
+    flush();
+    return mSplats->visible(q & ~kHeldQuery) ? 1 : 0;
+  }
   GLuint samples = 0;
   glGetQueryObjectuiv(q, GL_QUERY_RESULT, &samples);
   mFreeQueries.push_back(q);

@@ -19,6 +19,21 @@ void ensureCapacity(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes
   glCreateBuffers(1, buffer);
   glNamedBufferStorage(*buffer, static_cast<GLsizeiptr>(*capacity), nullptr, GL_DYNAMIC_STORAGE_BIT);
 }
+// Like ensureCapacity, but the buffer keeps its contents and grows zero-filled.
+void growKeeping(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes) {
+  if (*buffer && *capacity >= bytes) return;
+  const std::uint64_t grown = std::max<std::uint64_t>(bytes, 4096) * 2;
+  GLuint b = 0;
+  glCreateBuffers(1, &b);
+  glNamedBufferStorage(b, static_cast<GLsizeiptr>(grown), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  glClearNamedBufferData(b, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+  if (*buffer) {
+    glCopyNamedBufferSubData(*buffer, b, 0, 0, static_cast<GLsizeiptr>(*capacity));
+    glDeleteBuffers(1, buffer);
+  }
+  *buffer = b;
+  *capacity = grown;
+}
 }  // namespace
 
 SplatRasterizer::SplatRasterizer() {
@@ -29,7 +44,7 @@ SplatRasterizer::SplatRasterizer() {
 }
 
 SplatRasterizer::~SplatRasterizer() {
-  for (GLuint b : {mDepth, mAccum, mNodes, mTransforms, mGroups})
+  for (GLuint b : {mDepth, mAccum, mNodes, mTransforms, mGroups, mVisible})
     if (b) glDeleteBuffers(1, &b);
   glDeleteVertexArrays(1, &mVao);
 }
@@ -42,6 +57,10 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
   mKeepAlive.clear();
   mTransformData.clear();
   mPendingCount = 0;
+  if (mVisible && mSlots) glClearNamedBufferSubData(mVisible, GL_R32UI, 0, GLsizeiptr(mSlots) * 4, GL_RED_INTEGER,
+                                                    GL_UNSIGNED_INT, nullptr);
+  mSlots = 0;
+  mFlagsRead = 0;
   if (target.width() != mWidth || target.height() != mHeight || !mDepth) {
     if (mDepth) glDeleteBuffers(1, &mDepth);
     if (mAccum) glDeleteBuffers(1, &mAccum);
@@ -72,7 +91,9 @@ std::uint32_t SplatRasterizer::addTransform(const SplatTransform& t) {
   return static_cast<std::uint32_t>(mTransformData.size() - 1);
 }
 
-void SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& r, float scale) {
+std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& r,
+                                   float scale) {
+  const std::uint32_t slot = mSlots++;
   const std::uint32_t page = node->block.page;
   if (mPerPage.size() <= page) mPerPage.resize(page + 1);
   auto& list = mPerPage[page];
@@ -111,11 +132,23 @@ void SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform
     d.normal = base + static_cast<std::uint32_t>(s.normalsOffset);
     d.color = base + static_cast<std::uint32_t>(s.frontOffset);
     d.back = base + static_cast<std::uint32_t>(c == 2 ? s.frontOffset : s.backOffset);
-    d.k2 = c == 2 ? 1u : 0u;
+    d.flags = (c == 2 ? 1u : 0u) | slot << 1;
     list.push_back(d);
     mPendingCount += s.count;
   }
   mKeepAlive.push_back(std::move(node));
+  return slot;
+}
+
+bool SplatRasterizer::visible(std::uint32_t slot) {
+  if (slot >= mSlots || std::uint64_t(slot) * 4 >= mVisibleCapacity) return true;  // never resolved: no verdict
+  if (slot >= mFlagsRead) {
+    mFlags.resize(mSlots);
+    const std::uint32_t n = static_cast<std::uint32_t>(std::min<std::uint64_t>(mSlots, mVisibleCapacity / 4));
+    glGetNamedBufferSubData(mVisible, 0, GLsizeiptr(n) * 4, mFlags.data());
+    mFlagsRead = n;
+  }
+  return mFlags[slot] != 0;
 }
 
 void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
@@ -148,6 +181,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   glNamedBufferSubData(mNodes, 0, static_cast<GLsizeiptr>(all.size() * sizeof(Descriptor)), all.data());
   ensureCapacity(&mGroups, &mGroupsCapacity, groups.size() * 4);
   glNamedBufferSubData(mGroups, 0, static_cast<GLsizeiptr>(groups.size() * 4), groups.data());
+  growKeeping(&mVisible, &mVisibleCapacity, std::uint64_t(mSlots) * 4);
   ensureCapacity(&mTransforms, &mTransformsCapacity, mTransformData.size() * sizeof(SplatTransform));
   glNamedBufferSubData(mTransforms, 0, static_cast<GLsizeiptr>(mTransformData.size() * sizeof(SplatTransform)),
                        mTransformData.data());
@@ -157,6 +191,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mDepth);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, mAccum);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, mTransforms);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, mVisible);
   for (int pass = 0; pass < 2; ++pass) {
     mCompute.set("uPass", pass);
     for (std::size_t p = 0; p < mPerPage.size(); ++p) {
@@ -193,6 +228,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   clearQueue();
   mKeepAlive.clear();
   mPendingCount = 0;
+  mFlagsRead = 0;
 }
 
 }  // namespace fv

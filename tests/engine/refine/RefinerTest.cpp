@@ -9,12 +9,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
 namespace {
 
-struct RecordingBackend final : fv::RefineBackend {
+struct RecordingBackend : fv::RefineBackend {
   std::set<std::uint32_t> residentNodes;   // node ids of tree 0
   std::set<std::uint32_t> hidden;          // box queries of these report 0 samples
   std::vector<std::pair<std::uint32_t, float>> requests;
@@ -38,6 +39,36 @@ struct RecordingBackend final : fv::RefineBackend {
   bool queryReady(std::uint32_t) override { return true; }
   std::uint64_t queryResult(std::uint32_t q) override { return hidden.count(queryNode[q]) ? 0 : 100; }
   void flush() override {}
+};
+
+// Holds back what it draws until flush(), as the compute-splat path does: a box query
+// issued while holding back would not see that drawing.
+struct HoldingBackend final : RecordingBackend {
+  bool pending = false;
+  int flushes = 0;
+  bool boxWhileHolding = false, heldAnsweredEarly = false;
+  std::set<std::uint32_t> held;
+  std::uint32_t draw(const fv::RenderInstance& inst, const fv::DrawItem& item) override {
+    const std::uint32_t q = RecordingBackend::draw(inst, item);
+    held.insert(q);
+    pending = true;
+    return q;
+  }
+  bool heldBack(std::uint32_t q) const override { return held.count(q) != 0; }
+  bool holdingBack() const override { return pending; }
+  std::uint32_t queryBox(const fv::RenderInstance& inst, std::uint32_t t, std::uint32_t n) override {
+    boxWhileHolding |= pending;
+    return RecordingBackend::queryBox(inst, t, n);
+  }
+  bool queryReady(std::uint32_t q) override { return !held.count(q) || !pending; }
+  std::uint64_t queryResult(std::uint32_t q) override {
+    heldAnsweredEarly |= held.count(q) && pending;
+    return RecordingBackend::queryResult(q);
+  }
+  void flush() override {
+    pending = false;
+    ++flushes;
+  }
 };
 
 std::shared_ptr<fv::Forest> smallForest() {
@@ -161,4 +192,48 @@ TEST(Refiner, InstancesAreIndependentAndTransformed) {
   }
   EXPECT_TRUE(first);
   EXPECT_GE(s.culledFrustum, 1u);
+}
+
+TEST(Refiner, HeldBackDrawingIsFlushedBeforeQueriesAndHiddenNodesAreAskedFirst) {
+  auto forest = smallForest();
+  const auto& nodes = forest->trees()[0].nodes;
+  HoldingBackend b;
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) b.residentNodes.insert(n);
+  std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
+  const auto cam = fv::FrameCamera::from(overview(*forest, 3.0));
+  fv::Refiner r;
+  // Frame 1: everything counts as visible; the held-back draws are answered after
+  // the last flush, and one drawn node comes out hidden.
+  r.refine(inst, cam, {}, b);
+  ASSERT_GE(b.draws.size(), 2u);
+  EXPECT_TRUE(b.boxQueries.empty());
+  EXPECT_FALSE(b.heldAnsweredEarly);
+  EXPECT_GE(b.flushes, 1);
+  const std::size_t drawn1 = b.draws.size();
+  // Frame 1b: the last node drawn comes out hidden from its drawing.
+  const std::uint32_t hiddenNode = b.draws.back().node;
+  b.hidden = {hiddenNode};
+  b.draws.clear();
+  r.refine(inst, cam, {}, b);
+  EXPECT_EQ(b.draws.size(), drawn1);
+  EXPECT_TRUE(b.boxQueries.empty());
+  // Frame 2: the hidden node's box is asked before it is drawn, after a flush; it
+  // stays hidden and is not drawn.
+  b.draws.clear();
+  b.boxQueries.clear();
+  fv::RefineStats s = r.refine(inst, cam, {}, b);
+  EXPECT_FALSE(b.boxWhileHolding);
+  EXPECT_FALSE(b.heldAnsweredEarly);
+  EXPECT_NE(std::find(b.boxQueries.begin(), b.boxQueries.end(), hiddenNode), b.boxQueries.end());
+  for (const auto& d : b.draws) EXPECT_NE(d.node, hiddenNode);
+  EXPECT_EQ(b.draws.size(), drawn1 - 1);
+  EXPECT_GE(s.culledOcclusion, 1u);
+  // Frame 3: it shows again; its box query says so and it is drawn.
+  b.hidden.clear();
+  b.draws.clear();
+  b.boxQueries.clear();
+  r.refine(inst, cam, {}, b);
+  EXPECT_FALSE(b.boxWhileHolding);
+  EXPECT_NE(std::find(b.boxQueries.begin(), b.boxQueries.end(), hiddenNode), b.boxQueries.end());
+  EXPECT_EQ(b.draws.size(), drawn1);
 }

@@ -7,8 +7,14 @@
 // the tolerance, or when its children are not resident (then they are requested,
 // with the node's projected voxel size as priority). Otherwise, if it was visible
 // last frame its children are pushed at once, else its box is queried and the
-// children follow only if the query sees pixels. Query results are taken when
+// children follow only if the query sees pixels. A node to draw that was found
+// hidden last frame has its box queried first, too. Query results are taken when
 // ready or when there is nothing else to do. The refiner never waits for I/O.
+//
+// Drawing the backend holds back (compute splats, resolved in batches) is not in
+// the depth buffer yet, so a box query issued behind it would see through it: such
+// queries wait until nothing else is left, then go out together after one flush().
+// Queries around held-back drawing are answered after the frame's last flush().
 //
 // Everything about GL and caches sits behind RefineBackend.
 
@@ -37,15 +43,21 @@ class RefineBackend {
   virtual bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) = 0;
   // Asks for the node's data; larger priorities first.
   virtual void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) = 0;
-  // Draws a node now; returns an occlusion query around the drawing, or 0.
+  // Draws a node now; returns an occlusion query around the drawing, or 0 (the node
+  // then counts as visible).
   virtual std::uint32_t draw(const RenderInstance& inst, const DrawItem& item) = 0;
+  // Whether draw() returned this query with its drawing held back: answered only
+  // after flush().
+  virtual bool heldBack(std::uint32_t /*query*/) const { return false; }
+  // Whether drawing since the last flush() is held back: a box query would miss it.
+  virtual bool holdingBack() const { return false; }
   // Issues an occlusion query of the node's box; 0 when none can be issued (the eye
   // inside the box, say): the box then counts as visible.
   virtual std::uint32_t queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) = 0;
   virtual bool queryReady(std::uint32_t query) = 0;
   // Samples that passed (blocks until known); the query is released.
   virtual std::uint64_t queryResult(std::uint32_t query) = 0;
-  // Called before blocking on a query: make all drawing so far count in queries.
+  // Puts held-back drawing into the depth buffer, for queries issued after it.
   virtual void flush() = 0;
 };
 
@@ -93,23 +105,36 @@ class Refiner {
     glm::dvec3 lo, hi;  // world box, computed once when pushed
     bool operator<(const Pending& o) const { return distance > o.distance; }  // nearest first
   };
+  enum class Wait : std::uint8_t {
+    Children,  // a box query: the children follow if it sees pixels
+    Draw,      // a box query: the node is drawn if it sees pixels
+    Drawn,     // a query around the node's drawing: visibility for the next frame
+  };
   struct Query {
     std::uint32_t id;
-    std::uint32_t instance, tree, node;
-    bool box;  // box query (children wait on it) or a drawn node's query
+    Wait wait;
+    Pending node;
+    double px;  // projected voxel size (Wait::Draw)
   };
-  std::vector<std::uint32_t>& visibility(const RenderInstance& inst, std::uint32_t tree);
+  struct TreeVisibility {
+    std::vector<std::uint32_t> visible;  // last frame each node was seen
+    std::vector<std::uint32_t> hidden;   // last frame a query found it hidden
+  };
+  TreeVisibility& visibility(const RenderInstance& inst, std::uint32_t tree);
   void markVisible(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node);
+  void markHidden(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node);
   void worldBox(const RenderInstance& inst, std::uint32_t tree, const NodeRecord& r, glm::dvec3* lo, glm::dvec3* hi) const;
 
   std::uint32_t mFrame = 0;
-  // Last frame each node was seen visible, per (instance entity, forest, tree).
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> mVisible;
+  // Per (instance entity, forest, tree).
+  std::unordered_map<std::uint64_t, TreeVisibility> mVisible;
   std::vector<DrawItem> mDrawn;
   // Per-frame working sets, kept to reuse their memory: the node heap (front to
-  // back), the FIFO of pending queries, and each instance's uniform scale.
+  // back), the FIFO of pending queries, box queries waiting for a flush, queries
+  // around held-back drawing, and each instance's uniform scale.
   std::vector<Pending> mHeap;
   std::deque<Query> mQueries;
+  std::vector<Query> mDeferred, mDeferredBatch, mHeld;
   std::vector<double> mScale;
 };
 

@@ -87,6 +87,8 @@ class ForestRenderer final : public RefineBackend {
   void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) override;
   std::uint32_t draw(const RenderInstance& inst, const DrawItem& item) override;
   std::uint32_t queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
+  bool heldBack(std::uint32_t query) const override;
+  bool holdingBack() const override;
   bool queryReady(std::uint32_t query) override;
   std::uint64_t queryResult(std::uint32_t query) override;
   void flush() override;
@@ -106,6 +108,10 @@ class ForestRenderer final : public RefineBackend {
   void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
   void drawLeaf(const TreeFrame& f, const GpuNode& g);
   GLuint takeQuery();
+  // Marks the "queries" of compute-splat nodes: their slot in the splat pass's
+  // visibility flags, not GL query names (Mesa and the drivers number those from 1
+  // up; the bit keeps the two apart).
+  static constexpr std::uint32_t kHeldQuery = 0x80000000u;
   std::uint32_t instanceIndex(const RenderInstance& inst) const;
 
   NodeStore& mStore;

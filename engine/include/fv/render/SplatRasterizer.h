@@ -43,18 +43,23 @@ class SplatRasterizer {
                   bool fillHoles);
   // A transform for the nodes that follow; returns its index.
   std::uint32_t addTransform(const SplatTransform& t);
-  // Queues a voxel node; `scale` is the instance's uniform scale.
-  void add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& record, float scale);
+  // Queues a voxel node; `scale` is the instance's uniform scale. Returns the node's
+  // visibility slot for visible().
+  std::uint32_t add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& record, float scale);
   bool pending() const { return mPendingCount != 0; }
   // Splats everything queued into the target and empties the queue.
   void resolve(RenderTarget& target, const GpuArena& arena);
+  // Whether any splat of the node in `slot` (this frame, resolved) came out in
+  // front of the other splats of its batch: the node's occlusion-query result.
+  // Leaf triangles in front do not count, so it errs towards visible.
+  bool visible(std::uint32_t slot);
 
  private:
   void clearQueue();
   // Matches `struct Node` in splat.comp (std430).
   struct Descriptor {
     std::uint32_t first, count, pos, normal;
-    std::uint32_t color, back, k2, transform;
+    std::uint32_t color, back, flags, transform;  // flags: K2 | visibility slot << 1
     float boxLo[4];
     float boxExt[4];
     float clip[4][4];  // clip0, clipX, clipY, clipZ
@@ -63,8 +68,12 @@ class SplatRasterizer {
   static_assert(sizeof(Descriptor) == 144);
 
   GlProgram mCompute, mResolve;
-  GLuint mDepth = 0, mAccum = 0, mVao = 0, mNodes = 0, mTransforms = 0, mGroups = 0;
-  std::uint64_t mNodesCapacity = 0, mTransformsCapacity = 0, mGroupsCapacity = 0;
+  GLuint mDepth = 0, mAccum = 0, mVao = 0, mNodes = 0, mTransforms = 0, mGroups = 0, mVisible = 0;
+  std::uint64_t mNodesCapacity = 0, mTransformsCapacity = 0, mGroupsCapacity = 0, mVisibleCapacity = 0;
+  // Visibility slots handed out this frame, and the flags read back of the first
+  // mFlagsRead of them (a resolve since invalidates them).
+  std::uint32_t mSlots = 0, mFlagsRead = 0;
+  std::vector<std::uint32_t> mFlags;
   int mWidth = 0, mHeight = 0;
   float mNear = 1e-3f;
   bool mFillHoles = true;
