@@ -8,6 +8,7 @@
 #include "OrbitController.h"
 
 #include <fv/core/Error.h>
+#include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/image/Image.h>
 #include <fv/scene/CameraPath.h>
@@ -126,6 +127,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
 }  // namespace
 
 int main(int argc, char** argv) {
+  fv::retainFreedMemory();
   CLI::App app{"farvoxels: view-dependent out-of-core rendering of Far Voxels forests"};
   std::vector<std::string> forests;
   std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;

@@ -18,6 +18,7 @@
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
+#include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/image/Image.h>
 #include <fv/image/ImageMetrics.h>
@@ -103,6 +104,7 @@ double settledMs(fv::FrameDriver& d, const fv::View& v, fv::RenderTarget& target
 }  // namespace
 
 int main(int argc, char** argv) {
+  fv::retainFreedMemory();
   CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
   std::string forest, small, flyin, jsonOut, splats = "compute";
   std::vector<double> distances{1.0, 2.0};

@@ -20,6 +20,7 @@
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
+#include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/image/Image.h>
 #include <fv/image/ImageMetrics.h>
@@ -103,6 +104,7 @@ std::string fmt(double v, int decimals) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fv::retainFreedMemory();
   CLI::App app{"fv-bench: speed against error of farvoxels and its peers on camera paths"};
   std::string model, forest, out, name, splats = "compute";
   std::vector<std::string> paths;

@@ -86,6 +86,45 @@ TEST(Render, ToleranceOneAgreesWithFullResolution) {
   EXPECT_LT(e.coverageError, 0.03);
 }
 
+// Compute splats are resolved in batches, so occlusion queries must wait for them and
+// the splat pass must report which nodes came out in front: on the isosurface (many
+// layers), a steady view culls nodes behind splats, and the picture stays the same.
+TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 128);
+  fv::RenderTarget target(512, 384);
+  fv::Image images[2];
+  fv::FrameStats stats[2];
+  for (int k = 0; k < 2; ++k) {
+    fv::DriverOptions o = options(1.0);
+    o.occlusionCulling = k == 0;
+    fv::FrameDriver driver(o);
+    fv::addForest(driver.scene(), driver.library(), forest.string());
+    fv::propagateTransforms(driver.scene());
+    glm::dvec3 lo, hi;
+    fv::sceneBounds(driver.scene(), &lo, &hi);
+    const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384, 50, 1.5);
+    settle(driver, v, target);
+    for (int f = 0; f < 3; ++f) stats[k] = driver.frame(v, target);  // hidden last frame: asked first
+    images[k] = target.readColor();
+  }
+  const auto& on = stats[0].refine;
+  const auto& off = stats[1].refine;
+  const auto voxels = [](const fv::RefineStats& s) { return s.prims[0] + s.prims[1] + s.prims[2]; };
+  std::printf("occlusion culling: %llu of %llu voxels drawn, %llu nodes culled\n", (unsigned long long)voxels(on),
+              (unsigned long long)voxels(off), (unsigned long long)on.culledOcclusion);
+  EXPECT_GT(voxels(off), 1000u) << "the cut must use voxels";
+  EXPECT_GT(on.culledOcclusion, 0u);
+  EXPECT_LT(voxels(on), voxels(off));
+  const fv::ImageError e = fv::compareImages(images[0], images[1]);
+  std::printf("with and without: PSNR %.2f dB, coverage error %.4f\n", e.psnr, e.coverageError);
+  // Culling only drops what is hidden; the batches of splats resolve in a different
+  // order, which moves a few averaged edge pixels by a level or two.
+  EXPECT_GT(e.psnr, 40.0);
+  EXPECT_LT(e.coverageError, 0.002);
+}
+
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
