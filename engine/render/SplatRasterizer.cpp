@@ -5,6 +5,7 @@
 #include <fv/render/RenderTarget.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace fv {
 
@@ -77,6 +78,8 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
     glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
     glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
   }
+  mSplatScale = splatScale;
+  resetRect();
   mCompute.set("uSplatScale", splatScale);
   mCompute.set("uLight", light);
   mCompute.set("uClassColors", classColors ? 1 : 0);
@@ -121,6 +124,7 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
   box.depth[1] = -row.y * ext.y;
   box.depth[2] = -row.z * ext.z;
   box.depth[3] = -(row.x * lo.x + row.y * lo.y + row.z * lo.z + row.w);
+  growRect(box, t.eyeLocal.w);
   for (int c = 0; c < 3; ++c) {
     const VoxelStreams& s = node->innerView.cls[c];
     if (!s.count) continue;
@@ -138,6 +142,36 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
   }
   mKeepAlive.push_back(std::move(node));
   return slot;
+}
+
+void SplatRasterizer::growRect(const Descriptor& d, float pixelScale) {
+  // The node box's eight corners on screen, grown by the largest splat radius (at
+  // the nearest corner, as splat.comp sizes splats) and by the pixel hole filling reads.
+  float x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY, zmin = INFINITY;
+  for (int k = 0; k < 8; ++k) {
+    const float q[3] = {float(k & 1), float((k >> 1) & 1), float((k >> 2) & 1)};
+    float c[4];
+    for (int i = 0; i < 4; ++i) c[i] = d.clip[0][i] + q[0] * d.clip[1][i] + q[1] * d.clip[2][i] + q[2] * d.clip[3][i];
+    const float z = d.depth[3] + q[0] * d.depth[0] + q[1] * d.depth[1] + q[2] * d.depth[2];
+    if (c[3] <= 0.0f || z <= 0.0f) {  // a corner behind the eye: the box may cover anything
+      mRect = {0, 0, mWidth - 1, mHeight - 1};
+      return;
+    }
+    const float px = (c[0] / c[3] * 0.5f + 0.5f) * float(mWidth), py = (c[1] / c[3] * 0.5f + 0.5f) * float(mHeight);
+    x0 = std::min(x0, px);
+    x1 = std::max(x1, px);
+    y0 = std::min(y0, py);
+    y1 = std::max(y1, py);
+    zmin = std::min(zmin, z);
+  }
+  const float radius = 0.5f * std::clamp(d.boxLo[3] * pixelScale / zmin * mSplatScale, 1.0f, 64.0f);
+  const float margin = radius + 2.0f;
+  const auto clampX = [&](float v) { return static_cast<int>(std::clamp(v, 0.0f, float(mWidth - 1))); };
+  const auto clampY = [&](float v) { return static_cast<int>(std::clamp(v, 0.0f, float(mHeight - 1))); };
+  mRect[0] = std::min(mRect[0], clampX(std::floor(x0 - margin)));
+  mRect[1] = std::min(mRect[1], clampY(std::floor(y0 - margin)));
+  mRect[2] = std::max(mRect[2], clampX(std::ceil(x1 + margin)));
+  mRect[3] = std::max(mRect[3], clampY(std::ceil(y1 + margin)));
 }
 
 bool SplatRasterizer::visible(std::uint32_t slot) {
@@ -218,13 +252,21 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   mResolve.set("uNear", mNear);
   mResolve.set("uFillHoles", mFillHoles ? 1 : 0);
   glBindVertexArray(mVao);
+  // Only the batch's pixels: a frame resolves several batches when occlusion queries
+  // wait for them, and a whole-frame pass cost 15 ms each on llvmpipe at 1024x768.
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(mRect[0], mRect[1], mRect[2] - mRect[0] + 1, mRect[3] - mRect[1] + 1);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_SCISSOR_TEST);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 
-  // Ready for the next batch: later splats test against the depth just written.
+  // Ready for the next batch (later splats test against the depth just written):
+  // the rows the batch could have touched.
   const GLuint far = 0x7F800000u;
-  glClearNamedBufferData(mDepth, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
-  glClearNamedBufferData(mAccum, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+  const GLintptr row0 = GLintptr(mRect[1]) * mWidth, rows = GLintptr(mRect[3] - mRect[1] + 1) * mWidth;
+  glClearNamedBufferSubData(mDepth, GL_R32UI, row0 * 4, rows * 4, GL_RED_INTEGER, GL_UNSIGNED_INT, &far);
+  glClearNamedBufferSubData(mAccum, GL_R32UI, row0 * 8, rows * 8, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+  resetRect();
   clearQueue();
   mKeepAlive.clear();
   mPendingCount = 0;

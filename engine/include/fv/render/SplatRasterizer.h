@@ -14,6 +14,7 @@
 
 #include <epoxy/gl.h>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -66,6 +67,12 @@ class SplatRasterizer {
     float depth[4];
   };
   static_assert(sizeof(Descriptor) == 144);
+  // The pixels the queued splats may touch: x0, y0, x1, y1 (inclusive), empty when
+  // x1 < x0.
+  void growRect(const Descriptor& d, float pixelScale);
+  void resetRect() { mRect = {1 << 30, 1 << 30, -1, -1}; }
+  std::array<int, 4> mRect{};
+  float mSplatScale = 1.0f;
 
   GlProgram mCompute, mResolve;
   GLuint mDepth = 0, mAccum = 0, mVao = 0, mNodes = 0, mTransforms = 0, mGroups = 0, mVisible = 0;
