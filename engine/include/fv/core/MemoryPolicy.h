@@ -10,6 +10,7 @@ namespace fv {
 // faulted in and zeroed again: bench figures (llvmpipe, 2 cores, 1024x768, 10M
 // triangles, 1 px, warm orbit) 1457 -> 902 ms per frame on the isosurface, 332 ->
 // 283 ms on the scan, the assembly unchanged, for 20-80 MB more resident memory.
+// MALLOC_MMAP_THRESHOLD_ and MALLOC_TRIM_THRESHOLD_ in the environment override it.
 // Call first thing in main(), before any thread starts.
 void retainFreedMemory();
 
