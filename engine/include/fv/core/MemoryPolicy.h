@@ -9,7 +9,8 @@ namespace fv {
 // and llvmpipe's per-frame bins came back as fresh pages every frame, each page
 // faulted in and zeroed again: bench figures (llvmpipe, 2 cores, 1024x768, 10M
 // triangles, 1 px, warm orbit) 1457 -> 902 ms per frame on the isosurface, 332 ->
-// 283 ms on the scan, the assembly unchanged, for 20-80 MB more resident memory.
+// 283 ms on the scan, the assembly unchanged; bench_render measured 95-150 MB more
+// resident memory beyond the caches.
 // MALLOC_MMAP_THRESHOLD_ and MALLOC_TRIM_THRESHOLD_ in the environment override it.
 // Call first thing in main(), before any thread starts.
 void retainFreedMemory();
