@@ -171,8 +171,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       // Only box queries that waited for held-back drawing are left: flush it, then
       // ask them all against the fuller depth buffer.
       backend.flush();
-      std::swap(mDeferred, mDeferredBatch);
-      mDeferred.clear();
+      std::swap(mDeferred, mDeferredBatch);  // mDeferredBatch was left empty
       for (const Query& d : mDeferredBatch) queryBox(d.node, d.wait, d.px, false);
       mDeferredBatch.clear();
       continue;

@@ -13,25 +13,19 @@ namespace {
 constexpr GLuint kGroup = 64;
 constexpr std::uint32_t kMaxGroups = 65535;  // GL's guaranteed minimum per dispatch axis
 
-void ensureCapacity(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes) {
-  if (*buffer && *capacity >= bytes) return;
-  if (*buffer) glDeleteBuffers(1, buffer);
-  *capacity = std::max<std::uint64_t>(bytes, 4096) * 2;
-  glCreateBuffers(1, buffer);
-  glNamedBufferStorage(*buffer, static_cast<GLsizeiptr>(*capacity), nullptr, GL_DYNAMIC_STORAGE_BIT);
-}
-// Like ensureCapacity, but the buffer keeps its contents and grows zero-filled.
-void growKeeping(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes) {
+// A storage buffer of at least `bytes`, regrown (to twice that) when smaller. With
+// `keep` its contents survive the growth and the new part is zero.
+void ensureCapacity(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes, bool keep = false) {
   if (*buffer && *capacity >= bytes) return;
   const std::uint64_t grown = std::max<std::uint64_t>(bytes, 4096) * 2;
   GLuint b = 0;
   glCreateBuffers(1, &b);
   glNamedBufferStorage(b, static_cast<GLsizeiptr>(grown), nullptr, GL_DYNAMIC_STORAGE_BIT);
-  glClearNamedBufferData(b, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
-  if (*buffer) {
-    glCopyNamedBufferSubData(*buffer, b, 0, 0, static_cast<GLsizeiptr>(*capacity));
-    glDeleteBuffers(1, buffer);
+  if (keep) {
+    glClearNamedBufferData(b, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+    if (*buffer) glCopyNamedBufferSubData(*buffer, b, 0, 0, static_cast<GLsizeiptr>(*capacity));
   }
+  if (*buffer) glDeleteBuffers(1, buffer);
   *buffer = b;
   *capacity = grown;
 }
@@ -215,7 +209,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   glNamedBufferSubData(mNodes, 0, static_cast<GLsizeiptr>(all.size() * sizeof(Descriptor)), all.data());
   ensureCapacity(&mGroups, &mGroupsCapacity, groups.size() * 4);
   glNamedBufferSubData(mGroups, 0, static_cast<GLsizeiptr>(groups.size() * 4), groups.data());
-  growKeeping(&mVisible, &mVisibleCapacity, std::uint64_t(mSlots) * 4);
+  ensureCapacity(&mVisible, &mVisibleCapacity, std::uint64_t(mSlots) * 4, true);
   ensureCapacity(&mTransforms, &mTransformsCapacity, mTransformData.size() * sizeof(SplatTransform));
   glNamedBufferSubData(mTransforms, 0, static_cast<GLsizeiptr>(mTransformData.size() * sizeof(SplatTransform)),
                        mTransformData.data());

@@ -24,6 +24,10 @@ struct RecordingBackend : fv::RefineBackend {
   std::map<std::uint32_t, std::uint32_t> queryNode;
   std::uint32_t nextQuery = 1;
 
+  void makeAllResident(const fv::Forest& f) {
+    for (std::uint32_t n = 0; n < f.trees()[0].nodes.size(); ++n) residentNodes.insert(n);
+  }
+
   bool resident(const fv::RenderInstance&, std::uint32_t, std::uint32_t n) override { return residentNodes.count(n) != 0; }
   void request(const fv::RenderInstance&, std::uint32_t, std::uint32_t n, float p) override { requests.push_back({n, p}); }
   std::uint32_t draw(const fv::RenderInstance&, const fv::DrawItem& item) override {
@@ -97,7 +101,7 @@ TEST(Refiner, StopsAtTheToleranceAndOnlyWhereChildrenAreResident) {
   auto forest = smallForest();
   const auto& nodes = forest->trees()[0].nodes;
   RecordingBackend b;
-  for (std::uint32_t n = 0; n < nodes.size(); ++n) b.residentNodes.insert(n);
+  b.makeAllResident(*forest);
   std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
   const auto cam = fv::FrameCamera::from(overview(*forest, 3.0));
   fv::Refiner r;
@@ -144,7 +148,7 @@ TEST(Refiner, FrustumAndOcclusionCulling) {
   auto forest = smallForest();
   const auto& nodes = forest->trees()[0].nodes;
   RecordingBackend b;
-  for (std::uint32_t n = 0; n < nodes.size(); ++n) b.residentNodes.insert(n);
+  b.makeAllResident(*forest);
   std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
   // Looking away: everything culled by the frustum.
   fv::View away = overview(*forest, 2.0);
@@ -174,7 +178,7 @@ TEST(Refiner, FrustumAndOcclusionCulling) {
 TEST(Refiner, InstancesAreIndependentAndTransformed) {
   auto forest = smallForest();
   RecordingBackend b;
-  for (std::uint32_t n = 0; n < forest->trees()[0].nodes.size(); ++n) b.residentNodes.insert(n);
+  b.makeAllResident(*forest);
   const glm::dvec3 lo = forest->manifest().boundsMin, hi = forest->manifest().boundsMax;
   const double w = hi.x - lo.x;
   glm::dmat4 shifted(1.0);
@@ -196,9 +200,8 @@ TEST(Refiner, InstancesAreIndependentAndTransformed) {
 
 TEST(Refiner, HeldBackDrawingIsFlushedBeforeQueriesAndHiddenNodesAreAskedFirst) {
   auto forest = smallForest();
-  const auto& nodes = forest->trees()[0].nodes;
   HoldingBackend b;
-  for (std::uint32_t n = 0; n < nodes.size(); ++n) b.residentNodes.insert(n);
+  b.makeAllResident(*forest);
   std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
   const auto cam = fv::FrameCamera::from(overview(*forest, 3.0));
   fv::Refiner r;
