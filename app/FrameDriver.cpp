@@ -12,7 +12,7 @@ namespace fv {
 std::string statsCsvHeader() {
   return "frame,ms,nodes_visited,nodes_drawn,culled_frustum,culled_occlusion,prims_k1a,prims_k1b,prims_k2,prims_tri,"
          "avg_proj_px,max_proj_px,ram_bytes,gpu_bytes,ram_hit_rate,gpu_hit_rate,bytes_fetched,pending_fetches,rss_bytes,"
-         "uploads,uploaded_bytes,splat_flushes,box_queries,draw_queries,fetch_requests,fetch_issued,fetch_dropped,bad_nodes,gpu_allocated_bytes";
+         "uploads,uploaded_bytes,splat_flushes,box_queries,draw_queries,fetch_requests,fetch_issued,fetch_dropped,bad_nodes,gpu_allocated_bytes,tolerance_px";
 }
 
 std::string statsCsvRow(const FrameStats& s) {
@@ -20,7 +20,7 @@ std::string statsCsvRow(const FrameStats& s) {
   const RefineStats& r = s.refine;
   std::snprintf(b, sizeof b,
                 "%llu,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.4f,%llu,%llu,%.4f,%.4f,%llu,%llu,%llu,%llu,%llu,"
-                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu",
+                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f",
                 (unsigned long long)s.frame, s.ms, (unsigned long long)r.visited, (unsigned long long)r.drawn,
                 (unsigned long long)r.culledFrustum, (unsigned long long)r.culledOcclusion, (unsigned long long)r.prims[0],
                 (unsigned long long)r.prims[1], (unsigned long long)r.prims[2], (unsigned long long)r.prims[3],
@@ -30,7 +30,7 @@ std::string statsCsvRow(const FrameStats& s) {
                 (unsigned long long)s.render.uploadedBytes, (unsigned long long)s.render.splatFlushes,
                 (unsigned long long)r.boxQueries, (unsigned long long)r.drawQueries, (unsigned long long)r.fetchRequests,
                 (unsigned long long)s.store.issued.issued, (unsigned long long)s.store.issued.dropped,
-                (unsigned long long)s.badNodes, (unsigned long long)s.gpuAllocatedBytes);
+                (unsigned long long)s.badNodes, (unsigned long long)s.gpuAllocatedBytes, s.tolerancePx);
   return b;
 }
 
@@ -43,6 +43,14 @@ FrameDriver::FrameDriver(const DriverOptions& options, NodeStore::Log log) : mOp
 }
 
 FrameDriver::~FrameDriver() = default;
+
+GovernorOptions FrameDriver::governorOptions() const {
+  GovernorOptions g;
+  g.budgetMs = mOptions.frameBudgetMs;
+  g.floorPx = mOptions.tolerancePx;
+  g.ceilingPx = mOptions.maxTolerancePx;
+  return g;
+}
 
 FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   const double t0 = wallSeconds();
@@ -62,12 +70,14 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // Reversed-Z float depth is precise at any distance; the near plane only has to
   // stay ahead of the eye.
   mRenderer->beginFrame(target, camera, mInstances, std::max(radius * 1e-6, 1e-9));
-  if (mOptions.frozen && !mFrozen.empty()) {
+  const bool refined = !(mOptions.frozen && !mFrozen.empty());
+  s.tolerancePx = mGovernor.tolerance(governorOptions());
+  if (!refined) {
     mRenderer->drawItems(mFrozen);
     s.refine.drawn = mFrozen.size();
   } else {
     RefineOptions ro;
-    ro.tolerancePx = mOptions.tolerancePx;
+    ro.tolerancePx = s.tolerancePx;
     ro.occlusionCulling = mOptions.occlusionCulling;
     s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
     mFrozen = mRefiner.lastDrawn();
@@ -91,6 +101,8 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   s.rssBytes = currentRssBytes();
   s.ms = (wallSeconds() - t0) * 1000.0;
   mLastFrameSeconds = s.ms / 1000.0;
+  // A frozen cut is not refined, so its time says nothing about the tolerance.
+  if (refined) mGovernor.update(governorOptions(), s.ms);
   return s;
 }
 

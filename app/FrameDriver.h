@@ -6,6 +6,7 @@
 
 #include <fv/cache/NodeStore.h>
 #include <fv/refine/Refiner.h>
+#include <fv/refine/ToleranceGovernor.h>
 #include <fv/render/ForestRenderer.h>
 #include <fv/render/RenderTarget.h>
 #include <fv/scene/Scene.h>
@@ -19,6 +20,10 @@ namespace fv {
 
 struct DriverOptions {
   double tolerancePx = 1.0;          // 0: every leaf (full resolution)
+  // Hold frames to about this time by coarsening the tolerance up to maxTolerancePx
+  // (never finer than tolerancePx); 0: a fixed tolerance. See ToleranceGovernor.
+  double frameBudgetMs = 0.0;
+  double maxTolerancePx = 8.0;
   bool occlusionCulling = true;
   bool frozen = false;               // keep the last cut, draw it from the new camera
   std::uint64_t ramBudgetBytes = 1024ull << 20;
@@ -30,6 +35,7 @@ struct DriverOptions {
 struct FrameStats {
   std::uint64_t frame = 0;
   double ms = 0.0;
+  double tolerancePx = 0.0;  // the tolerance the frame was refined at (the governor's, when on)
   RefineStats refine;
   RendererFrameStats render;
   NodeStoreFrameStats store;
@@ -64,12 +70,15 @@ class FrameDriver {
   FrameStats settle(const View& view, RenderTarget& target, int maxFrames = 400);
 
  private:
+  GovernorOptions governorOptions() const;
+
   DriverOptions mOptions;
   Scene mScene;
   ForestLibrary mLibrary;
   std::unique_ptr<NodeStore> mStore;
   std::unique_ptr<ForestRenderer> mRenderer;
   Refiner mRefiner;
+  ToleranceGovernor mGovernor;
   std::vector<DrawItem> mFrozen;
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;

@@ -26,7 +26,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   std::string csv = statsCsvHeader() + "\n";
   std::vector<double> ms;
   HeadlessSummary s;
-  double prims = 0, seconds = 0, projSum = 0;
+  double prims = 0, seconds = 0, projSum = 0, tolSum = 0;
   for (std::uint64_t i = 0; i < frames; ++i) {
     const double t = path.keys.front().t + double(i) / o.fps;
     FrameStats f = driver.frame(path.at(t, o.width, o.height), target);
@@ -36,6 +36,8 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     prims += double(f.primitives());
     seconds += f.ms / 1000.0;
     projSum += f.refine.averageVoxelPx();
+    tolSum += f.tolerancePx;
+    s.maxTolerancePx = std::max(s.maxTolerancePx, f.tolerancePx);
     s.maxProjPx = std::max(s.maxProjPx, f.refine.maxVoxelPx);
     s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
     s.maxGpuBytes = std::max(s.maxGpuBytes, f.gpuBytes);
@@ -64,6 +66,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     s.meanMs = seconds * 1000.0 / double(ms.size());
     s.meanPrimitives = prims / double(ms.size());
     s.meanAvgProjPx = projSum / double(ms.size());
+    s.meanTolerancePx = tolSum / double(ms.size());
   }
   s.primitivesPerSecond = seconds > 0 ? prims / seconds : 0.0;
   s.peakRssBytes = peakRssBytes();
@@ -71,6 +74,8 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   j["width"] = o.width;
   j["height"] = o.height;
   j["tolerance_px"] = driver.options().tolerancePx;
+  j["frame_budget_ms"] = driver.options().frameBudgetMs;
+  j["max_tolerance_px"] = driver.options().maxTolerancePx;
   j["splats"] = driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points";
   writeFileAtomically(o.out / "summary.json", j.dump(2) + "\n");
   return s;
@@ -87,6 +92,8 @@ nlohmann::json summaryJson(const HeadlessSummary& s) {
           {"mean_primitives", s.meanPrimitives},
           {"mean_avg_proj_px", s.meanAvgProjPx},
           {"max_proj_px", s.maxProjPx},
+          {"mean_tolerance_px", s.meanTolerancePx},
+          {"max_governed_tolerance_px", s.maxTolerancePx},
           {"peak_rss_bytes", s.peakRssBytes},
           {"max_ram_cache_bytes", s.maxRamBytes},
           {"max_gpu_cache_bytes", s.maxGpuBytes},

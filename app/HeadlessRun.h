@@ -32,6 +32,7 @@ struct HeadlessSummary {
   double primitivesPerSecond = 0;   // all primitives drawn / all frame time
   double meanPrimitives = 0;
   double meanAvgProjPx = 0, maxProjPx = 0;
+  double meanTolerancePx = 0, maxTolerancePx = 0;  // as refined (they move under a frame budget)
   std::uint64_t peakRssBytes = 0, maxRamBytes = 0, maxGpuBytes = 0;
   // The largest resident set beyond the caches in any frame: RSS - RAM cache - the
   // GPU cache's allocated pages (on llvmpipe GPU buffers are this process's memory).

@@ -48,6 +48,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
   });
   fv::RenderTarget target(16, 16);
   int shots = 0;
+  double budgetOff = driver.options().frameBudgetMs > 0 ? driver.options().frameBudgetMs : 1000.0 / 30.0;
   double fpsTime = fv::wallSeconds();
   int fpsFrames = 0;
   while (!window.shouldClose()) {
@@ -81,6 +82,15 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     fv::DriverOptions& o = driver.options();
     if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25);
     if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) o.tolerancePx = std::clamp(o.tolerancePx * 1.25, 0.125, 64.0);
+    // G: hold the frame rate (the --frame-budget, or 30 Hz) by coarsening the tolerance.
+    if (pressed(GLFW_KEY_G)) {
+      if (o.frameBudgetMs > 0) {
+        budgetOff = o.frameBudgetMs;
+        o.frameBudgetMs = 0;
+      } else {
+        o.frameBudgetMs = budgetOff;
+      }
+    }
     if (pressed(GLFW_KEY_C)) o.renderer.classColors = !o.renderer.classColors;
     if (pressed(GLFW_KEY_B)) o.renderer.showBoxes = !o.renderer.showBoxes;
     if (pressed(GLFW_KEY_F)) o.frozen = !o.frozen;
@@ -108,12 +118,14 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     }
     ++fpsFrames;
     if (fv::wallSeconds() - fpsTime > 0.5) {
-      char title[384];
+      char budgetText[64] = "";
+      if (o.frameBudgetMs > 0) std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms, floor %.2f)", o.frameBudgetMs, o.tolerancePx);
+      char title[448];
       std::snprintf(title, sizeof title,
-                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px, RAM %.0f/%.0f MB, GPU "
+                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s, RAM %.0f/%.0f MB, GPU "
                     "%.0f/%.0f MB%s%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
-                    o.tolerancePx, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
+                    s.tolerancePx, budgetText, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
                     o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
                     o.renderer.classColors ? ", classes" : "", o.renderer.fillHoles ? "" : ", holes unfilled",
                     o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
@@ -134,7 +146,7 @@ int main(int argc, char** argv) {
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
        settle = false, row = false, noHoleFill = false;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0;
-  double tolerance = 1.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale;
+  double tolerance = 1.0, frameBudget = 0.0, maxTolerance = 8.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale;
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
   app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
   app.add_flag("--row", row, "stand the forests given on the command line side by side along x instead of all at the origin");
@@ -149,6 +161,10 @@ int main(int argc, char** argv) {
   app.add_option("--width", width)->check(CLI::Range(16, 16384));
   app.add_option("--height", height)->check(CLI::Range(16, 16384));
   app.add_option("--tolerance", tolerance, "pixel tolerance (projected voxel size); 0 = full resolution")->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--frame-budget", frameBudget,
+                 "hold frames to about this many ms by coarsening the tolerance (never below --tolerance); 0: off")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance --frame-budget may use, px")->check(CLI::Range(0.01, 1000.0));
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--upload", uploadMb, "GPU upload budget per frame, MB")->check(CLI::Range(0.1, 1e6));
@@ -171,6 +187,8 @@ int main(int argc, char** argv) {
     if (headless && (pathArg.empty() || out.empty())) throw fv::Error("--headless needs --camera-path and --out");
     fv::DriverOptions o;
     o.tolerancePx = tolerance;
+    o.frameBudgetMs = frameBudget;
+    o.maxTolerancePx = maxTolerance;
     o.occlusionCulling = !noOcclusion;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.targetFps = fps;
@@ -224,9 +242,10 @@ int main(int argc, char** argv) {
       ho.quiet = quiet;
       const fv::HeadlessSummary s = fv::runCameraPath(driver, target, path, ho);
       if (!quiet)
-        std::printf("farvoxels: %llu frames, median %.1f ms, p99 %.1f ms, %.1fM primitives/s, avg voxel %.2f px (%s)\n",
+        std::printf("farvoxels: %llu frames, median %.1f ms, p99 %.1f ms, %.1fM primitives/s, avg voxel %.2f px, "
+                    "tolerance %.2f px on average, %.2f at most (%s)\n",
                     static_cast<unsigned long long>(s.frames), s.medianMs, s.p99Ms, s.primitivesPerSecond / 1e6,
-                    s.meanAvgProjPx, window.glDescription().c_str());
+                    s.meanAvgProjPx, s.meanTolerancePx, s.maxTolerancePx, window.glDescription().c_str());
       return 0;
     }
     runInteractive(window, driver, std::filesystem::current_path().string());

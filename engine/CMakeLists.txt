@@ -32,7 +32,7 @@ fv_library(fv_scene
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # View-dependent refinement (no GL: everything GL sits behind RefineBackend).
-fv_library(fv_refine SOURCES refine/Refiner.cpp PUBLIC_DEPS fv_scene)
+fv_library(fv_refine SOURCES refine/Refiner.cpp refine/ToleranceGovernor.cpp PUBLIC_DEPS fv_scene)
 
 # GL 4.5 rendering; shaders are embedded from assets/shaders at build time.
 file(GLOB FV_SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/assets/shaders/*)

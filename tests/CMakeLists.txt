@@ -44,7 +44,7 @@ fv_test(stage_tests
 fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
 fv_test(runtime_tests
   SOURCES engine/cache/LruCacheTest.cpp engine/io/FetchQueueTest.cpp engine/scene/SceneTest.cpp
-          engine/refine/RefinerTest.cpp
+          engine/refine/RefinerTest.cpp engine/refine/ToleranceGovernorTest.cpp
   DEPS fv_refine fv_cache fv_build)
 add_dependencies(runtime_tests fv-gen)
 fv_test(build_tests

@@ -1,7 +1,9 @@
 // bench_render: the renderer's figures (paper §6, Table 2) in one run, so that every
 // ratio compares numbers taken on the same machine minutes apart:
 //   1. cold-cache fly-in (page cache dropped, empty RAM/GPU caches): p99 / median
-//      frame time, and the resident set beyond the cache budgets;
+//      frame time, and the resident set beyond the cache budgets; with
+//      --frame-budget, the same fly-in again holding that frame time (the tolerance
+//      it took is the price);
 //   2. overview orbit of FOREST at each orbit distance: primitives/s, frame time,
 //      average and largest projected voxel size;
 //   3. the same orbit on SMALL (the same class with 10x fewer triangles): the output
@@ -107,6 +109,7 @@ int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
   std::string forest, small, flyin, jsonOut, splats = "compute";
+  double frameBudget = 0.0, maxTolerance = 8.0;
   std::vector<double> distances{1.0, 2.0};
   Setup s;
   double tolerance = 1.0, ramMb = 256, gpuMb = 512, fullresGpuMb = 4096;
@@ -114,6 +117,8 @@ int main(int argc, char** argv) {
   app.add_option("--forest", forest, "the large forest (e.g. 10M triangles)")->required();
   app.add_option("--small", small, "the same class at a tenth of the triangles (output sensitivity)");
   app.add_option("--flyin", flyin, "fly-in camera path for the cold-cache run (JSON; bounds space allowed)");
+  app.add_option("--frame-budget", frameBudget, "also fly in holding this frame time, ms (ToleranceGovernor)");
+  app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance the frame budget may use, px");
   app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',');
   app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
   app.add_option("--width", s.width);
@@ -148,23 +153,36 @@ int main(int argc, char** argv) {
     // 1. Cold fly-in first: the process is still small, so its RSS is the cleanest.
     j["rss_with_gl_context_bytes"] = fv::currentRssBytes();
     if (!flyin.empty()) {
-      dropPageCache(forest);
-      auto d = openDriver(s, forest, tolerance);
-      j["rss_with_forest_open_bytes"] = fv::currentRssBytes();
-      std::printf("RSS: %.1f MB with the GL context, %.1f MB with the forest's index loaded\n",
-                  j["rss_with_gl_context_bytes"].get<double>() / 1048576.0, fv::currentRssBytes() / 1048576.0);
-      glm::dvec3 lo, hi;
-      fv::sceneBounds(d->scene(), &lo, &hi);
-      const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
-      Setup cold = s;
-      cold.fps = 30.0;  // the fly-in at the real rate: every frame counts
-      const fv::HeadlessSummary r = runPath(cold, *d, path, "flyin-cold", false);
-      j["flyin_cold"] = fv::summaryJson(r);
-      std::printf("cold fly-in: %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px\n",
-                  (unsigned long long)r.frames, r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
-                  r.meanAvgProjPx, r.maxProjPx);
-      std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond the RAM cache and the GPU cache's pages at most %.1f MB\n",
-                  r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
+      // At the fixed tolerance, then (with --frame-budget) holding the budget.
+      for (const double budget : {0.0, frameBudget}) {
+        dropPageCache(forest);
+        Setup cold = s;
+        cold.fps = 30.0;  // the fly-in at the real rate: every frame counts
+        cold.options.frameBudgetMs = budget;
+        cold.options.maxTolerancePx = maxTolerance;
+        auto d = openDriver(cold, forest, tolerance);
+        if (budget == 0.0) {
+          j["rss_with_forest_open_bytes"] = fv::currentRssBytes();
+          std::printf("RSS: %.1f MB with the GL context, %.1f MB with the forest's index loaded\n",
+                      j["rss_with_gl_context_bytes"].get<double>() / 1048576.0, fv::currentRssBytes() / 1048576.0);
+        }
+        glm::dvec3 lo, hi;
+        fv::sceneBounds(d->scene(), &lo, &hi);
+        const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
+        const std::string name = budget > 0 ? "flyin-cold-budget" : "flyin-cold";
+        const fv::HeadlessSummary r = runPath(cold, *d, path, name, false);
+        j[budget > 0 ? "flyin_cold_budget" : "flyin_cold"] = fv::summaryJson(r);
+        char held[96] = "";
+        if (budget > 0)
+          std::snprintf(held, sizeof held, " holding %.0f ms: tolerance %.2f px on average, %.2f at most;", budget,
+                        r.meanTolerancePx, r.maxTolerancePx);
+        std::printf("cold fly-in%s %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px\n",
+                    budget > 0 ? held : ":", (unsigned long long)r.frames, r.medianMs, r.p99Ms,
+                    r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0, r.meanAvgProjPx, r.maxProjPx);
+        std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond the RAM cache and the GPU cache's pages at most %.1f MB\n",
+                    r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
+        if (budget == 0.0 && frameBudget == 0.0) break;
+      }
     }
 
     // 2-3. Warm overview orbits.

@@ -125,6 +125,41 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 128);
+  fv::RenderTarget target(512, 384);
+  fv::FrameDriver driver(options(1.0));
+  fv::addForest(driver.scene(), driver.library(), forest.string());
+  fv::propagateTransforms(driver.scene());
+  glm::dvec3 lo, hi;
+  fv::sceneBounds(driver.scene(), &lo, &hi);
+  const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384);
+  const fv::FrameStats fixed = settle(driver, v, target);
+  EXPECT_EQ(fixed.tolerancePx, 1.0);
+  // A budget no frame can meet: coarser every frame, at most twice, up to the ceiling.
+  driver.options().frameBudgetMs = 1e-3;
+  driver.options().maxTolerancePx = 4.0;
+  std::vector<double> tol;
+  fv::FrameStats s;
+  for (int f = 0; f < 5; ++f) {
+    s = driver.frame(v, target);
+    tol.push_back(s.tolerancePx);
+  }
+  EXPECT_EQ(tol, (std::vector<double>{1.0, 2.0, 4.0, 4.0, 4.0}));
+  EXPECT_LT(s.primitives(), fixed.primitives() / 2);
+  EXPECT_GT(s.refine.drawn, 0u);
+  EXPECT_LE(s.refine.averageVoxelPx(), 4.0);
+  // A budget every frame meets: back to the user's tolerance, a step at a time.
+  driver.options().frameBudgetMs = 1e6;
+  for (int f = 0; f < 12; ++f) s = driver.frame(v, target);
+  EXPECT_EQ(s.tolerancePx, 1.0);
+  // The +/- keys move the floor; the governor never goes under it.
+  driver.options().tolerancePx = 1.5;
+  EXPECT_EQ(driver.frame(v, target).tolerancePx, 1.5);
+}
+
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
@@ -228,6 +263,15 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
                                         "--width", "64", "--height", "48", "--out", (d / "run2").string(), "-q", "--splats", "points"});
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_TRUE(fs::exists(d / "run2" / "stats.csv"));
+  // A frame budget no frame meets: the summary says the tolerance went to its ceiling.
+  const auto r3 = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height", "120",
+                                        "--out", (d / "run3").string(), "--max-frames", "5", "-q", "--frame-budget", "0.001",
+                                        "--max-tolerance", "3"});
+  ASSERT_EQ(r3.status, 0) << r3.err;
+  const auto s3 = nlohmann::json::parse(fv::test::readFile(d / "run3" / "summary.json"));
+  EXPECT_EQ(s3["max_governed_tolerance_px"].get<double>(), 3.0);
+  EXPECT_EQ(s3["frame_budget_ms"].get<double>(), 0.001);
+  EXPECT_NE(fv::test::readFile(d / "run3" / "stats.csv").find(",tolerance_px\n"), std::string::npos);
 }
 
 TEST(Render, BadInputFailsWithOneLine) {

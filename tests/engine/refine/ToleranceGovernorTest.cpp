@@ -1,0 +1,98 @@
+#include <fv/refine/ToleranceGovernor.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace {
+
+fv::GovernorOptions budget(double ms, double floorPx = 1.0, double ceilingPx = 8.0) {
+  fv::GovernorOptions o;
+  o.budgetMs = ms;
+  o.floorPx = floorPx;
+  o.ceilingPx = ceilingPx;
+  return o;
+}
+
+// A renderer whose frame time is a fixed part plus primitives in proportion to
+// 1 / tolerance^2, as a voxel cut's are.
+double frameMs(double tolerance, double fixedMs, double msAtOnePx) { return fixedMs + msAtOnePx / (tolerance * tolerance); }
+
+}  // namespace
+
+TEST(ToleranceGovernor, OffKeepsTheFloor) {
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions off = budget(0.0, 1.5);
+  for (int i = 0; i < 5; ++i) g.update(off, 1000.0);
+  EXPECT_EQ(g.tolerance(off), 1.5);
+  // Full resolution (floor 0) is never governed.
+  const fv::GovernorOptions full = budget(10.0, 0.0);
+  g.update(full, 1000.0);
+  EXPECT_EQ(g.tolerance(full), 0.0);
+}
+
+TEST(ToleranceGovernor, StaysWithinFloorAndCeiling) {
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(10.0, 1.0, 4.0);
+  for (int i = 0; i < 20; ++i) g.update(o, 1e6);
+  EXPECT_EQ(g.tolerance(o), 4.0);
+  for (int i = 0; i < 40; ++i) g.update(o, 0.0);
+  EXPECT_EQ(g.tolerance(o), 1.0);
+  // A NaN time restarts from the floor instead of poisoning the state.
+  g.update(o, 1e6);
+  g.update(o, std::nan(""));
+  EXPECT_EQ(g.tolerance(o), 1.0);
+  // Raising the floor above the governed value takes effect at once.
+  EXPECT_EQ(g.tolerance(budget(10.0, 3.0, 4.0)), 3.0);
+}
+
+TEST(ToleranceGovernor, CoarsensAtOnceAndRefinesWithoutOvershooting) {
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(50.0, 1.0, 16.0);
+  // 400 ms at 1 px: over budget 8x. The first step is capped at kCoarsenStep.
+  g.update(o, frameMs(1.0, 0.0, 400.0));
+  EXPECT_DOUBLE_EQ(g.tolerance(o), fv::ToleranceGovernor::kCoarsenStep);
+  std::vector<double> ms;
+  for (int i = 0; i < 30; ++i) {
+    const double t = frameMs(g.tolerance(o), 0.0, 400.0);
+    ms.push_back(t);
+    g.update(o, t);
+  }
+  // Converged within a few frames onto the budget, and from then on no frame over it.
+  for (std::size_t i = 3; i < ms.size(); ++i) EXPECT_LE(ms[i], 50.0 * 1.0001) << i;
+  EXPECT_GT(ms.back(), 50.0 * fv::ToleranceGovernor::kRefineBelow * 0.999);
+  // The cut gets cheap (the camera backs off): refined step by step, each frame
+  // still within budget, down to the floor.
+  double prev = g.tolerance(o);
+  for (int i = 0; i < 40; ++i) {
+    const double t = frameMs(g.tolerance(o), 2.0, 20.0);
+    EXPECT_LE(t, 50.0);
+    g.update(o, t);
+    EXPECT_LE(g.tolerance(o), prev);
+    EXPECT_GE(g.tolerance(o), prev * fv::ToleranceGovernor::kRefineStep * 0.999);
+    prev = g.tolerance(o);
+  }
+  EXPECT_EQ(g.tolerance(o), 1.0);
+}
+
+TEST(ToleranceGovernor, HoldsInsideTheDeadBand) {
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(100.0);
+  g.update(o, 400.0);
+  const double t = g.tolerance(o);
+  EXPECT_DOUBLE_EQ(t, 2.0);
+  for (double ms : {61.0, 99.0, 75.0, 100.0}) {
+    g.update(o, ms);
+    EXPECT_EQ(g.tolerance(o), t) << ms;
+  }
+}
+
+TEST(ToleranceGovernor, AFixedCostOverBudgetEndsAtTheCeiling) {
+  // The frame costs more than the budget whatever the cut (say, a huge screen):
+  // the governor goes to its ceiling and stays, it does not run away.
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(10.0, 1.0, 6.0);
+  for (int i = 0; i < 20; ++i) g.update(o, frameMs(g.tolerance(o), 30.0, 100.0));
+  EXPECT_EQ(g.tolerance(o), 6.0);
+}
