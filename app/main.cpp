@@ -146,7 +146,8 @@ int main(int argc, char** argv) {
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
        settle = false, row = false, noHoleFill = false;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0;
-  double tolerance = 1.0, frameBudget = 0.0, maxTolerance = 8.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale;
+  double tolerance = 1.0, frameBudget = 0.0, maxTolerance = 8.0, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale,
+         computeMax = fv::RendererOptions{}.computeSplatMaxPx;
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
   app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
   app.add_flag("--row", row, "stand the forests given on the command line side by side along x instead of all at the origin");
@@ -169,6 +170,8 @@ int main(int argc, char** argv) {
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--upload", uploadMb, "GPU upload budget per frame, MB")->check(CLI::Range(0.1, 1e6));
   app.add_option("--splats", splats, "voxel splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_option("--compute-splat-max", computeMax, "compute splats for voxels up to this projected size, GL_POINTS above, px")
+      ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
   app.add_flag("--no-hole-fill", noHoleFill, "compute splats: leave one-pixel holes between splats unfilled");
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
@@ -196,6 +199,7 @@ int main(int argc, char** argv) {
     o.renderer.uploadBytesPerFrame = static_cast<std::uint64_t>(uploadMb * 1048576.0);
     o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
     o.renderer.splatScale = static_cast<float>(splatScale);
+    o.renderer.computeSplatMaxPx = static_cast<float>(computeMax);
     o.renderer.fillHoles = !noHoleFill;
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;

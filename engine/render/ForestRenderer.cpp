@@ -315,7 +315,7 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   if (!g) return 0;
   const TreeFrame& f = treeFrame(instance, inst, item.tree);
   if (mOptions.showBoxes) mBoxesToShow.push_back({instance, item});
-  if (!g->leaf && mOptions.splats == SplatPath::Compute) {
+  if (!g->leaf && mOptions.splats == SplatPath::Compute && item.projectedVoxelPx <= mOptions.computeSplatMaxPx) {
     const std::uint32_t slot = mSplats->add(g, f.splatTransform, r, static_cast<float>(f.pixelScale / mCamera.focalPx));
     // Held back until the next resolve; the splat pass itself says whether any of
     // the node's splats came out in front.

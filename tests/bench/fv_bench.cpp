@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   std::vector<double> tolerances{0.5, 1, 2, 4, 8};
   int samples = 6, width = 1024, height = 768, supersample = 4, msaa = 1;
-  double splatScale = fv::RendererOptions{}.splatScale;
+  double splatScale = fv::RendererOptions{}.splatScale, computeMax = fv::RendererOptions{}.computeSplatMaxPx;
   bool noHoleFill = false;
   double ramMb = 4096, gpuMb = 4096;
   bool noMeshopt = false, quiet = false;
@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
   app.add_option("--name", name, "model name in the results (default: the model's file name)");
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes between splats unfilled");
+  app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px");
   app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
@@ -155,6 +156,7 @@ int main(int argc, char** argv) {
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
     o.renderer.splatScale = static_cast<float>(splatScale);
+    o.renderer.computeSplatMaxPx = static_cast<float>(computeMax);
     o.renderer.fillHoles = !noHoleFill;
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);
@@ -262,7 +264,8 @@ int main(int argc, char** argv) {
     md << "# fv-bench: " << name << "\n\n"
        << "Model `" << model << "` (" << soup.triangles.size() << " triangles), forest `" << forest << "`, " << width << "x"
        << height << ", " << S << " frames sampled per path, reference: Embree " << supersample << "x" << supersample
-       << " rays per pixel. Renderer: " << window.glDescription() << "; farvoxels with " << splats << " splats, splat scale "
+       << " rays per pixel. Renderer: " << window.glDescription() << "; farvoxels with " << splats
+       << " splats (compute up to " << fmt(computeMax, 1) << " px voxels), splat scale "
        << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on") << ", " << msaa
        << " GL sample(s) per pixel. Frame times are warm (cut complete, median of 3).\n"
        << "PSNR, SSIM (luminance) and coverage error are against the reference, averaged over the frames. `fullres` and "

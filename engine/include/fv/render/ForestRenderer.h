@@ -35,6 +35,11 @@ struct RendererOptions {
   SplatPath splats = SplatPath::Compute;
   float splatScale = 1.4f;  // splat diameter over the projected voxel side (fv-bench: best of 1.0-1.7)
   bool fillHoles = true;    // compute splats: fill one-pixel holes and cracks between splats
+  // Compute splats for nodes whose voxels project to at most this many pixels; larger
+  // voxels go to GL_POINTS. The compute pass loops over a splat's pixels in one
+  // invocation, so its cost grows with the splat's area: an isosurface fly-in at 8 px
+  // took 129 ms a frame with compute splats and 57 ms with points, at 2 px 86 and 96.
+  float computeSplatMaxPx = 3.0f;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
