@@ -12,7 +12,7 @@ namespace fv {
 std::string statsCsvHeader() {
   return "frame,ms,nodes_visited,nodes_drawn,culled_frustum,culled_occlusion,prims_k1a,prims_k1b,prims_k2,prims_tri,"
          "avg_proj_px,max_proj_px,ram_bytes,gpu_bytes,ram_hit_rate,gpu_hit_rate,bytes_fetched,pending_fetches,rss_bytes,"
-         "uploads,uploaded_bytes,splat_flushes,box_queries,draw_queries,fetch_requests,fetch_issued,fetch_dropped,bad_nodes,gpu_allocated_bytes,tolerance_px";
+         "uploads,uploaded_bytes,splat_flushes,box_queries,draw_queries,fetch_requests,fetch_issued,fetch_dropped,bad_nodes,gpu_allocated_bytes,tolerance_px,point_nodes";
 }
 
 std::string statsCsvRow(const FrameStats& s) {
@@ -20,7 +20,7 @@ std::string statsCsvRow(const FrameStats& s) {
   const RefineStats& r = s.refine;
   std::snprintf(b, sizeof b,
                 "%llu,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.4f,%llu,%llu,%.4f,%.4f,%llu,%llu,%llu,%llu,%llu,"
-                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f",
+                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%llu",
                 (unsigned long long)s.frame, s.ms, (unsigned long long)r.visited, (unsigned long long)r.drawn,
                 (unsigned long long)r.culledFrustum, (unsigned long long)r.culledOcclusion, (unsigned long long)r.prims[0],
                 (unsigned long long)r.prims[1], (unsigned long long)r.prims[2], (unsigned long long)r.prims[3],
@@ -30,7 +30,8 @@ std::string statsCsvRow(const FrameStats& s) {
                 (unsigned long long)s.render.uploadedBytes, (unsigned long long)s.render.splatFlushes,
                 (unsigned long long)r.boxQueries, (unsigned long long)r.drawQueries, (unsigned long long)r.fetchRequests,
                 (unsigned long long)s.store.issued.issued, (unsigned long long)s.store.issued.dropped,
-                (unsigned long long)s.badNodes, (unsigned long long)s.gpuAllocatedBytes, s.tolerancePx);
+                (unsigned long long)s.badNodes, (unsigned long long)s.gpuAllocatedBytes, s.tolerancePx,
+                (unsigned long long)s.render.pointNodes);
   return b;
 }
 

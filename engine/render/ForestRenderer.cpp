@@ -324,7 +324,10 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   const GLuint q = mNoQueries ? 0 : takeQuery();
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
   if (g->leaf) drawLeaf(f, *g);
-  else drawVoxelsWithPoints(f, r, *g);
+  else {
+    drawVoxelsWithPoints(f, r, *g);
+    ++mFrame.pointNodes;
+  }
   if (q) glEndQuery(GL_ANY_SAMPLES_PASSED);
   return q;
 }

@@ -35,7 +35,7 @@ TEST(ToleranceGovernor, OffKeepsTheFloor) {
 TEST(ToleranceGovernor, StaysWithinFloorAndCeiling) {
   fv::ToleranceGovernor g;
   const fv::GovernorOptions o = budget(10.0, 1.0, 4.0);
-  for (int i = 0; i < 20; ++i) g.update(o, 1e6);
+  for (int i = 0; i < 20; ++i) g.update(o, frameMs(g.tolerance(o), 0.0, 1e6));
   EXPECT_EQ(g.tolerance(o), 4.0);
   for (int i = 0; i < 40; ++i) g.update(o, 0.0);
   EXPECT_EQ(g.tolerance(o), 1.0);
@@ -95,4 +95,22 @@ TEST(ToleranceGovernor, AFixedCostOverBudgetEndsAtTheCeiling) {
   const fv::GovernorOptions o = budget(10.0, 1.0, 6.0);
   for (int i = 0; i < 20; ++i) g.update(o, frameMs(g.tolerance(o), 30.0, 100.0));
   EXPECT_EQ(g.tolerance(o), 6.0);
+}
+
+TEST(ToleranceGovernor, StopsCoarseningWhereItStopsPaying) {
+  // Frame time U-shaped in the tolerance (primitives fall as 1/t^2, splat area cost
+  // rises): the cheapest frame is at t = 20^(1/4) = 2.11 px, 89.4 ms. A budget of 50 ms
+  // cannot be met; the governor must sit near the minimum, not run to its ceiling
+  // (8 px: 643 ms).
+  const auto cost = [](double t) { return 200.0 / (t * t) + 10.0 * t * t; };
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(50.0, 1.0, 8.0);
+  double worst = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const double ms = cost(g.tolerance(o));
+    if (i >= 5) worst = std::max(worst, ms);
+    g.update(o, ms);
+  }
+  EXPECT_LT(worst, 1.25 * 89.4);
+  EXPECT_LT(g.tolerance(o), 3.0);
 }

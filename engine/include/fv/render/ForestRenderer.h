@@ -37,9 +37,12 @@ struct RendererOptions {
   bool fillHoles = true;    // compute splats: fill one-pixel holes and cracks between splats
   // Compute splats for nodes whose voxels project to at most this many pixels; larger
   // voxels go to GL_POINTS. The compute pass loops over a splat's pixels in one
-  // invocation, so its cost grows with the splat's area: an isosurface fly-in at 8 px
-  // took 129 ms a frame with compute splats and 57 ms with points, at 2 px 86 and 96.
-  float computeSplatMaxPx = 3.0f;
+  // invocation, so its cost grows with the splat's area, and points are cheaper for
+  // big voxels — but they look worse: an isosurface fly-in at tolerance 4 took 120 ms
+  // a frame all compute and 78 ms with points over 3 px, yet fv-bench measured 3.2 dB
+  // less at 4 px (isosurface 26.2 -> 23.0, scan 32.5 -> 29.9), losing to
+  // meshopt_simplify. So everything is compute by default (splats are capped at 64 px).
+  float computeSplatMaxPx = 64.0f;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
@@ -66,6 +69,7 @@ struct GpuNode {
 struct RendererFrameStats {
   std::uint64_t uploads = 0, uploadedBytes = 0, refusedUploads = 0;
   std::uint64_t splatFlushes = 0;
+  std::uint64_t pointNodes = 0;  // voxel nodes drawn as GL_POINTS (over computeSplatMaxPx, or the points path)
   CacheStats gpu;
 };
 
