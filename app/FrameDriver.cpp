@@ -80,6 +80,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     RefineOptions ro;
     ro.tolerancePx = s.tolerancePx;
     ro.occlusionCulling = mOptions.occlusionCulling;
+    ro.lookahead = mOptions.frameBudgetMs > 0.0;
     s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
     mFrozen = mRefiner.lastDrawn();
   }
@@ -103,7 +104,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   s.ms = (wallSeconds() - t0) * 1000.0;
   mLastFrameSeconds = s.ms / 1000.0;
   // A frozen cut is not refined, so its time says nothing about the tolerance.
-  if (refined) mGovernor.update(governorOptions(), s.ms);
+  if (refined) mGovernor.update(governorOptions(), s.ms, double(s.primitives()), &mRefiner.lastCoarser());
   return s;
 }
 

@@ -81,6 +81,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
   ++mFrame;
   RefineStats st;
   mDrawn.clear();
+  mCoarser.clear();
   std::vector<Pending>& nodes = mHeap;
   std::deque<Query>& queries = mQueries;
   nodes.clear();
@@ -120,6 +121,16 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     mDrawn.push_back(item);
     ++st.drawn;
     for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];
+    if (opt.lookahead && r.parent != kNoNode) {
+      const NodeRecord& up = inst.forest->trees()[p.tree].nodes[r.parent];
+      glm::dvec3 lo, hi;
+      worldBox(inst, p.tree, up, &lo, &hi);
+      const double upPx = cam.projectedSize(double(up.voxelSize) * mScale[p.instance], lo, hi);
+      const double mine = double(r.count[0]) + r.count[1] + r.count[2] + r.count[3];
+      const double parents = double(up.count[0]) + up.count[1] + up.count[2] + up.count[3];
+      const int siblings = (up.child[0] != kNoNode) + (up.child[1] != kNoNode);
+      mCoarser.push_back({static_cast<float>(std::min(upPx, 1e30)), static_cast<float>(mine - parents / std::max(1, siblings))});
+    }
     if (!(r.flags & kNodeLeaf)) {
       const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
       st.voxelPxSum += px * double(vox);

@@ -7,37 +7,61 @@ namespace fv {
 
 namespace {
 bool active(const GovernorOptions& o) { return o.budgetMs > 0.0 && o.floorPx > 0.0; }
+double ceiling(const GovernorOptions& o) { return std::max(o.floorPx, o.ceilingPx); }
 }  // namespace
 
 double ToleranceGovernor::tolerance(const GovernorOptions& o) const {
   if (!active(o)) return o.floorPx;
-  return std::clamp(mTolerance, o.floorPx, std::max(o.floorPx, std::min(o.ceilingPx, mCap)));
+  return std::clamp(mTolerance, o.floorPx, std::max(o.floorPx, std::min(ceiling(o), mCap)));
 }
 
-void ToleranceGovernor::update(const GovernorOptions& o, double frameMs) {
+void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double primitives,
+                               const std::vector<CoarserCut>* coarser) {
   if (!active(o) || !(frameMs >= 0.0)) {  // off, or a NaN time: start over from the floor
-    *this = ToleranceGovernor();
     mTolerance = o.floorPx;
+    mCap = kNoCap;
+    mCapFrames = 0;
+    mLastMs = -1.0;
     return;
   }
+  if (mCapFrames > 0 && --mCapFrames == 0) mCap = kNoCap;
   const double t = tolerance(o);
   const double r = frameMs / o.budgetMs;
   double next = t;
-  mCap *= kCapRelax;
-  if (mLastMs >= 0.0 && t > mLastTolerance * 1.001 && frameMs > mLastMs * kUselessCoarsening) {
-    // The last coarsening bought (almost) nothing: this cut is not bound by its
-    // primitive count (all leaves, or big splats paying for their area). Go back and
-    // stay there until the cap has relaxed again.
+  // A coarsening whose primitives fell while the time did not: the camera's motion
+  // changes both (a fly-in adds primitives every frame), so only the pair is telling.
+  const bool coarsened = mLastMs >= 0.0 && t > mLastTolerance * 1.001 && primitives > 0.0 &&
+                         primitives < mLastPrimitives * kFewerPrimitives;
+  if (coarsened && frameMs > mLastMs * kUselessCoarsening) {
+    // The last coarsening bought (almost) nothing: the frame is not bound by its
+    // primitives there (big splats pay for their area). Back, and capped a while.
     mCap = mLastTolerance;
+    mCapFrames = kCapFrames;
     next = mLastTolerance;
-  } else if (r > 1.0) {
+  } else if (r > 1.0 && !coarser) {
     next = t * std::min(kCoarsenStep, std::sqrt(r));
+  } else if (r > 1.0) {
+    // The smallest tolerance within reach whose look-ahead saves the primitives over
+    // budget; the coarsest useful one when none saves enough; t when none saves any.
+    const double reach = std::min({ceiling(o), mCap, t * kLookaheadStep});
+    mSorted.clear();
+    for (const CoarserCut& c : *coarser)
+      if (c.parentPx * kCrossing > t && c.parentPx * kCrossing <= reach && c.savedPrims > 0.0f) mSorted.push_back(c);
+    std::sort(mSorted.begin(), mSorted.end(), [](const CoarserCut& a, const CoarserCut& b) { return a.parentPx < b.parentPx; });
+    const double want = primitives * (1.0 - 1.0 / r);
+    double saved = 0.0;
+    for (const CoarserCut& c : mSorted) {
+      saved += c.savedPrims;
+      next = c.parentPx * kCrossing;
+      if (saved >= want) break;
+    }
   } else if (r < kRefineBelow) {
     next = t * std::max(kRefineStep, std::sqrt(r / kRefineBelow));
   }
   mLastTolerance = t;
   mLastMs = frameMs;
-  mTolerance = std::clamp(next, o.floorPx, std::max(o.floorPx, std::min(o.ceilingPx, mCap)));
+  mLastPrimitives = primitives;
+  mTolerance = std::clamp(next, o.floorPx, std::max(o.floorPx, std::min(ceiling(o), mCap)));
 }
 
 }  // namespace fv

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
   std::string forest, small, flyin, jsonOut, splats = "compute";
-  double frameBudget = 0.0, maxTolerance = 8.0;
+  double frameBudget = 0.0, maxTolerance = 4.0;
   std::vector<double> distances{1.0, 2.0};
   Setup s;
   double tolerance = 1.0, ramMb = 256, gpuMb = 512, fullresGpuMb = 4096;

@@ -107,6 +107,7 @@ TEST(Refiner, StopsAtTheToleranceAndOnlyWhereChildrenAreResident) {
   fv::Refiner r;
   fv::RefineOptions o;
   o.tolerancePx = 1.0;
+  o.lookahead = true;
   const fv::RefineStats s = r.refine(inst, cam, o, b);
   ASSERT_FALSE(b.draws.empty());
   for (const auto& d : b.draws) {
@@ -125,6 +126,19 @@ TEST(Refiner, StopsAtTheToleranceAndOnlyWhereChildrenAreResident) {
   for (const auto& d : b.draws) drawn.insert(d.node);
   for (std::uint32_t n : drawn)
     for (std::uint32_t a = nodes[n].parent; a != fv::kNoNode; a = nodes[a].parent) EXPECT_FALSE(drawn.count(a));
+  // The look-ahead: one entry per drawn node; its parent was refined, so it projects
+  // over the tolerance, and standing in it would save the node's primitives less
+  // its share of the parent's.
+  const auto& ahead = r.lastCoarser();
+  ASSERT_EQ(ahead.size(), b.draws.size());
+  const auto prims = [&](std::uint32_t n) {
+    return double(nodes[n].count[0]) + nodes[n].count[1] + nodes[n].count[2] + nodes[n].count[3];
+  };
+  for (std::size_t i = 0; i < ahead.size(); ++i) {
+    const std::uint32_t n = b.draws[i].node, up = nodes[n].parent;
+    EXPECT_GT(ahead[i].parentPx, 1.0f) << n;
+    EXPECT_NEAR(ahead[i].savedPrims, prims(n) - prims(up) / 2.0, 1.0) << n;
+  }
 }
 
 TEST(Refiner, MissingChildrenAreRequestedWithTheParentsProjectedSize) {

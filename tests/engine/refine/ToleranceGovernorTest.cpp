@@ -97,20 +97,67 @@ TEST(ToleranceGovernor, AFixedCostOverBudgetEndsAtTheCeiling) {
   EXPECT_EQ(g.tolerance(o), 6.0);
 }
 
+TEST(ToleranceGovernor, TheLookAheadJumpsAPlateauAndHoldsWhereNothingSaves) {
+  // A cut of 1000 leaves of 8000 triangles whose parents' voxels project to 2.5 px
+  // (2000 voxels each, two children): any tolerance under 2.5 px costs the same.
+  std::vector<fv::CoarserCut> leaves(1000, fv::CoarserCut{2.5f, 8000.0f - 1000.0f});
+  const double prims = 8e6;
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(100.0, 1.0, 8.0);
+  g.update(o, 400.0, prims, &leaves);
+  // Over budget 4x: the parents must stand in (saving 7/8 of the primitives), so the
+  // tolerance goes just past 2.5 px in one step, not to sqrt(4) = 2 px (which buys nothing).
+  EXPECT_NEAR(g.tolerance(o), 2.5 * fv::ToleranceGovernor::kCrossing, 1e-6);
+  // Seen close up the parents project to 20 px, beyond the ceiling: coarsening would
+  // buy nothing, so the tolerance stays at the floor however far over budget.
+  fv::ToleranceGovernor h;
+  std::vector<fv::CoarserCut> close(1000, fv::CoarserCut{20.0f, 7000.0f});
+  for (int i = 0; i < 10; ++i) h.update(o, 300.0, prims, &close);
+  EXPECT_EQ(h.tolerance(o), 1.0);
+  // Savings spread over many tolerances: the smallest that saves enough is taken.
+  std::vector<fv::CoarserCut> spread;
+  for (int i = 0; i < 100; ++i) spread.push_back({static_cast<float>(1.1 + 0.02 * i), 1000.0f});
+  fv::ToleranceGovernor k;
+  k.update(o, 200.0, 100000.0, &spread);  // save half: 50 entries
+  EXPECT_NEAR(k.tolerance(o), (1.1 + 0.02 * 49) * fv::ToleranceGovernor::kCrossing, 1e-5);
+  // Within reach only: at most kLookaheadStep coarser in a frame.
+  fv::ToleranceGovernor m;
+  std::vector<fv::CoarserCut> far(10, fv::CoarserCut{6.0f, 1e6f});
+  m.update(budget(100.0, 1.0, 16.0), 1000.0, 1e7, &far);
+  EXPECT_EQ(m.tolerance(budget(100.0, 1.0, 16.0)), 1.0);
+}
+
 TEST(ToleranceGovernor, StopsCoarseningWhereItStopsPaying) {
   // Frame time U-shaped in the tolerance (primitives fall as 1/t^2, splat area cost
-  // rises): the cheapest frame is at t = 20^(1/4) = 2.11 px, 89.4 ms. A budget of 50 ms
-  // cannot be met; the governor must sit near the minimum, not run to its ceiling
+  // rises; no look-ahead): the cheapest frame is at t = 20^(1/4) = 2.11 px, 89.4 ms. A budget of 50 ms
+  // cannot be met; the governor must stay near the minimum, not run to its ceiling
   // (8 px: 643 ms).
   const auto cost = [](double t) { return 200.0 / (t * t) + 10.0 * t * t; };
   fv::ToleranceGovernor g;
   const fv::GovernorOptions o = budget(50.0, 1.0, 8.0);
-  double worst = 0.0;
+  double worst = 0.0, sum = 0.0;
   for (int i = 0; i < 200; ++i) {
-    const double ms = cost(g.tolerance(o));
-    if (i >= 5) worst = std::max(worst, ms);
-    g.update(o, ms);
+    const double t = g.tolerance(o);
+    const double ms = cost(t);
+    if (i >= 5) worst = std::max(worst, ms), sum += ms;
+    g.update(o, ms, 1e6 / (t * t));
   }
-  EXPECT_LT(worst, 1.25 * 89.4);
+  EXPECT_LT(worst, 1.25 * 89.4);  // the tries that are taken back
+  EXPECT_LT(sum / 195.0, 1.05 * 89.4);
   EXPECT_LT(g.tolerance(o), 3.0);
+}
+
+TEST(ToleranceGovernor, MoreTimeWithMorePrimitivesIsTheViewNotTheTolerance) {
+  // A fly-in: primitives and time grow 10% a frame whatever the tolerance does. The
+  // coarsenings must not be taken back as useless (the primitives did not fall).
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(100.0, 1.0, 8.0);
+  double load = 1.0;
+  for (int i = 0; i < 12; ++i, load *= 1.1) {
+    const double t = g.tolerance(o);
+    g.update(o, 120.0 * load / (t * t), 1e6 * load / (t * t));
+  }
+  // Kept up with the load: the last frame (1.1^11 = 2.85 times the load, 342 ms at
+  // 1 px) is within budget at sqrt(3.42) = 1.85 px.
+  EXPECT_GT(g.tolerance(o), 1.84);
 }

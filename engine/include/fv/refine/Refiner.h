@@ -61,9 +61,19 @@ class RefineBackend {
   virtual void flush() = 0;
 };
 
+// What a coarser tolerance would save, one entry per drawn node that has a parent:
+// at any tolerance of at least parentPx the parent stops refinement instead, and
+// the frame draws savedPrims fewer primitives (the node's, less its share of the
+// parent's). A one-level look-ahead for the frame budget (ToleranceGovernor).
+struct CoarserCut {
+  float parentPx;
+  float savedPrims;
+};
+
 struct RefineOptions {
   double tolerancePx = 1.0;  // projected voxel size to stop at; 0: every leaf
   bool occlusionCulling = true;
+  bool lookahead = false;    // fill lastCoarser() (the frame budget needs it)
 };
 
 struct RefineStats {
@@ -96,6 +106,8 @@ class Refiner {
                      const RefineOptions& options, RefineBackend& backend);
   // What the last refine() drew, in drawing order (for freeze mode and tests).
   const std::vector<DrawItem>& lastDrawn() const { return mDrawn; }
+  // The last refine()'s look-ahead, in drawing order (empty unless asked for).
+  const std::vector<CoarserCut>& lastCoarser() const { return mCoarser; }
   std::uint32_t frame() const { return mFrame; }
 
  private:
@@ -129,6 +141,7 @@ class Refiner {
   // Per (instance entity, forest, tree).
   std::unordered_map<std::uint64_t, TreeVisibility> mVisible;
   std::vector<DrawItem> mDrawn;
+  std::vector<CoarserCut> mCoarser;
   // Per-frame working sets, kept to reuse their memory: the node heap (front to
   // back), the FIFO of pending queries, box queries waiting for a flush, queries
   // around held-back drawing, and each instance's uniform scale.

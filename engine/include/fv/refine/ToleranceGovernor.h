@@ -6,46 +6,66 @@
 // as much when a fly-in passes the distance where the cut turns from voxels to leaves.
 // A presenter wants the frame rate held instead, paying in tolerance.
 //
-// The law: a cut of voxels at tolerance t has about (screen area / t^2) primitives,
-// so a frame over budget by a factor r is coarsened at once by sqrt(r); a frame well
-// under budget (below kRefineBelow of it) is refined by at most kRefineStep per
-// frame, slowly enough that the next frame cannot overshoot the budget (t^-2 of
-// kRefineStep is 1.56 < 1 / kRefineBelow), and between the two the tolerance holds:
-// it does not flicker, and cuts only pop when the time really changed.
+// Over budget by a factor r, the frame should draw 1/r of its primitives. The
+// refiner's one-level look-ahead (CoarserCut: the tolerance at which each drawn
+// node's parent would stand in, and what that saves) gives the smallest tolerance
+// that does so, at most kLookaheadStep coarser in one frame. Frame time is not a
+// smooth function of the tolerance: a cut of leaves whose parents' voxels project to
+// 2 px costs the same at 1 and at 1.9 px, and then drops; a cut of leaves seen close
+// up costs the same at any tolerance. So where nothing within the ceiling would save
+// primitives the tolerance holds instead of climbing for nothing. Without a
+// look-ahead the step is sqrt(r) (a voxel cut's primitives go as 1/t^2), at most
+// kCoarsenStep. Fewer primitives need not be faster either: on llvmpipe a compute
+// splat costs its area, so a coarser voxel cut can cost as much (an isosurface
+// fly-in: 120 ms median at 1 px, 86 at 2 px, 129 at 8 px). A coarsening that cut
+// the primitives by 10% or more but bought less than 3% of the frame time is undone
+// and the tolerance capped there for kCapFrames frames, after which a changed view
+// is tried again.
 //
-// Frame time is not monotone in the tolerance, though: a cut of leaves costs the same
-// at any tolerance, and on llvmpipe a compute splat costs its area, so a coarse voxel
-// cut can cost more than a fine one (an isosurface fly-in: 120 ms median at 1 px, 86
-// at 2 px, 129 at 8 px). A coarsening step that bought less than 3% is undone and
-// the tolerance capped there; the cap relaxes 3% a frame, so a changing view is
-// tried again within about a second.
+// A frame well under budget (below kRefineBelow of it) is refined by at most
+// kRefineStep per frame, slowly enough that the next frame cannot overshoot the
+// budget (t^-2 of kRefineStep is 1.56 < 1 / kRefineBelow), and in between the
+// tolerance holds: it does not flicker, and cuts only pop when the time changed.
+
+#include <fv/refine/Refiner.h>
+
+#include <vector>
 
 namespace fv {
 
 struct GovernorOptions {
   double budgetMs = 0.0;         // frame time to hold; 0: off (the tolerance stays at the floor)
   double floorPx = 1.0;          // the user's tolerance: the finest the governor may ask for
-  double ceilingPx = 8.0;        // the coarsest
+  double ceilingPx = 4.0;        // the coarsest (on llvmpipe 8 px voxel cuts cost more than 2 px ones)
 };
 
 class ToleranceGovernor {
  public:
-  static constexpr double kRefineBelow = 0.6;  // refine only when the frame took under this share of the budget
-  static constexpr double kRefineStep = 0.8;   // at most this factor finer per frame
-  static constexpr double kCoarsenStep = 2.0;  // at most this factor coarser per frame
-  static constexpr double kUselessCoarsening = 0.97;  // a coarser frame slower than this share of the last: undone
-  static constexpr double kCapRelax = 1.03;           // the learned cap grows by this factor per frame
+  static constexpr double kRefineBelow = 0.6;    // refine only when the frame took under this share of the budget
+  static constexpr double kRefineStep = 0.8;     // at most this factor finer per frame
+  static constexpr double kCoarsenStep = 2.0;    // without a look-ahead: at most this factor coarser per frame
+  static constexpr double kLookaheadStep = 4.0;  // with one
+  static constexpr double kCrossing = 1.02;      // a parent's projected size is crossed by this margin (the camera moves)
+  static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share ...
+  static constexpr double kUselessCoarsening = 0.97;  // ... yet left the frame slower than this share: undone
+  static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance
 
   // The tolerance to render the next frame at, within the options' bounds (options
   // may change between frames; a floor of 0, full resolution, turns it off).
   double tolerance(const GovernorOptions& o) const;
-  // Takes the time of a frame rendered at tolerance(o).
-  void update(const GovernorOptions& o, double frameMs);
+  // Takes the time of a frame rendered at tolerance(o), with the primitives it drew
+  // (0: unknown, which also turns off undoing a useless coarsening) and the refiner's
+  // look-ahead for it (nullptr: none).
+  void update(const GovernorOptions& o, double frameMs, double primitives = 0.0,
+              const std::vector<CoarserCut>* coarser = nullptr);
 
  private:
+  static constexpr double kNoCap = 1e30;
   double mTolerance = 0.0;  // 0: not started (the floor)
-  double mCap = 1e30;       // coarsening beyond this did not pay (relaxes every frame)
-  double mLastTolerance = 0.0, mLastMs = -1.0;  // the previous frame's
+  double mCap = kNoCap;     // coarsening beyond this did not pay, for mCapFrames more frames
+  int mCapFrames = 0;
+  double mLastTolerance = 0.0, mLastMs = -1.0, mLastPrimitives = 0.0;  // the previous frame's
+  std::vector<CoarserCut> mSorted;  // reused: the look-ahead within reach, by tolerance
 };
 
 }  // namespace fv
