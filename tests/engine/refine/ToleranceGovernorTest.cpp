@@ -91,10 +91,16 @@ TEST(ToleranceGovernor, HoldsInsideTheDeadBand) {
 TEST(ToleranceGovernor, AFixedCostOverBudgetEndsAtTheCeiling) {
   // The frame costs more than the budget whatever the cut (say, a huge screen):
   // the governor goes to its ceiling and stays, it does not run away.
+  // (Now and then it tries a finer step, in case the cost has a minimum inside.)
   fv::ToleranceGovernor g;
   const fv::GovernorOptions o = budget(10.0, 1.0, 6.0);
-  for (int i = 0; i < 20; ++i) g.update(o, frameMs(g.tolerance(o), 30.0, 100.0));
-  EXPECT_EQ(g.tolerance(o), 6.0);
+  int atCeiling = 0;
+  for (int i = 0; i < 100; ++i) {
+    atCeiling += i >= 10 && g.tolerance(o) == 6.0;
+    g.update(o, frameMs(g.tolerance(o), 30.0, 100.0));
+  }
+  EXPECT_GE(atCeiling, 70);
+  EXPECT_GE(g.tolerance(o), 4.8);
 }
 
 TEST(ToleranceGovernor, TheLookAheadJumpsAPlateauAndHoldsWhereNothingSaves) {
@@ -142,8 +148,8 @@ TEST(ToleranceGovernor, StopsCoarseningWhereItStopsPaying) {
     if (i >= 5) worst = std::max(worst, ms), sum += ms;
     g.update(o, ms, 1e6 / (t * t));
   }
-  EXPECT_LT(worst, 1.25 * 89.4);  // the tries that are taken back
-  EXPECT_LT(sum / 195.0, 1.05 * 89.4);
+  EXPECT_LT(worst, 1.5 * 89.4);  // the finer tries that are taken back
+  EXPECT_LT(sum / 195.0, 1.1 * 89.4);
   EXPECT_LT(g.tolerance(o), 3.0);
 }
 
@@ -160,4 +166,27 @@ TEST(ToleranceGovernor, MoreTimeWithMorePrimitivesIsTheViewNotTheTolerance) {
   // Kept up with the load: the last frame (1.1^11 = 2.85 times the load, 342 ms at
   // 1 px) is within budget at sqrt(3.42) = 1.85 px.
   EXPECT_GT(g.tolerance(o), 1.84);
+}
+
+TEST(ToleranceGovernor, PastTheCostsMinimumItRefinesToGetFaster) {
+  // The U-shaped cost again, now with a budget it can meet (120 ms; the minimum is
+  // 89.4 ms at 2.11 px), starting coarse at 4 px (172 ms: over budget, and coarser is
+  // slower still). Coarsening is tried, found useless and capped; the finer steps
+  // that follow pay, and it settles within budget.
+  const auto cost = [](double t) { return 200.0 / (t * t) + 10.0 * t * t; };
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(120.0, 1.0, 8.0);
+  for (int i = 0; i < 3; ++i) g.update(o, 1e6 / std::pow(g.tolerance(o), 2.0), 1.0);  // a heavy view: to 4 px and beyond
+  ASSERT_GE(g.tolerance(o), 4.0);
+  int over = 0;
+  for (int i = 0; i < 150; ++i) {
+    const double t = g.tolerance(o), ms = cost(t);
+    if (i >= 60) over += ms > 121.0;
+    g.update(o, ms, 1e6 / (t * t));
+  }
+  EXPECT_LE(over, 6);  // the occasional finer try
+  // Where it settles is the finest tolerance within budget: past the minimum, on
+  // the fine side (cost 120 ms at 1.41 px).
+  EXPECT_LT(cost(g.tolerance(o)), 121.0);
+  EXPECT_LT(g.tolerance(o), 2.11);
 }

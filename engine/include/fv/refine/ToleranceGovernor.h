@@ -20,7 +20,10 @@
 // fly-in: 120 ms median at 1 px, 86 at 2 px, 129 at 8 px). A coarsening that cut
 // the primitives by 10% or more but bought less than 3% of the frame time is undone
 // and the tolerance capped there for kCapFrames frames, after which a changed view
-// is tried again.
+// is tried again; and since on that side of the cost's minimum a finer cut is faster,
+// a frame within the budget tries a finer step every kCapFrames frames (over it with
+// coarsening capped, every kProbeOverBudget), and it keeps refining while that pays,
+// capping the tolerance where it was slower.
 //
 // A frame well under budget (below kRefineBelow of it) is refined by at most
 // kRefineStep per frame, slowly enough that the next frame cannot overshoot the
@@ -49,6 +52,7 @@ class ToleranceGovernor {
   static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share ...
   static constexpr double kUselessCoarsening = 0.97;  // ... yet left the frame slower than this share: undone
   static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance
+  static constexpr int kProbeOverBudget = 8;          // frames between finer tries when over budget and capped
 
   // The tolerance to render the next frame at, within the options' bounds (options
   // may change between frames; a floor of 0, full resolution, turns it off).
@@ -60,10 +64,13 @@ class ToleranceGovernor {
               const std::vector<CoarserCut>* coarser = nullptr);
 
  private:
+  double lookahead(const GovernorOptions& o, double t, double r, double primitives, const std::vector<CoarserCut>& coarser);
+
   static constexpr double kNoCap = 1e30;
   double mTolerance = 0.0;  // 0: not started (the floor)
   double mCap = kNoCap;     // coarsening beyond this did not pay, for mCapFrames more frames
   int mCapFrames = 0;
+  int mProbe = kCapFrames;  // frames until a finer step is tried within the budget
   double mLastTolerance = 0.0, mLastMs = -1.0, mLastPrimitives = 0.0;  // the previous frame's
   std::vector<CoarserCut> mSorted;  // reused: the look-ahead within reach, by tolerance
 };
