@@ -3,7 +3,9 @@
 //   1. cold-cache fly-in (page cache dropped, empty RAM/GPU caches): p99 / median
 //      frame time, and the resident set beyond the cache budgets; with
 //      --frame-budget, the same fly-in again holding that frame time (the tolerance
-//      it took is the price);
+//      it took is the price), and every 10th frame of both runs compared with the
+//      same view settled at the fixed tolerance (what streaming and the budget cost
+//      in image error);
 //   2. overview orbit of FOREST at each orbit distance: primitives/s, frame time,
 //      average and largest projected voxel size;
 //   3. the same orbit on SMALL (the same class with 10x fewer triangles): the output
@@ -33,6 +35,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -57,6 +60,7 @@ struct Setup {
   int width = 1024, height = 768;
   double fps = 3.0;
   fs::path out;
+  std::string frames;  // "png": keep every frame (for the error of the fly-ins)
 };
 
 std::unique_ptr<fv::FrameDriver> openDriver(const Setup& s, const std::string& forest, double tolerance,
@@ -86,6 +90,7 @@ fv::HeadlessSummary runPath(const Setup& s, fv::FrameDriver& d, const fv::Camera
   ho.fps = s.fps;
   ho.settle = warm;
   ho.quiet = true;
+  ho.frames = s.frames;
   std::fprintf(stderr, "bench_render: %s ...\n", name.c_str());
   return fv::runCameraPath(d, target, path, ho);
 }
@@ -170,6 +175,7 @@ int main(int argc, char** argv) {
         fv::sceneBounds(d->scene(), &lo, &hi);
         const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
         const std::string name = budget > 0 ? "flyin-cold-budget" : "flyin-cold";
+        if (frameBudget > 0) cold.frames = "png";
         const fv::HeadlessSummary r = runPath(cold, *d, path, name, false);
         j[budget > 0 ? "flyin_cold_budget" : "flyin_cold"] = fv::summaryJson(r);
         char held[96] = "";
@@ -182,6 +188,49 @@ int main(int argc, char** argv) {
         std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond the RAM cache and the GPU cache's pages at most %.1f MB\n",
                     r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
         if (budget == 0.0 && frameBudget == 0.0) break;
+      }
+      if (frameBudget > 0) {
+        // Each sampled frame of both cold runs against the same view settled (warm,
+        // every node resident) at the fixed tolerance.
+        auto warm = openDriver(s, forest, tolerance);
+        warm->options().ramBudgetBytes = 8ull << 30;
+        glm::dvec3 lo, hi;
+        fv::sceneBounds(warm->scene(), &lo, &hi);
+        const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
+        fv::RenderTarget target(s.width, s.height);
+        // PSNR of the mean squared error over the frames (identical frames count as 0
+        // error, not as the metric's 100 dB cap), and the worst frame's.
+        double mse[2] = {0, 0}, ssim[2] = {0, 0}, worst[2] = {100, 100};
+        int n = 0;
+        for (std::uint64_t i = 0;; i += 10) {
+          const double t = path.keys.front().t + double(i) / 30.0;
+          char name[32];
+          std::snprintf(name, sizeof name, "frame-%05llu.png", static_cast<unsigned long long>(i));
+          if (!fs::exists(s.out / "flyin-cold" / name) || !fs::exists(s.out / "flyin-cold-budget" / name)) break;
+          warm->settle(path.at(t, s.width, s.height), target);
+          const fv::Image ref = target.readColor();
+          for (int k = 0; k < 2; ++k) {
+            const fv::ImageError e =
+                fv::compareImages(fv::readPng(s.out / (k ? "flyin-cold-budget" : "flyin-cold") / name), ref);
+            mse[k] += std::pow(10.0, -e.psnr / 10.0);
+            ssim[k] += e.ssim;
+            worst[k] = std::min(worst[k], e.psnr);
+          }
+          ++n;
+        }
+        if (n > 0) {
+          const auto db = [&](int k) { return mse[k] > 0 ? std::min(100.0, -10.0 * std::log10(mse[k] / n)) : 100.0; };
+          j["flyin_error"] = {{"frames_compared", n},
+                              {"fixed_psnr", db(0)},
+                              {"fixed_worst_psnr", worst[0]},
+                              {"fixed_ssim", ssim[0] / n},
+                              {"budget_psnr", db(1)},
+                              {"budget_worst_psnr", worst[1]},
+                              {"budget_ssim", ssim[1] / n}};
+          std::printf("fly-in error against the same views settled at %.2f px (%d frames): cold %.2f dB (worst %.2f) / SSIM "
+                      "%.3f; cold holding %.0f ms %.2f dB (worst %.2f) / %.3f\n",
+                      tolerance, n, db(0), worst[0], ssim[0] / n, frameBudget, db(1), worst[1], ssim[1] / n);
+        }
       }
     }
 
