@@ -319,4 +319,14 @@ TEST(Render, BadInputFailsWithOneLine) {
   EXPECT_EQ(r.status, 1);
   r = runTool("farvoxels", {"--headless", (d / "none.fvf").string()});
   EXPECT_EQ(r.status, 1);
+  // A frame budget with nothing to trade: before anything is opened.
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--tolerance", "0"},
+                                              std::vector<std::string>{"--tolerance", "2", "--max-tolerance", "1"}}) {
+    std::vector<std::string> args = {(d / "none.fvf").string(), "--frame-budget", "50"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    r = runTool("farvoxels", args);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("tolerance"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  }
 }
