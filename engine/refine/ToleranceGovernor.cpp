@@ -10,9 +10,11 @@ bool active(const GovernorOptions& o) { return o.budgetMs > 0.0 && o.floorPx > 0
 double ceiling(const GovernorOptions& o) { return std::max(o.floorPx, o.ceilingPx); }
 }  // namespace
 
+double ToleranceGovernor::upper(const GovernorOptions& o) const { return std::max(o.floorPx, std::min(ceiling(o), mCap)); }
+
 double ToleranceGovernor::tolerance(const GovernorOptions& o) const {
   if (!active(o)) return o.floorPx;
-  return std::clamp(mTolerance, o.floorPx, std::max(o.floorPx, std::min(ceiling(o), mCap)));
+  return std::clamp(mTolerance, o.floorPx, upper(o));
 }
 
 double ToleranceGovernor::lookahead(const GovernorOptions& o, double t, double r, double primitives,
@@ -46,7 +48,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   }
   if (mCapFrames > 0 && --mCapFrames == 0) mCap = kNoCap;
   const double t = tolerance(o);
-  const double hi = std::max(o.floorPx, std::min(ceiling(o), mCap));
+  const double hi = upper(o);
   const double r = frameMs / o.budgetMs;
   double next = t;
   // A coarsening whose primitives fell while the time did not: the camera's motion
@@ -82,7 +84,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   mLastTolerance = t;
   mLastMs = frameMs;
   mLastPrimitives = primitives;
-  mTolerance = std::clamp(next, o.floorPx, hi);
+  mTolerance = std::clamp(next, o.floorPx, upper(o));
 }
 
 }  // namespace fv

@@ -64,6 +64,7 @@ class ToleranceGovernor {
               const std::vector<CoarserCut>* coarser = nullptr);
 
  private:
+  double upper(const GovernorOptions& o) const;  // the ceiling, or the learned cap under it
   double lookahead(const GovernorOptions& o, double t, double r, double primitives, const std::vector<CoarserCut>& coarser);
 
   static constexpr double kNoCap = 1e30;
