@@ -72,7 +72,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // stay ahead of the eye.
   mRenderer->beginFrame(target, camera, mInstances, std::max(radius * 1e-6, 1e-9));
   const bool refined = !(mOptions.frozen && !mFrozen.empty());
-  s.tolerancePx = mGovernor.tolerance(governorOptions());
+  s.tolerancePx = refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;
   if (!refined) {
     mRenderer->drawItems(mFrozen);
     s.refine.drawn = mFrozen.size();
@@ -83,6 +83,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     ro.lookahead = mOptions.frameBudgetMs > 0.0;
     s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
     mFrozen = mRefiner.lastDrawn();
+    mFrozenTolerance = s.tolerancePx;
   }
   s.render = mRenderer->endFrame();
   target.resolve();
@@ -105,6 +106,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   mLastFrameSeconds = s.ms / 1000.0;
   // A frozen cut is not refined, so its time says nothing about the tolerance.
   if (refined) mGovernor.update(governorOptions(), s.ms, double(s.primitives()), &mRefiner.lastCoarser());
+  else mGovernor.forget();  // the camera moved on while the cut stood still
   return s;
 }
 

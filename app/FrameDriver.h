@@ -80,6 +80,7 @@ class FrameDriver {
   Refiner mRefiner;
   ToleranceGovernor mGovernor;
   std::vector<DrawItem> mFrozen;
+  double mFrozenTolerance = 0.0;  // the tolerance the frozen cut was refined at
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
   double mLastFrameSeconds = 1.0 / 30.0;

@@ -42,7 +42,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
     s.maxGpuBytes = std::max(s.maxGpuBytes, f.gpuBytes);
     s.maxRssOverCachesBytes = std::max(s.maxRssOverCachesBytes, std::int64_t(f.rssBytes) - std::int64_t(f.ramBytes) - std::int64_t(f.gpuAllocatedBytes));
-    if (!o.frames.empty()) {
+    if (!o.frames.empty() && i % std::uint64_t(std::max(1, o.frameEvery)) == 0) {
       char name[64];
       std::snprintf(name, sizeof name, "frame-%05llu.%s", static_cast<unsigned long long>(i), o.frames.c_str());
       const Image img = target.readColor();

@@ -20,6 +20,7 @@ struct HeadlessOptions {
   int width = 1024, height = 768;
   double fps = 30.0;
   std::string frames;   // "", "png" or "exr"
+  int frameEvery = 1;   // write every this many frames only
   int maxFrames = -1;   // stop early (for quick checks)
   int warmup = 0;       // render the first view this often before recording (warm caches)
   bool settle = false;  // render the first view until its cut is complete before recording

@@ -119,7 +119,10 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     ++fpsFrames;
     if (fv::wallSeconds() - fpsTime > 0.5) {
       char budgetText[64] = "";
-      if (o.frameBudgetMs > 0) std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms, floor %.2f)", o.frameBudgetMs, o.tolerancePx);
+      if (o.frameBudgetMs > 0 && o.tolerancePx > 0)
+        std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms, floor %.2f)", o.frameBudgetMs, o.tolerancePx);
+      else if (o.frameBudgetMs > 0)
+        std::snprintf(budgetText, sizeof budgetText, " (no budget at full resolution)");
       char title[448];
       std::snprintf(title, sizeof title,
                     "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s, RAM %.0f/%.0f MB, GPU "

@@ -19,67 +19,82 @@ double ToleranceGovernor::tolerance(const GovernorOptions& o) const {
 
 double ToleranceGovernor::lookahead(const GovernorOptions& o, double t, double r, double primitives,
                                     const std::vector<CoarserCut>& coarser) {
-  // The smallest tolerance within reach whose look-ahead saves the primitives over
-  // budget; the coarsest useful one when none saves enough; t when none saves any.
-  const double reach = std::min({ceiling(o), mCap, t * kLookaheadStep});
+  // The smallest tolerance whose look-ahead saves the primitives over budget (the
+  // coarsest useful one when none saves enough), at most kLookaheadStep beyond t;
+  // t when nothing up to the ceiling saves any.
+  const double hi = upper(o), reach = std::min(hi, t * kLookaheadStep);
   mSorted.clear();
   for (const CoarserCut& c : coarser)
-    if (c.parentPx * kCrossing > t && c.parentPx * kCrossing <= reach && c.savedPrims > 0.0f) mSorted.push_back(c);
+    if (c.parentPx * kCrossing > t && c.parentPx * kCrossing <= hi && c.savedPrims > 0.0f) mSorted.push_back(c);
   std::sort(mSorted.begin(), mSorted.end(), [](const CoarserCut& a, const CoarserCut& b) { return a.parentPx < b.parentPx; });
   const double want = primitives * (1.0 - 1.0 / r);
   double saved = 0.0, next = t;
   for (const CoarserCut& c : mSorted) {
     saved += c.savedPrims;
     next = c.parentPx * kCrossing;
-    if (saved >= want) break;
+    if (saved >= want || next >= reach) break;
   }
-  return next;
+  return std::min(next, reach);
 }
 
 void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double primitives,
                                const std::vector<CoarserCut>* coarser) {
-  if (!active(o) || !(frameMs >= 0.0)) {  // off, or a NaN time: start over from the floor
-    mTolerance = o.floorPx;
+  const bool boundsChanged = o.floorPx != mLastFloor || ceiling(o) != mLastCeiling;
+  mLastFloor = o.floorPx;
+  mLastCeiling = ceiling(o);
+  if (!active(o) || !(frameMs >= 0.0) || boundsChanged) {
+    // Off, a NaN time, or new bounds (the +/- keys): what was learnt is void. Off or
+    // NaN start over from the floor; new bounds keep the tolerance, clamped.
+    mTolerance = boundsChanged && active(o) && frameMs >= 0.0 ? tolerance(o) : o.floorPx;
     mCap = kNoCap;
     mCapFrames = 0;
     mProbe = kCapFrames;
     mLastMs = -1.0;
-    return;
+    mUndone = false;
+    if (!boundsChanged || !active(o) || !(frameMs >= 0.0)) return;
   }
   if (mCapFrames > 0 && --mCapFrames == 0) mCap = kNoCap;
   const double t = tolerance(o);
-  const double hi = upper(o);
   const double r = frameMs / o.budgetMs;
   double next = t;
   // A coarsening whose primitives fell while the time did not: the camera's motion
   // changes both (a fly-in adds primitives every frame), so only the pair is telling.
   const bool coarsened = mLastMs >= 0.0 && t > mLastTolerance * 1.001 && primitives > 0.0 &&
                          primitives < mLastPrimitives * kFewerPrimitives;
-  const bool refined = mLastMs >= 0.0 && t < mLastTolerance * 0.999;
+  // A finer step of ours (not the frame after an undo: that one is faster for
+  // having left the useless coarser cut, which says nothing about finer ones).
+  const bool refined = mLastMs >= 0.0 && t < mLastTolerance * 0.999 && !mUndone;
+  mUndone = false;
+  bool stuck = false;  // over budget with nothing coarser to gain
   if (coarsened && frameMs > mLastMs * kUselessCoarsening) {
     // The last coarsening bought (almost) nothing: the frame is not bound by its
     // primitives there (big splats pay for their area). Back, and capped a while.
     mCap = mLastTolerance;
     mCapFrames = kCapFrames;
+    mUndone = true;
     next = mLastTolerance;
   } else if (refined && frameMs < mLastMs * kUselessCoarsening && t > o.floorPx * 1.001 && r >= kRefineBelow) {
     // Finer and faster: past the cost's minimum. Coarser is slower, so cap there,
     // and keep refining while it pays.
-    mCap = mLastTolerance;
+    mCap = std::min(mCap, mLastTolerance);
     mCapFrames = kCapFrames;
     next = t * kRefineStep;
-  } else if (r > 1.0 && t < hi * 0.999) {
-    next = coarser ? lookahead(o, t, r, primitives, *coarser) : t * std::min(kCoarsenStep, std::sqrt(r));
+  } else if (r > 1.0) {
+    if (t < upper(o) * 0.999)
+      next = coarser ? lookahead(o, t, r, primitives, *coarser) : t * std::min(kCoarsenStep, std::sqrt(r));
+    stuck = next <= t;
   } else if (r < kRefineBelow) {
     next = t * std::max(kRefineStep, std::sqrt(r / kRefineBelow));
-  } else if (t > o.floorPx * 1.001 && --mProbe <= 0) {
-    // Within the budget's band, or over it with coarsening capped: beyond the cost's
-    // minimum a finer cut is faster, so a finer step is tried now and then (soon
-    // when over budget).
-    next = t * kRefineStep;
-    mProbe = kCapFrames;
-  } else if (r > 1.0) {
-    mProbe = std::min(mProbe, kProbeOverBudget);
+  }
+  if (next == t && r >= kRefineBelow && t > o.floorPx * 1.001) {
+    // Within the budget's band, or over it and stuck: beyond the cost's minimum a
+    // finer cut is faster (and with leaves, finer is free), so a finer step is
+    // tried now and then, soon when over budget.
+    if (stuck) mProbe = std::min(mProbe, kProbeOverBudget);
+    if (--mProbe <= 0) {
+      next = t * kRefineStep;
+      mProbe = kCapFrames;
+    }
   }
   mLastTolerance = t;
   mLastMs = frameMs;

@@ -60,7 +60,7 @@ struct Setup {
   int width = 1024, height = 768;
   double fps = 3.0;
   fs::path out;
-  std::string frames;  // "png": keep every frame (for the error of the fly-ins)
+  std::string frames;  // "png": keep every 10th frame (for the error of the fly-ins)
 };
 
 std::unique_ptr<fv::FrameDriver> openDriver(const Setup& s, const std::string& forest, double tolerance,
@@ -91,6 +91,7 @@ fv::HeadlessSummary runPath(const Setup& s, fv::FrameDriver& d, const fv::Camera
   ho.settle = warm;
   ho.quiet = true;
   ho.frames = s.frames;
+  ho.frameEvery = 10;
   std::fprintf(stderr, "bench_render: %s ...\n", name.c_str());
   return fv::runCameraPath(d, target, path, ho);
 }
@@ -122,8 +123,10 @@ int main(int argc, char** argv) {
   app.add_option("--forest", forest, "the large forest (e.g. 10M triangles)")->required();
   app.add_option("--small", small, "the same class at a tenth of the triangles (output sensitivity)");
   app.add_option("--flyin", flyin, "fly-in camera path for the cold-cache run (JSON; bounds space allowed)");
-  app.add_option("--frame-budget", frameBudget, "also fly in holding this frame time, ms (ToleranceGovernor)");
-  app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance the frame budget may use, px");
+  app.add_option("--frame-budget", frameBudget, "also fly in holding this frame time, ms (ToleranceGovernor)")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance the frame budget may use, px")
+      ->check(CLI::Range(0.01, 1000.0));
   app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',');
   app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
   app.add_option("--width", s.width);
@@ -202,7 +205,9 @@ int main(int argc, char** argv) {
         // error, not as the metric's 100 dB cap), and the worst frame's.
         double mse[2] = {0, 0}, ssim[2] = {0, 0}, worst[2] = {100, 100};
         int n = 0;
-        for (std::uint64_t i = 0;; i += 10) {
+        const std::uint64_t frames = std::min(j["flyin_cold"]["frames"].get<std::uint64_t>(),
+                                              j["flyin_cold_budget"]["frames"].get<std::uint64_t>());
+        for (std::uint64_t i = 0; i < frames; i += 10) {
           const double t = path.keys.front().t + double(i) / 30.0;
           char name[32];
           std::snprintf(name, sizeof name, "frame-%05llu.png", static_cast<unsigned long long>(i));

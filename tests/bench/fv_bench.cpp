@@ -127,7 +127,8 @@ int main(int argc, char** argv) {
   app.add_option("--name", name, "model name in the results (default: the model's file name)");
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes between splats unfilled");
-  app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px");
+  app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px")
+      ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
@@ -265,7 +266,8 @@ int main(int argc, char** argv) {
        << "Model `" << model << "` (" << soup.triangles.size() << " triangles), forest `" << forest << "`, " << width << "x"
        << height << ", " << S << " frames sampled per path, reference: Embree " << supersample << "x" << supersample
        << " rays per pixel. Renderer: " << window.glDescription() << "; farvoxels with " << splats
-       << " splats (compute up to " << fmt(computeMax, 1) << " px voxels), splat scale "
+       << " splats" << (std::isinf(computeMax) ? std::string() : " (compute up to " + fmt(computeMax, 1) + " px voxels)")
+       << ", splat scale "
        << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on") << ", " << msaa
        << " GL sample(s) per pixel. Frame times are warm (cut complete, median of 3).\n"
        << "PSNR, SSIM (luminance) and coverage error are against the reference, averaged over the frames. `fullres` and "

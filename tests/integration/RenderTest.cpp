@@ -162,6 +162,10 @@ TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {
   // The +/- keys move the floor; the governor never goes under it.
   driver.options().tolerancePx = 1.5;
   EXPECT_EQ(driver.frame(v, target).tolerancePx, 1.5);
+  // A frozen cut reports the tolerance it was refined at, whatever the budget does.
+  driver.options().frameBudgetMs = 1e-3;
+  driver.options().frozen = true;
+  for (int f = 0; f < 3; ++f) EXPECT_EQ(driver.frame(v, target).tolerancePx, 1.5);
 }
 
 TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
@@ -173,7 +177,7 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
   fv::FrameStats st[2];
   for (int k = 0; k < 2; ++k) {
     fv::DriverOptions o = options(6.0);
-    o.renderer.computeSplatMaxPx = k == 0 ? 64.0f : 3.0f;  // all compute, then over 3 px as points
+    if (k == 1) o.renderer.computeSplatMaxPx = 3.0f;  // all compute (the default), then over 3 px as points
     fv::FrameDriver driver(o);
     fv::addForest(driver.scene(), driver.library(), forest.string());
     fv::propagateTransforms(driver.scene());
@@ -296,10 +300,11 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
                                         "--width", "64", "--height", "48", "--out", (d / "run2").string(), "-q", "--splats", "points"});
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_TRUE(fs::exists(d / "run2" / "stats.csv"));
-  // A frame budget no frame meets: coarser, within the ceiling.
+  // A frame budget no frame meets: coarser, within the ceiling (settled first, so
+  // that the cut has nodes with parents to look ahead from: no timing involved).
   const auto r3 = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height", "120",
                                         "--out", (d / "run3").string(), "--max-frames", "5", "-q", "--frame-budget", "0.001",
-                                        "--max-tolerance", "4"});
+                                        "--max-tolerance", "4", "--settle"});
   ASSERT_EQ(r3.status, 0) << r3.err;
   const auto s3 = nlohmann::json::parse(fv::test::readFile(d / "run3" / "summary.json"));
   EXPECT_GT(s3["max_governed_tolerance_px"].get<double>(), 1.0);

@@ -126,11 +126,14 @@ TEST(ToleranceGovernor, TheLookAheadJumpsAPlateauAndHoldsWhereNothingSaves) {
   fv::ToleranceGovernor k;
   k.update(o, 200.0, 100000.0, &spread);  // save half: 50 entries
   EXPECT_NEAR(k.tolerance(o), (1.1 + 0.02 * 49) * fv::ToleranceGovernor::kCrossing, 1e-5);
-  // Within reach only: at most kLookaheadStep coarser in a frame.
+  // At most kLookaheadStep coarser in a frame: a saving farther away is reached in two.
   fv::ToleranceGovernor m;
+  const fv::GovernorOptions wide = budget(100.0, 1.0, 16.0);
   std::vector<fv::CoarserCut> far(10, fv::CoarserCut{6.0f, 1e6f});
-  m.update(budget(100.0, 1.0, 16.0), 1000.0, 1e7, &far);
-  EXPECT_EQ(m.tolerance(budget(100.0, 1.0, 16.0)), 1.0);
+  m.update(wide, 1000.0, 1e7, &far);
+  EXPECT_EQ(m.tolerance(wide), fv::ToleranceGovernor::kLookaheadStep);
+  m.update(wide, 900.0, 1e7, &far);
+  EXPECT_NEAR(m.tolerance(wide), 6.0 * fv::ToleranceGovernor::kCrossing, 1e-6);
 }
 
 TEST(ToleranceGovernor, StopsCoarseningWhereItStopsPaying) {
@@ -189,4 +192,19 @@ TEST(ToleranceGovernor, PastTheCostsMinimumItRefinesToGetFaster) {
   // the fine side (cost 120 ms at 1.41 px).
   EXPECT_LT(cost(g.tolerance(o)), 121.0);
   EXPECT_LT(g.tolerance(o), 2.11);
+}
+
+TEST(ToleranceGovernor, NewBoundsStartAfresh) {
+  // The +/- keys move the floor: the step that makes is not a coarsening of the
+  // governor's to be judged. Light frames at the 1 px floor, then the floor goes to
+  // 1.25 px as the view gets heavy (fewer primitives, far more time): judged as a
+  // useless coarsening it would cap the tolerance at the old floor, pinning it at
+  // 1.25 px however far over budget.
+  fv::ToleranceGovernor g;
+  fv::GovernorOptions o = budget(100.0, 1.0, 8.0);
+  for (int i = 0; i < 5; ++i) g.update(o, 50.0, 1e6);
+  ASSERT_EQ(g.tolerance(o), 1.0);
+  o.floorPx = 1.25;
+  g.update(o, 300.0, 0.64e6);
+  EXPECT_GT(g.tolerance(o), 2.0);  // sqrt(3) coarser than the new floor
 }

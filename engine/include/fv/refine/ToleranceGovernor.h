@@ -9,7 +9,8 @@
 // Over budget by a factor r, the frame should draw 1/r of its primitives. The
 // refiner's one-level look-ahead (CoarserCut: the tolerance at which each drawn
 // node's parent would stand in, and what that saves) gives the smallest tolerance
-// that does so, at most kLookaheadStep coarser in one frame. Frame time is not a
+// that does so, at most kLookaheadStep coarser in one frame (farther ones are
+// reached over several). Frame time is not a
 // smooth function of the tolerance: a cut of leaves whose parents' voxels project to
 // 2 px costs the same at 1 and at 1.9 px, and then drops; a cut of leaves seen close
 // up costs the same at any tolerance. So where nothing within the ceiling would save
@@ -22,8 +23,8 @@
 // and the tolerance capped there for kCapFrames frames, after which a changed view
 // is tried again; and since on that side of the cost's minimum a finer cut is faster,
 // a frame within the budget tries a finer step every kCapFrames frames (over it with
-// coarsening capped, every kProbeOverBudget), and it keeps refining while that pays,
-// capping the tolerance where it was slower.
+// nothing coarser to gain, every kProbeOverBudget), and it keeps refining while that
+// pays, capping the tolerance where it was slower.
 //
 // A frame well under budget (below kRefineBelow of it) is refined by at most
 // kRefineStep per frame, slowly enough that the next frame cannot overshoot the
@@ -52,7 +53,7 @@ class ToleranceGovernor {
   static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share ...
   static constexpr double kUselessCoarsening = 0.97;  // ... yet left the frame slower than this share: undone
   static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance
-  static constexpr int kProbeOverBudget = 8;          // frames between finer tries when over budget and capped
+  static constexpr int kProbeOverBudget = 8;          // frames between finer tries when over budget and stuck
 
   // The tolerance to render the next frame at, within the options' bounds (options
   // may change between frames; a floor of 0, full resolution, turns it off).
@@ -62,6 +63,9 @@ class ToleranceGovernor {
   // look-ahead for it (nullptr: none).
   void update(const GovernorOptions& o, double frameMs, double primitives = 0.0,
               const std::vector<CoarserCut>* coarser = nullptr);
+  // Forgets the last frame (a frame that was not refined, say a frozen cut): the
+  // next one is not compared with it.
+  void forget() { mLastMs = -1.0; }
 
  private:
   double upper(const GovernorOptions& o) const;  // the ceiling, or the learned cap under it
@@ -73,6 +77,8 @@ class ToleranceGovernor {
   int mCapFrames = 0;
   int mProbe = kCapFrames;  // frames until a finer step is tried within the budget
   double mLastTolerance = 0.0, mLastMs = -1.0, mLastPrimitives = 0.0;  // the previous frame's
+  double mLastFloor = 0.0, mLastCeiling = 0.0;  // the bounds it was governed with (a change starts afresh)
+  bool mUndone = false;                         // the last step took a coarsening back
   std::vector<CoarserCut> mSorted;  // reused: the look-ahead within reach, by tolerance
 };
 

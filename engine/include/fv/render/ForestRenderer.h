@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -39,10 +40,10 @@ struct RendererOptions {
   // voxels go to GL_POINTS. The compute pass loops over a splat's pixels in one
   // invocation, so its cost grows with the splat's area, and points are cheaper for
   // big voxels — but they look worse: an isosurface fly-in at tolerance 4 took 120 ms
-  // a frame all compute and 78 ms with points over 3 px, yet fv-bench measured 3.2 dB
-  // less at 4 px (isosurface 26.2 -> 23.0, scan 32.5 -> 29.9), losing to
-  // meshopt_simplify. So everything is compute by default (splats are capped at 64 px).
-  float computeSplatMaxPx = 64.0f;
+  // a frame all compute and 78 ms with points over 3 px, yet fv-bench measured 2.6-3.2
+  // dB less at 4 px (isosurface 26.2 -> 23.0, scan 32.5 -> 29.9), losing to
+  // meshopt_simplify. So by default every voxel is a compute splat.
+  float computeSplatMaxPx = std::numeric_limits<float>::infinity();
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
