@@ -65,7 +65,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   // having left the useless coarser cut, which says nothing about finer ones).
   const bool refined = mLastMs >= 0.0 && t < mLastTolerance * 0.999 && !mUndone;
   mUndone = false;
-  bool stuck = false;  // over budget with nothing coarser to gain
+  bool stuck = false;  // over budget, below the ceiling, with nothing coarser to gain
   if (coarsened && frameMs > mLastMs * kUselessCoarsening) {
     // The last coarsening bought (almost) nothing: the frame is not bound by its
     // primitives there (big splats pay for their area). Back, and capped a while.
@@ -80,16 +80,18 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
     mCapFrames = kCapFrames;
     next = t * kRefineStep;
   } else if (r > 1.0) {
-    if (t < upper(o) * 0.999)
+    if (t < upper(o) * 0.999) {
       next = coarser ? lookahead(o, t, r, primitives, *coarser) : t * std::min(kCoarsenStep, std::sqrt(r));
-    stuck = next <= t;
+      stuck = next <= t;
+    }
   } else if (r < kRefineBelow) {
     next = t * std::max(kRefineStep, std::sqrt(r / kRefineBelow));
   }
   if (next == t && r >= kRefineBelow && t > o.floorPx * 1.001) {
-    // Within the budget's band, or over it and stuck: beyond the cost's minimum a
-    // finer cut is faster (and with leaves, finer is free), so a finer step is
-    // tried now and then, soon when over budget.
+    // Within the budget's band, or over it at the ceiling or stuck below it: beyond
+    // the cost's minimum a finer cut is faster (and with leaves, finer is free), so a
+    // finer step is tried now and then — soon when stuck, where it is likely free; at
+    // the ceiling of an ordinary cost it only costs, so rarely there.
     if (stuck) mProbe = std::min(mProbe, kProbeOverBudget);
     if (--mProbe <= 0) {
       next = t * kRefineStep;

@@ -187,7 +187,9 @@ TEST(ToleranceGovernor, PastTheCostsMinimumItRefinesToGetFaster) {
     if (i >= 60) over += ms > 121.0;
     g.update(o, ms, 1e6 / (t * t));
   }
-  EXPECT_LE(over, 6);  // the occasional finer try
+  // The finer tries within the band (one every kCapFrames) are over budget for a few
+  // frames each while the sqrt law closes in again: 90 frames, at most 3 tries.
+  EXPECT_LE(over, 15);
   // Where it settles is the finest tolerance within budget: past the minimum, on
   // the fine side (cost 120 ms at 1.41 px).
   EXPECT_LT(cost(g.tolerance(o)), 121.0);

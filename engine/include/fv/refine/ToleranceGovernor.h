@@ -22,9 +22,10 @@
 // the primitives by 10% or more but bought less than 3% of the frame time is undone
 // and the tolerance capped there for kCapFrames frames, after which a changed view
 // is tried again; and since on that side of the cost's minimum a finer cut is faster,
-// a frame within the budget tries a finer step every kCapFrames frames (over it with
-// nothing coarser to gain, every kProbeOverBudget), and it keeps refining while that
-// pays, capping the tolerance where it was slower.
+// a frame within the budget, or over it at the ceiling, tries a finer step every
+// kCapFrames frames (over it below the ceiling with nothing coarser to gain, every
+// kProbeOverBudget), and it keeps refining while that pays, capping the tolerance
+// where it was slower.
 //
 // A frame well under budget (below kRefineBelow of it) is refined by at most
 // kRefineStep per frame, slowly enough that the next frame cannot overshoot the
@@ -53,7 +54,7 @@ class ToleranceGovernor {
   static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share ...
   static constexpr double kUselessCoarsening = 0.97;  // ... yet left the frame slower than this share: undone
   static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance
-  static constexpr int kProbeOverBudget = 8;          // frames between finer tries when over budget and stuck
+  static constexpr int kProbeOverBudget = 8;          // frames between finer tries when over budget, stuck below the ceiling
 
   // The tolerance to render the next frame at, within the options' bounds (options
   // may change between frames; a floor of 0, full resolution, turns it off).
