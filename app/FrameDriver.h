@@ -23,7 +23,7 @@ struct DriverOptions {
   // Hold frames to about this time by coarsening the tolerance up to maxTolerancePx
   // (never finer than tolerancePx); 0: a fixed tolerance. See ToleranceGovernor.
   double frameBudgetMs = 0.0;
-  double maxTolerancePx = 4.0;
+  double maxTolerancePx = GovernorOptions{}.ceilingPx;
   bool occlusionCulling = true;
   bool frozen = false;               // keep the last cut, draw it from the new camera
   std::uint64_t ramBudgetBytes = 1024ull << 20;

@@ -91,8 +91,8 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
   mScale.resize(instances.size());
   for (std::size_t i = 0; i < instances.size(); ++i) mScale[i] = std::cbrt(std::fabs(glm::determinant(glm::dmat3(instances[i].world))));
 
-  auto push = [&](std::uint32_t i, std::uint32_t tree, std::uint32_t node) {
-    Pending p{0.0, i, tree, node, {}, {}};
+  auto push = [&](std::uint32_t i, std::uint32_t tree, std::uint32_t node, double parentPx) {
+    Pending p{0.0, i, tree, node, {}, {}, parentPx};
     worldBox(instances[i], tree, instances[i].forest->trees()[tree].nodes[node], &p.lo, &p.hi);
     p.distance = glm::length(glm::max(glm::max(p.lo - cam.view.eye, cam.view.eye - p.hi), glm::dvec3(0.0)));
     nodes.push_back(p);
@@ -102,16 +102,20 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     for (std::uint32_t t = 0; t < instances[i].forest->trees().size(); ++t) {
       if (instances[i].forest->trees()[t].nodes.empty()) continue;
       if (backend.resident(instances[i], t, 0)) {
-        push(i, t, 0);
+        push(i, t, 0, 0.0);
       } else {
         backend.request(instances[i], t, 0, INFINITY);
         ++st.fetchRequests;
       }
     }
 
-  auto pushChildren = [&](const Pending& p) {
+  // px: the node's projected voxel size, which in tolerance units (the instance may
+  // scale its tolerance) is where it would stop instead of its children.
+  auto pushChildren = [&](const Pending& p, double px) {
+    const float scale = instances[p.instance].settings.toleranceScale;
+    const double parentPx = scale > 0.0f ? px / scale : px;
     for (std::uint32_t c : instances[p.instance].forest->trees()[p.tree].nodes[p.node].child)
-      if (c != kNoNode) push(p.instance, p.tree, c);
+      if (c != kNoNode) push(p.instance, p.tree, c, parentPx);
   };
   auto drawNode = [&](const Pending& p, double px) {
     const RenderInstance& inst = instances[p.instance];
@@ -123,13 +127,10 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];
     if (opt.lookahead && r.parent != kNoNode) {
       const NodeRecord& up = inst.forest->trees()[p.tree].nodes[r.parent];
-      glm::dvec3 lo, hi;
-      worldBox(inst, p.tree, up, &lo, &hi);
-      const double upPx = cam.projectedSize(double(up.voxelSize) * mScale[p.instance], lo, hi);
       const double mine = double(r.count[0]) + r.count[1] + r.count[2] + r.count[3];
       const double parents = double(up.count[0]) + up.count[1] + up.count[2] + up.count[3];
       const int siblings = (up.child[0] != kNoNode) + (up.child[1] != kNoNode);
-      mCoarser.push_back({static_cast<float>(std::min(upPx, 1e30)), static_cast<float>(mine - parents / std::max(1, siblings))});
+      mCoarser.push_back({static_cast<float>(std::min(p.parentPx, 1e30)), static_cast<float>(mine - parents / std::max(1, siblings))});
     }
     if (!(r.flags & kNodeLeaf)) {
       const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
@@ -153,7 +154,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     const std::uint32_t q = backend.queryBox(instances[p.instance], p.tree, p.node);
     if (!q) {  // no query possible: counts as visible
       if (wait == Wait::Draw) drawNode(p, px);
-      else pushChildren(p);
+      else pushChildren(p, px);
       return;
     }
     ++st.boxQueries;
@@ -175,7 +176,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
         continue;
       }
       markVisible(inst, q.node.tree, q.node.node);
-      if (q.wait == Wait::Children) pushChildren(q.node);
+      if (q.wait == Wait::Children) pushChildren(q.node, q.px);
       continue;
     }
     if (nodes.empty()) {
@@ -223,7 +224,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     // Visible last frame (or already this frame): no query. Visibility starts at 0,
     // so on the first frame everything counts as visible and nothing is queried.
     if (!opt.occlusionCulling || visibility(inst, p.tree).visible[p.node] + 1 >= mFrame) {
-      pushChildren(p);
+      pushChildren(p, px);
       continue;
     }
     queryBox(p, Wait::Children, px, true);

@@ -42,16 +42,17 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   const bool boundsChanged = o.floorPx != mLastFloor || ceiling(o) != mLastCeiling;
   mLastFloor = o.floorPx;
   mLastCeiling = ceiling(o);
-  if (!active(o) || !(frameMs >= 0.0) || boundsChanged) {
-    // Off, a NaN time, or new bounds (the +/- keys): what was learnt is void. Off or
-    // NaN start over from the floor; new bounds keep the tolerance, clamped.
-    mTolerance = boundsChanged && active(o) && frameMs >= 0.0 ? tolerance(o) : o.floorPx;
+  const bool usable = active(o) && frameMs >= 0.0;  // not off, not a NaN time
+  if (!usable || boundsChanged) {
+    // What was learnt is void. Off or a NaN time start over from the floor; new
+    // bounds (the +/- keys) keep the tolerance, clamped, and go on from this frame.
     mCap = kNoCap;
     mCapFrames = 0;
+    mTolerance = usable ? tolerance(o) : o.floorPx;
     mProbe = kCapFrames;
     mLastMs = -1.0;
     mUndone = false;
-    if (!boundsChanged || !active(o) || !(frameMs >= 0.0)) return;
+    if (!usable) return;
   }
   if (mCapFrames > 0 && --mCapFrames == 0) mCap = kNoCap;
   const double t = tolerance(o);

@@ -74,6 +74,13 @@ std::unique_ptr<fv::FrameDriver> openDriver(const Setup& s, const std::string& f
   return d;
 }
 
+// The fly-in path (bounds space allowed) in the driver's scene.
+fv::CameraPath flyinOf(fv::FrameDriver& d, const std::string& file) {
+  glm::dvec3 lo, hi;
+  fv::sceneBounds(d.scene(), &lo, &hi);
+  return fv::CameraPath::load(file).resolve(lo, hi);
+}
+
 fv::CameraPath orbitOf(fv::FrameDriver& d, double distance) {
   glm::dvec3 lo, hi;
   fv::sceneBounds(d.scene(), &lo, &hi);
@@ -115,7 +122,7 @@ int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
   std::string forest, small, flyin, jsonOut, splats = "compute";
-  double frameBudget = 0.0, maxTolerance = 4.0;
+  double frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx;
   std::vector<double> distances{1.0, 2.0};
   Setup s;
   double tolerance = 1.0, ramMb = 256, gpuMb = 512, fullresGpuMb = 4096;
@@ -174,9 +181,7 @@ int main(int argc, char** argv) {
           std::printf("RSS: %.1f MB with the GL context, %.1f MB with the forest's index loaded\n",
                       j["rss_with_gl_context_bytes"].get<double>() / 1048576.0, fv::currentRssBytes() / 1048576.0);
         }
-        glm::dvec3 lo, hi;
-        fv::sceneBounds(d->scene(), &lo, &hi);
-        const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
+        const fv::CameraPath path = flyinOf(*d, flyin);
         const std::string name = budget > 0 ? "flyin-cold-budget" : "flyin-cold";
         if (frameBudget > 0) cold.frames = "png";
         const fv::HeadlessSummary r = runPath(cold, *d, path, name, false);
@@ -197,9 +202,7 @@ int main(int argc, char** argv) {
         // every node resident) at the fixed tolerance.
         auto warm = openDriver(s, forest, tolerance);
         warm->options().ramBudgetBytes = 8ull << 30;
-        glm::dvec3 lo, hi;
-        fv::sceneBounds(warm->scene(), &lo, &hi);
-        const fv::CameraPath path = fv::CameraPath::load(flyin).resolve(lo, hi);
+        const fv::CameraPath path = flyinOf(*warm, flyin);
         fv::RenderTarget target(s.width, s.height);
         // PSNR of the mean squared error over the frames (identical frames count as 0
         // error, not as the metric's 100 dB cap), and the worst frame's.
@@ -211,7 +214,6 @@ int main(int argc, char** argv) {
           const double t = path.keys.front().t + double(i) / 30.0;
           char name[32];
           std::snprintf(name, sizeof name, "frame-%05llu.png", static_cast<unsigned long long>(i));
-          if (!fs::exists(s.out / "flyin-cold" / name) || !fs::exists(s.out / "flyin-cold-budget" / name)) break;
           warm->settle(path.at(t, s.width, s.height), target);
           const fv::Image ref = target.readColor();
           for (int k = 0; k < 2; ++k) {

@@ -43,6 +43,13 @@ fv::FrameStats settle(fv::FrameDriver& driver, const fv::View& view, fv::RenderT
   return driver.settle(view, target);
 }
 
+// Opens the forest as the driver's one instance at the origin; its world bounds.
+void openForest(fv::FrameDriver& driver, const fs::path& forest, glm::dvec3* lo, glm::dvec3* hi) {
+  fv::addForest(driver.scene(), driver.library(), forest.string());
+  fv::propagateTransforms(driver.scene());
+  fv::sceneBounds(driver.scene(), lo, hi);
+}
+
 fv::DriverOptions options(double tolerance) {
   fv::DriverOptions o;
   o.tolerancePx = tolerance;
@@ -63,10 +70,8 @@ TEST(Render, ToleranceOneAgreesWithFullResolution) {
   const double tolerance[2] = {1.0, 1e-9};
   for (int k = 0; k < 2; ++k) {
     fv::FrameDriver driver(options(tolerance[k]));
-    fv::addForest(driver.scene(), driver.library(), forest.string());
-    fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
-    fv::sceneBounds(driver.scene(), &lo, &hi);
+    openForest(driver, forest, &lo, &hi);
     const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384, 50, 2.5);
     stats[k] = settle(driver, v, target);
     images[k] = target.readColor();
@@ -100,10 +105,8 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
     fv::DriverOptions o = options(1.0);
     o.occlusionCulling = k == 0;
     fv::FrameDriver driver(o);
-    fv::addForest(driver.scene(), driver.library(), forest.string());
-    fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
-    fv::sceneBounds(driver.scene(), &lo, &hi);
+    openForest(driver, forest, &lo, &hi);
     const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384, 50, 1.5);
     settle(driver, v, target);
     for (int f = 0; f < 3; ++f) stats[k] = driver.frame(v, target);  // hidden last frame: asked first
@@ -131,10 +134,8 @@ TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 128);
   fv::RenderTarget target(512, 384);
   fv::FrameDriver driver(options(1.0));
-  fv::addForest(driver.scene(), driver.library(), forest.string());
-  fv::propagateTransforms(driver.scene());
   glm::dvec3 lo, hi;
-  fv::sceneBounds(driver.scene(), &lo, &hi);
+  openForest(driver, forest, &lo, &hi);
   const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384);
   const fv::FrameStats fixed = settle(driver, v, target);
   EXPECT_EQ(fixed.tolerancePx, 1.0);
@@ -179,10 +180,8 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
     fv::DriverOptions o = options(6.0);
     if (k == 1) o.renderer.computeSplatMaxPx = 3.0f;  // all compute (the default), then over 3 px as points
     fv::FrameDriver driver(o);
-    fv::addForest(driver.scene(), driver.library(), forest.string());
-    fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
-    fv::sceneBounds(driver.scene(), &lo, &hi);
+    openForest(driver, forest, &lo, &hi);
     st[k] = settle(driver, fv::framingView(lo, hi, 30, 20, 512, 384), target);
     img[k] = target.readColor();
   }
@@ -191,7 +190,7 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
   EXPECT_GT(st[1].refine.averageVoxelPx(), 3.0);
   const fv::ImageError e = fv::compareImages(img[0], img[1]);
   std::printf("coarse voxels, compute vs points: PSNR %.2f dB, coverage error %.4f\n", e.psnr, e.coverageError);
-  // The same surfaces, less well drawn: points are not blended (3 dB less than
+  // The same surfaces, less well drawn: points are not blended (2.6-3.2 dB less than
   // compute splats at 4 px in fv-bench); measured 24.1 dB here.
   EXPECT_GT(e.psnr, 21.0);
   EXPECT_LT(e.coverageError, 0.03);
@@ -210,10 +209,8 @@ TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   fv::test::writeFile(forest / "tree-0.dat", dat);
   std::vector<std::string> log;
   fv::FrameDriver driver(options(1e-9), [&](const std::string& m) { log.push_back(m); });
-  fv::addForest(driver.scene(), driver.library(), forest.string());
-  fv::propagateTransforms(driver.scene());
   glm::dvec3 lo, hi;
-  fv::sceneBounds(driver.scene(), &lo, &hi);
+  openForest(driver, forest, &lo, &hi);
   fv::RenderTarget target(320, 240);
   const fv::FrameStats s = settle(driver, fv::framingView(lo, hi, 0, 10, 320, 240), target);
   EXPECT_EQ(s.badNodes, 1u);
@@ -234,10 +231,8 @@ TEST(Render, ModelAt1e7LooksTheSameAsAtTheOrigin) {
   fv::Image img[2];
   for (int k = 0; k < 2; ++k) {
     fv::FrameDriver driver(options(1.0));
-    fv::addForest(driver.scene(), driver.library(), (k ? farF : nearF).string());
-    fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
-    fv::sceneBounds(driver.scene(), &lo, &hi);
+    openForest(driver, (k ? farF : nearF), &lo, &hi);
     fv::RenderTarget target(400, 300);
     settle(driver, fv::framingView(lo, hi, 20, 15, 400, 300, 50, 0.7), target);
     img[k] = target.readColor();

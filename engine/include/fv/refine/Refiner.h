@@ -115,6 +115,7 @@ class Refiner {
     double distance;
     std::uint32_t instance, tree, node;
     glm::dvec3 lo, hi;  // world box, computed once when pushed
+    double parentPx = 0.0;  // the tolerance at which the parent would have stopped (0: a root)
     bool operator<(const Pending& o) const { return distance > o.distance; }  // nearest first
   };
   enum class Wait : std::uint8_t {
@@ -126,7 +127,7 @@ class Refiner {
     std::uint32_t id;
     Wait wait;
     Pending node;
-    double px;  // projected voxel size (Wait::Draw)
+    double px;  // the node's projected voxel size
   };
   struct TreeVisibility {
     std::vector<std::uint32_t> visible;  // last frame each node was seen
