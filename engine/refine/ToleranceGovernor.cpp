@@ -48,14 +48,24 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
     // bounds (the +/- keys) keep the tolerance, clamped, and go on from this frame.
     mCap = kNoCap;
     mCapFrames = 0;
+    mCapLoad = 0.0;
     mTolerance = usable ? tolerance(o) : o.floorPx;
     mProbe = kCapFrames;
     mLastMs = -1.0;
     mUndone = false;
     if (!usable) return;
   }
-  if (mCapFrames > 0 && --mCapFrames == 0) mCap = kNoCap;
+  // The tolerance the frame was rendered at (a cap never lies under it, so releasing
+  // one below leaves it), and the view's load whatever the tolerance: a voxel cut's
+  // primitives go as 1/t^2.
   const double t = tolerance(o);
+  const double load = primitives * t * t;
+  if (mCapFrames > 0 && (--mCapFrames == 0 || (mCapLoad > 0.0 && load > mCapLoad * kLoadChanged))) {
+    // Expired, or learnt on a view that has since grown (a cut still streaming in, a
+    // fly-in): what did not pay there says little here.
+    mCap = kNoCap;
+    mCapFrames = 0;
+  }
   const double r = frameMs / o.budgetMs;
   double next = t;
   // A coarsening whose primitives fell while the time did not: the camera's motion
@@ -72,6 +82,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
     // primitives there (big splats pay for their area). Back, and capped a while.
     mCap = mLastTolerance;
     mCapFrames = kCapFrames;
+    mCapLoad = mLastPrimitives * mLastTolerance * mLastTolerance;
     mUndone = true;
     next = mLastTolerance;
   } else if (refined && frameMs < mLastMs * kUselessCoarsening && t > o.floorPx * 1.001 && r >= kRefineBelow) {
@@ -79,6 +90,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
     // and keep refining while it pays.
     mCap = std::min(mCap, mLastTolerance);
     mCapFrames = kCapFrames;
+    mCapLoad = primitives * t * t;
     next = t * kRefineStep;
   } else if (r > 1.0) {
     if (t < upper(o) * 0.999) {

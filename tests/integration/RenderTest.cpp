@@ -296,9 +296,12 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_TRUE(fs::exists(d / "run2" / "stats.csv"));
   // A frame budget no frame meets: coarser, within the ceiling (settled first, so
-  // that the cut has nodes with parents to look ahead from: no timing involved).
+  // that the cut has nodes with parents to look ahead from). While the cut streams in
+  // a frame is all fixed cost, and a coarsening tried then may be judged useless and
+  // capped for kCapFrames frames; the run outlasts that cap, and on the settled cut
+  // coarsening pays (0.8 ms at 3.4 px against 2.8 ms at 1 px here).
   const auto r3 = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height", "120",
-                                        "--out", (d / "run3").string(), "--max-frames", "5", "-q", "--frame-budget", "0.001",
+                                        "--out", (d / "run3").string(), "--max-frames", "40", "-q", "--frame-budget", "0.001",
                                         "--max-tolerance", "4", "--settle"});
   ASSERT_EQ(r3.status, 0) << r3.err;
   const auto s3 = nlohmann::json::parse(fv::test::readFile(d / "run3" / "summary.json"));

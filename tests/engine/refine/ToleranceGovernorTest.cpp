@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -209,4 +210,27 @@ TEST(ToleranceGovernor, NewBoundsStartAfresh) {
   o.floorPx = 1.25;
   g.update(o, 300.0, 0.64e6);
   EXPECT_GT(g.tolerance(o), 2.0);  // sqrt(3) coarser than the new floor
+}
+
+TEST(ToleranceGovernor, ACapLearntOnALighterViewIsDroppedWhenTheViewGrows) {
+  // A cut streaming in: while it is small the frame is all fixed cost, so coarsening
+  // buys nothing and is undone and capped. Once the whole cut has arrived (8x the
+  // primitives, time in proportion to them) coarsening pays, and must not wait out
+  // the cap (kCapFrames frames) learnt on the light view.
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(1.0, 1.0, 4.0);
+  const auto light = [](double t) { return std::pair{2.0, 1000.0 / (t * t)}; };  // time, primitives
+  const auto heavy = [](double t) { return std::pair{2.0 + 8.0 / (t * t), 8000.0 / (t * t)}; };
+  double coarsest = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    const auto [ms, prims] = light(g.tolerance(o));
+    g.update(o, ms, prims);
+  }
+  ASSERT_EQ(g.tolerance(o), 1.0);  // coarsened, found useless, back at the floor
+  for (int i = 0; i < 4; ++i) {
+    const auto [ms, prims] = heavy(g.tolerance(o));
+    g.update(o, ms, prims);
+    coarsest = std::max(coarsest, g.tolerance(o));
+  }
+  EXPECT_GT(coarsest, 1.5);
 }

@@ -21,7 +21,8 @@
 // fly-in: 120 ms median at 1 px, 86 at 2 px, 129 at 8 px). A coarsening that cut
 // the primitives by 10% or more but bought less than 3% of the frame time is undone
 // and the tolerance capped there for kCapFrames frames, after which a changed view
-// is tried again; and since on that side of the cost's minimum a finer cut is faster,
+// is tried again (at once when the view's load, primitives x t^2, has doubled: a
+// cap learnt while the cut was streaming in or far out on a fly-in); and since on that side of the cost's minimum a finer cut is faster,
 // a frame within the budget, or over it at the ceiling, tries a finer step every
 // kCapFrames frames (over it below the ceiling with nothing coarser to gain, every
 // kProbeOverBudget), and it keeps refining while that pays, capping the tolerance
@@ -53,7 +54,8 @@ class ToleranceGovernor {
   static constexpr double kCrossing = 1.02;      // a parent's projected size is crossed by this margin (the camera moves)
   static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share ...
   static constexpr double kUselessCoarsening = 0.97;  // ... yet left the frame slower than this share: undone
-  static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance
+  static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance ...
+  static constexpr double kLoadChanged = 2.0;         // ... unless the view's load (primitives x t^2) grows by this factor
   static constexpr int kProbeOverBudget = 8;          // frames between finer tries when over budget, stuck below the ceiling
 
   // The tolerance to render the next frame at, within the options' bounds (options
@@ -76,6 +78,7 @@ class ToleranceGovernor {
   double mTolerance = 0.0;  // 0: not started (the floor)
   double mCap = kNoCap;     // coarsening beyond this did not pay, for mCapFrames more frames
   int mCapFrames = 0;
+  double mCapLoad = 0.0;  // the view's load (primitives x t^2) the cap was learnt on; 0: unknown
   int mProbe = kCapFrames;  // frames until a finer step is tried within the budget
   double mLastTolerance = 0.0, mLastMs = -1.0, mLastPrimitives = 0.0;  // the previous frame's
   double mLastFloor = 0.0, mLastCeiling = 0.0;  // the bounds it was governed with (a change starts afresh)
