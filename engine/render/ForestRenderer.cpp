@@ -291,9 +291,11 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g) {
   glVertexArrayElementBuffer(mVaoLeaf, buffer);
   glBindVertexArray(mVaoLeaf);
   if (f.mirrored) glFrontFace(GL_CW);
+  if (mOptions.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
   glDrawElements(v.strip ? GL_TRIANGLE_STRIP : GL_TRIANGLES, static_cast<GLsizei>(v.indexCount),
                  v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT, reinterpret_cast<const void*>(base + v.indicesOffset));
   if (f.mirrored) glFrontFace(GL_CCW);
+  if (mOptions.cullBackFaces) glDisable(GL_CULL_FACE);
 }
 
 GLuint ForestRenderer::takeQuery() {

@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
   app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)");
   app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
+  app.add_flag("--cull-backfaces", s.options.renderer.cullBackFaces, "do not draw leaf triangles facing away (closed models)");
   app.add_option("--out", s.out, "directory for the stats.csv of each run")->default_val("bench-render-out");
   app.add_option("--json", jsonOut, "also write the figures to this JSON file");
   CLI11_PARSE(app, argc, argv);
@@ -161,9 +162,11 @@ int main(int argc, char** argv) {
                         {"tolerance_px", tolerance},
                         {"ram_budget_bytes", s.options.ramBudgetBytes},
                         {"gpu_budget_bytes", s.options.renderer.gpuBudgetBytes},
-                        {"splats", splats}};
-    std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats\n",
-                window.glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str());
+                        {"splats", splats},
+                        {"cull_backfaces", s.options.renderer.cullBackFaces}};
+    std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats%s\n",
+                window.glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str(),
+                s.options.renderer.cullBackFaces ? ", back faces culled" : "");
 
     // 1. Cold fly-in first: the process is still small, so its RSS is the cleanest.
     j["rss_with_gl_context_bytes"] = fv::currentRssBytes();

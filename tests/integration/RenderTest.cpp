@@ -196,6 +196,49 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
   EXPECT_LT(e.coverageError, 0.03);
 }
 
+// Culling back faces is only for models seen from outside their surface: from the
+// side the scan faces it must change nothing, from behind it must leave the leaves'
+// backs undrawn (at full resolution: leaves only).
+TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
+  fv::RenderTarget target(256, 192);
+  for (double tolerance : {1.0, 0.0}) {
+    fv::Image images[2][2];  // [culled][from above, from below]
+    for (int cull = 0; cull < 2; ++cull) {
+      fv::DriverOptions o = options(tolerance);
+      o.renderer.cullBackFaces = cull == 1;
+      fv::FrameDriver driver(o);
+      glm::dvec3 lo, hi;
+      openForest(driver, forest, &lo, &hi);
+      for (int side = 0; side < 2; ++side) {
+        settle(driver, fv::framingView(lo, hi, 30, side ? -40 : 40, 256, 192, 50, 1.5), target);
+        images[cull][side] = target.readColor();
+      }
+    }
+    const fv::ImageError above = fv::compareImages(images[0][0], images[1][0]);
+    const fv::ImageError below = fv::compareImages(images[0][1], images[1][1]);
+    std::printf("tolerance %.0f: culled vs two-sided from above %.2f dB, coverage error %.4f; from below %.2f dB, %.4f\n",
+                tolerance, above.psnr, above.coverageError, below.psnr, below.coverageError);
+    // From above every back face is hidden behind a front one: measured 53 / 60 dB
+    // (what differs is the order of equal-depth fragments at silhouettes).
+    EXPECT_GT(above.psnr, 45.0);
+    EXPECT_LT(above.coverageError, 0.001);
+    if (tolerance == 0.0) {
+      // From below one looks into the scan's open foot: its inside is all back faces.
+      const auto covered = [](const fv::Image& img) {
+        std::size_t n = 0;
+        for (int y = 0; y < img.height; ++y)
+          for (int x = 0; x < img.width; ++x) n += img.at(x, y).a > 0.0f;
+        return n;
+      };
+      EXPECT_LT(covered(images[1][1]) + 200, covered(images[0][1]));  // measured 690 pixels fewer
+      EXPECT_GT(below.coverageError, 0.004);
+    }
+  }
+}
+
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
@@ -292,7 +335,8 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
   fv::test::writeFile(d / "p.json", R"({"keyframes": [{"t": 0, "eye": [10000300, -100, 50], "target": [10000100, 0, 0]},
       {"t": 0.2, "eye": [10000300, 100, 50], "target": [10000100, 0, 0]}]})");
   const auto r2 = runTool("farvoxels", {"--headless", "--scene", (d / "s.json").string(), "--camera-path", (d / "p.json").string(),
-                                        "--width", "64", "--height", "48", "--out", (d / "run2").string(), "-q", "--splats", "points"});
+                                        "--width", "64", "--height", "48", "--out", (d / "run2").string(), "-q", "--splats", "points",
+                                        "--cull-backfaces"});
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_TRUE(fs::exists(d / "run2" / "stats.csv"));
   // A frame budget no frame meets: coarser, within the ceiling (settled first, so

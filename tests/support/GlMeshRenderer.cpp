@@ -43,7 +43,7 @@ GlMeshRenderer::~GlMeshRenderer() {
   glDeleteBuffers(4, mBuffers);
 }
 
-double GlMeshRenderer::draw(const View& view, RenderTarget& target, const Lighting& l) {
+double GlMeshRenderer::draw(const View& view, RenderTarget& target, const Lighting& l, bool cullBackFaces) {
   const double t0 = wallSeconds();
   target.bind();
   glViewport(0, 0, target.width(), target.height());
@@ -51,7 +51,8 @@ double GlMeshRenderer::draw(const View& view, RenderTarget& target, const Lighti
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
-  glDisable(GL_CULL_FACE);
+  if (cullBackFaces) glEnable(GL_CULL_FACE);
+  else glDisable(GL_CULL_FACE);
   glDisable(GL_BLEND);
   glClearColor(l.background.r, l.background.g, l.background.b, 1.0f);
   glClearDepth(0.0);
@@ -68,6 +69,7 @@ double GlMeshRenderer::draw(const View& view, RenderTarget& target, const Lighti
   mProgram.set("uClassColors", 0);
   glBindVertexArray(mVao);
   if (mIndexCount) glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mIndexCount), GL_UNSIGNED_INT, nullptr);
+  glDisable(GL_CULL_FACE);
   target.resolve();
   glFinish();
   return (wallSeconds() - t0) * 1000.0;

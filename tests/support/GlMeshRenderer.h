@@ -1,6 +1,6 @@
 #pragma once
 // Draws one MeshModel with GL exactly as the engine draws leaf triangles (same
-// shading, reversed-Z projection, camera-relative transform, two-sided), so the
+// shading, reversed-Z projection, camera-relative transform, two-sided unless asked), so the
 // peers of fv-bench differ from farvoxels only in what they draw.
 
 #include "MeshModel.h"
@@ -21,7 +21,8 @@ class GlMeshRenderer {
   GlMeshRenderer& operator=(const GlMeshRenderer&) = delete;
 
   // Clears `target`, draws, waits for the GPU; returns the milliseconds it took.
-  double draw(const View& view, RenderTarget& target, const Lighting& lighting = {});
+  // `cullBackFaces` as RendererOptions::cullBackFaces.
+  double draw(const View& view, RenderTarget& target, const Lighting& lighting = {}, bool cullBackFaces = false);
 
  private:
   GlProgram mProgram;

@@ -44,6 +44,12 @@ struct RendererOptions {
   // dB less at 4 px (isosurface 26.2 -> 23.0, scan 32.5 -> 29.9), losing to
   // meshopt_simplify. So by default every voxel is a compute splat.
   float computeSplatMaxPx = std::numeric_limits<float>::infinity();
+  // Leaf triangles facing away from the eye are not drawn. Only for closed,
+  // consistently wound models seen from outside (isosurfaces, solids): an open sheet
+  // loses its back, and from inside a closed model one sees through it. Triangles
+  // are drawn two-sided otherwise, and on llvmpipe leaf-heavy frames pay for the
+  // hidden half: 1M-triangle models at framing (all leaves) 1.5-1.75x faster culled.
+  bool cullBackFaces = false;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
