@@ -77,6 +77,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   j["frame_budget_ms"] = driver.options().frameBudgetMs;
   j["max_tolerance_px"] = driver.options().maxTolerancePx;
   j["splats"] = driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points";
+  j["cull_backfaces"] = driver.options().renderer.cullBackFaces;
   writeFileAtomically(o.out / "summary.json", j.dump(2) + "\n");
   return s;
 }

@@ -56,11 +56,13 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
     if (!usable) return;
   }
   // The tolerance the frame was rendered at (a cap never lies under it, so releasing
-  // one below leaves it), and the view's load whatever the tolerance: a voxel cut's
-  // primitives go as 1/t^2.
+  // one leaves it). At the cap, the view's load against the one the cap was learnt
+  // on: primitives x t^2, which a voxel cut keeps whatever the tolerance. Only at the
+  // cap's own tolerance, since below it a finer cut that reaches the leaves draws
+  // several times the primitives of the same view.
   const double t = tolerance(o);
-  const double load = primitives * t * t;
-  if (mCapFrames > 0 && (--mCapFrames == 0 || (mCapLoad > 0.0 && load > mCapLoad * kLoadChanged))) {
+  const bool grown = mCapLoad > 0.0 && t >= mCap * 0.999 && primitives * t * t > mCapLoad * kLoadChanged;
+  if (mCapFrames > 0 && (--mCapFrames == 0 || grown)) {
     // Expired, or learnt on a view that has since grown (a cut still streaming in, a
     // fly-in): what did not pay there says little here.
     mCap = kNoCap;
@@ -90,7 +92,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
     // and keep refining while it pays.
     mCap = std::min(mCap, mLastTolerance);
     mCapFrames = kCapFrames;
-    mCapLoad = primitives * t * t;
+    mCapLoad = mLastPrimitives * mLastTolerance * mLastTolerance;
     next = t * kRefineStep;
   } else if (r > 1.0) {
     if (t < upper(o) * 0.999) {

@@ -122,7 +122,8 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glDisable(GL_CULL_FACE);  // two-sided: thin sheets are seen from both sides
+  glDisable(GL_CULL_FACE);  // two-sided: thin sheets are seen from both sides (but drawLeaf)
+  glCullFace(GL_BACK);
   glDisable(GL_BLEND);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glEnable(GL_PRIMITIVE_RESTART_FIXED_INDEX);

@@ -270,7 +270,8 @@ int main(int argc, char** argv) {
        << " rays per pixel. Renderer: " << window.glDescription() << "; farvoxels with " << splats
        << " splats" << (std::isinf(computeMax) ? std::string() : " (compute up to " + fmt(computeMax, 1) + " px voxels)")
        << ", splat scale "
-       << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on") << ", " << msaa
+       << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on")
+       << (cullBackFaces ? ", back faces culled (farvoxels and the GL peers)" : ", two-sided") << ", " << msaa
        << " GL sample(s) per pixel. Frame times are warm (cut complete, median of 3).\n"
        << "PSNR, SSIM (luminance) and coverage error are against the reference, averaged over the frames. `fullres` and "
        << "`embree_rt` do not depend on the tolerance (repeated per tolerance); the meshoptimizer peers are the whole "

@@ -196,16 +196,23 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
   EXPECT_LT(e.coverageError, 0.03);
 }
 
-// Culling back faces is only for models seen from outside their surface: from the
-// side the scan faces it must change nothing, from behind it must leave the leaves'
-// backs undrawn (at full resolution: leaves only).
+// Culling back faces is only for models seen from outside their surface. The scan
+// is closed but for its foot: seen from above, culling must change nothing; seen
+// from below, into the open foot, whose inside is all back faces, it must leave
+// those undrawn (at full resolution, where every primitive is a leaf triangle).
 TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
   fv::RenderTarget target(256, 192);
+  const auto covered = [](const fv::Image& img) {
+    std::size_t n = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) n += img.at(x, y).a > 0.0f;
+    return n;
+  };
   for (double tolerance : {1.0, 0.0}) {
-    fv::Image images[2][2];  // [culled][from above, from below]
+    fv::Image images[2][2];  // [culled][closed side, open foot]
     for (int cull = 0; cull < 2; ++cull) {
       fv::DriverOptions o = options(tolerance);
       o.renderer.cullBackFaces = cull == 1;
@@ -213,28 +220,21 @@ TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
       glm::dvec3 lo, hi;
       openForest(driver, forest, &lo, &hi);
       for (int side = 0; side < 2; ++side) {
-        settle(driver, fv::framingView(lo, hi, 30, side ? -40 : 40, 256, 192, 50, 1.5), target);
+        settle(driver, fv::framingView(lo, hi, 30, side == 0 ? 40 : -40, 256, 192, 50, 1.5), target);
         images[cull][side] = target.readColor();
       }
     }
-    const fv::ImageError above = fv::compareImages(images[0][0], images[1][0]);
-    const fv::ImageError below = fv::compareImages(images[0][1], images[1][1]);
-    std::printf("tolerance %.0f: culled vs two-sided from above %.2f dB, coverage error %.4f; from below %.2f dB, %.4f\n",
-                tolerance, above.psnr, above.coverageError, below.psnr, below.coverageError);
-    // From above every back face is hidden behind a front one: measured 53 / 60 dB
-    // (what differs is the order of equal-depth fragments at silhouettes).
-    EXPECT_GT(above.psnr, 45.0);
-    EXPECT_LT(above.coverageError, 0.001);
+    const fv::ImageError closed = fv::compareImages(images[0][0], images[1][0]);
+    const fv::ImageError open = fv::compareImages(images[0][1], images[1][1]);
+    std::printf("tolerance %.0f: culled vs two-sided, closed side %.2f dB, coverage error %.4f; open foot %.2f dB, %.4f\n",
+                tolerance, closed.psnr, closed.coverageError, open.psnr, open.coverageError);
+    // From the closed side every back face is hidden behind a front one: measured
+    // 53 / 60 dB (what differs is the order of equal-depth fragments at silhouettes).
+    EXPECT_GT(closed.psnr, 45.0);
+    EXPECT_LT(closed.coverageError, 0.001);
     if (tolerance == 0.0) {
-      // From below one looks into the scan's open foot: its inside is all back faces.
-      const auto covered = [](const fv::Image& img) {
-        std::size_t n = 0;
-        for (int y = 0; y < img.height; ++y)
-          for (int x = 0; x < img.width; ++x) n += img.at(x, y).a > 0.0f;
-        return n;
-      };
       EXPECT_LT(covered(images[1][1]) + 200, covered(images[0][1]));  // measured 690 pixels fewer
-      EXPECT_GT(below.coverageError, 0.004);
+      EXPECT_GT(open.coverageError, 0.004);
     }
   }
 }
@@ -339,11 +339,12 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
                                         "--cull-backfaces"});
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_TRUE(fs::exists(d / "run2" / "stats.csv"));
+  EXPECT_TRUE(nlohmann::json::parse(fv::test::readFile(d / "run2" / "summary.json"))["cull_backfaces"].get<bool>());
   // A frame budget no frame meets: coarser, within the ceiling (settled first, so
   // that the cut has nodes with parents to look ahead from). While the cut streams in
   // a frame is all fixed cost, and a coarsening tried then may be judged useless and
-  // capped for kCapFrames frames; the run outlasts that cap, and on the settled cut
-  // coarsening pays (0.8 ms at 3.4 px against 2.8 ms at 1 px here).
+  // capped for up to kCapFrames frames; the run outlasts that cap, so a coarser frame
+  // is recorded whatever the timing.
   const auto r3 = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height", "120",
                                         "--out", (d / "run3").string(), "--max-frames", "40", "-q", "--frame-budget", "0.001",
                                         "--max-tolerance", "4", "--settle"});

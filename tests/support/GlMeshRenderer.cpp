@@ -51,6 +51,7 @@ double GlMeshRenderer::draw(const View& view, RenderTarget& target, const Lighti
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
+  glCullFace(GL_BACK);
   if (cullBackFaces) glEnable(GL_CULL_FACE);
   else glDisable(GL_CULL_FACE);
   glDisable(GL_BLEND);

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <utility>
 #include <vector>
 
 namespace {
@@ -216,21 +215,25 @@ TEST(ToleranceGovernor, ACapLearntOnALighterViewIsDroppedWhenTheViewGrows) {
   // A cut streaming in: while it is small the frame is all fixed cost, so coarsening
   // buys nothing and is undone and capped. Once the whole cut has arrived (8x the
   // primitives, time in proportion to them) coarsening pays, and must not wait out
-  // the cap (kCapFrames frames) learnt on the light view.
+  // the cap (kCapFrames frames) learnt on the light view; a view that grew less than
+  // kLoadChanged keeps it.
   fv::ToleranceGovernor g;
   const fv::GovernorOptions o = budget(1.0, 1.0, 4.0);
-  const auto light = [](double t) { return std::pair{2.0, 1000.0 / (t * t)}; };  // time, primitives
-  const auto heavy = [](double t) { return std::pair{2.0 + 8.0 / (t * t), 8000.0 / (t * t)}; };
-  double coarsest = 1.0;
-  for (int i = 0; i < 4; ++i) {
-    const auto [ms, prims] = light(g.tolerance(o));
-    g.update(o, ms, prims);
-  }
-  ASSERT_EQ(g.tolerance(o), 1.0);  // coarsened, found useless, back at the floor
-  for (int i = 0; i < 4; ++i) {
-    const auto [ms, prims] = heavy(g.tolerance(o));
-    g.update(o, ms, prims);
-    coarsest = std::max(coarsest, g.tolerance(o));
-  }
-  EXPECT_GT(coarsest, 1.5);
+  // Primitives go as load / t^2; the time is 2 ms fixed plus msPerLoad per unit of them.
+  const auto run = [&](double load, double msPerLoad, int frames) {
+    double coarsest = 0.0;
+    for (int i = 0; i < frames; ++i) {
+      const double t = g.tolerance(o);
+      g.update(o, 2.0 + msPerLoad * load / (t * t), load * 1000.0 / (t * t));
+      coarsest = std::max(coarsest, g.tolerance(o));
+    }
+    return coarsest;
+  };
+  run(1.0, 0.0, 2);  // over budget: coarser; no faster there: undone, capped at the floor
+  ASSERT_EQ(g.tolerance(o), 1.0);
+  // The light view, and one grown 1.5x, stay capped: no more useless coarsenings.
+  EXPECT_EQ(run(1.0, 0.0, 8), 1.0);
+  EXPECT_EQ(run(1.5, 0.0, 8), 1.0);
+  // 8x: the cap goes, and coarsening pays.
+  EXPECT_GT(run(8.0, 1.0, 4), 1.5);
 }

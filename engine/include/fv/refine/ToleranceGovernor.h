@@ -21,12 +21,13 @@
 // fly-in: 120 ms median at 1 px, 86 at 2 px, 129 at 8 px). A coarsening that cut
 // the primitives by 10% or more but bought less than 3% of the frame time is undone
 // and the tolerance capped there for kCapFrames frames, after which a changed view
-// is tried again (at once when the view's load, primitives x t^2, has doubled: a
-// cap learnt while the cut was streaming in or far out on a fly-in); and since on that side of the cost's minimum a finer cut is faster,
-// a frame within the budget, or over it at the ceiling, tries a finer step every
-// kCapFrames frames (over it below the ceiling with nothing coarser to gain, every
-// kProbeOverBudget), and it keeps refining while that pays, capping the tolerance
-// where it was slower.
+// is tried again; and since on that side of the cost's minimum a finer cut is
+// faster, a frame within the budget, or over it at the ceiling, tries a finer step
+// every kCapFrames frames (over it below the ceiling with nothing coarser to gain,
+// every kProbeOverBudget), and it keeps refining while that pays, capping the
+// tolerance where it was slower. Either cap goes at once when a frame at the cap
+// finds the view's load (primitives x t^2) kLoadChanged times the one it was learnt
+// on: a cap learnt while the cut was still streaming in, or far out on a fly-in.
 //
 // A frame well under budget (below kRefineBelow of it) is refined by at most
 // kRefineStep per frame, slowly enough that the next frame cannot overshoot the

@@ -48,7 +48,7 @@ struct RendererOptions {
   // consistently wound models seen from outside (isosurfaces, solids): an open sheet
   // loses its back, and from inside a closed model one sees through it. Triangles
   // are drawn two-sided otherwise, and on llvmpipe leaf-heavy frames pay for the
-  // hidden half: 1M-triangle models at framing (all leaves) 1.5-1.75x faster culled.
+  // hidden half: 1M-triangle models at framing (all leaves) 1.45-1.75x faster culled.
   bool cullBackFaces = false;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
