@@ -193,6 +193,7 @@ const ForestRenderer::TreeFrame& ForestRenderer::treeFrame(std::uint32_t instanc
   const double det = glm::determinant(glm::dmat3(inst.world));
   f.pixelScale = static_cast<float>(mCamera.focalPx * std::cbrt(std::fabs(det)));
   f.mirrored = det < 0.0;
+  f.cullBackFaces = mOptions.cullBackFaces || inst.settings.cullBackFaces;
   f.quantStep = static_cast<float>(h.quantStep);
   f.splatTransform = mSplats->addTransform(
       SplatTransform{f.mvp, f.modelView, glm::vec4(f.eyeLocal, f.pixelScale), glm::vec4(f.sunLocal, 0.0f)});
@@ -292,11 +293,11 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g) {
   glVertexArrayElementBuffer(mVaoLeaf, buffer);
   glBindVertexArray(mVaoLeaf);
   if (f.mirrored) glFrontFace(GL_CW);
-  if (mOptions.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
+  if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
   glDrawElements(v.strip ? GL_TRIANGLE_STRIP : GL_TRIANGLES, static_cast<GLsizei>(v.indexCount),
                  v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT, reinterpret_cast<const void*>(base + v.indicesOffset));
   if (f.mirrored) glFrontFace(GL_CCW);
-  if (mOptions.cullBackFaces) glDisable(GL_CULL_FACE);
+  if (f.cullBackFaces) glDisable(GL_CULL_FACE);
 }
 
 GLuint ForestRenderer::takeQuery() {

@@ -217,6 +217,7 @@ void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& l
       ForestInstance fi{forest, src, {}};
       fi.settings.visible = inst.value("visible", true);
       fi.settings.toleranceScale = inst.value("tolerance_scale", 1.0f);
+      fi.settings.cullBackFaces = inst.value("cull_backfaces", false);
       scene.forests.add(e, std::move(fi));
     }
   } catch (const Error& e) {
@@ -243,6 +244,7 @@ void saveScene(const std::filesystem::path& file, const Scene& scene) {
     }
     o["visible"] = f.settings.visible;
     o["tolerance_scale"] = f.settings.toleranceScale;
+    o["cull_backfaces"] = f.settings.cullBackFaces;
     inst.push_back(o);
   }
   writeFileAtomically(file, nlohmann::json{{"instances", inst}}.dump(2) + "\n");

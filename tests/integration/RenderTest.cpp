@@ -199,7 +199,8 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
 // Culling back faces is only for models seen from outside their surface. The scan
 // is closed but for its foot: seen from above, culling must change nothing; seen
 // from below, into the open foot, whose inside is all back faces, it must leave
-// those undrawn (at full resolution, where every primitive is a leaf triangle).
+// those undrawn (at full resolution, where every primitive is a leaf triangle), and
+// so must a scene's per-instance switch.
 TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
@@ -235,6 +236,16 @@ TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
     if (tolerance == 0.0) {
       EXPECT_LT(covered(images[1][1]) + 200, covered(images[0][1]));  // measured 690 pixels fewer
       EXPECT_GT(open.coverageError, 0.004);
+      // The scene's per-instance switch does the same for its instance alone.
+      fv::test::writeFile(d / "culled.json", R"({"instances": [{"forest": "scan.fvf", "cull_backfaces": true}]})");
+      fv::FrameDriver driver(options(0.0));
+      fv::loadScene(d / "culled.json", driver.scene(), driver.library());
+      glm::dvec3 lo, hi;
+      fv::sceneBounds(driver.scene(), &lo, &hi);
+      settle(driver, fv::framingView(lo, hi, 30, -40, 256, 192, 50, 1.5), target);
+      const fv::Image perInstance = target.readColor();
+      EXPECT_GT(fv::compareImages(perInstance, images[1][1]).psnr, 45.0);
+      EXPECT_EQ(covered(perInstance), covered(images[1][1]));
     }
   }
 }

@@ -44,7 +44,8 @@ struct RendererOptions {
   // dB less at 4 px (isosurface 26.2 -> 23.0, scan 32.5 -> 29.9), losing to
   // meshopt_simplify. So by default every voxel is a compute splat.
   float computeSplatMaxPx = std::numeric_limits<float>::infinity();
-  // Leaf triangles facing away from the eye are not drawn. Only for closed,
+  // Leaf triangles facing away from the eye are not drawn (for every instance; a
+  // scene can ask it per instance, InstanceSettings::cullBackFaces). Only for closed,
   // consistently wound models seen from outside (isosurfaces, solids): an open sheet
   // loses its back, and from inside a closed model one sees through it. Triangles
   // are drawn two-sided otherwise, and on llvmpipe leaf-heavy frames pay for the
@@ -117,6 +118,7 @@ class ForestRenderer final : public RefineBackend {
     float pixelScale;
     float quantStep;
     bool mirrored;
+    bool cullBackFaces;  // the renderer's option or the instance's
   };
   const TreeFrame& treeFrame(std::uint32_t instance, const RenderInstance& inst, std::uint32_t tree);
   std::shared_ptr<GpuNode> upload(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, bool force);

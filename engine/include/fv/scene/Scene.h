@@ -43,6 +43,7 @@ struct WorldTransform {
 struct InstanceSettings {
   bool visible = true;
   float toleranceScale = 1.0f;  // multiplies the renderer's pixel tolerance for this instance
+  bool cullBackFaces = false;   // RendererOptions::cullBackFaces for this instance alone (a closed model)
 };
 
 struct ForestInstance {
@@ -111,7 +112,8 @@ class ForestLibrary {
 
 // Scene files (JSON):
 //   {"instances": [{"forest": "PATH.fvf", "translate": [x, y, z], "rotate_deg": [x, y, z],
-//                   "scale": s, "name": "...", "visible": true}]}
+//                   "scale": s, "name": "...", "visible": true, "tolerance_scale": 1,
+//                   "cull_backfaces": false}]}
 // Relative forest paths resolve against the scene file's directory. Throws
 // fv::Error naming the file and what is wrong.
 void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library);
