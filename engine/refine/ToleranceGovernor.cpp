@@ -75,8 +75,11 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   const bool coarsened = mLastMs >= 0.0 && t > mLastTolerance * 1.001 && primitives > 0.0 &&
                          primitives < mLastPrimitives * kFewerPrimitives;
   // A finer step of ours (not the frame after an undo: that one is faster for
-  // having left the useless coarser cut, which says nothing about finer ones).
-  const bool refined = mLastMs >= 0.0 && t < mLastTolerance * 0.999 && !mUndone;
+  // having left the useless coarser cut, which says nothing about finer ones) that
+  // did draw a finer cut: while its children stream in, a finer tolerance draws what
+  // the coarser one did, and a faster frame then is the camera's doing.
+  const bool refined = mLastMs >= 0.0 && t < mLastTolerance * 0.999 && !mUndone && primitives > 0.0 &&
+                       primitives * kFewerPrimitives > mLastPrimitives;
   mUndone = false;
   bool stuck = false;  // over budget, below the ceiling, with nothing coarser to gain
   if (coarsened && frameMs > mLastMs * kUselessCoarsening) {

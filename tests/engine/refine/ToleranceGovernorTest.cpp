@@ -237,3 +237,23 @@ TEST(ToleranceGovernor, ACapLearntOnALighterViewIsDroppedWhenTheViewGrows) {
   // 8x: the cap goes, and coarsening pays.
   EXPECT_GT(run(8.0, 1.0, 4), 1.5);
 }
+
+TEST(ToleranceGovernor, AFinerStepWhoseCutHasNotArrivedIsNotTakenForFaster) {
+  // Three times over budget at the ceiling, a finer step is tried. Its children are
+  // still streaming, so it draws the same primitives, and the camera happens to make
+  // the frame 5% faster: that is no sign of being past the cost's minimum, and the
+  // tolerance must go back up, not keep refining (the fly-in once fell from 4 to 2 px
+  // this way, at 420 ms a frame against a 120 ms budget).
+  fv::ToleranceGovernor g;
+  const fv::GovernorOptions o = budget(100.0, 1.0, 4.0);
+  for (int i = 0; i < 3; ++i) g.update(o, 1e6 / std::pow(g.tolerance(o), 2.0), 1.0);  // a heavy view: to the ceiling
+  ASSERT_EQ(g.tolerance(o), 4.0);
+  double ms = 300.0, lowest = 4.0;
+  for (int i = 0; i < 40; ++i) {
+    g.update(o, ms, 1e6);  // the same primitives whatever the tolerance
+    ms *= 0.95 + 0.1 * (i % 2);  // 5% faster, then 5% slower
+    lowest = std::min(lowest, g.tolerance(o));
+  }
+  EXPECT_GE(lowest, 4.0 * fv::ToleranceGovernor::kRefineStep * 0.999);  // one probe, no run of them
+  EXPECT_EQ(g.tolerance(o), 4.0);
+}

@@ -53,7 +53,8 @@ class ToleranceGovernor {
   static constexpr double kCoarsenStep = 2.0;    // without a look-ahead: at most this factor coarser per frame
   static constexpr double kLookaheadStep = 4.0;  // with one
   static constexpr double kCrossing = 1.02;      // a parent's projected size is crossed by this margin (the camera moves)
-  static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share ...
+  static constexpr double kFewerPrimitives = 0.9;     // a coarsening that cut the primitives to this share (a finer
+                                                      // step that raised them by its inverse) ...
   static constexpr double kUselessCoarsening = 0.97;  // ... yet left the frame slower than this share: undone
   static constexpr int kCapFrames = 30;               // how long an undone coarsening caps the tolerance ...
   static constexpr double kLoadChanged = 2.0;         // ... unless the view's load (primitives x t^2) grows by this factor
@@ -63,7 +64,8 @@ class ToleranceGovernor {
   // may change between frames; a floor of 0, full resolution, turns it off).
   double tolerance(const GovernorOptions& o) const;
   // Takes the time of a frame rendered at tolerance(o), with the primitives it drew
-  // (0: unknown, which also turns off undoing a useless coarsening) and the refiner's
+  // (0: unknown, which also turns off undoing a useless coarsening and keeping a
+  // finer step for being faster) and the refiner's
   // look-ahead for it (nullptr: none).
   void update(const GovernorOptions& o, double frameMs, double primitives = 0.0,
               const std::vector<CoarserCut>* coarser = nullptr);
