@@ -127,10 +127,10 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];
     if (opt.lookahead && r.parent != kNoNode) {
       const NodeRecord& up = inst.forest->trees()[p.tree].nodes[r.parent];
-      const double mine = double(r.count[0]) + r.count[1] + r.count[2] + r.count[3];
-      const double parents = double(up.count[0]) + up.count[1] + up.count[2] + up.count[3];
+      const auto prims = [](const NodeRecord& n) { return double(n.count[0]) + n.count[1] + n.count[2] + n.count[3]; };
       const int siblings = (up.child[0] != kNoNode) + (up.child[1] != kNoNode);
-      mCoarser.push_back({static_cast<float>(std::min(p.parentPx, 1e30)), static_cast<float>(mine - parents / std::max(1, siblings))});
+      mCoarser.push_back({static_cast<float>(std::min(p.parentPx, 1e30)),
+                          static_cast<float>(prims(r) - prims(up) / std::max(1, siblings))});
     }
     if (!(r.flags & kNodeLeaf)) {
       const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];

@@ -10,6 +10,18 @@ bool active(const GovernorOptions& o) { return o.budgetMs > 0.0 && o.floorPx > 0
 double ceiling(const GovernorOptions& o) { return std::max(o.floorPx, o.ceilingPx); }
 }  // namespace
 
+void ToleranceGovernor::capAt(double tolerance) {
+  mCap = tolerance;
+  mCapFrames = kCapFrames;
+  mCapLoad = mLastPrimitives * mLastTolerance * mLastTolerance;  // learnt from the last frame's view
+}
+
+void ToleranceGovernor::uncap() {
+  mCap = kNoCap;
+  mCapFrames = 0;
+  mCapLoad = 0.0;
+}
+
 double ToleranceGovernor::upper(const GovernorOptions& o) const { return std::max(o.floorPx, std::min(ceiling(o), mCap)); }
 
 double ToleranceGovernor::tolerance(const GovernorOptions& o) const {
@@ -46,9 +58,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   if (!usable || boundsChanged) {
     // What was learnt is void. Off or a NaN time start over from the floor; new
     // bounds (the +/- keys) keep the tolerance, clamped, and go on from this frame.
-    mCap = kNoCap;
-    mCapFrames = 0;
-    mCapLoad = 0.0;
+    uncap();
     mTolerance = usable ? tolerance(o) : o.floorPx;
     mProbe = kCapFrames;
     mLastMs = -1.0;
@@ -65,8 +75,7 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   if (mCapFrames > 0 && (--mCapFrames == 0 || grown)) {
     // Expired, or learnt on a view that has since grown (a cut still streaming in, a
     // fly-in): what did not pay there says little here.
-    mCap = kNoCap;
-    mCapFrames = 0;
+    uncap();
   }
   const double r = frameMs / o.budgetMs;
   double next = t;
@@ -85,17 +94,13 @@ void ToleranceGovernor::update(const GovernorOptions& o, double frameMs, double 
   if (coarsened && frameMs > mLastMs * kUselessCoarsening) {
     // The last coarsening bought (almost) nothing: the frame is not bound by its
     // primitives there (big splats pay for their area). Back, and capped a while.
-    mCap = mLastTolerance;
-    mCapFrames = kCapFrames;
-    mCapLoad = mLastPrimitives * mLastTolerance * mLastTolerance;
+    capAt(mLastTolerance);
     mUndone = true;
     next = mLastTolerance;
   } else if (refined && frameMs < mLastMs * kUselessCoarsening && t > o.floorPx * 1.001 && r >= kRefineBelow) {
     // Finer and faster: past the cost's minimum. Coarser is slower, so cap there,
     // and keep refining while it pays.
-    mCap = std::min(mCap, mLastTolerance);
-    mCapFrames = kCapFrames;
-    mCapLoad = mLastPrimitives * mLastTolerance * mLastTolerance;
+    capAt(std::min(mCap, mLastTolerance));
     next = t * kRefineStep;
   } else if (r > 1.0) {
     if (t < upper(o) * 0.999) {

@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
           for (int k = 0; k < 2; ++k) {
             const fv::ImageError e =
                 fv::compareImages(fv::readPng(s.out / (k ? "flyin-cold-budget" : "flyin-cold") / name), ref);
-            mse[k] += std::pow(10.0, -e.psnr / 10.0);
+            mse[k] += e.mse;
             ssim[k] += e.ssim;
             worst[k] = std::min(worst[k], e.psnr);
           }

@@ -58,6 +58,26 @@ fv::DriverOptions options(double tolerance) {
   return o;
 }
 
+struct Frame {
+  fv::FrameStats stats;
+  fv::Image image;
+};
+
+// A fresh driver with `o` on the forest alone, settled at the framing view from
+// (azimuth, elevation) at `distance` framing distances, then `extraFrames` more
+// frames of it: the last frame's figures and picture.
+Frame settledFrame(const fs::path& forest, const fv::DriverOptions& o, fv::RenderTarget& target, double azimuth,
+                   double elevation, double distance = 1.0, int extraFrames = 0) {
+  fv::FrameDriver driver(o);
+  glm::dvec3 lo, hi;
+  openForest(driver, forest, &lo, &hi);
+  const fv::View v = fv::framingView(lo, hi, azimuth, elevation, target.width(), target.height(), 50, distance);
+  Frame f{settle(driver, v, target), {}};
+  for (int i = 0; i < extraFrames; ++i) f.stats = driver.frame(v, target);
+  f.image = target.readColor();
+  return f;
+}
+
 }  // namespace
 
 TEST(Render, ToleranceOneAgreesWithFullResolution) {
@@ -69,12 +89,9 @@ TEST(Render, ToleranceOneAgreesWithFullResolution) {
   fv::FrameStats stats[2];
   const double tolerance[2] = {1.0, 1e-9};
   for (int k = 0; k < 2; ++k) {
-    fv::FrameDriver driver(options(tolerance[k]));
-    glm::dvec3 lo, hi;
-    openForest(driver, forest, &lo, &hi);
-    const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384, 50, 2.5);
-    stats[k] = settle(driver, v, target);
-    images[k] = target.readColor();
+    Frame f = settledFrame(forest, options(tolerance[k]), target, 30, 20, 2.5);
+    stats[k] = f.stats;
+    images[k] = std::move(f.image);
   }
   const auto& lod = stats[0].refine;
   EXPECT_GT(lod.prims[0] + lod.prims[1] + lod.prims[2], 1000u) << "the cut must use voxels";
@@ -104,13 +121,9 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   for (int k = 0; k < 2; ++k) {
     fv::DriverOptions o = options(1.0);
     o.occlusionCulling = k == 0;
-    fv::FrameDriver driver(o);
-    glm::dvec3 lo, hi;
-    openForest(driver, forest, &lo, &hi);
-    const fv::View v = fv::framingView(lo, hi, 30, 20, 512, 384, 50, 1.5);
-    settle(driver, v, target);
-    for (int f = 0; f < 3; ++f) stats[k] = driver.frame(v, target);  // hidden last frame: asked first
-    images[k] = target.readColor();
+    Frame f = settledFrame(forest, o, target, 30, 20, 1.5, 3);  // hidden last frame: asked first
+    stats[k] = f.stats;
+    images[k] = std::move(f.image);
   }
   const auto& on = stats[0].refine;
   const auto& off = stats[1].refine;
@@ -179,11 +192,9 @@ TEST(Render, VoxelsOverTheComputeLimitAreDrawnAsPoints) {
   for (int k = 0; k < 2; ++k) {
     fv::DriverOptions o = options(6.0);
     if (k == 1) o.renderer.computeSplatMaxPx = 3.0f;  // all compute (the default), then over 3 px as points
-    fv::FrameDriver driver(o);
-    glm::dvec3 lo, hi;
-    openForest(driver, forest, &lo, &hi);
-    st[k] = settle(driver, fv::framingView(lo, hi, 30, 20, 512, 384), target);
-    img[k] = target.readColor();
+    Frame f = settledFrame(forest, o, target, 30, 20);
+    st[k] = f.stats;
+    img[k] = std::move(f.image);
   }
   EXPECT_EQ(st[0].render.pointNodes, 0u);
   EXPECT_GT(st[1].render.pointNodes, 0u);
@@ -217,13 +228,8 @@ TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
     for (int cull = 0; cull < 2; ++cull) {
       fv::DriverOptions o = options(tolerance);
       o.renderer.cullBackFaces = cull == 1;
-      fv::FrameDriver driver(o);
-      glm::dvec3 lo, hi;
-      openForest(driver, forest, &lo, &hi);
-      for (int side = 0; side < 2; ++side) {
-        settle(driver, fv::framingView(lo, hi, 30, side == 0 ? 40 : -40, 256, 192, 50, 1.5), target);
-        images[cull][side] = target.readColor();
-      }
+      for (int side = 0; side < 2; ++side)
+        images[cull][side] = settledFrame(forest, o, target, 30, side == 0 ? 40 : -40, 1.5).image;
     }
     const fv::ImageError closed = fv::compareImages(images[0][0], images[1][0]);
     const fv::ImageError open = fv::compareImages(images[0][1], images[1][1]);

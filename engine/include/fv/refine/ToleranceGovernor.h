@@ -75,6 +75,8 @@ class ToleranceGovernor {
 
  private:
   double upper(const GovernorOptions& o) const;  // the ceiling, or the learned cap under it
+  void capAt(double tolerance);                  // for kCapFrames frames, on the last frame's view
+  void uncap();
   double lookahead(const GovernorOptions& o, double t, double r, double primitives, const std::vector<CoarserCut>& coarser);
 
   static constexpr double kNoCap = 1e30;
