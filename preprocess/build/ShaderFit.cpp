@@ -52,6 +52,38 @@ void symmetricEigen(glm::dmat3 a, double vals[3], glm::dmat3& vecs) {
   vecs = sorted;
 }
 
+// Solves A x = b for a 6x6 system (three right-hand sides at once, as a dvec3) by
+// Gaussian elimination with partial pivoting.
+void solve6(const double a[6][6], const glm::dvec3 b[6], glm::dvec3 x[6]) {
+  double m[6][6];
+  glm::dvec3 r[6];
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < 6; ++c) m[i][c] = a[i][c];
+    r[i] = b[i];
+  }
+  for (int col = 0; col < 6; ++col) {
+    int piv = col;
+    for (int i = col + 1; i < 6; ++i)
+      if (std::fabs(m[i][col]) > std::fabs(m[piv][col])) piv = i;
+    if (piv != col) {
+      for (int c = 0; c < 6; ++c) std::swap(m[col][c], m[piv][c]);
+      std::swap(r[col], r[piv]);
+    }
+    const double inv = 1.0 / m[col][col];
+    for (int i = col + 1; i < 6; ++i) {
+      const double f = m[i][col] * inv;
+      if (f == 0.0) continue;
+      for (int c = col; c < 6; ++c) m[i][c] -= f * m[col][c];
+      r[i] -= f * r[col];
+    }
+  }
+  for (int i = 5; i >= 0; --i) {
+    glm::dvec3 v = r[i];
+    for (int c = i + 1; c < 6; ++c) v -= m[i][c] * x[c];
+    x[i] = v / m[i][i];
+  }
+}
+
 // The plane's front/back materials for a normal: the mean reflectance of the samples
 // seen from each side; a side never seen borrows the other's.
 void sideColors(const Sample* const* s, std::size_t n, const glm::vec3& normal, K1Shader* k) {
@@ -87,7 +119,83 @@ glm::vec3 principalNormal(const Sample* const* s, std::size_t n) {
   return safeNormalize(v, glm::vec3(0, 0, 1));
 }
 
+// The renderer's light factor (fv/render/Shading.h without the clamp): albedo times
+// this is the colour on screen.
+float lightFactor(const glm::vec3& n, const glm::vec3& toEye, const glm::vec3& sun, const Lighting& l) {
+  return l.ambient + l.sun * std::fmax(0.0f, glm::dot(n, sun)) + l.headlight * std::fmax(0.0f, glm::dot(n, toEye));
+}
+
 }  // namespace
+
+void fitAlbedo(K1Shader* k, const Sample* const* s, std::size_t n, const std::vector<glm::vec3>& lights) {
+  // Per side, the albedo A minimising sum_i sum_j |A f(n, d_i, l_j) - c_i f(o_i, d_i, l_j)|^2:
+  // the mean reflectance is right only where the samples share the voxel's normal;
+  // where they spread (curved or creased voxels), the one fitted normal faces the
+  // viewer more than the surface does on average and the mean looked too bright.
+  if (lights.empty()) return;
+  const Lighting lit;
+  glm::dvec3 num[2] = {glm::dvec3(0.0), glm::dvec3(0.0)};
+  double den[2] = {0.0, 0.0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 d = vec(s[i]->d), toEye = -d;
+    const int side = glm::dot(d, k->normal) < 0.0f ? 0 : 1;
+    const glm::vec3 nn = side == 0 ? k->normal : -k->normal;
+    double st = 0.0, ss = 0.0;
+    for (const glm::vec3& l : lights) {
+      const double f = lightFactor(nn, toEye, l, lit), t = lightFactor(vec(s[i]->o), toEye, l, lit);
+      st += f * t;
+      ss += f * f;
+    }
+    num[side] += st * glm::dvec3(vec(s[i]->c));
+    den[side] += ss;
+  }
+  glm::vec3* out[2] = {&k->front, &k->back};
+  for (int side = 0; side < 2; ++side)
+    if (den[side] > 1e-12) *out[side] = glm::clamp(glm::vec3(num[side] / den[side]), glm::vec3(0.0f), glm::vec3(1.0f));
+}
+
+void fitAlbedo(K2Shader* k, const Sample* const* s, std::size_t n, const std::vector<glm::vec3>& lights) {
+  // The same for the six control colours through the renderer's blend, with the
+  // normals kept: least squares over sum_i sum_j |f(n(d_i), d_i, l_j) sum_k w_k(d_i) C_k
+  // - c_i f(o_i, d_i, l_j)|^2, pulled a little toward the colours already fitted (which
+  // also holds slots no sample saw).
+  if (lights.empty() || !n) return;
+  const Lighting lit;
+  double ata[6][6] = {};
+  glm::dvec3 atb[6];
+  for (auto& v : atb) v = glm::dvec3(0.0);
+  double ssAll = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 d = vec(s[i]->d), toEye = -d;
+    glm::vec3 albedo, nn;
+    evalK2(*k, d, &albedo, &nn);
+    double st = 0.0, ss = 0.0;
+    for (const glm::vec3& l : lights) {
+      const double f = lightFactor(nn, toEye, l, lit), t = lightFactor(vec(s[i]->o), toEye, l, lit);
+      st += f * t;
+      ss += f * f;
+    }
+    ssAll += ss;
+    int slot[3];
+    float w[3];
+    k2Weights(d, slot, w);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) ata[slot[a]][slot[b]] += ss * w[a] * w[b];
+      atb[slot[a]] += st * double(w[a]) * glm::dvec3(vec(s[i]->c));
+    }
+  }
+  const double lambda = 1e-3 * std::max(1.0, ssAll / 6.0);
+  for (int a = 0; a < 6; ++a) {
+    ata[a][a] += lambda;
+    atb[a] += lambda * glm::dvec3(k->color[a]);
+  }
+  glm::dvec3 x[6];
+  solve6(ata, atb, x);
+  for (int a = 0; a < 6; ++a) {
+    const glm::vec3 c(glm::clamp(x[a], glm::dvec3(0.0), glm::dvec3(1.0)));
+    if (std::isfinite(c.r + c.g + c.b)) k->color[a] = c;
+  }
+}
 
 std::vector<glm::vec3> fitLights(int count, std::uint64_t seed) {
   Rng r(seed, 0x11647);
@@ -187,42 +295,9 @@ K2Shader fitK2(const Sample* const* s, std::size_t n) {
     atc[k] += lambda * pc;
     atn[k] += lambda * pn;
   }
-  // Solve (A^T A + lambda I) X = A^T b by Gaussian elimination with pivoting.
-  double m[6][6];
-  glm::dvec3 bc[6], bn[6];
-  for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 6; ++c) m[r][c] = ata[r][c];
-    bc[r] = atc[r];
-    bn[r] = atn[r];
-  }
-  for (int col = 0; col < 6; ++col) {
-    int piv = col;
-    for (int r = col + 1; r < 6; ++r)
-      if (std::fabs(m[r][col]) > std::fabs(m[piv][col])) piv = r;
-    if (piv != col) {
-      for (int c = 0; c < 6; ++c) std::swap(m[col][c], m[piv][c]);
-      std::swap(bc[col], bc[piv]);
-      std::swap(bn[col], bn[piv]);
-    }
-    const double inv = 1.0 / m[col][col];
-    for (int r = col + 1; r < 6; ++r) {
-      const double f = m[r][col] * inv;
-      if (f == 0.0) continue;
-      for (int c = col; c < 6; ++c) m[r][c] -= f * m[col][c];
-      bc[r] -= f * bc[col];
-      bn[r] -= f * bn[col];
-    }
-  }
   glm::dvec3 xc[6], xn[6];
-  for (int r = 5; r >= 0; --r) {
-    glm::dvec3 sc = bc[r], sn = bn[r];
-    for (int c = r + 1; c < 6; ++c) {
-      sc -= m[r][c] * xc[c];
-      sn -= m[r][c] * xn[c];
-    }
-    xc[r] = sc / m[r][r];
-    xn[r] = sn / m[r][r];
-  }
+  solve6(ata, atc, xc);
+  solve6(ata, atn, xn);
   K2Shader k;
   for (int slot = 0; slot < 6; ++slot) {
     glm::vec3 c(glm::clamp(xc[slot], glm::dvec3(0.0), glm::dvec3(1.0)));
@@ -281,16 +356,19 @@ VoxelFit fitVoxel(const Sample* samples, std::size_t n, const std::vector<glm::v
     if (testSet.empty()) testSet.push_back(fitSet.back());
     if (fitSet.empty()) fitSet.push_back(testSet.back());
   }
-  const K1Shader a = fitK1a(fitSet.data(), fitSet.size());
-  const K1Shader b = fitK1b(fitSet.data(), fitSet.size(), a.normal);
-  const K2Shader c = fitK2(fitSet.data(), fitSet.size());
+  K1Shader a = fitK1a(fitSet.data(), fitSet.size());
+  K1Shader b = fitK1b(fitSet.data(), fitSet.size(), a.normal);
+  K2Shader c = fitK2(fitSet.data(), fitSet.size());
+  fitAlbedo(&b, fitSet.data(), fitSet.size(), lights);  // b's normal came from a's before its albedo changes
+  fitAlbedo(&a, fitSet.data(), fitSet.size(), lights);
+  fitAlbedo(&c, fitSet.data(), fitSet.size(), lights);
   const double norm = 1.0 / (double(testSet.size()) * double(std::max<std::size_t>(1, lights.size())));
   fit.error[0] = shaderError(0, a, c, testSet.data(), testSet.size(), lights) * norm;
   fit.error[1] = shaderError(1, b, c, testSet.data(), testSet.size(), lights) * norm;
   fit.error[2] = shaderError(2, a, c, testSet.data(), testSet.size(), lights) * norm;
   const int bestK1 = fit.error[1] < fit.error[0] ? 1 : 0;
   // K2 must win clearly: by a margin, and by more than noise when both are ~exact.
-  fit.cls = fit.error[2] < opt.k2Advantage * fit.error[bestK1] && fit.error[bestK1] - fit.error[2] > 1e-6 ? 2 : bestK1;
+  fit.cls = n >= opt.k2MinSamples && fit.error[2] < opt.k2Advantage * fit.error[bestK1] && fit.error[bestK1] - fit.error[2] > 1e-6 ? 2 : bestK1;
   // The kept shader is refitted on every sample: the split was only for choosing.
   thread_local std::vector<const Sample*> all;
   all.resize(n);
@@ -298,6 +376,8 @@ VoxelFit fitVoxel(const Sample* samples, std::size_t n, const std::vector<glm::v
   if (fit.cls == 0) fit.k1 = fitK1a(all.data(), n);
   else if (fit.cls == 1) fit.k1 = fitK1b(all.data(), n, fitK1a(all.data(), n).normal);
   else fit.k2 = fitK2(all.data(), n);
+  if (fit.cls == 2) fitAlbedo(&fit.k2, all.data(), n, lights);
+  else fitAlbedo(&fit.k1, all.data(), n, lights);
   return fit;
 }
 

@@ -137,6 +137,71 @@ TEST(ShaderFit, K2RecoversViewDependentColour) {
   expectSane(fit);
 }
 
+TEST(ShaderFit, AlbedoIsRefittedToTheShadingOfACurvedVoxel) {
+  // A cylinder patch (normals spread 60 degrees either side of +z) of one colour, seen
+  // from above: its mean normal faces the viewer more than the surface does on
+  // average, so the mean colour lit by it is too bright; the refit darkens it.
+  fv::Rng r(9);
+  const glm::vec3 c(0.6f);
+  std::vector<fv::Sample> s;
+  while (s.size() < 400) {
+    const glm::vec3 d = randomUnit(r);
+    if (d.z > -0.3f) continue;
+    const float a = r.uniform(-1.047f, 1.047f);
+    const glm::vec3 n(std::sin(a), 0.0f, std::cos(a));
+    if (glm::dot(n, d) >= 0.0f) continue;  // only the faces turned to the viewer are seen
+    s.push_back(sample(glm::vec3(std::sin(a), r.uniform(-1, 1), std::cos(a)) * 0.1f, n, d, c));
+  }
+  const auto p = ptrs(s);
+  const auto lights = fv::fitLights(8, 3);
+  const fv::K1Shader mean = fv::fitK1a(p.data(), p.size());
+  fv::K1Shader refit = mean;
+  fv::fitAlbedo(&refit, p.data(), p.size(), lights);
+  EXPECT_LT(glm::length(mean.normal - glm::vec3(0, 0, 1)), 0.05f);
+  EXPECT_NEAR(mean.front.r, 0.6f, 1e-5f);
+  EXPECT_LT(refit.front.r, 0.57f);
+  // The refit is the least-squares albedo under the fit's own measure: better than
+  // the mean colour, and better than any albedo near it.
+  const fv::K2Shader none{};
+  const auto error = [&](const fv::K1Shader& k) { return fv::shaderError(0, k, none, p.data(), p.size(), lights); };
+  EXPECT_LT(error(refit), 0.97 * error(mean));
+  for (float step : {-0.01f, 0.01f}) {
+    fv::K1Shader near = refit;
+    near.front += glm::vec3(step);
+    EXPECT_GT(error(near), error(refit)) << step;
+  }
+
+  // A planar voxel keeps its mean colour: there the normal is exact.
+  const auto plane = planeSamples(glm::vec3(0, 1, 0), glm::vec3(0.3f, 0.5f, 0.7f), glm::vec3(0.9f), true, 300, 10);
+  const auto pp = ptrs(plane);
+  fv::K1Shader flat = fv::fitK1a(pp.data(), pp.size());
+  fv::fitAlbedo(&flat, pp.data(), pp.size(), lights);
+  EXPECT_LT(glm::length(flat.front - glm::vec3(0.3f, 0.5f, 0.7f)), 1e-4f);
+  EXPECT_LT(glm::length(flat.back - glm::vec3(0.9f)), 1e-4f);
+}
+
+TEST(ShaderFit, K2NeedsEnoughSamplesToBeChosen) {
+  // The view-dependent voxel of K2RecoversViewDependentColour, with 20 samples: a
+  // held-out test of 6 or so cannot tell six slots from noise, so K1 is kept.
+  fv::Rng r(4);
+  std::vector<fv::Sample> s;
+  const glm::vec3 axisColor[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  while (s.size() < 200) {
+    const glm::vec3 d = randomUnit(r);
+    const glm::vec3 a = glm::abs(d);
+    const int ax = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    if (a[ax] < 0.95f) continue;
+    s.push_back(sample(randomUnit(r) * 0.3f, -d, d, axisColor[ax]));
+  }
+  const auto lights = fv::fitLights(8, 1);
+  const fv::FitOptions opt;
+  ASSERT_EQ(opt.k2MinSamples, 32u);
+  EXPECT_LT(fv::fitVoxel(s.data(), 20, lights, opt, 5).cls, 2);
+  EXPECT_LT(fv::fitVoxel(s.data(), 31, lights, opt, 5).cls, 2);
+  EXPECT_EQ(fv::fitVoxel(s.data(), 32, lights, opt, 5).cls, 2);
+  EXPECT_EQ(fv::fitVoxel(s.data(), s.size(), lights, opt, 5).cls, 2);
+}
+
 TEST(ShaderFit, PlanarVoxelChoosesK1) {
   const auto s = planeSamples(glm::vec3(0, 1, 0), glm::vec3(0.6f), glm::vec3(0.6f), false, 300, 6);
   const fv::VoxelFit fit = fv::fitVoxel(s.data(), s.size(), fv::fitLights(8, 2), fv::FitOptions{}, 7);
