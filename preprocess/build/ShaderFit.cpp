@@ -119,6 +119,13 @@ glm::vec3 principalNormal(const Sample* const* s, std::size_t n) {
   return safeNormalize(v, glm::vec3(0, 0, 1));
 }
 
+// How far a refitted albedo moves from the mean reflectance toward the least-squares
+// one. All the way made every class better at 4-8 px (fv-bench, 10M models, +0.4-0.7
+// dB) but put light and dark specks on the assembly's finned parts (voxels holding
+// several fins, where one normal cannot stand for them), 0.45 dB worse there at 1 px;
+// halfway keeps most of the gain and lost at most 0.1 dB on the assembly.
+constexpr float kAlbedoRefit = 0.5f;
+
 // The renderer's light factor (fv/render/Shading.h without the clamp): albedo times
 // this is the colour on screen.
 float lightFactor(const glm::vec3& n, const glm::vec3& toEye, const glm::vec3& sun, const Lighting& l) {
@@ -128,7 +135,7 @@ float lightFactor(const glm::vec3& n, const glm::vec3& toEye, const glm::vec3& s
 }  // namespace
 
 void fitAlbedo(K1Shader* k, const Sample* const* s, std::size_t n, const std::vector<glm::vec3>& lights) {
-  // Per side, the albedo A minimising sum_i sum_j |A f(n, d_i, l_j) - c_i f(o_i, d_i, l_j)|^2:
+  // Per side, toward the albedo A minimising sum_i sum_j |A f(n, d_i, l_j) - c_i f(o_i, d_i, l_j)|^2:
   // the mean reflectance is right only where the samples share the voxel's normal;
   // where they spread (curved or creased voxels), the one fitted normal faces the
   // viewer more than the surface does on average and the mean looked too bright.
@@ -151,12 +158,15 @@ void fitAlbedo(K1Shader* k, const Sample* const* s, std::size_t n, const std::ve
   }
   glm::vec3* out[2] = {&k->front, &k->back};
   for (int side = 0; side < 2; ++side)
-    if (den[side] > 1e-12) *out[side] = glm::clamp(glm::vec3(num[side] / den[side]), glm::vec3(0.0f), glm::vec3(1.0f));
+    if (den[side] > 1e-12) {
+      const glm::vec3 ls = glm::clamp(glm::vec3(num[side] / den[side]), glm::vec3(0.0f), glm::vec3(1.0f));
+      *out[side] = glm::mix(*out[side], ls, kAlbedoRefit);
+    }
 }
 
 void fitAlbedo(K2Shader* k, const Sample* const* s, std::size_t n, const std::vector<glm::vec3>& lights) {
   // The same for the six control colours through the renderer's blend, with the
-  // normals kept: least squares over sum_i sum_j |f(n(d_i), d_i, l_j) sum_k w_k(d_i) C_k
+  // normals kept: toward the least squares over sum_i sum_j |f(n(d_i), d_i, l_j) sum_k w_k(d_i) C_k
   // - c_i f(o_i, d_i, l_j)|^2, pulled a little toward the colours already fitted (which
   // also holds slots no sample saw).
   if (lights.empty() || !n) return;
@@ -193,7 +203,7 @@ void fitAlbedo(K2Shader* k, const Sample* const* s, std::size_t n, const std::ve
   solve6(ata, atb, x);
   for (int a = 0; a < 6; ++a) {
     const glm::vec3 c(glm::clamp(x[a], glm::dvec3(0.0), glm::dvec3(1.0)));
-    if (std::isfinite(c.r + c.g + c.b)) k->color[a] = c;
+    if (std::isfinite(c.r + c.g + c.b)) k->color[a] = glm::mix(k->color[a], c, kAlbedoRefit);
   }
 }
 

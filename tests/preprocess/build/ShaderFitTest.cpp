@@ -159,17 +159,15 @@ TEST(ShaderFit, AlbedoIsRefittedToTheShadingOfACurvedVoxel) {
   fv::fitAlbedo(&refit, p.data(), p.size(), lights);
   EXPECT_LT(glm::length(mean.normal - glm::vec3(0, 0, 1)), 0.05f);
   EXPECT_NEAR(mean.front.r, 0.6f, 1e-5f);
-  EXPECT_LT(refit.front.r, 0.57f);
-  // The refit is the least-squares albedo under the fit's own measure: better than
-  // the mean colour, and better than any albedo near it.
+  EXPECT_LT(refit.front.r, 0.59f);
+  // Halfway to the least-squares albedo under the fit's own measure: better than the
+  // mean colour, and as much again toward it would be better still.
   const fv::K2Shader none{};
   const auto error = [&](const fv::K1Shader& k) { return fv::shaderError(0, k, none, p.data(), p.size(), lights); };
-  EXPECT_LT(error(refit), 0.97 * error(mean));
-  for (float step : {-0.01f, 0.01f}) {
-    fv::K1Shader near = refit;
-    near.front += glm::vec3(step);
-    EXPECT_GT(error(near), error(refit)) << step;
-  }
+  EXPECT_LT(error(refit), 0.98 * error(mean));
+  fv::K1Shader further = refit;
+  further.front += refit.front - mean.front;
+  EXPECT_LT(error(further), error(refit));
 
   // A planar voxel keeps its mean colour: there the normal is exact.
   const auto plane = planeSamples(glm::vec3(0, 1, 0), glm::vec3(0.3f, 0.5f, 0.7f), glm::vec3(0.9f), true, 300, 10);

@@ -53,7 +53,8 @@ K1Shader fitK1b(const Sample* const* s, std::size_t n, const glm::vec3& fallback
 K2Shader fitK2(const Sample* const* s, std::size_t n);
 // Refits a shader's albedos, its normals kept, to the colours the samples show under
 // the renderer's shading (fv/render/Shading.h) at the given sun directions with the
-// headlight along each sample's ray (least squares).
+// headlight along each sample's ray: halfway from the mean reflectance to the least-
+// squares albedos (ShaderFit.cpp says why halfway).
 void fitAlbedo(K1Shader* k, const Sample* const* s, std::size_t n, const std::vector<glm::vec3>& lights);
 void fitAlbedo(K2Shader* k, const Sample* const* s, std::size_t n, const std::vector<glm::vec3>& lights);
 // Held-out error of a shader on samples (sum over samples, lights and channels).
