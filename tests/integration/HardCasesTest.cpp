@@ -94,8 +94,8 @@ TEST(HardCases, ModelAtAnOffsetOf1e7) {
   const Outcome nearView = cmp.render(30, 20, 1.0, "offset 1e7, framing");
   const Outcome farView = cmp.render(30, 20, 4.0, "offset 1e7, 4x distance");
   EXPECT_GT(voxels(farView), 0u);
-  // Measured 35.4 / 40.3 dB, as at the origin: float rounding at 1e7 would show as
-  // cracks and jitter and cost far more than the 4 dB of slack.
+  // Measured 39.3 / 42.3 dB, as at the origin: float rounding at 1e7 would show as
+  // cracks and jitter and cost far more than the 8 dB of slack.
   EXPECT_GT(nearView.error.psnr, 31.0);
   EXPECT_GT(farView.error.psnr, 34.0);
   EXPECT_LT(nearView.error.coverageError, 0.02);
@@ -119,7 +119,7 @@ TEST(HardCases, SliversWithAspectRatio1e4) {
   fv::test::ReferenceComparison cmp(forest, {ply});
   const Outcome a = cmp.render(20, 50, 1.0, "slivers, framing");
   const Outcome b = cmp.render(20, 50, 3.0, "slivers, 3x distance");
-  // Measured 33.8 / 37.7 dB. Before the sampler padded zero-thickness boxes this
+  // Measured 34.1 / 37.8 dB. Before the sampler padded zero-thickness boxes this
   // flat model got no voxels at all and showed nothing: 14 dB, coverage error 0.25.
   EXPECT_GT(a.error.psnr, 30.0);
   EXPECT_GT(b.error.psnr, 34.0);
@@ -142,7 +142,7 @@ TEST(HardCases, DegenerateDuplicateAndNonFiniteTriangles) {
   const Outcome a = cmp.render(35, 25, 1.0, "degenerate/duplicate/NaN, framing");
   const Outcome b = cmp.render(35, 25, 3.0, "degenerate/duplicate/NaN, 3x distance");
   EXPECT_GT(voxels(b), 0u);
-  // Measured 32.2 / 34.2 dB; a detailed isosurface, edges everywhere.
+  // Measured 32.2 / 35.5 dB; a detailed isosurface, edges everywhere.
   EXPECT_GT(a.error.psnr, 28.0);
   EXPECT_GT(b.error.psnr, 30.0);
 }
@@ -186,7 +186,7 @@ TEST(HardCases, ThinTwoSidedSheetShowsBothColours) {
     const glm::dvec3 up = meanCovered(top.image), down = meanCovered(bottom.image);
     EXPECT_GT(up.r, 2.0 * up.b) << "red from above";
     EXPECT_GT(down.b, 2.0 * down.r) << "blue from below";
-    // Measured 34.1-49.2 dB.
+    // Measured 34.3-49.5 dB.
     EXPECT_GT(top.error.psnr, 30.0);
     EXPECT_GT(bottom.error.psnr, 30.0);
   }
@@ -204,7 +204,7 @@ TEST(HardCases, FlatModelOfZeroThickness) {
   fv::test::ReferenceComparison cmp(forest, {ply});
   const Outcome a = cmp.render(25, 40, 1.0, "flat, framing");
   const Outcome b = cmp.render(25, 40, 4.0, "flat, 4x distance");
-  // Measured 32.2 / 38.3 dB (voxels at both distances).
+  // Measured 32.3 / 38.6 dB (voxels at both distances).
   EXPECT_GT(voxels(b), 0u);
   EXPECT_GT(a.error.psnr, 28.0);
   EXPECT_GT(b.error.psnr, 34.0);
@@ -252,7 +252,7 @@ TEST(HardCases, OneHugeTriangleSpanningEveryNode) {
   fv::test::ReferenceComparison cmp(forest, {scan, huge});
   const Outcome a = cmp.render(35, 30, 1.0, "huge triangle, framing");
   const Outcome b = cmp.render(35, 30, 3.0, "huge triangle, 3x distance");
-  // Measured 38.0 / 41.2 dB.
+  // Measured 40.4 / 42.0 dB.
   EXPECT_GT(a.error.psnr, 32.0);
   EXPECT_GT(b.error.psnr, 37.0);
   EXPECT_LT(b.error.coverageError, 0.03);
