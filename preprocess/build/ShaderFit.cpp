@@ -126,10 +126,24 @@ glm::vec3 principalNormal(const Sample* const* s, std::size_t n) {
 // halfway keeps most of the gain and lost at most 0.1 dB on the assembly.
 constexpr float kAlbedoRefit = 0.5f;
 
-// The renderer's light factor (fv/render/Shading.h without the clamp): albedo times
-// this is the colour on screen.
-float lightFactor(const glm::vec3& n, const glm::vec3& toEye, const glm::vec3& sun, const Lighting& l) {
-  return l.ambient + l.sun * std::fmax(0.0f, glm::dot(n, sun)) + l.headlight * std::fmax(0.0f, glm::dot(n, toEye));
+// For one sample seen by a shader with normal `n`, over the sun directions: the sums
+// of f t and f f, f the shader's light factor and t the sample's own (its normal),
+// the headlight along the sample's ray. Albedo A fits the sample's colour c best,
+// by least squares, at A sum(f f) = c sum(f t).
+struct LightMoments {
+  double ft = 0.0, ff = 0.0;
+};
+LightMoments lightMoments(const glm::vec3& n, const Sample& s, const std::vector<glm::vec3>& lights) {
+  Lighting lit;
+  const glm::vec3 toEye = -vec(s.d), o = vec(s.o);
+  LightMoments m;
+  for (const glm::vec3& l : lights) {
+    lit.sunDirection = l;
+    const double f = lightFactor(n, toEye, lit), t = lightFactor(o, toEye, lit);
+    m.ft += f * t;
+    m.ff += f * f;
+  }
+  return m;
 }
 
 }  // namespace
@@ -140,21 +154,13 @@ void fitAlbedo(K1Shader* k, const Sample* const* s, std::size_t n, const std::ve
   // where they spread (curved or creased voxels), the one fitted normal faces the
   // viewer more than the surface does on average and the mean looked too bright.
   if (lights.empty()) return;
-  const Lighting lit;
   glm::dvec3 num[2] = {glm::dvec3(0.0), glm::dvec3(0.0)};
   double den[2] = {0.0, 0.0};
   for (std::size_t i = 0; i < n; ++i) {
-    const glm::vec3 d = vec(s[i]->d), toEye = -d;
-    const int side = glm::dot(d, k->normal) < 0.0f ? 0 : 1;
-    const glm::vec3 nn = side == 0 ? k->normal : -k->normal;
-    double st = 0.0, ss = 0.0;
-    for (const glm::vec3& l : lights) {
-      const double f = lightFactor(nn, toEye, l, lit), t = lightFactor(vec(s[i]->o), toEye, l, lit);
-      st += f * t;
-      ss += f * f;
-    }
-    num[side] += st * glm::dvec3(vec(s[i]->c));
-    den[side] += ss;
+    const int side = glm::dot(vec(s[i]->d), k->normal) < 0.0f ? 0 : 1;
+    const LightMoments m = lightMoments(side == 0 ? k->normal : -k->normal, *s[i], lights);
+    num[side] += m.ft * glm::dvec3(vec(s[i]->c));
+    den[side] += m.ff;
   }
   glm::vec3* out[2] = {&k->front, &k->back};
   for (int side = 0; side < 2; ++side)
@@ -170,31 +176,25 @@ void fitAlbedo(K2Shader* k, const Sample* const* s, std::size_t n, const std::ve
   // - c_i f(o_i, d_i, l_j)|^2, pulled a little toward the colours already fitted (which
   // also holds slots no sample saw).
   if (lights.empty() || !n) return;
-  const Lighting lit;
   double ata[6][6] = {};
   glm::dvec3 atb[6];
   for (auto& v : atb) v = glm::dvec3(0.0);
-  double ssAll = 0.0;
+  double ffAll = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const glm::vec3 d = vec(s[i]->d), toEye = -d;
+    const glm::vec3 d = vec(s[i]->d);
     glm::vec3 albedo, nn;
     evalK2(*k, d, &albedo, &nn);
-    double st = 0.0, ss = 0.0;
-    for (const glm::vec3& l : lights) {
-      const double f = lightFactor(nn, toEye, l, lit), t = lightFactor(vec(s[i]->o), toEye, l, lit);
-      st += f * t;
-      ss += f * f;
-    }
-    ssAll += ss;
+    const LightMoments m = lightMoments(nn, *s[i], lights);
+    ffAll += m.ff;
     int slot[3];
     float w[3];
     k2Weights(d, slot, w);
     for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) ata[slot[a]][slot[b]] += ss * w[a] * w[b];
-      atb[slot[a]] += st * double(w[a]) * glm::dvec3(vec(s[i]->c));
+      for (int b = 0; b < 3; ++b) ata[slot[a]][slot[b]] += m.ff * w[a] * w[b];
+      atb[slot[a]] += m.ft * double(w[a]) * glm::dvec3(vec(s[i]->c));
     }
   }
-  const double lambda = 1e-3 * std::max(1.0, ssAll / 6.0);
+  const double lambda = 1e-3 * std::max(1.0, ffAll / 6.0);
   for (int a = 0; a < 6; ++a) {
     ata[a][a] += lambda;
     atb[a] += lambda * glm::dvec3(k->color[a]);
@@ -369,8 +369,8 @@ VoxelFit fitVoxel(const Sample* samples, std::size_t n, const std::vector<glm::v
   K1Shader a = fitK1a(fitSet.data(), fitSet.size());
   K1Shader b = fitK1b(fitSet.data(), fitSet.size(), a.normal);
   K2Shader c = fitK2(fitSet.data(), fitSet.size());
-  fitAlbedo(&b, fitSet.data(), fitSet.size(), lights);  // b's normal came from a's before its albedo changes
   fitAlbedo(&a, fitSet.data(), fitSet.size(), lights);
+  fitAlbedo(&b, fitSet.data(), fitSet.size(), lights);
   fitAlbedo(&c, fitSet.data(), fitSet.size(), lights);
   const double norm = 1.0 / (double(testSet.size()) * double(std::max<std::size_t>(1, lights.size())));
   fit.error[0] = shaderError(0, a, c, testSet.data(), testSet.size(), lights) * norm;

@@ -51,6 +51,22 @@ std::vector<const fv::Sample*> ptrs(const std::vector<fv::Sample>& s) {
   return p;
 }
 
+// Colour depends on the dominant view axis (red along x, green y, blue z): what K1
+// cannot express. Directions clearly along one axis only, from 3000 tries.
+const glm::vec3 axisColor[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+std::vector<fv::Sample> viewDependentSamples() {
+  fv::Rng r(4);
+  std::vector<fv::Sample> s;
+  for (int i = 0; i < 3000; ++i) {
+    const glm::vec3 d = randomUnit(r);
+    const glm::vec3 a = glm::abs(d);
+    const int ax = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    if (a[ax] < 0.95f) continue;
+    s.push_back(sample(randomUnit(r) * 0.3f, -d, d, axisColor[ax]));
+  }
+  return s;
+}
+
 void expectSane(const fv::VoxelFit& f) {
   auto unit = [](const glm::vec3& n) { return std::fabs(glm::length(n) - 1.0f) < 1e-3f; };
   auto color = [](const glm::vec3& c) {
@@ -115,17 +131,7 @@ TEST(ShaderFit, K1bFindsThePlaneFromPositionsDespiteNoisyNormals) {
 }
 
 TEST(ShaderFit, K2RecoversViewDependentColour) {
-  // Colour depends on the dominant view axis: what K1 cannot express.
-  fv::Rng r(4);
-  std::vector<fv::Sample> s;
-  const glm::vec3 axisColor[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  for (int i = 0; i < 3000; ++i) {
-    const glm::vec3 d = randomUnit(r);
-    const glm::vec3 a = glm::abs(d);
-    const int ax = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
-    if (a[ax] < 0.95f) continue;  // clearly along one axis
-    s.push_back(sample(randomUnit(r) * 0.3f, -d, d, axisColor[ax]));
-  }
+  const std::vector<fv::Sample> s = viewDependentSamples();
   const auto p = ptrs(s);
   const fv::K2Shader k = fv::fitK2(p.data(), p.size());
   // Least squares through the renderer's blend: far better than per-slot averages
@@ -179,18 +185,9 @@ TEST(ShaderFit, AlbedoIsRefittedToTheShadingOfACurvedVoxel) {
 }
 
 TEST(ShaderFit, K2NeedsEnoughSamplesToBeChosen) {
-  // The view-dependent voxel of K2RecoversViewDependentColour, with 20 samples: a
+  // The view-dependent voxel (viewDependentSamples), with 20 samples: a
   // held-out test of 6 or so cannot tell six slots from noise, so K1 is kept.
-  fv::Rng r(4);
-  std::vector<fv::Sample> s;
-  const glm::vec3 axisColor[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  while (s.size() < 200) {
-    const glm::vec3 d = randomUnit(r);
-    const glm::vec3 a = glm::abs(d);
-    const int ax = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
-    if (a[ax] < 0.95f) continue;
-    s.push_back(sample(randomUnit(r) * 0.3f, -d, d, axisColor[ax]));
-  }
+  const std::vector<fv::Sample> s = viewDependentSamples();
   const auto lights = fv::fitLights(8, 1);
   const fv::FitOptions opt;
   ASSERT_EQ(opt.k2MinSamples, 32u);

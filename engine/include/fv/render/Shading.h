@@ -18,11 +18,14 @@ struct Lighting {
   glm::vec3 background{0.10f, 0.11f, 0.13f};
 };
 
-// `n` must already face the viewer (flipped for back faces); `toEye` is unit length.
+// What the albedo is multiplied by. `n` must already face the viewer (flipped for
+// back faces); `toEye` is unit length.
+inline float lightFactor(const glm::vec3& n, const glm::vec3& toEye, const Lighting& l) {
+  return l.ambient + l.sun * std::fmax(0.0f, glm::dot(n, l.sunDirection)) + l.headlight * std::fmax(0.0f, glm::dot(n, toEye));
+}
+
 inline glm::vec3 shadeLambert(const glm::vec3& albedo, const glm::vec3& n, const glm::vec3& toEye, const Lighting& l) {
-  const float k = l.ambient + l.sun * std::fmax(0.0f, glm::dot(n, l.sunDirection)) +
-                  l.headlight * std::fmax(0.0f, glm::dot(n, toEye));
-  return glm::min(albedo * k, glm::vec3(1.0f));
+  return glm::min(albedo * lightFactor(n, toEye, l), glm::vec3(1.0f));
 }
 
 }  // namespace fv
