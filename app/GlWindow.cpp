@@ -14,6 +14,17 @@ std::string gLastGlfwError;
 
 void onGlfwError(int, const char* text) { gLastGlfwError = text ? text : ""; }
 
+class GlfwSharedContext final : public SharedGlContext {
+ public:
+  explicit GlfwSharedContext(GLFWwindow* window) : mWindow(window) {}
+  ~GlfwSharedContext() override { glfwDestroyWindow(mWindow); }
+  void makeCurrent() override { glfwMakeContextCurrent(mWindow); }
+  void release() override { glfwMakeContextCurrent(nullptr); }
+
+ private:
+  GLFWwindow* mWindow;
+};
+
 void GLAPIENTRY onGlMessage(GLenum, GLenum type, GLuint, GLenum severity, GLsizei, const GLchar* message, const void*) {
   if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
   std::fprintf(stderr, "GL %s: %s\n", type == GL_DEBUG_TYPE_ERROR ? "error" : "message", message);
@@ -47,6 +58,7 @@ GlWindow::GlWindow(int width, int height, const std::string& title, bool visible
 }
 
 GlWindow::~GlWindow() {
+  mShared.reset();
   if (mWindow) glfwDestroyWindow(mWindow);
   glfwTerminate();
 }
@@ -54,6 +66,15 @@ GlWindow::~GlWindow() {
 bool GlWindow::shouldClose() const { return glfwWindowShouldClose(mWindow); }
 void GlWindow::swap() { glfwSwapBuffers(mWindow); }
 void GlWindow::framebufferSize(int* w, int* h) const { glfwGetFramebufferSize(mWindow, w, h); }
+
+SharedGlContext* GlWindow::sharedContext() {
+  if (!mShared) {
+    // The hints of the main context still hold (version, profile); only hide it.
+    glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+    if (GLFWwindow* w = glfwCreateWindow(1, 1, "farvoxels worker", nullptr, mWindow)) mShared = std::make_unique<GlfwSharedContext>(w);
+  }
+  return mShared.get();
+}
 
 std::string GlWindow::glDescription() const {
   const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

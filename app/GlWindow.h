@@ -2,6 +2,9 @@
 // The GLFW window and its GL 4.5 core context. Headless runs use a hidden window:
 // GLFW needs a display either way (under Xvfb when there is no screen).
 
+#include <fv/render/SharedGlContext.h>
+
+#include <memory>
 #include <string>
 
 struct GLFWwindow;
@@ -22,9 +25,13 @@ class GlWindow {
   void framebufferSize(int* w, int* h) const;
   // "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6"
   std::string glDescription() const;
+  // A hidden context sharing this one's objects, for a worker thread (made on first
+  // call; this window owns it). Null when the GL cannot make one.
+  SharedGlContext* sharedContext();
 
  private:
   GLFWwindow* mWindow = nullptr;
+  std::unique_ptr<SharedGlContext> mShared;
 };
 
 }  // namespace fv

@@ -220,6 +220,7 @@ int main(int argc, char** argv) {
 
     const bool visible = !headless && screenshot.empty();
     fv::GlWindow window(width, height, "farvoxels", visible, glDebug);
+    o.renderer.pageContext = window.sharedContext();
     fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
     if (!scenePath.empty()) fv::loadScene(scenePath, driver.scene(), driver.library());
     std::vector<fv::Entity> added;

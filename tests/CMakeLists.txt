@@ -55,6 +55,7 @@ fv_test(integration_tests
   DEPS fv_build)
 add_dependencies(integration_tests fv-gen fv-build fv-info)
 fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp integration/GroundTruthTest.cpp
+        integration/GpuArenaTest.cpp
         support/RenderCompare.cpp DEPS fv_app fv_build)
 add_dependencies(render_tests fv-gen farvoxels)
 

@@ -42,7 +42,7 @@ const std::uint8_t kCubeEdges[24] = {0, 1, 2, 3, 4, 5, 6, 7, 0, 2, 1, 3, 4, 6, 5
 }  // namespace
 
 ForestRenderer::ForestRenderer(NodeStore& store, const RendererOptions& options) : mStore(store), mOptions(options) {
-  mArena = std::make_unique<GpuArena>(options.gpuBudgetBytes);
+  mArena = std::make_unique<GpuArena>(options.gpuBudgetBytes, options.pageContext);
   mGpu = std::make_unique<LruCache<GpuNode>>(options.gpuBudgetBytes);
   mK1 = GlProgram("k1", {{GL_VERTEX_SHADER, {"common.glsl", "voxel_eval.glsl", "splat_common.glsl", "k1.vert"}},
                          {GL_FRAGMENT_SHADER, {"common.glsl", "splat.frag"}}});
@@ -110,7 +110,8 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   if (mOptions.gpuBudgetBytes > mArena->capacity()) {
     // A larger budget needs a larger arena: start the GPU cache afresh.
     mGpu->clear();
-    mArena = std::make_unique<GpuArena>(mOptions.gpuBudgetBytes);
+    mArena.reset();  // its page worker lets go of the shared context first
+    mArena = std::make_unique<GpuArena>(mOptions.gpuBudgetBytes, mOptions.pageContext);
   }
   mGpu->setBudget(std::min(mOptions.gpuBudgetBytes, mArena->capacity()));
   mGpu->takeStats();
@@ -211,9 +212,11 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
     return nullptr;
   }
   auto g = std::make_shared<GpuNode>();
-  // Room in the arena: evict least recently used nodes until a block fits.
-  while (!mArena->allocate(bytes, &g->block))
-    if (!mGpu->evictOldest()) {
+  // Room in the arena: evict least recently used nodes until a block fits. A node
+  // the frame draws for sure (`force`) may wait for a new page; any other waits for a
+  // later frame while the page is being made (the refiner draws its parent).
+  while (!mArena->allocate(bytes, &g->block, force))
+    if (mArena->growing() || !mGpu->evictOldest()) {
       ++mFrame.refusedUploads;
       return nullptr;  // everything left is still queued for drawing, or the node is too big
     }

@@ -1,24 +1,121 @@
 #include <fv/render/GpuArena.h>
 
 #include <fv/core/Error.h>
+#include <fv/render/SharedGlContext.h>
 
 #include <algorithm>
 
 namespace fv {
+namespace {
 
-GpuArena::GpuArena(std::uint64_t capacity) {
+std::string pageFailure(std::uint64_t bytes) { return "cannot allocate " + std::to_string(bytes >> 20) + " MB more of GPU cache"; }
+
+// A zero-filled page, or 0 when the GL has no room for it.
+GLuint createPage(std::uint64_t bytes) {
+  GLuint buffer = 0;
+  glCreateBuffers(1, &buffer);
+  glNamedBufferStorage(buffer, static_cast<GLsizeiptr>(bytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  if (glGetError() == GL_NO_ERROR) return buffer;
+  glDeleteBuffers(1, &buffer);
+  return 0;
+}
+
+}  // namespace
+
+GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::uint64_t maxPageBytes) {
   GLint64 limit = 0;
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
-  const std::uint64_t maxPage = limit > 0 ? std::uint64_t(limit) : (128ull << 20);
+  std::uint64_t maxPage = limit > 0 ? std::uint64_t(limit) : (128ull << 20);
+  if (maxPageBytes) maxPage = std::min(maxPage, std::max(maxPageBytes, kAlignment));
   const std::uint64_t pages = std::max<std::uint64_t>(1, (capacity + maxPage - 1) / maxPage);
   mPageBytes = std::max<std::uint64_t>(kAlignment, (capacity + pages - 1) / pages / kAlignment * kAlignment);
   mPageBytes = std::min(mPageBytes, maxPage / kAlignment * kAlignment);
   mMaxPages = pages;
+  if (pageContext) {
+    // The first page now, before any frame: the roots need it at once, and made on
+    // the worker it would leave the first frames (or a whole headless path, which
+    // runs faster than real time) empty. The rest come ahead of need.
+    const GLuint first = createPage(mPageBytes);
+    if (!first) throw Error(pageFailure(mPageBytes));
+    addPage(first);
+    mContext = pageContext;
+    mWorker = std::thread(&GpuArena::runWorker, this);
+  }
 }
 
 GpuArena::~GpuArena() {
+  if (mWorker.joinable()) {
+    {
+      std::lock_guard lock(mMutex);
+      mStop = true;
+    }
+    mWake.notify_all();
+    mWorker.join();
+    if (!mReady.empty()) glDeleteBuffers(static_cast<GLsizei>(mReady.size()), mReady.data());
+  }
   for (Page& p : mPages)
     if (p.buffer) glDeleteBuffers(1, &p.buffer);
+}
+
+void GpuArena::runWorker() {
+  mContext->makeCurrent();
+  std::unique_lock lock(mMutex);
+  for (;;) {
+    mWake.wait(lock, [&] { return mStop || mWanted > 0; });
+    if (mStop) break;
+    --mWanted;
+    lock.unlock();
+    const GLuint buffer = createPage(mPageBytes);
+    // The render thread may use the page as soon as it sees its name: it must be
+    // complete by then (objects shared between contexts).
+    glFinish();
+    lock.lock();
+    if (buffer) mReady.push_back(buffer);
+    else mFailure = pageFailure(mPageBytes);
+    mWake.notify_all();
+  }
+  lock.unlock();
+  mContext->release();
+}
+
+void GpuArena::requestPage() {
+  ++mRequested;
+  {
+    std::lock_guard lock(mMutex);
+    ++mWanted;
+  }
+  mWake.notify_all();
+}
+
+void GpuArena::requestAhead() {
+  if (!mContext || mRequested > 0 || mPages.size() >= mMaxPages) return;
+  if (allocatedBytes() - mUsed < mPageBytes / 2) requestPage();
+}
+
+void GpuArena::adoptReady() {
+  if (!mContext) return;
+  std::vector<GLuint> ready;
+  std::string failure;
+  {
+    std::lock_guard lock(mMutex);
+    ready.swap(mReady);
+    failure.swap(mFailure);
+  }
+  for (GLuint b : ready) {
+    addPage(b);
+    --mRequested;
+    ++mWorkerPages;
+  }
+  if (!failure.empty()) {
+    --mRequested;
+    throw Error(failure);
+  }
+}
+
+void GpuArena::addPage(GLuint buffer) {
+  Page& p = mPages.emplace_back();
+  p.buffer = buffer;
+  p.free.emplace(0, mPageBytes);
 }
 
 bool GpuArena::allocateIn(std::uint32_t pi, std::uint64_t need, ArenaBlock* out) {
@@ -36,22 +133,33 @@ bool GpuArena::allocateIn(std::uint32_t pi, std::uint64_t need, ArenaBlock* out)
   return false;
 }
 
-bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out) {
+bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall) {
   const std::uint64_t need = std::max<std::uint64_t>(kAlignment, (bytes + kAlignment - 1) / kAlignment * kAlignment);
   if (need > mPageBytes) return false;
+  adoptReady();
   for (std::uint32_t pi = 0; pi < mPages.size(); ++pi)
-    if (allocateIn(pi, need, out)) return true;
-  if (mPages.size() >= mMaxPages) return false;
-  Page& p = mPages.emplace_back();
-  glCreateBuffers(1, &p.buffer);
-  glNamedBufferStorage(p.buffer, static_cast<GLsizeiptr>(mPageBytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
-  if (glGetError() != GL_NO_ERROR) {
-    glDeleteBuffers(1, &p.buffer);
-    mPages.pop_back();
-    throw Error("cannot allocate " + std::to_string(mPageBytes >> 20) + " MB more of GPU cache");
+    if (allocateIn(pi, need, out)) {
+      requestAhead();
+      return true;
+    }
+  if (mRequested == 0 && mPages.size() >= mMaxPages) return false;  // every page exists
+  if (mContext) {
+    if (mRequested == 0) requestPage();
+    if (!mayStall) return false;
+    {
+      // This block cannot wait for a later frame: wait for the worker's page.
+      std::unique_lock lock(mMutex);
+      mWake.wait(lock, [&] { return !mReady.empty() || !mFailure.empty(); });
+    }
+    adoptReady();
+  } else {
+    const GLuint buffer = createPage(mPageBytes);
+    if (!buffer) throw Error(pageFailure(mPageBytes));
+    addPage(buffer);
   }
-  p.free.emplace(0, mPageBytes);
-  return allocateIn(static_cast<std::uint32_t>(mPages.size() - 1), need, out);
+  const bool ok = allocateIn(static_cast<std::uint32_t>(mPages.size() - 1), need, out);
+  requestAhead();
+  return ok;
 }
 
 void GpuArena::release(const ArenaBlock& b) {

@@ -144,6 +144,9 @@ int main(int argc, char** argv) {
   app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)");
   app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--cull-backfaces", s.options.renderer.cullBackFaces, "do not draw leaf triangles facing away (closed models)");
+  bool renderThreadPages = false;
+  app.add_flag("--render-thread-pages", renderThreadPages,
+               "make GPU cache pages on the render thread when needed (stalling that frame), not ahead on a worker");
   app.add_option("--out", s.out, "directory for the stats.csv of each run")->default_val("bench-render-out");
   app.add_option("--json", jsonOut, "also write the figures to this JSON file");
   CLI11_PARSE(app, argc, argv);
@@ -154,6 +157,7 @@ int main(int argc, char** argv) {
     s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
     fs::create_directories(s.out);
     fv::GlWindow window(s.width, s.height, "bench_render", false);
+    if (!renderThreadPages) s.options.renderer.pageContext = window.sharedContext();
     nlohmann::json j = {{"gl", window.glDescription()},
                         {"forest", forest},
                         {"small", small},
@@ -163,7 +167,8 @@ int main(int argc, char** argv) {
                         {"ram_budget_bytes", s.options.ramBudgetBytes},
                         {"gpu_budget_bytes", s.options.renderer.gpuBudgetBytes},
                         {"splats", splats},
-                        {"cull_backfaces", s.options.renderer.cullBackFaces}};
+                        {"cull_backfaces", s.options.renderer.cullBackFaces},
+                        {"page_worker", s.options.renderer.pageContext != nullptr}};
     std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats%s\n",
                 window.glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str(),
                 s.options.renderer.cullBackFaces ? ", back faces culled" : "");

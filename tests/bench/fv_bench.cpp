@@ -161,6 +161,7 @@ int main(int argc, char** argv) {
     o.renderer.computeSplatMaxPx = static_cast<float>(computeMax);
     o.renderer.fillHoles = !noHoleFill;
     o.renderer.cullBackFaces = cullBackFaces;
+    o.renderer.pageContext = window.sharedContext();
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);
     fv::propagateTransforms(driver.scene());

@@ -108,6 +108,23 @@ TEST(Render, ToleranceOneAgreesWithFullResolution) {
   EXPECT_LT(e.coverageError, 0.03);
 }
 
+// The GPU cache's pages made by a worker on a shared context (as the executables do)
+// hold the same nodes: the settled frame is the same picture.
+TEST(Render, PagesMadeByTheWorkerDrawTheSame) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
+  fv::RenderTarget target(256, 192);
+  fv::DriverOptions o = options(1.0);
+  const Frame here = settledFrame(forest, o, target, 30, 20);
+  o.renderer.pageContext = fv::test::glTestWindow()->sharedContext();
+  ASSERT_NE(o.renderer.pageContext, nullptr);
+  const Frame worker = settledFrame(forest, o, target, 30, 20);
+  EXPECT_GT(worker.stats.refine.prims[0] + worker.stats.refine.prims[3], 1000u);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(worker.stats.refine.prims[k], here.stats.refine.prims[k]) << "class " << k;
+  EXPECT_GT(fv::compareImages(here.image, worker.image).psnr, 60.0);
+}
+
 // Compute splats are resolved in batches, so occlusion queries must wait for them and
 // the splat pass must report which nodes came out in front: on the isosurface (many
 // layers), a steady view culls nodes behind splats, and the picture stays the same.

@@ -28,6 +28,7 @@
 
 namespace fv {
 
+class SharedGlContext;
 class SplatRasterizer;
 
 enum class SplatPath { Points, Compute };
@@ -55,6 +56,11 @@ struct RendererOptions {
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
   std::uint64_t uploadBytesPerFrame = 48ull << 20;
+  // Where the GPU cache's pages are made (GpuArena): null, on the render thread when
+  // needed, stalling that frame; else on this context by a worker, ahead of need,
+  // while the nodes that would need a page not yet made wait a frame. Must outlive
+  // the renderer.
+  SharedGlContext* pageContext = nullptr;
   Lighting lighting;
 };
 

@@ -6,15 +6,23 @@
 // ordered by offset, with coalescing; 256-byte alignment (enough for any vertex
 // stream and SSBO binding offset). Pages are created as the cache fills, so an
 // idle budget costs nothing (on llvmpipe GPU buffers are this process's memory).
-// Render thread only.
+// Given a SharedGlContext, the first page is made with the arena and a worker
+// thread makes the others there, one page ahead of need (when less than half a page
+// is left free), so no frame waits for one. Render thread only, but for that worker.
 
 #include <epoxy/gl.h>
 
+#include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <mutex>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace fv {
+
+class SharedGlContext;
 
 struct ArenaBlock {
   std::uint32_t page = 0;
@@ -25,9 +33,11 @@ class GpuArena {
  public:
   static constexpr std::uint64_t kAlignment = 256;
 
-  // Up to `capacityBytes` in pages of at most the GL limit for shader storage blocks;
-  // none is allocated until needed.
-  explicit GpuArena(std::uint64_t capacityBytes);
+  // Up to `capacityBytes` in pages of at most the GL limit for shader storage blocks
+  // (and of at most `maxPageBytes` when not 0); none is allocated until needed. With
+  // `pageContext` (which must outlive the arena, and which no other thread may have
+  // current meanwhile) the first page is made here and the others on a worker thread.
+  explicit GpuArena(std::uint64_t capacityBytes, SharedGlContext* pageContext = nullptr, std::uint64_t maxPageBytes = 0);
   ~GpuArena();
   GpuArena(const GpuArena&) = delete;
   GpuArena& operator=(const GpuArena&) = delete;
@@ -39,8 +49,15 @@ class GpuArena {
   std::uint64_t allocatedBytes() const { return mPageBytes * mPages.size(); }
   std::uint64_t used() const { return mUsed; }
   // An aligned block of at least `bytes`; false when no free block is large enough
-  // and every page exists. Throws fv::Error when the GL cannot create a page.
-  bool allocate(std::uint64_t bytes, ArenaBlock* out);
+  // and every page exists. When a page is missing and the worker has none ready,
+  // `mayStall` creates it here and now, on the calling thread; otherwise the worker
+  // is asked for it and allocate returns false while growing(). Throws fv::Error
+  // when the GL cannot create a page.
+  bool allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall = true);
+  // A page is being made by the worker: a failed allocate() will succeed later.
+  bool growing() const { return mRequested > 0; }
+  // Pages the worker made (the rest were made on the render thread).
+  std::uint32_t workerPages() const { return mWorkerPages; }
   void release(const ArenaBlock& block);
   void upload(const ArenaBlock& block, const void* data, std::uint64_t bytes);
 
@@ -51,11 +68,30 @@ class GpuArena {
     std::map<std::uint64_t, std::uint64_t> taken;  // offset -> size
   };
   bool allocateIn(std::uint32_t page, std::uint64_t need, ArenaBlock* out);
+  void addPage(GLuint buffer);
+  // Adopts the pages the worker finished; rethrows its failure.
+  void adoptReady();
+  // Asks the worker for one more page when less than half a page is left free.
+  void requestAhead();
+  void requestPage();
+  void runWorker();
 
   std::vector<Page> mPages;
   std::uint64_t mPageBytes = 0;
   std::uint64_t mMaxPages = 0;
   std::uint64_t mUsed = 0;
+  std::uint32_t mRequested = 0;  // pages asked of the worker and not adopted yet
+  std::uint32_t mWorkerPages = 0;
+
+  // The page worker. Shared with it under mMutex: mWanted, mReady, mFailure, mStop.
+  SharedGlContext* mContext = nullptr;
+  std::thread mWorker;
+  std::mutex mMutex;
+  std::condition_variable mWake;
+  std::uint32_t mWanted = 0;
+  std::vector<GLuint> mReady;
+  std::string mFailure;
+  bool mStop = false;
 };
 
 }  // namespace fv
