@@ -70,8 +70,12 @@ void GpuArena::runWorker() {
     // complete by then (objects shared between contexts).
     glFinish();
     lock.lock();
-    if (buffer) mReady.push_back(buffer);
-    else mFailure = pageFailure(mPageBytes);
+    if (buffer) {
+      mReady.push_back(buffer);
+      ++mMade;
+    } else {
+      mFailure = pageFailure(mPageBytes);
+    }
     mWake.notify_all();
   }
   lock.unlock();

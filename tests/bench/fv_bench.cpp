@@ -6,8 +6,9 @@
 //     primitives farvoxels drew at that tolerance, drawn with the same GL shading;
 //   an Embree ray cast at 1 ray per pixel (interactive ray tracing, timed);
 // and writes DIR/results.csv (one row per path, tolerance and method, averaged over
-// the sampled frames), DIR/report.md and PNG plots of error against frame time and
-// against primitives. Frames are timed warm: each view is rendered until its cut is
+// the sampled frames), DIR/report.md (with each tolerance's resolution limit: the
+// reference averaged over T x T pixel blocks) and PNG plots of error against frame
+// time and against primitives. Frames are timed warm: each view is rendered until its cut is
 // complete, then the median of three frames is taken.
 
 #include "../support/GlMeshRenderer.h"
@@ -95,6 +96,24 @@ double timedFrame(fv::FrameDriver& d, const fv::View& v, fv::RenderTarget& targe
   return median3(ms);
 }
 
+// Every pixel replaced by the mean of its k x k block (partial blocks at the right
+// and bottom edges): the reference as primitives of k pixels, each perfectly shaded,
+// would show it. A voxel cut at tolerance k cannot hold detail finer than that.
+fv::Image blockAverage(const fv::Image& in, int k) {
+  fv::Image out(in.width, in.height);
+  for (int by = 0; by < in.height; by += k)
+    for (int bx = 0; bx < in.width; bx += k) {
+      const int x1 = std::min(in.width, bx + k), y1 = std::min(in.height, by + k);
+      glm::vec4 sum(0.0f);
+      for (int y = by; y < y1; ++y)
+        for (int x = bx; x < x1; ++x) sum += in.at(x, y);
+      const glm::vec4 mean = sum / float((x1 - bx) * (y1 - by));
+      for (int y = by; y < y1; ++y)
+        for (int x = bx; x < x1; ++x) out.at(x, y) = mean;
+    }
+  return out;
+}
+
 std::string fmt(double v, int decimals) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", decimals, v);
@@ -180,7 +199,7 @@ int main(int argc, char** argv) {
 
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
     Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);
-    std::vector<Result> results;
+    std::vector<Result> results, limits;
 
     for (const std::string& pathArg : paths) {
       const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
@@ -222,6 +241,12 @@ int main(int argc, char** argv) {
           progress.step(pathName + ": farvoxels " + fmt(tol, 2) + " px " + std::to_string(i + 1) + "/" + std::to_string(S));
         }
         results.push_back(fvr);
+        // What a perfect image at this tolerance's resolution scores (report only).
+        if (const int k = static_cast<int>(std::lround(tol)); k >= 2) {
+          Result lim{pathName, "block_average", tol};
+          for (std::size_t i = 0; i < S; ++i) lim.add(0.0, 0.0, fv::compareImages(blockAverage(refs[i], k), refs[i]));
+          limits.push_back(lim);
+        }
         results.push_back(full), results.back().tolerance = tol;
         results.push_back(rt), results.back().tolerance = tol;
         if (noMeshopt) continue;
@@ -310,6 +335,16 @@ int main(int argc, char** argv) {
            << fmt(r.mean(r.coverage), 5) << " | " << (rtMs > 0 ? fmt(r.mean(r.ms) / rtMs, 3) : "") << " |\n";
       }
       md << "\n";
+      bool any = false;
+      for (const Result& r : limits) {
+        if (r.path != pathName) continue;
+        if (!any)
+          md << "Resolution limit: the reference averaged over T x T pixel blocks (T the tolerance, rounded), what an "
+             << "image of perfectly shaded T-pixel primitives on the pixel grid would score:";
+        md << (any ? "; " : " ") << fmt(r.tolerance, 2) << " px " << fmt(r.mean(r.psnr), 2) << " dB / " << fmt(r.mean(r.ssim), 4);
+        any = true;
+      }
+      if (any) md << ".\n\n";
     }
     fv::writeFileAtomically(fs::path(out) / "report.md", md.str());
     if (!quiet) std::printf("fv-bench: wrote %s/results.csv, report.md and plots\n", out.c_str());

@@ -74,6 +74,7 @@ TEST(GpuArena, TheWorkerMakesEveryPageButTheFirstAndTheyHoldWhatIsUploaded) {
     EXPECT_EQ(blocks.size(), 16u) << "mayStall " << mayStall;
     EXPECT_EQ(arena.pages(), 4u);  // never more than the capacity, however many were asked
     EXPECT_EQ(arena.workerPages(), 3u);
+    EXPECT_EQ(arena.allocatedBytes(), 4 * kPage);
     EXPECT_FALSE(arena.growing());
     expectContents(arena, blocks);
     // Freed blocks are reused without a new page.

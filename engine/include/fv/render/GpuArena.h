@@ -12,6 +12,7 @@
 
 #include <epoxy/gl.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
@@ -46,7 +47,9 @@ class GpuArena {
   GLuint buffer(std::uint32_t page) const { return mPages[page].buffer; }
   std::uint64_t pageBytes() const { return mPageBytes; }
   std::uint64_t capacity() const { return mPageBytes * mMaxPages; }
-  std::uint64_t allocatedBytes() const { return mPageBytes * mPages.size(); }
+  // Including the pages the worker made that no allocation has taken yet: they are
+  // memory all the same.
+  std::uint64_t allocatedBytes() const { return mPageBytes * (mPages.size() - mWorkerPages + mMade.load()); }
   std::uint64_t used() const { return mUsed; }
   // An aligned block of at least `bytes`; false when no free block is large enough
   // and every page exists. When a page is missing and the worker has none ready,
@@ -81,7 +84,8 @@ class GpuArena {
   std::uint64_t mMaxPages = 0;
   std::uint64_t mUsed = 0;
   std::uint32_t mRequested = 0;  // pages asked of the worker and not adopted yet
-  std::uint32_t mWorkerPages = 0;
+  std::uint32_t mWorkerPages = 0;  // adopted
+  std::atomic<std::uint32_t> mMade{0};  // made by the worker, adopted or not
 
   // The page worker. Shared with it under mMutex: mWanted, mReady, mFailure, mStop.
   SharedGlContext* mContext = nullptr;
