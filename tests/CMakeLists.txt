@@ -57,7 +57,7 @@ add_dependencies(integration_tests fv-gen fv-build fv-info)
 fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp integration/GroundTruthTest.cpp
         integration/GpuArenaTest.cpp
         support/RenderCompare.cpp DEPS fv_app fv_build)
-add_dependencies(render_tests fv-gen farvoxels)
+add_dependencies(render_tests fv-gen farvoxels fv-bench)
 
 fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support CLI11::CLI11)
 fv_executable(fv-raster SOURCES bench/fv_raster.cpp DEPS fv_test_support CLI11::CLI11)

@@ -19,12 +19,8 @@ double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 
 double mseOf(const Image& a, const Image& b) {
   double s = 0.0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double d = clamp01(a.pixels[i][c]) - clamp01(b.pixels[i][c]);
-      s += d * d;
-    }
-  return a.pixels.empty() ? 0.0 : s / (3.0 * double(a.pixels.size()));
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) s += pixelSquaredError(a.pixels[i], b.pixels[i]);
+  return a.pixels.empty() ? 0.0 : s / double(a.pixels.size());
 }
 
 std::vector<double> luminance(const Image& img) {
@@ -37,6 +33,15 @@ std::vector<double> luminance(const Image& img) {
 }
 
 }  // namespace
+
+double pixelSquaredError(const glm::vec4& a, const glm::vec4& reference) {
+  double s = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const double d = clamp01(a[c]) - clamp01(reference[c]);
+    s += d * d;
+  }
+  return s / 3.0;
+}
 
 double psnr(const Image& a, const Image& b) {
   checkSizes(a, b);

@@ -35,6 +35,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -113,6 +114,29 @@ fv::Image blockAverage(const fv::Image& in, int k) {
     }
   return out;
 }
+
+// A frame's squared error split by what drew each pixel, read off the same view drawn
+// in class colours (red K2, yellow K1, white triangles; shading keeps their hue).
+// Where the error comes from: the classes to improve first.
+enum PixelClass { kK1, kK2, kTriangles, kEmpty, kMixed, kClasses };
+const char* const kClassNames[kClasses] = {"K1 voxels", "K2 voxels", "triangles", "empty", "mixed"};
+
+struct ClassSplit {
+  double se[kClasses] = {};
+  double pixels[kClasses] = {};
+  void add(const fv::Image& img, const fv::Image& classes, const fv::Image& ref) {
+    for (std::size_t i = 0; i < img.pixels.size(); ++i) {
+      const glm::vec4 c = classes.pixels[i];
+      PixelClass k = kMixed;
+      if (c.a < 0.5f) k = kEmpty;
+      else if (c.r > 1.6f * c.g && c.r > 1.6f * c.b) k = kK2;
+      else if (c.r > 1.6f * c.b && c.g > 1.6f * c.b) k = kK1;
+      else if (std::max({c.r, c.g, c.b}) < 1.15f * std::min({c.r, c.g, c.b}) + 1e-3f) k = kTriangles;
+      se[k] += fv::pixelSquaredError(img.pixels[i], ref.pixels[i]);
+      pixels[k] += 1.0;
+    }
+  }
+};
 
 std::string fmt(double v, int decimals) {
   char b[64];
@@ -200,6 +224,7 @@ int main(int argc, char** argv) {
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
     Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);
     std::vector<Result> results, limits;
+    std::map<std::pair<std::string, double>, ClassSplit> splits;  // (path, tolerance)
 
     for (const std::string& pathArg : paths) {
       const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
@@ -231,12 +256,17 @@ int main(int argc, char** argv) {
       }
       for (double tol : tolerances) {
         Result fvr{pathName, "farvoxels", tol};
+        ClassSplit& split = splits[{pathName, tol}];
         driver.options().tolerancePx = tol;
         for (std::size_t i = 0; i < S; ++i) {
           double prims = 0;
           const double ms = timedFrame(driver, views[i], target, &prims);
           const fv::Image img = target.readColor();
           fvr.add(ms, prims, fv::compareImages(img, refs[i]));
+          driver.options().renderer.classColors = true;  // the same cut, untimed
+          driver.settle(views[i], target);
+          split.add(img, target.readColor(), refs[i]);
+          driver.options().renderer.classColors = false;
           if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-farvoxels-" + fmt(tol, 2) + ".png"), img);
           progress.step(pathName + ": farvoxels " + fmt(tol, 2) + " px " + std::to_string(i + 1) + "/" + std::to_string(S));
         }
@@ -345,6 +375,24 @@ int main(int argc, char** argv) {
         any = true;
       }
       if (any) md << ".\n\n";
+      md << "Where farvoxels' error comes from (the same frames drawn in class colours): each class's share of the "
+         << "pixels / of the squared error, and the PSNR of its pixels alone.\n\n"
+         << "| tolerance px |";
+      for (const char* c : kClassNames) md << " " << c << " |";
+      md << "\n| ---: |";
+      for (int k = 0; k < kClasses; ++k) md << " ---: |";
+      md << "\n";
+      for (const auto& [key, sp] : splits) {
+        if (key.first != pathName) continue;
+        double px = 0, se = 0;
+        for (int k = 0; k < kClasses; ++k) px += sp.pixels[k], se += sp.se[k];
+        md << "| " << fmt(key.second, 2) << " |";
+        for (int k = 0; k < kClasses; ++k)
+          md << " " << fmt(100.0 * sp.pixels[k] / std::max(px, 1.0), 1) << "% / " << fmt(100.0 * sp.se[k] / std::max(se, 1e-30), 1) << "% ("
+             << (sp.pixels[k] > 0 ? fmt(10.0 * std::log10(1.0 / std::max(sp.se[k] / sp.pixels[k], 1e-10)), 2) + " dB" : "-") << ") |";
+        md << "\n";
+      }
+      md << "\n";
     }
     fv::writeFileAtomically(fs::path(out) / "report.md", md.str());
     if (!quiet) std::printf("fv-bench: wrote %s/results.csv, report.md and plots\n", out.c_str());

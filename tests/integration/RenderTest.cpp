@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <set>
+#include <sstream>
 #include <memory>
 
 namespace fs = std::filesystem;
@@ -388,6 +389,36 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
   EXPECT_LE(s3["max_governed_tolerance_px"].get<double>(), 4.0);
   EXPECT_EQ(s3["frame_budget_ms"].get<double>(), 0.001);
   EXPECT_NE(fv::test::readFile(d / "run3" / "stats.csv").find(",tolerance_px,"), std::string::npos);
+}
+
+// fv-bench end to end on a small model: the CSV, and the report's two instruments
+// for where the error comes from (the resolution limit, the error by class).
+TEST(Render, FvBenchReportsTheResolutionLimitAndTheErrorByClass) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "40000"});
+  const auto r = runTool("fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--camera-path", "orbit",
+                                      "--tolerances", "1,2", "--samples", "1", "--width", "128", "--height", "96", "--no-meshopt",
+                                      "-q", "--out", (d / "bench").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = fv::test::readFile(d / "bench" / "results.csv");
+  EXPECT_EQ(csv.rfind("model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n", 0), 0u);
+  EXPECT_EQ(csv.find("block_average"), std::string::npos);  // the limit is the report's, not a method
+  const std::string md = fv::test::readFile(d / "bench" / "report.md");
+  EXPECT_NE(md.find("Resolution limit:"), std::string::npos);
+  EXPECT_NE(md.find(" 2.00 px "), std::string::npos);  // only tolerances of 2 px and more have one
+  EXPECT_EQ(md.find(" 1.00 px "), std::string::npos);
+  // Each class row's pixel shares add up to the whole frame.
+  for (const std::string tol : {"| 1.00 |", "| 2.00 |"}) {
+    const std::size_t at = md.rfind(tol);
+    ASSERT_NE(at, std::string::npos) << tol;
+    std::istringstream row(md.substr(at + tol.size(), md.find('\n', at) - at - tol.size()));
+    double total = 0.0, share = 0.0;
+    std::string cell;
+    while (std::getline(row, cell, '|'))
+      if (std::sscanf(cell.c_str(), " %lf%%", &share) == 1) total += share;
+    EXPECT_NEAR(total, 100.0, 0.3) << tol;
+  }
 }
 
 TEST(Render, BadInputFailsWithOneLine) {

@@ -34,6 +34,18 @@ TEST(ImageMetrics, PsnrOfAConstantOffsetIsTwentyDecibels) {
   EXPECT_NEAR(fv::psnr(a, b), 10.0 * std::log10(6.0), 1e-4);
 }
 
+TEST(ImageMetrics, PixelSquaredErrorIsTheMeanOverRgbOfClampedDifferences) {
+  EXPECT_NEAR(fv::pixelSquaredError(glm::vec4(0.6f, 0.5f, 0.5f, 1.0f), glm::vec4(0.5f, 0.5f, 0.5f, 0.0f)), 0.01 / 3.0, 1e-7);
+  // Out of [0, 1] counts as its bound (as in PSNR); alpha does not count.
+  EXPECT_NEAR(fv::pixelSquaredError(glm::vec4(2.0f, -1.0f, 0.0f, 0.0f), glm::vec4(0.0f, 1.0f, 0.0f, 1.0f)), 2.0 / 3.0, 1e-7);
+  // Summed over an image it is the MSE compareImages reports.
+  fv::Image a = gray(8, 8, 0.2f), b = gray(8, 8, 0.25f);
+  a.at(3, 4) = glm::vec4(1.0f, 0.0f, 0.5f, 1.0f);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) sum += fv::pixelSquaredError(a.pixels[i], b.pixels[i]);
+  EXPECT_NEAR(sum / 64.0, fv::compareImages(a, b).mse, 1e-12);
+}
+
 TEST(ImageMetrics, SsimOfFlatImagesIsTheLuminanceTerm) {
   // Flat windows: variance and covariance vanish, so SSIM is
   // (2 mx my + C1) / (mx^2 + my^2 + C1) with C1 = (0.01)^2.

@@ -15,6 +15,8 @@ struct ImageError {
   double coverageError = 0.0;  // fraction of all pixels
 };
 
+// One pixel's squared error, the mean over RGB (what PSNR averages over the image).
+double pixelSquaredError(const glm::vec4& a, const glm::vec4& reference);
 double psnr(const Image& a, const Image& reference);
 double ssimLuminance(const Image& a, const Image& reference);
 double coverageError(const Image& a, const Image& reference);
