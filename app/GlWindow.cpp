@@ -10,7 +10,8 @@
 namespace fv {
 namespace {
 
-std::string gLastGlfwError;
+// GLFW reports on the thread that failed (a worker's makeCurrent, too).
+thread_local std::string gLastGlfwError;
 
 void onGlfwError(int, const char* text) { gLastGlfwError = text ? text : ""; }
 
@@ -18,10 +19,11 @@ class GlfwSharedContext final : public SharedGlContext {
  public:
   explicit GlfwSharedContext(GLFWwindow* window) : mWindow(window) {}
   ~GlfwSharedContext() override { glfwDestroyWindow(mWindow); }
+
+ private:
   void makeCurrent() override { glfwMakeContextCurrent(mWindow); }
   void release() override { glfwMakeContextCurrent(nullptr); }
 
- private:
   GLFWwindow* mWindow;
 };
 

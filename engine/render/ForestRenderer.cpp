@@ -110,8 +110,13 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   if (mOptions.gpuBudgetBytes > mArena->capacity()) {
     // A larger budget needs a larger arena: start the GPU cache afresh.
     mGpu->clear();
-    mArena.reset();  // its page worker lets go of the shared context first
-    mArena = std::make_unique<GpuArena>(mOptions.gpuBudgetBytes, mOptions.pageContext);
+    mArena.reset();
+    try {
+      mArena = std::make_unique<GpuArena>(mOptions.gpuBudgetBytes, mOptions.pageContext);
+    } catch (...) {
+      mArena = std::make_unique<GpuArena>(mOptions.gpuBudgetBytes);  // never left without one
+      throw;
+    }
   }
   mGpu->setBudget(std::min(mOptions.gpuBudgetBytes, mArena->capacity()));
   mGpu->takeStats();

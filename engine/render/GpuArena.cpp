@@ -10,8 +10,11 @@ namespace {
 
 std::string pageFailure(std::uint64_t bytes) { return "cannot allocate " + std::to_string(bytes >> 20) + " MB more of GPU cache"; }
 
-// A zero-filled page, or 0 when the GL has no room for it.
+// A page (llvmpipe zero-fills it, which is what takes the time), or 0 when the GL has
+// no room for it.
 GLuint createPage(std::uint64_t bytes) {
+  while (glGetError() != GL_NO_ERROR) {
+  }  // an earlier call's error is not this page's
   GLuint buffer = 0;
   glCreateBuffers(1, &buffer);
   glNamedBufferStorage(buffer, static_cast<GLsizeiptr>(bytes), nullptr, GL_DYNAMIC_STORAGE_BIT);
@@ -37,9 +40,16 @@ GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::ui
     // runs faster than real time) empty. The rest come ahead of need.
     const GLuint first = createPage(mPageBytes);
     if (!first) throw Error(pageFailure(mPageBytes));
+    if (mMaxPages > 1) {
+      try {
+        mWorker = std::thread(&GpuArena::runWorker, this, pageContext);
+      } catch (...) {
+        glDeleteBuffers(1, &first);
+        throw;
+      }
+      mContext = pageContext;
+    }
     addPage(first);
-    mContext = pageContext;
-    mWorker = std::thread(&GpuArena::runWorker, this);
   }
 }
 
@@ -57,18 +67,22 @@ GpuArena::~GpuArena() {
     if (p.buffer) glDeleteBuffers(1, &p.buffer);
 }
 
-void GpuArena::runWorker() {
-  mContext->makeCurrent();
+void GpuArena::runWorker(SharedGlContext* context) {
   std::unique_lock lock(mMutex);
   for (;;) {
     mWake.wait(lock, [&] { return mStop || mWanted > 0; });
     if (mStop) break;
     --mWanted;
     lock.unlock();
-    const GLuint buffer = createPage(mPageBytes);
-    // The render thread may use the page as soon as it sees its name: it must be
-    // complete by then (objects shared between contexts).
-    glFinish();
+    GLuint buffer = 0;
+    {
+      // Current only while making the page, so that other arenas may share it.
+      SharedGlContext::Scope current(*context);
+      buffer = createPage(mPageBytes);
+      // The render thread may use the page as soon as it sees its name: it must be
+      // complete by then (objects shared between contexts).
+      glFinish();
+    }
     lock.lock();
     if (buffer) {
       mReady.push_back(buffer);
@@ -78,8 +92,6 @@ void GpuArena::runWorker() {
     }
     mWake.notify_all();
   }
-  lock.unlock();
-  mContext->release();
 }
 
 void GpuArena::requestPage() {
@@ -92,7 +104,7 @@ void GpuArena::requestPage() {
 }
 
 void GpuArena::requestAhead() {
-  if (!mContext || mRequested > 0 || mPages.size() >= mMaxPages) return;
+  if (!mContext || mWorkerFailed || mRequested > 0 || mPages.size() >= mMaxPages) return;
   if (allocatedBytes() - mUsed < mPageBytes / 2) requestPage();
 }
 
@@ -111,8 +123,10 @@ void GpuArena::adoptReady() {
     ++mWorkerPages;
   }
   if (!failure.empty()) {
+    // Only a page that is needed may fail the allocation, and then on this thread
+    // (allocate); the worker asks no more.
     --mRequested;
-    throw Error(failure);
+    mWorkerFailed = true;
   }
 }
 
@@ -147,7 +161,7 @@ bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall) {
       return true;
     }
   if (mRequested == 0 && mPages.size() >= mMaxPages) return false;  // every page exists
-  if (mContext) {
+  if (mContext && !mWorkerFailed) {
     if (mRequested == 0) requestPage();
     if (!mayStall) return false;
     {
@@ -156,7 +170,10 @@ bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall) {
       mWake.wait(lock, [&] { return !mReady.empty() || !mFailure.empty(); });
     }
     adoptReady();
-  } else {
+  }
+  if (!mContext || mWorkerFailed) {
+    // No worker, or it could not make the page: make it here, where a failure is the
+    // caller's.
     const GLuint buffer = createPage(mPageBytes);
     if (!buffer) throw Error(pageFailure(mPageBytes));
     addPage(buffer);

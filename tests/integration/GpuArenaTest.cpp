@@ -85,3 +85,26 @@ TEST(GpuArena, TheWorkerMakesEveryPageButTheFirstAndTheyHoldWhatIsUploaded) {
     EXPECT_EQ(again.offset, blocks[5].offset);
   }
 }
+
+TEST(GpuArena, ArenasAliveTogetherShareOneContext) {
+  FV_REQUIRE_GL();
+  // bench_render keeps a tolerance renderer and a full-resolution one open together.
+  fv::SharedGlContext* context = fv::test::glTestWindow()->sharedContext();
+  fv::GpuArena a(4 * kPage, context, kPage), b(3 * kPage, context, kPage);
+  const auto blocksA = fill(a, false);
+  const auto blocksB = fill(b, false);
+  EXPECT_EQ(blocksA.size(), 16u);
+  EXPECT_EQ(blocksB.size(), 12u);
+  EXPECT_EQ(a.workerPages() + b.workerPages(), 5u);
+  expectContents(a, blocksA);
+  expectContents(b, blocksB);
+}
+
+TEST(GpuArena, OnePageArenaWithAContextMakesItUpFrontAndNeedsNoWorker) {
+  FV_REQUIRE_GL();
+  fv::GpuArena arena(kPage, fv::test::glTestWindow()->sharedContext(), kPage);
+  EXPECT_EQ(arena.pages(), 1u);
+  EXPECT_EQ(fill(arena, false).size(), 4u);
+  EXPECT_EQ(arena.workerPages(), 0u);
+  EXPECT_FALSE(arena.growing());
+}

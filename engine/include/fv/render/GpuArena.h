@@ -36,8 +36,8 @@ class GpuArena {
 
   // Up to `capacityBytes` in pages of at most the GL limit for shader storage blocks
   // (and of at most `maxPageBytes` when not 0); none is allocated until needed. With
-  // `pageContext` (which must outlive the arena, and which no other thread may have
-  // current meanwhile) the first page is made here and the others on a worker thread.
+  // `pageContext` (which must outlive the arena; arenas may share one) the first page
+  // is made here and the others on a worker thread.
   explicit GpuArena(std::uint64_t capacityBytes, SharedGlContext* pageContext = nullptr, std::uint64_t maxPageBytes = 0);
   ~GpuArena();
   GpuArena(const GpuArena&) = delete;
@@ -52,10 +52,11 @@ class GpuArena {
   std::uint64_t allocatedBytes() const { return mPageBytes * (mPages.size() - mWorkerPages + mMade.load()); }
   std::uint64_t used() const { return mUsed; }
   // An aligned block of at least `bytes`; false when no free block is large enough
-  // and every page exists. When a page is missing and the worker has none ready,
-  // `mayStall` creates it here and now, on the calling thread; otherwise the worker
-  // is asked for it and allocate returns false while growing(). Throws fv::Error
-  // when the GL cannot create a page.
+  // and every page exists. When a page is missing: without a worker it is made here
+  // and now (whatever `mayStall`); with one, the worker is asked for it, and
+  // allocate then waits for it when `mayStall`, or returns false while growing().
+  // Should the worker fail, pages are made here from then on. Throws fv::Error when
+  // the GL cannot create a needed page.
   bool allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall = true);
   // A page is being made by the worker: a failed allocate() will succeed later.
   bool growing() const { return mRequested > 0; }
@@ -77,7 +78,7 @@ class GpuArena {
   // Asks the worker for one more page when less than half a page is left free.
   void requestAhead();
   void requestPage();
-  void runWorker();
+  void runWorker(SharedGlContext* context);
 
   std::vector<Page> mPages;
   std::uint64_t mPageBytes = 0;
@@ -87,8 +88,10 @@ class GpuArena {
   std::uint32_t mWorkerPages = 0;  // adopted
   std::atomic<std::uint32_t> mMade{0};  // made by the worker, adopted or not
 
-  // The page worker. Shared with it under mMutex: mWanted, mReady, mFailure, mStop.
+  // The page worker (none without a context, or when one page is all there is).
+  // Shared with it under mMutex: mWanted, mReady, mFailure, mStop.
   SharedGlContext* mContext = nullptr;
+  bool mWorkerFailed = false;  // it could not make a page: no more asked of it
   std::thread mWorker;
   std::mutex mMutex;
   std::condition_variable mWake;
