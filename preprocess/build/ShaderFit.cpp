@@ -125,10 +125,6 @@ glm::vec3 principalNormal(const Sample* const* s, std::size_t n) {
 // several fins, where one normal cannot stand for them), 0.45 dB worse there at 1 px;
 // halfway keeps most of the gain and lost at most 0.1 dB on the assembly.
 constexpr float kAlbedoRefit = 0.5f;
-// K2 voxels take the whole step: their normal follows the view, and a sweep of the
-// step on the 1M models at 256x192 (fv-bench, 1 / 2 / 4 px) rose steadily to 1 on all
-// three classes, +0.1-0.3 dB at 2-4 px over halfway (assembly 34.04 -> 34.32 at 2 px).
-constexpr float kK2AlbedoRefit = 1.0f;
 
 // For one sample seen by a shader with normal `n`, over the sun directions: the sums
 // of f t and f f, f the shader's light factor and t the sample's own (its normal),
@@ -207,7 +203,7 @@ void fitAlbedo(K2Shader* k, const Sample* const* s, std::size_t n, const std::ve
   solve6(ata, atb, x);
   for (int a = 0; a < 6; ++a) {
     const glm::vec3 c(glm::clamp(x[a], glm::dvec3(0.0), glm::dvec3(1.0)));
-    if (std::isfinite(c.r + c.g + c.b)) k->color[a] = glm::mix(k->color[a], c, kK2AlbedoRefit);
+    if (std::isfinite(c.r + c.g + c.b)) k->color[a] = glm::mix(k->color[a], c, kAlbedoRefit);
   }
 }
 

@@ -184,35 +184,6 @@ TEST(ShaderFit, AlbedoIsRefittedToTheShadingOfACurvedVoxel) {
   EXPECT_LT(glm::length(flat.back - glm::vec3(0.9f)), 1e-4f);
 }
 
-TEST(ShaderFit, K2AlbedoTakesTheWholeLeastSquaresStep) {
-  // The cylinder patch again, fitted as K2: its refitted colours are the least-squares
-  // ones under the fit's own measure, so a step either way along the refit makes it
-  // worse (halfway, as K1 does, a further step would still improve it).
-  fv::Rng r(11);
-  std::vector<fv::Sample> s;
-  while (s.size() < 600) {
-    const glm::vec3 d = randomUnit(r);
-    if (d.z > -0.3f) continue;
-    const float a = r.uniform(-1.047f, 1.047f);
-    const glm::vec3 n(std::sin(a), 0.0f, std::cos(a));
-    if (glm::dot(n, d) >= 0.0f) continue;
-    s.push_back(sample(glm::vec3(std::sin(a), r.uniform(-1, 1), std::cos(a)) * 0.1f, n, d, glm::vec3(0.6f, 0.5f, 0.4f)));
-  }
-  const auto p = ptrs(s);
-  const auto lights = fv::fitLights(8, 3);
-  const fv::K2Shader fitted = fv::fitK2(p.data(), p.size());
-  fv::K2Shader refit = fitted;
-  fv::fitAlbedo(&refit, p.data(), p.size(), lights);
-  const fv::K1Shader none{};
-  const auto error = [&](const fv::K2Shader& k) { return fv::shaderError(2, none, k, p.data(), p.size(), lights); };
-  EXPECT_LT(error(refit), 0.98 * error(fitted));
-  for (const float step : {-0.3f, 0.3f}) {
-    fv::K2Shader moved = refit;
-    for (int k = 0; k < 6; ++k) moved.color[k] += step * (refit.color[k] - fitted.color[k]);
-    EXPECT_GT(error(moved), error(refit)) << "step " << step;
-  }
-}
-
 TEST(ShaderFit, K2NeedsEnoughSamplesToBeChosen) {
   // The view-dependent voxel (viewDependentSamples), with 20 samples: a
   // held-out test of 6 or so cannot tell six slots from noise, so K1 is kept.
