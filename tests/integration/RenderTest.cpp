@@ -110,13 +110,16 @@ TEST(Render, ToleranceOneAgreesWithFullResolution) {
 }
 
 // The GPU cache's pages made by a worker on a shared context (as the executables do)
-// hold the same nodes: the settled frame is the same picture.
+// hold the same nodes: the settled frame is the same picture. Without occlusion
+// culling, whose cut depends on the frames before (which queries came back when), so
+// that the settled cut is the same whatever the timing.
 TEST(Render, PagesMadeByTheWorkerDrawTheSame) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
   fv::RenderTarget target(256, 192);
   fv::DriverOptions o = options(1.0);
+  o.occlusionCulling = false;
   const Frame here = settledFrame(forest, o, target, 30, 20);
   o.renderer.pageContext = fv::test::glTestWindow()->sharedContext();
   ASSERT_NE(o.renderer.pageContext, nullptr);
