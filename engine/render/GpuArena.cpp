@@ -47,7 +47,6 @@ GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::ui
         glDeleteBuffers(1, &first);
         throw;
       }
-      mContext = pageContext;
     }
     addPage(first);
   }
@@ -88,7 +87,7 @@ void GpuArena::runWorker(SharedGlContext* context) {
       mReady.push_back(buffer);
       ++mMade;
     } else {
-      mFailure = pageFailure(mPageBytes);
+      mFailed = true;
     }
     mWake.notify_all();
   }
@@ -104,25 +103,25 @@ void GpuArena::requestPage() {
 }
 
 void GpuArena::requestAhead() {
-  if (!mContext || mWorkerFailed || mRequested > 0 || mPages.size() >= mMaxPages) return;
+  if (!mWorker.joinable() || mWorkerFailed || mRequested > 0 || mPages.size() >= mMaxPages) return;
   if (allocatedBytes() - mUsed < mPageBytes / 2) requestPage();
 }
 
 void GpuArena::adoptReady() {
-  if (!mContext) return;
+  if (!mWorker.joinable()) return;
   std::vector<GLuint> ready;
-  std::string failure;
+  bool failed = false;
   {
     std::lock_guard lock(mMutex);
     ready.swap(mReady);
-    failure.swap(mFailure);
+    std::swap(failed, mFailed);
   }
   for (GLuint b : ready) {
     addPage(b);
     --mRequested;
     ++mWorkerPages;
   }
-  if (!failure.empty()) {
+  if (failed) {
     // Only a page that is needed may fail the allocation, and then on this thread
     // (allocate); the worker asks no more.
     --mRequested;
@@ -161,17 +160,18 @@ bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall) {
       return true;
     }
   if (mRequested == 0 && mPages.size() >= mMaxPages) return false;  // every page exists
-  if (mContext && !mWorkerFailed) {
+  const bool worker = mWorker.joinable() && !mWorkerFailed;
+  if (worker) {
     if (mRequested == 0) requestPage();
     if (!mayStall) return false;
     {
       // This block cannot wait for a later frame: wait for the worker's page.
       std::unique_lock lock(mMutex);
-      mWake.wait(lock, [&] { return !mReady.empty() || !mFailure.empty(); });
+      mWake.wait(lock, [&] { return !mReady.empty() || mFailed; });
     }
     adoptReady();
   }
-  if (!mContext || mWorkerFailed) {
+  if (!worker || mWorkerFailed) {
     // No worker, or it could not make the page: make it here, where a failure is the
     // caller's.
     const GLuint buffer = createPage(mPageBytes);

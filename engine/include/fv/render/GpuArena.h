@@ -17,7 +17,6 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
-#include <string>
 #include <thread>
 #include <vector>
 
@@ -73,7 +72,7 @@ class GpuArena {
   };
   bool allocateIn(std::uint32_t page, std::uint64_t need, ArenaBlock* out);
   void addPage(GLuint buffer);
-  // Adopts the pages the worker finished; rethrows its failure.
+  // Adopts the pages the worker finished, and notes its failure.
   void adoptReady();
   // Asks the worker for one more page when less than half a page is left free.
   void requestAhead();
@@ -89,15 +88,14 @@ class GpuArena {
   std::atomic<std::uint32_t> mMade{0};  // made by the worker, adopted or not
 
   // The page worker (none without a context, or when one page is all there is).
-  // Shared with it under mMutex: mWanted, mReady, mFailure, mStop.
-  SharedGlContext* mContext = nullptr;
+  // Shared with it under mMutex: mWanted, mReady, mFailed, mStop.
   bool mWorkerFailed = false;  // it could not make a page: no more asked of it
   std::thread mWorker;
   std::mutex mMutex;
   std::condition_variable mWake;
   std::uint32_t mWanted = 0;
   std::vector<GLuint> mReady;
-  std::string mFailure;
+  bool mFailed = false;
   bool mStop = false;
 };
 
