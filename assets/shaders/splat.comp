@@ -44,6 +44,7 @@ uniform float uSplatScale;
 uniform ivec2 uSize;
 uniform int uPass;
 uniform uint uGroupBase;  // first workgroup of this dispatch (dispatches are capped in size)
+uniform vec3 uClassTintK2;  // uClassTint (common.glsl) is K1's here
 
 void main() {
   uint group = gl_WorkGroupID.x + uGroupBase;
@@ -141,7 +142,7 @@ void main() {
     evalK1(p, tf.eyeLocal.xyz, readSnorm2(nd.normal + i * 4u), readUnorm4(nd.color + i * 4u),
            readUnorm4(nd.back + i * 4u), albedo, n, d);
   }
-  if (uClassColors != 0) albedo = k2 ? vec3(0.90, 0.15, 0.10) : vec3(0.95, 0.85, 0.20);
+  if (uClassColors != 0) albedo = k2 ? uClassTintK2 : uClassTint;
   vec3 color = shadeWith(albedo, n, -d, tf.sunLocal.xyz);
   uvec3 c8 = uvec3(clamp(color, 0.0, 1.0) * 255.0 + 0.5);
   for (int y = a.y; y <= b.y; ++y)

@@ -31,7 +31,6 @@ void enableAttribs(GLuint vao, GLuint count) {
   }
 }
 
-const glm::vec3 kTintK1(0.95f, 0.85f, 0.20f), kTintK2(0.90f, 0.15f, 0.10f), kTintTri(0.95f, 0.95f, 0.95f);
 
 // Unit cube corners and its 12 triangles, then its 12 edges.
 const float kCube[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
@@ -141,7 +140,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   // What is the same for every draw of the frame is set once here, not per node.
   const glm::vec3 light(l.ambient, l.sun, l.headlight);
   const int classes = mOptions.classColors ? 1 : 0;
-  for (auto [p, tint] : {std::pair<GlProgram*, glm::vec3>{&mLeaf, kTintTri}, {&mK1, kTintK1}, {&mK2, kTintK2}}) {
+  for (auto [p, tint] : {std::pair<GlProgram*, glm::vec3>{&mLeaf, kClassTintTriangles}, {&mK1, kClassTintK1}, {&mK2, kClassTintK2}}) {
     p->set("uLight", light);
     p->set("uClassColors", classes);
     p->set("uClassTint", tint);

@@ -77,6 +77,8 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
   mCompute.set("uSplatScale", splatScale);
   mCompute.set("uLight", light);
   mCompute.set("uClassColors", classColors ? 1 : 0);
+  mCompute.set("uClassTint", kClassTintK1);
+  mCompute.set("uClassTintK2", kClassTintK2);
 }
 
 void SplatRasterizer::clearQueue() {

@@ -116,8 +116,10 @@ fv::Image blockAverage(const fv::Image& in, int k) {
 }
 
 // A frame's squared error split by what drew each pixel, read off the same view drawn
-// in class colours (red K2, yellow K1, white triangles; shading keeps their hue).
-// Where the error comes from: the classes to improve first.
+// in class colours (fv::kClassTintK1 / K2 / Triangles: yellow, red, white; shading
+// scales the channels alike, so the ratios below hold at every light level, and a
+// blend of K1 and K2 splats goes to the one it leans to). Where the error comes
+// from: the classes to improve first.
 enum PixelClass { kK1, kK2, kTriangles, kEmpty, kMixed, kClasses };
 const char* const kClassNames[kClasses] = {"K1 voxels", "K2 voxels", "triangles", "empty", "mixed"};
 

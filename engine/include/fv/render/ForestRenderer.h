@@ -33,6 +33,12 @@ class SplatRasterizer;
 
 enum class SplatPath { Points, Compute };
 
+// The primitive classes' colours in class-colour mode (paper Fig. 5, `--classes`),
+// for every path that draws them and for what reads such an image (fv-bench's error
+// by class): red K2, yellow K1, white triangles.
+inline const glm::vec3 kClassTintK1{0.95f, 0.85f, 0.20f}, kClassTintK2{0.90f, 0.15f, 0.10f},
+    kClassTintTriangles{0.95f, 0.95f, 0.95f};
+
 struct RendererOptions {
   SplatPath splats = SplatPath::Compute;
   float splatScale = 1.4f;  // splat diameter over the projected voxel side (fv-bench: best of 1.0-1.7)
