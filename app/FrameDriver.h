@@ -11,6 +11,7 @@
 #include <fv/render/RenderTarget.h>
 #include <fv/scene/Scene.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,7 +43,10 @@ struct FrameStats {
   std::uint64_t ramBytes = 0, gpuBytes = 0, pendingFetches = 0, rssBytes = 0, badNodes = 0;
   std::uint64_t gpuAllocatedBytes = 0;  // GL buffer pages of the GPU cache, used or not
   double ramHitRate = 1.0;
-  std::uint64_t primitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
+  // Leaf triangles drawn: the cut's, less those in clusters found hidden.
+  std::uint64_t trianglesDrawn() const { return refine.prims[3] - std::min(refine.prims[3], render.culledTriangles); }
+  // Primitives drawn (what stats.csv's prims_* columns add up to).
+  std::uint64_t primitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + trianglesDrawn(); }
 };
 
 // The stats.csv header and one row (the headless mode's contract; more columns

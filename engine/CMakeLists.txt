@@ -7,7 +7,7 @@ target_include_directories(fv_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_library(fv_format
   SOURCES format/Checksum.cpp format/PayloadCodec.cpp format/TreeIndex.cpp format/ForestManifest.cpp
-          format/ForestFiles.cpp
+          format/ForestFiles.cpp format/LeafClusters.cpp
   PUBLIC_DEPS fv_core glm::glm
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
@@ -45,6 +45,6 @@ add_custom_command(
   COMMENT "Embedding shaders")
 fv_library(fv_render
   SOURCES render/GlProgram.cpp render/RenderTarget.cpp render/GpuArena.cpp render/ForestRenderer.cpp
-          render/SplatRasterizer.cpp
+          render/SplatRasterizer.cpp render/DepthPyramid.cpp
           ${FV_SHADERS_CPP}
   PUBLIC_DEPS fv_refine fv_cache fv_image PkgConfig::EPOXY)

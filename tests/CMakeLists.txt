@@ -36,6 +36,7 @@ fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp DEPS fv_core)
 fv_test(image_tests SOURCES engine/image/ImageMetricsTest.cpp DEPS fv_image)
 fv_test(format_tests
   SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp engine/format/PayloadCodecTest.cpp
+          engine/format/LeafClustersTest.cpp
   DEPS fv_format)
 fv_test(stage_tests
   SOURCES preprocess/stage/PlyReaderTest.cpp preprocess/stage/StagerTest.cpp preprocess/stage/StagedSoupTest.cpp
@@ -49,13 +50,14 @@ fv_test(runtime_tests
 add_dependencies(runtime_tests fv-gen)
 fv_test(build_tests
   SOURCES preprocess/build/ShaderFitTest.cpp preprocess/build/TriangleClipperTest.cpp preprocess/build/SahBspTest.cpp
+          preprocess/build/ClusterOrderTest.cpp
   DEPS fv_build)
 fv_test(integration_tests
   SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp
   DEPS fv_build)
 add_dependencies(integration_tests fv-gen fv-build fv-info)
 fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp integration/GroundTruthTest.cpp
-        integration/GpuArenaTest.cpp
+        integration/GpuArenaTest.cpp engine/render/DepthPyramidTest.cpp
         support/RenderCompare.cpp DEPS fv_app fv_build)
 add_dependencies(render_tests fv-gen farvoxels fv-bench)
 

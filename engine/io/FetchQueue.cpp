@@ -32,6 +32,7 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
               std::to_string(node) + ": " + why;
     return r;
   }
+  if (rec.flags & kNodeLeaf) d->clusters = leafClusters(d->leaf);
   r.data = std::move(d);
   return r;
 }

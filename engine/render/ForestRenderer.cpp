@@ -101,6 +101,10 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
                                 double nearPlane) {
   mTarget = &target;
   mCamera = camera;
+  ++mFrameNumber;
+  mLeafDraws.clear();
+  if (mFrameNumber % 64 == 0)  // leaves not drawn for a while: their test is stale anyway
+    std::erase_if(mClusterStates, [&](const auto& e) { return e.second.frame + 2 < mFrameNumber; });
   mInstances = &instances;
   mTreeFrames.clear();
   mBoxesToShow.clear();
@@ -152,6 +156,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
 
 RendererFrameStats ForestRenderer::endFrame() {
   flush();
+  cullClusters();
   if (mOptions.showBoxes && !mBoxesToShow.empty()) {
     mBox.use();
     glBindVertexArray(mVaoBox);
@@ -228,6 +233,7 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   mArena->upload(g->block, d->payload.data(), d->payload.size());
   g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
   g->leafView = d->leaf;
+  g->clusters = d->clusters;
   g->innerView = d->inner;
   mUploadLeft -= std::min(mUploadLeft, bytes);
   ++mFrame.uploads;
@@ -284,16 +290,35 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
   glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
 }
 
-void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g) {
+void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select) {
   const LeafView& v = g.leafView;
   if (!v.indexCount) return;
+  const std::size_t base = static_cast<std::size_t>(g.block.offset);
+  const std::size_t indexBytes = v.index32 ? 4 : 2;
+  mRangeCounts.clear();
+  mRangeOffsets.clear();
+  if (select) {
+    // Runs of selected clusters, each one range: a run's clusters are contiguous in
+    // the index stream (a strip cut inside shares two indices with its neighbour).
+    for (std::size_t c = 0; c < g.clusters.size(); ++c) {
+      if (!select[c]) continue;
+      const std::size_t first = g.clusters[c].firstIndex;
+      std::size_t end = first + g.clusters[c].indexCount;
+      while (c + 1 < g.clusters.size() && select[c + 1]) {
+        ++c;
+        end = g.clusters[c].firstIndex + g.clusters[c].indexCount;
+      }
+      mRangeCounts.push_back(static_cast<GLsizei>(end - first));
+      mRangeOffsets.push_back(reinterpret_cast<const void*>(base + v.indicesOffset + first * indexBytes));
+    }
+    if (mRangeCounts.empty()) return;
+  }
   mLeaf.use();
   mLeaf.set("uMvp", f.mvp);
   mLeaf.set("uEyeLocal", f.eyeLocal);
   mLeaf.set("uSunLocal", f.sunLocal);
   mLeaf.set("uQuantStep", f.quantStep);
   const GLuint buffer = mArena->buffer(g.block.page);
-  const std::size_t base = static_cast<std::size_t>(g.block.offset);
   glVertexArrayVertexBuffer(mVaoLeaf, 0, buffer, static_cast<GLintptr>(base + v.positionsOffset), 8);
   glVertexArrayVertexBuffer(mVaoLeaf, 1, buffer, static_cast<GLintptr>(base + v.normalsOffset), 4);
   glVertexArrayVertexBuffer(mVaoLeaf, 2, buffer, static_cast<GLintptr>(base + v.colorsOffset), 4);
@@ -301,10 +326,67 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g) {
   glBindVertexArray(mVaoLeaf);
   if (f.mirrored) glFrontFace(GL_CW);
   if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
-  glDrawElements(v.strip ? GL_TRIANGLE_STRIP : GL_TRIANGLES, static_cast<GLsizei>(v.indexCount),
-                 v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT, reinterpret_cast<const void*>(base + v.indicesOffset));
+  const GLenum mode = v.strip ? GL_TRIANGLE_STRIP : GL_TRIANGLES, type = v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT;
+  if (!select) glDrawElements(mode, static_cast<GLsizei>(v.indexCount), type, reinterpret_cast<const void*>(base + v.indicesOffset));
+  else if (mRangeCounts.size() == 1) glDrawElements(mode, mRangeCounts[0], type, mRangeOffsets[0]);
+  else glMultiDrawElements(mode, mRangeCounts.data(), type, mRangeOffsets.data(), static_cast<GLsizei>(mRangeCounts.size()));
   if (f.mirrored) glFrontFace(GL_CCW);
   if (f.cullBackFaces) glDisable(GL_CULL_FACE);
+}
+
+void ForestRenderer::drawLeafClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item,
+                                      const TreeFrame& f, const std::shared_ptr<GpuNode>& g) {
+  if (!mOptions.clusterCulling || g->clusters.size() < 2 || mTarget->samples() > 1) {
+    drawLeaf(f, *g);
+    return;
+  }
+  ClusterState& s = mClusterStates[ClusterKey{nodeKey(inst.forest->id(), item.tree, item.node), instance}];
+  const std::size_t n = g->clusters.size();
+  // What last frame's depth hid stays out; anything else (a leaf new to the cut, a
+  // test from longer ago) is drawn whole.
+  const bool known = s.frame + 1 == mFrameNumber && s.visible.size() == n;
+  if (known) s.drawn = s.visible;
+  else s.drawn.assign(n, 1);
+  drawLeaf(f, *g, known ? s.drawn.data() : nullptr);
+  mLeafDraws.push_back({g, f, &s});
+}
+
+void ForestRenderer::cullClusters() {
+  if (mLeafDraws.empty()) return;
+  if (!mTarget->readDepth(mDepth)) return;
+  mPyramid.build(mDepth.data(), mTarget->width(), mTarget->height());
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  std::vector<std::uint8_t>& late = mLateSelect;
+  for (LeafDraw& d : mLeafDraws) {
+    ClusterState& s = *d.state;
+    const std::vector<LeafCluster>& clusters = d.node->clusters;
+    s.visible.resize(clusters.size());
+    late.assign(clusters.size(), 0);
+    bool anyLate = false;
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      const LeafCluster& k = clusters[c];
+      const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame.quantStep;
+      const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame.quantStep;
+      const bool visible = !mPyramid.hidden(d.frame.mvp, lo, hi);
+      s.visible[c] = visible;
+      ++mFrame.testedClusters;
+      if (s.drawn[c]) continue;
+      if (visible) {
+        late[c] = 1;
+        anyLate = true;
+        ++mFrame.lateClusters;
+      } else {
+        mFrame.culledTriangles += k.triangles;
+      }
+    }
+    // Hidden last frame, showing now (the view moved): drawn over the finished
+    // frame, depth-tested like everything else, so the picture misses nothing.
+    if (anyLate) drawLeaf(d.frame, *d.node, late.data());
+    s.frame = mFrameNumber;
+  }
+  mLeafDraws.clear();
 }
 
 GLuint ForestRenderer::takeQuery() {
@@ -334,7 +416,7 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   }
   const GLuint q = mNoQueries ? 0 : takeQuery();
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
-  if (g->leaf) drawLeaf(f, *g);
+  if (g->leaf) drawLeafClusters(instance, inst, item, f, g);
   else {
     drawVoxelsWithPoints(f, r, *g);
     ++mFrame.pointNodes;

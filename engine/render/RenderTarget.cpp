@@ -91,6 +91,13 @@ Image RenderTarget::readColor() const {
   return img;
 }
 
+bool RenderTarget::readDepth(std::vector<float>& out) const {
+  if (mMsFbo) return false;
+  out.resize(std::size_t(mWidth) * mHeight);
+  glGetTextureImage(mDepth, 0, GL_DEPTH_COMPONENT, GL_FLOAT, static_cast<GLsizei>(out.size() * 4), out.data());
+  return true;
+}
+
 void RenderTarget::blitToWindow(int w, int h) const {
   resolve();
   glBlitNamedFramebuffer(mFbo, 0, 0, 0, mWidth, mHeight, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);

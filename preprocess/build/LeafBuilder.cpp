@@ -1,7 +1,9 @@
 #include <fv/build/LeafBuilder.h>
 
+#include <fv/build/ClusterOrder.h>
 #include <fv/build/TriangleClipper.h>
 #include <fv/format/Color.h>
+#include <fv/format/LeafClusters.h>
 #include <fv/format/LeafGrid.h>
 #include <fv/format/Octahedral.h>
 
@@ -77,8 +79,11 @@ LeafResult buildLeaf(const LeafInput& in, const std::uint32_t* ids, std::size_t 
   }
 
   const std::size_t vcount = leaf.positions.size();
+  std::vector<std::size_t> clusters;  // where each of the runtime's culling clusters starts, in indices
   if (!indices.empty()) {
-    meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vcount);
+    clusters = orderInClusters(indices, leaf.positions, kLeafClusterTriangles);
+    for (std::size_t c = 0; c + 1 < clusters.size(); ++c)
+      meshopt_optimizeVertexCache(indices.data() + clusters[c], indices.data() + clusters[c], clusters[c + 1] - clusters[c], vcount);
     // Vertex order follows first use: fetch locality for the GPU.
     std::vector<unsigned int> remap(vcount);
     const std::size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), indices.data(), indices.size(), vcount);
@@ -99,17 +104,23 @@ LeafResult buildLeaf(const LeafInput& in, const std::uint32_t* ids, std::size_t 
   leaf.triangles = static_cast<std::uint32_t>(indices.size() / 3);
   leaf.indices = std::move(indices);
   if (in.allowStrips && !leaf.indices.empty()) {
-    std::vector<unsigned int> strip(meshopt_stripifyBound(leaf.indices.size()));
-    const std::size_t n = meshopt_stripify(strip.data(), leaf.indices.data(), leaf.indices.size(),
-                                           leaf.positions.size(), kStripRestart32);
+    // One strip run per cluster, a restart between them, so the runtime's cut at the
+    // first restart past kLeafClusterTriangles falls on the clusters' boundaries.
+    std::vector<unsigned int> strip, part;
+    for (std::size_t c = 0; c + 1 < clusters.size(); ++c) {
+      const std::size_t n = clusters[c + 1] - clusters[c];
+      part.resize(meshopt_stripifyBound(n));
+      part.resize(meshopt_stripify(part.data(), leaf.indices.data() + clusters[c], n, leaf.positions.size(), kStripRestart32));
+      if (!strip.empty() && !part.empty()) strip.push_back(kStripRestart32);
+      strip.insert(strip.end(), part.begin(), part.end());
+    }
     // Keep the strip only when smaller and describing the same triangles.
     std::uint32_t triangles = 0, run = 0;
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < strip.size(); ++k) {
       if (strip[k] == kStripRestart32) run = 0;
       else if (++run >= 3) ++triangles;
     }
-    if (n < leaf.indices.size() && triangles == leaf.triangles) {
-      strip.resize(n);
+    if (strip.size() < leaf.indices.size() && triangles == leaf.triangles) {
       leaf.indices.assign(strip.begin(), strip.end());
       leaf.strip = true;
     }

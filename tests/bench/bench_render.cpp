@@ -144,6 +144,8 @@ int main(int argc, char** argv) {
   app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)");
   app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--cull-backfaces", s.options.renderer.cullBackFaces, "do not draw leaf triangles facing away (closed models)");
+  bool noClusterCulling = false;
+  app.add_flag("--no-cluster-culling", noClusterCulling, "draw every triangle of the cut's leaves (no cluster culling)");
   bool renderThreadPages = false;
   app.add_flag("--render-thread-pages", renderThreadPages,
                "make GPU cache pages on the render thread when needed (stalling that frame), not ahead on a worker");
@@ -155,6 +157,7 @@ int main(int argc, char** argv) {
     s.options.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     s.options.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
+    s.options.renderer.clusterCulling = !noClusterCulling;
     fs::create_directories(s.out);
     fv::GlWindow window(s.width, s.height, "bench_render", false);
     if (!renderThreadPages) s.options.renderer.pageContext = window.sharedContext();
@@ -168,10 +171,12 @@ int main(int argc, char** argv) {
                         {"gpu_budget_bytes", s.options.renderer.gpuBudgetBytes},
                         {"splats", splats},
                         {"cull_backfaces", s.options.renderer.cullBackFaces},
+                        {"cluster_culling", s.options.renderer.clusterCulling},
                         {"page_worker", s.options.renderer.pageContext != nullptr}};
-    std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats%s\n",
+    std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats%s%s\n",
                 window.glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str(),
-                s.options.renderer.cullBackFaces ? ", back faces culled" : "");
+                s.options.renderer.cullBackFaces ? ", back faces culled" : "",
+                s.options.renderer.clusterCulling ? "" : ", no cluster culling");
 
     // 1. Cold fly-in first: the process is still small, so its RSS is the cleanest.
     j["rss_with_gl_context_bytes"] = fv::currentRssBytes();

@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   std::vector<double> tolerances{0.5, 1, 2, 4, 8};
   int samples = 6, width = 1024, height = 768, supersample = 4, msaa = 1;
   double splatScale = fv::RendererOptions{}.splatScale, computeMax = fv::RendererOptions{}.computeSplatMaxPx;
-  bool noHoleFill = false, cullBackFaces = false;
+  bool noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
   double ramMb = 4096, gpuMb = 4096;
   bool noMeshopt = false, quiet = false;
   app.add_option("--model", model, "the original model (.ply .obj .stl .off .gltf .glb)")->required();
@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes between splats unfilled");
   app.add_flag("--cull-backfaces", cullBackFaces, "farvoxels and the GL peers: do not draw triangles facing away (closed models)");
+  app.add_flag("--no-cluster-culling", noClusterCulling, "farvoxels: draw every triangle of the cut's leaves");
   app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
@@ -206,6 +207,7 @@ int main(int argc, char** argv) {
     o.renderer.computeSplatMaxPx = static_cast<float>(computeMax);
     o.renderer.fillHoles = !noHoleFill;
     o.renderer.cullBackFaces = cullBackFaces;
+    o.renderer.clusterCulling = !noClusterCulling;
     o.renderer.pageContext = window.sharedContext();
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);

@@ -162,6 +162,54 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+// Leaf clusters the last frame's depth hid are left out, and the ones that show
+// after all are drawn at the end of the frame, so every frame is the picture it was
+// without cluster culling, also while the view moves. At full resolution and without
+// node-level occlusion culling the cut is every leaf whatever came before, so the
+// two runs draw the same cut frame by frame.
+TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 2048);
+  fv::RenderTarget target(384, 288);
+  std::unique_ptr<fv::FrameDriver> drivers[2];
+  glm::dvec3 lo, hi;
+  for (int k = 0; k < 2; ++k) {
+    fv::DriverOptions o = options(0.0);
+    o.occlusionCulling = false;
+    o.renderer.clusterCulling = k == 0;
+    drivers[k] = std::make_unique<fv::FrameDriver>(o);
+    openForest(*drivers[k], forest, &lo, &hi);
+  }
+  std::uint64_t culled = 0, late = 0, tested = 0, triangles = 0;
+  for (int i = 0; i < 12; ++i) {
+    // Settled, then turning 6 degrees a frame: what the last frame hid shows now.
+    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height());
+    fv::FrameStats st[2];
+    fv::Image img[2];
+    for (int k = 0; k < 2; ++k) {
+      st[k] = i == 0 ? settle(*drivers[k], v, target) : drivers[k]->frame(v, target);
+      img[k] = target.readColor();
+    }
+    ASSERT_EQ(st[0].refine.prims[3], st[1].refine.prims[3]) << "frame " << i << ": the same cut";
+    EXPECT_EQ(st[1].render.culledTriangles, 0u);
+    EXPECT_EQ(st[1].trianglesDrawn(), st[1].refine.prims[3]);
+    EXPECT_EQ(st[0].trianglesDrawn() + st[0].render.culledTriangles, st[0].refine.prims[3]);
+    culled += st[0].render.culledTriangles;
+    late += st[0].render.lateClusters;
+    tested += st[0].render.testedClusters;
+    triangles += st[0].refine.prims[3];
+    // Equal depths may resolve the other way where the late clusters are drawn.
+    const fv::ImageError e = fv::compareImages(img[0], img[1]);
+    EXPECT_GT(e.psnr, 50.0) << "frame " << i;
+    EXPECT_LT(e.coverageError, 1e-4) << "frame " << i;
+  }
+  std::printf("cluster culling: %llu of %llu triangles culled, %llu of %llu clusters drawn late\n",
+              (unsigned long long)culled, (unsigned long long)triangles, (unsigned long long)late, (unsigned long long)tested);
+  EXPECT_GT(culled, triangles / 10) << "a model with hidden layers: clusters must be culled";
+  EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
+}
+
 TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

@@ -7,6 +7,7 @@
 // CRC, layout, index range) and publish NodeData; the render thread collects them
 // with drain(). Nothing here ever makes the render thread wait for I/O.
 
+#include <fv/format/LeafClusters.h>
 #include <fv/format/PayloadCodec.h>
 #include <fv/io/Forest.h>
 
@@ -31,7 +32,8 @@ struct NodeData {
   std::vector<std::uint8_t> payload;
   LeafView leaf;    // offsets, for leaves
   InnerView inner;  // offsets, for inner nodes
-  std::uint64_t bytes() const { return payload.size() + sizeof(NodeData); }
+  std::vector<LeafCluster> clusters;  // leaves: for the renderer's cluster culling, found here off the render thread
+  std::uint64_t bytes() const { return payload.size() + clusters.size() * sizeof(LeafCluster) + sizeof(NodeData); }
 };
 
 struct FetchResult {

@@ -13,6 +13,7 @@
 
 #include <fv/cache/NodeStore.h>
 #include <fv/refine/Refiner.h>
+#include <fv/render/DepthPyramid.h>
 #include <fv/render/GlProgram.h>
 #include <fv/render/GpuArena.h>
 #include <fv/render/RenderTarget.h>
@@ -21,6 +22,7 @@
 #include <epoxy/gl.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <limits>
 #include <unordered_map>
@@ -58,6 +60,12 @@ struct RendererOptions {
   // are drawn two-sided otherwise, and on llvmpipe leaf-heavy frames pay for the
   // hidden half: 1M-triangle models at framing (all leaves) 1.45-1.75x faster culled.
   bool cullBackFaces = false;
+  // Leaf triangles in clusters (fv/format/LeafClusters.h) the last frame's depth
+  // buffer hid are not drawn; the end of the frame tests them against this frame's
+  // depth and draws the ones that show after all, so the picture is the same. The
+  // node-level occlusion queries cull whole nodes; this culls inside the leaves
+  // they let through. Needs one depth read-back per frame; off with multisampling.
+  bool clusterCulling = true;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
@@ -77,6 +85,7 @@ struct GpuNode {
   ArenaBlock block;
   bool leaf = false;
   LeafView leafView;
+  std::vector<LeafCluster> clusters;  // leaves
   InnerView innerView;
   GpuNode() = default;
   GpuNode(const GpuNode&) = delete;
@@ -90,6 +99,10 @@ struct RendererFrameStats {
   std::uint64_t uploads = 0, uploadedBytes = 0, refusedUploads = 0;
   std::uint64_t splatFlushes = 0;
   std::uint64_t pointNodes = 0;  // voxel nodes drawn as GL_POINTS (over computeSplatMaxPx, or the points path)
+  // Cluster culling: leaf triangles of the cut not drawn at all (their clusters were
+  // hidden), clusters drawn at the end of the frame (hidden last frame, showing now),
+  // and the clusters tested.
+  std::uint64_t culledTriangles = 0, lateClusters = 0, testedClusters = 0;
   CacheStats gpu;
 };
 
@@ -136,7 +149,13 @@ class ForestRenderer final : public RefineBackend {
   std::shared_ptr<GpuNode> upload(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, bool force);
   void setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r);  // per node
   void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
-  void drawLeaf(const TreeFrame& f, const GpuNode& g);
+  // The leaf's triangles, or only its clusters `select` flags.
+  void drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select = nullptr);
+  // Cluster culling (RendererOptions::clusterCulling): which clusters a leaf drawn
+  // now draws, and at the end of the frame the test against its depth.
+  void drawLeafClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item, const TreeFrame& f,
+                        const std::shared_ptr<GpuNode>& g);
+  void cullClusters();
   GLuint takeQuery();
   // Marks the "queries" of compute-splat nodes: their slot in the splat pass's
   // visibility flags, not GL query names (Mesa and the drivers number those from 1
@@ -152,6 +171,33 @@ class ForestRenderer final : public RefineBackend {
   GlProgram mK1, mK2, mLeaf, mBox;
   GLuint mVaoK1 = 0, mVaoK2 = 0, mVaoLeaf = 0, mVaoBox = 0, mBoxBuffer = 0;
   std::vector<GLuint> mFreeQueries;
+  // Cluster culling: per leaf drawn (and instance), what the last test found.
+  struct ClusterKey {
+    std::uint64_t node;
+    std::uint32_t instance;
+    bool operator==(const ClusterKey&) const = default;
+  };
+  struct ClusterKeyHash {
+    std::size_t operator()(const ClusterKey& k) const { return std::hash<std::uint64_t>()(k.node * 0x9E3779B97F4A7C15ull ^ k.instance); }
+  };
+  struct ClusterState {
+    std::uint64_t frame = 0;             // the frame whose depth `visible` is from
+    std::vector<std::uint8_t> visible;   // per cluster
+    std::vector<std::uint8_t> drawn;     // this frame, before the end-of-frame test
+  };
+  struct LeafDraw {
+    std::shared_ptr<GpuNode> node;
+    TreeFrame frame;
+    ClusterState* state;
+  };
+  std::unordered_map<ClusterKey, ClusterState, ClusterKeyHash> mClusterStates;
+  std::vector<LeafDraw> mLeafDraws;
+  std::vector<float> mDepth;
+  DepthPyramid mPyramid;
+  std::vector<GLsizei> mRangeCounts;
+  std::vector<const void*> mRangeOffsets;
+  std::vector<std::uint8_t> mLateSelect;
+  std::uint64_t mFrameNumber = 0;
   // Frame state.
   RenderTarget* mTarget = nullptr;
   FrameCamera mCamera;

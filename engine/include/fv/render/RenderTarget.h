@@ -9,6 +9,8 @@
 
 #include <epoxy/gl.h>
 
+#include <vector>
+
 namespace fv {
 
 class RenderTarget {
@@ -28,6 +30,10 @@ class RenderTarget {
   void resolve() const;
   // The colour (top row first) with alpha set where something was drawn.
   Image readColor() const;
+  // The depth, bottom row first (GL's order), into `out` (resized): waits for the
+  // drawing. Single-sampled targets only (false otherwise: a resolved multisampled
+  // depth keeps one sample, not the farthest).
+  bool readDepth(std::vector<float>& out) const;
   // Copies the colour into the default framebuffer of a window of that size.
   void blitToWindow(int windowWidth, int windowHeight) const;
 

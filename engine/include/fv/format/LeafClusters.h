@@ -1,0 +1,37 @@
+#pragma once
+// A leaf's triangles in clusters: consecutive runs of its index stream, each with
+// the box of its vertices on the tree's leaf grid. The renderer culls whole
+// clusters its depth buffer hides: an 8K-triangle leaf drawn because part of it
+// shows keeps the rest off the (on llvmpipe single-threaded) vertex stage.
+//
+// The builder orders a leaf's triangles for the vertex cache
+// (meshopt_optimizeVertexCache), which walks neighbouring triangles, so runs of the
+// stream are compact patches and need no reordering here. Strip leaves are cut at
+// restart markers, or inside a long strip at an even triangle so the winding (and
+// so front and back faces) stays what the whole strip gives.
+
+#include <fv/format/PayloadCodec.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace fv {
+
+// 128: on the isosurface 10M's framing view at 1 px the end-of-frame test finds
+// 41% of the cut's leaf triangles hidden with 128, 35% with 256, for 2x the tests
+// (5.5 against 3.8 ms for 56K clusters on 2 cores).
+inline constexpr std::uint32_t kLeafClusterTriangles = 128;
+
+struct LeafCluster {
+  std::uint32_t firstIndex = 0;  // into the leaf's index stream
+  std::uint32_t indexCount = 0;  // a list: whole triangles; a strip: whole strips, or a strip cut at an even triangle
+  std::uint32_t triangles = 0;   // triangles those indices describe
+  std::uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // grid box of its vertices (LeafGrid.h), inclusive
+};
+
+// Clusters of about `triangles` triangles (a strip cluster may run to the end of
+// the strip that reaches it, up to twice that) covering every triangle of a
+// validated leaf exactly once, in stream order. Empty for a leaf without triangles.
+std::vector<LeafCluster> leafClusters(const LeafView& leaf, std::uint32_t triangles = kLeafClusterTriangles);
+
+}  // namespace fv

@@ -1,0 +1,79 @@
+#include <fv/render/DepthPyramid.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fv {
+
+void DepthPyramid::build(const float* depth, int width, int height) {
+  mLevels.resize(1);
+  mWidth.assign(1, width);
+  mHeight.assign(1, height);
+  mLevels[0].assign(depth, depth + std::size_t(width) * height);
+  while (mWidth.back() > 1 || mHeight.back() > 1) {
+    const int w = mWidth.back(), h = mHeight.back();
+    const int nw = (w + 1) / 2, nh = (h + 1) / 2;
+    const std::vector<float>& src = mLevels.back();
+    std::vector<float> dst(std::size_t(nw) * nh);
+    for (int y = 0; y < nh; ++y) {
+      const int y0 = 2 * y, y1 = std::min(2 * y + 1, h - 1);
+      for (int x = 0; x < nw; ++x) {
+        const int x0 = 2 * x, x1 = std::min(2 * x + 1, w - 1);
+        dst[std::size_t(y) * nw + x] = std::min(std::min(src[std::size_t(y0) * w + x0], src[std::size_t(y0) * w + x1]),
+                                                std::min(src[std::size_t(y1) * w + x0], src[std::size_t(y1) * w + x1]));
+      }
+    }
+    mLevels.push_back(std::move(dst));
+    mWidth.push_back(nw);
+    mHeight.push_back(nh);
+  }
+}
+
+float DepthPyramid::farthest(int x0, int y0, int x1, int y1) const {
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  x1 = std::min(x1, width() - 1);
+  y1 = std::min(y1, height() - 1);
+  if (x0 > x1 || y0 > y1) return 1.0f;  // off the frame: nothing of it can show
+  // The level where the rectangle spans at most 8 texels a side. On the isosurface
+  // 10M's framing view at 1 px, 2 texels a side found 40% fewer of the cut's hidden
+  // triangles, the full-resolution level 7% more at 1.6x the test's cost.
+  constexpr int kSpan = 7;
+  std::size_t level = 0;
+  while (level + 1 < mLevels.size() && ((x1 >> level) - (x0 >> level) > kSpan || (y1 >> level) - (y0 >> level) > kSpan)) ++level;
+  const std::vector<float>& l = mLevels[level];
+  const int w = mWidth[level];
+  float f = 1.0f;
+  for (int y = y0 >> level; y <= (y1 >> level); ++y)
+    for (int x = x0 >> level; x <= (x1 >> level); ++x) f = std::min(f, l[std::size_t(y) * w + x]);
+  return f;
+}
+
+bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi) const {
+  if (empty()) return false;
+  double minX = INFINITY, minY = INFINITY, maxX = -INFINITY, maxY = -INFINITY, nearest = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const double p[3] = {(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z};
+    double c[4];
+    for (int r = 0; r < 4; ++r) c[r] = double(mvp[0][r]) * p[0] + double(mvp[1][r]) * p[1] + double(mvp[2][r]) * p[2] + mvp[3][r];
+    // Behind the eye or past the near plane (depth above 1): clipped there, and
+    // what is left may show anywhere. The depth is linear in the box's corners'
+    // view distance, so its largest value over the box is at a corner.
+    if (!(c[3] > 0.0) || c[2] > c[3]) return false;
+    const double x = (c[0] / c[3] * 0.5 + 0.5) * width(), y = (c[1] / c[3] * 0.5 + 0.5) * height();
+    minX = std::min(minX, x);
+    maxX = std::max(maxX, x);
+    minY = std::min(minY, y);
+    maxY = std::max(maxY, y);
+    nearest = std::max(nearest, c[2] / c[3]);
+  }
+  // A pixel beyond the box's projection on every side: the GPU rounds and snaps
+  // what it rasterizes, and the float matrix is not this double arithmetic.
+  const auto lo2 = [](double v) { return int(std::max(-1e9, std::floor(v))) - 1; };
+  const auto hi2 = [](double v) { return int(std::min(1e9, std::floor(v))) + 1; };
+  const float far = farthest(lo2(minX), lo2(minY), hi2(maxX), hi2(maxY));
+  // Hidden only when clearly behind: relative slack for the float depth the GPU wrote.
+  return nearest < double(far) * (1.0 - 1e-5);
+}
+
+}  // namespace fv
