@@ -107,7 +107,10 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   s.ms = (wallSeconds() - t0) * 1000.0;
   mLastFrameSeconds = s.ms / 1000.0;
   // A frozen cut is not refined, so its time says nothing about the tolerance.
-  if (refined) mGovernor.update(governorOptions(), s.ms, double(s.primitives()), &mRefiner.lastCoarser());
+  // The cut's primitives, not those drawn: the look-ahead's savings are counted in
+  // the cut's terms (node records), and what cluster culling leaves out varies with
+  // the view, not with the tolerance.
+  if (refined) mGovernor.update(governorOptions(), s.ms, double(s.cutPrimitives()), &mRefiner.lastCoarser());
   else mGovernor.forget();  // the camera moved on while the cut stood still
   return s;
 }

@@ -6,15 +6,20 @@
 namespace fv {
 
 void DepthPyramid::build(const float* depth, int width, int height) {
-  mLevels.resize(1);
+  // The levels' storage is kept from frame to frame: no allocation once the size is set.
   mWidth.assign(1, width);
   mHeight.assign(1, height);
-  mLevels[0].assign(depth, depth + std::size_t(width) * height);
   while (mWidth.back() > 1 || mHeight.back() > 1) {
-    const int w = mWidth.back(), h = mHeight.back();
-    const int nw = (w + 1) / 2, nh = (h + 1) / 2;
-    const std::vector<float>& src = mLevels.back();
-    std::vector<float> dst(std::size_t(nw) * nh);
+    mWidth.push_back((mWidth.back() + 1) / 2);
+    mHeight.push_back((mHeight.back() + 1) / 2);
+  }
+  mLevels.resize(mWidth.size());
+  mLevels[0].assign(depth, depth + std::size_t(width) * height);
+  for (std::size_t l = 1; l < mLevels.size(); ++l) {
+    const int w = mWidth[l - 1], h = mHeight[l - 1], nw = mWidth[l], nh = mHeight[l];
+    const std::vector<float>& src = mLevels[l - 1];
+    std::vector<float>& dst = mLevels[l];
+    dst.resize(std::size_t(nw) * nh);
     for (int y = 0; y < nh; ++y) {
       const int y0 = 2 * y, y1 = std::min(2 * y + 1, h - 1);
       for (int x = 0; x < nw; ++x) {
@@ -23,9 +28,6 @@ void DepthPyramid::build(const float* depth, int width, int height) {
                                                 std::min(src[std::size_t(y1) * w + x0], src[std::size_t(y1) * w + x1]));
       }
     }
-    mLevels.push_back(std::move(dst));
-    mWidth.push_back(nw);
-    mHeight.push_back(nh);
   }
 }
 

@@ -344,11 +344,16 @@ void ForestRenderer::drawLeafClusters(std::uint32_t instance, const RenderInstan
   const std::size_t n = g->clusters.size();
   // What last frame's depth hid stays out; anything else (a leaf new to the cut, a
   // test from longer ago) is drawn whole.
+  if (s.frame == mFrameNumber) {  // drawn already this frame (the refiner draws a node once): whole
+    drawLeaf(f, *g);
+    return;
+  }
   const bool known = s.frame + 1 == mFrameNumber && s.visible.size() == n;
   if (known) s.drawn = s.visible;
   else s.drawn.assign(n, 1);
   drawLeaf(f, *g, known ? s.drawn.data() : nullptr);
-  mLeafDraws.push_back({g, f, &s});
+  s.frame = mFrameNumber;  // tested at the frame's end
+  mLeafDraws.push_back({g, instance, item.tree, item.node, f, &s});
 }
 
 void ForestRenderer::cullClusters() {
@@ -361,7 +366,17 @@ void ForestRenderer::cullClusters() {
   std::vector<std::uint8_t>& late = mLateSelect;
   for (LeafDraw& d : mLeafDraws) {
     ClusterState& s = *d.state;
-    const std::vector<LeafCluster>& clusters = d.node->clusters;
+    std::shared_ptr<GpuNode> g = d.node.lock();
+    if (!g) {
+      // Evicted since it was drawn (the frame's cut outgrew the GPU cache): back in
+      // for the test, or forgotten, to be drawn whole next time.
+      g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
+      if (!g || g->clusters.size() != s.drawn.size()) {
+        s.frame = 0;
+        continue;
+      }
+    }
+    const std::vector<LeafCluster>& clusters = g->clusters;
     s.visible.resize(clusters.size());
     late.assign(clusters.size(), 0);
     bool anyLate = false;
@@ -383,8 +398,7 @@ void ForestRenderer::cullClusters() {
     }
     // Hidden last frame, showing now (the view moved): drawn over the finished
     // frame, depth-tested like everything else, so the picture misses nothing.
-    if (anyLate) drawLeaf(d.frame, *d.node, late.data());
-    s.frame = mFrameNumber;
+    if (anyLate) drawLeaf(d.frame, *g, late.data());
   }
   mLeafDraws.clear();
 }

@@ -186,7 +186,10 @@ class ForestRenderer final : public RefineBackend {
     std::vector<std::uint8_t> drawn;     // this frame, before the end-of-frame test
   };
   struct LeafDraw {
-    std::shared_ptr<GpuNode> node;
+    // Not a reference that would keep the node's GPU block: under GPU budget
+    // pressure later nodes of the frame must be able to take its place.
+    std::weak_ptr<GpuNode> node;
+    std::uint32_t instance, tree, nodeIndex;
     TreeFrame frame;
     ClusterState* state;
   };
