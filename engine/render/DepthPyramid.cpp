@@ -69,11 +69,16 @@ bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::
     maxY = std::max(maxY, y);
     nearest = std::max(nearest, c[2] / c[3]);
   }
-  // A pixel beyond the box's projection on every side: the GPU rounds and snaps
-  // what it rasterizes, and the float matrix is not this double arithmetic.
-  const auto lo2 = [](double v) { return int(std::max(-1e9, std::floor(v))) - 1; };
-  const auto hi2 = [](double v) { return int(std::min(1e9, std::floor(v))) + 1; };
-  const float far = farthest(lo2(minX), lo2(minY), hi2(maxX), hi2(maxY));
+  // The pixels whose centres (i + 0.5) the projection covers, widened by 1/16 px:
+  // the GPU snaps vertices to 1/256 px, and its float matrix is not this double
+  // arithmetic. (A whole pixel of margin, tried first, more than doubled a small
+  // cluster's rectangle: on the isosurface 10M's framing view at 1 px it found 41%
+  // of the cut's leaf triangles hidden, this 49%.)
+  constexpr double kSlack = 1.0 / 16.0;
+  // (None covered: no fragment, so nothing of it can show.)
+  const auto first = [](double v) { return int(std::clamp(std::ceil(v - 0.5 - kSlack), -1e9, 1e9)); };
+  const auto last = [](double v) { return int(std::clamp(std::floor(v - 0.5 + kSlack), -1e9, 1e9)); };
+  const float far = farthest(first(minX), first(minY), last(maxX), last(maxY));
   // Hidden only when clearly behind: relative slack for the float depth the GPU wrote.
   return nearest < double(far) * (1.0 - 1e-5);
 }

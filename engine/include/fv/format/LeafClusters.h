@@ -17,9 +17,10 @@
 
 namespace fv {
 
-// 128: on the isosurface 10M's framing view at 1 px the end-of-frame test finds
-// 41% of the cut's leaf triangles hidden with 128, 35% with 256, for 2x the tests
-// (5.5 against 3.8 ms for 56K clusters on 2 cores).
+// 128: on the isosurface 10M's framing view at 1 px the end-of-frame test found
+// 41% of the cut's leaf triangles hidden with 128, 35% with 256 (before its
+// rectangle lost a pixel of margin; 49% now with 128), for twice the tests (5.5
+// against 3.8 ms for 56K clusters on 2 cores).
 inline constexpr std::uint32_t kLeafClusterTriangles = 128;
 
 struct LeafCluster {
