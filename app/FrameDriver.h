@@ -47,7 +47,7 @@ struct FrameStats {
   std::uint64_t trianglesDrawn() const { return refine.prims[3] - std::min(refine.prims[3], render.culledTriangles); }
   std::uint64_t cutPrimitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
   // Primitives drawn (what stats.csv's prims_* columns add up to).
-  std::uint64_t primitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + trianglesDrawn(); }
+  std::uint64_t primitives() const { return cutPrimitives() - (refine.prims[3] - trianglesDrawn()); }
 };
 
 // The stats.csv header and one row (the headless mode's contract; more columns

@@ -5,7 +5,7 @@
 
 namespace fv {
 
-void DepthPyramid::build(const float* depth, int width, int height) {
+void DepthPyramid::build(std::vector<float>& depth, int width, int height) {
   // The levels' storage is kept from frame to frame: no allocation once the size is set.
   mWidth.assign(1, width);
   mHeight.assign(1, height);
@@ -14,7 +14,8 @@ void DepthPyramid::build(const float* depth, int width, int height) {
     mHeight.push_back((mHeight.back() + 1) / 2);
   }
   mLevels.resize(mWidth.size());
-  mLevels[0].assign(depth, depth + std::size_t(width) * height);
+  mLevels[0].swap(depth);
+  mLevels[0].resize(std::size_t(width) * height);
   for (std::size_t l = 1; l < mLevels.size(); ++l) {
     const int w = mWidth[l - 1], h = mHeight[l - 1], nw = mWidth[l], nh = mHeight[l];
     const std::vector<float>& src = mLevels[l - 1];

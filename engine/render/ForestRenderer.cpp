@@ -342,24 +342,22 @@ void ForestRenderer::drawLeafClusters(std::uint32_t instance, const RenderInstan
   }
   ClusterState& s = mClusterStates[ClusterKey{nodeKey(inst.forest->id(), item.tree, item.node), instance}];
   const std::size_t n = g->clusters.size();
-  // What last frame's depth hid stays out; anything else (a leaf new to the cut, a
-  // test from longer ago) is drawn whole.
   if (s.frame == mFrameNumber) {  // drawn already this frame (the refiner draws a node once): whole
     drawLeaf(f, *g);
     return;
   }
-  const bool known = s.frame + 1 == mFrameNumber && s.visible.size() == n;
-  if (known) s.drawn = s.visible;
-  else s.drawn.assign(n, 1);
-  drawLeaf(f, *g, known ? s.drawn.data() : nullptr);
+  // What last frame's depth hid stays out; anything else (a leaf new to the cut, a
+  // test from longer ago) is drawn whole.
+  const bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n;
+  drawLeaf(f, *g, partial ? s.visible.data() : nullptr);
   s.frame = mFrameNumber;  // tested at the frame's end
-  mLeafDraws.push_back({g, instance, item.tree, item.node, f, &s});
+  mLeafDraws.push_back({g, instance, item.tree, item.node, partial, &f, &s});
 }
 
 void ForestRenderer::cullClusters() {
   if (mLeafDraws.empty()) return;
   if (!mTarget->readDepth(mDepth)) return;
-  mPyramid.build(mDepth.data(), mTarget->width(), mTarget->height());
+  mPyramid.build(mDepth, mTarget->width(), mTarget->height());
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -371,7 +369,7 @@ void ForestRenderer::cullClusters() {
       // Evicted since it was drawn (the frame's cut outgrew the GPU cache): back in
       // for the test, or forgotten, to be drawn whole next time.
       g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
-      if (!g || g->clusters.size() != s.drawn.size()) {
+      if (!g || (d.partial && g->clusters.size() != s.visible.size())) {
         s.frame = 0;
         continue;
       }
@@ -382,12 +380,13 @@ void ForestRenderer::cullClusters() {
     bool anyLate = false;
     for (std::size_t c = 0; c < clusters.size(); ++c) {
       const LeafCluster& k = clusters[c];
-      const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame.quantStep;
-      const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame.quantStep;
-      const bool visible = !mPyramid.hidden(d.frame.mvp, lo, hi);
+      const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
+      const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
+      const bool visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
+      const bool drawn = !d.partial || s.visible[c];  // what this frame drew by, before it becomes the next's
       s.visible[c] = visible;
       ++mFrame.testedClusters;
-      if (s.drawn[c]) continue;
+      if (drawn) continue;
       if (visible) {
         late[c] = 1;
         anyLate = true;
@@ -398,7 +397,7 @@ void ForestRenderer::cullClusters() {
     }
     // Hidden last frame, showing now (the view moved): drawn over the finished
     // frame, depth-tested like everything else, so the picture misses nothing.
-    if (anyLate) drawLeaf(d.frame, *g, late.data());
+    if (anyLate) drawLeaf(*d.frame, *g, late.data());
   }
   mLeafDraws.clear();
 }

@@ -16,7 +16,7 @@ struct Scene {
     std::vector<float> depth(64 * 48);
     for (int y = 0; y < 48; ++y)
       for (int x = 0; x < 64; ++x) depth[y * 64 + x] = x < 40 ? 0.5f : 0.0f;
-    pyramid.build(depth.data(), 64, 48);
+    pyramid.build(depth, 64, 48);
     mvp = glm::mat4(fv::reversedZProjection(90.0, 64.0 / 48.0, 1.0));
   }
   // A box of side `s` centred at (x, y, -d).
@@ -31,7 +31,7 @@ TEST(DepthPyramid, EachLevelKeepsTheFarthestDepthOfItsSquare) {
   std::vector<float> depth(5 * 3, 0.9f);
   depth[2 * 5 + 4] = 0.1f;  // the last texel of an odd-sized frame
   fv::DepthPyramid p;
-  p.build(depth.data(), 5, 3);
+  p.build(depth, 5, 3);
   EXPECT_FLOAT_EQ(p.farthest(0, 0, 4, 2), 0.1f);
   EXPECT_FLOAT_EQ(p.farthest(0, 0, 3, 1), 0.9f);
   EXPECT_FLOAT_EQ(p.farthest(4, 2, 4, 2), 0.1f);

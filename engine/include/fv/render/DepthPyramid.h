@@ -17,8 +17,9 @@ namespace fv {
 class DepthPyramid {
  public:
   // `depth`: width × height window depths, bottom row first (GL's order), reversed
-  // Z in [0, 1] (0 at infinity, the cleared value).
-  void build(const float* depth, int width, int height);
+  // Z in [0, 1] (0 at infinity, the cleared value). Taken as level 0 without a copy;
+  // `depth` is left with the previous level 0's storage, for the next read-back.
+  void build(std::vector<float>& depth, int width, int height);
   bool empty() const { return mLevels.empty(); }
   int width() const { return mWidth.empty() ? 0 : mWidth[0]; }
   int height() const { return mHeight.empty() ? 0 : mHeight[0]; }

@@ -181,16 +181,16 @@ class ForestRenderer final : public RefineBackend {
     std::size_t operator()(const ClusterKey& k) const { return std::hash<std::uint64_t>()(k.node * 0x9E3779B97F4A7C15ull ^ k.instance); }
   };
   struct ClusterState {
-    std::uint64_t frame = 0;             // the frame whose depth `visible` is from
-    std::vector<std::uint8_t> visible;   // per cluster
-    std::vector<std::uint8_t> drawn;     // this frame, before the end-of-frame test
+    std::uint64_t frame = 0;            // the frame that drew the leaf last (its end tested `visible`)
+    std::vector<std::uint8_t> visible;  // per cluster; until this frame's test, what it draws
   };
   struct LeafDraw {
     // Not a reference that would keep the node's GPU block: under GPU budget
     // pressure later nodes of the frame must be able to take its place.
     std::weak_ptr<GpuNode> node;
     std::uint32_t instance, tree, nodeIndex;
-    TreeFrame frame;
+    bool partial;            // drew only the clusters ClusterState::visible flags (else all)
+    const TreeFrame* frame;  // in mTreeFrames, which holds it until the next frame
     ClusterState* state;
   };
   std::unordered_map<ClusterKey, ClusterState, ClusterKeyHash> mClusterStates;
