@@ -43,11 +43,13 @@ struct FrameStats {
   std::uint64_t ramBytes = 0, gpuBytes = 0, pendingFetches = 0, rssBytes = 0, badNodes = 0;
   std::uint64_t gpuAllocatedBytes = 0;  // GL buffer pages of the GPU cache, used or not
   double ramHitRate = 1.0;
-  // Leaf triangles drawn: the cut's, less those in clusters found hidden.
+  // Leaf triangles and voxels of class k (0 K1a, 1 K1b, 2 K2) drawn: the cut's, less
+  // those in clusters found hidden.
   std::uint64_t trianglesDrawn() const { return refine.prims[3] - std::min(refine.prims[3], render.culledTriangles); }
+  std::uint64_t voxelsDrawn(int k) const { return refine.prims[k] - std::min(refine.prims[k], render.culledVoxels[k]); }
   std::uint64_t cutPrimitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
   // Primitives drawn (what stats.csv's prims_* columns add up to).
-  std::uint64_t primitives() const { return cutPrimitives() - (refine.prims[3] - trianglesDrawn()); }
+  std::uint64_t primitives() const { return voxelsDrawn(0) + voxelsDrawn(1) + voxelsDrawn(2) + trianglesDrawn(); }
 };
 
 // The stats.csv header and one row (the headless mode's contract; more columns
@@ -86,6 +88,7 @@ class FrameDriver {
   ToleranceGovernor mGovernor;
   std::vector<DrawItem> mFrozen;
   double mFrozenTolerance = 0.0;  // the tolerance the frozen cut was refined at
+  std::uint64_t mFrozenPrims[4] = {0, 0, 0, 0};  // and its primitives (RefineStats::prims)
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
   double mLastFrameSeconds = 1.0 / 30.0;

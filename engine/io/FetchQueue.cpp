@@ -33,6 +33,7 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
     return r;
   }
   if (rec.flags & kNodeLeaf) d->clusters = leafClusters(d->leaf);
+  else d->voxelClusters = voxelClusters(d->payload.data(), d->inner);
   r.data = std::move(d);
   return r;
 }

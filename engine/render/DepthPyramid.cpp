@@ -52,7 +52,7 @@ float DepthPyramid::farthest(int x0, int y0, int x1, int y1) const {
   return f;
 }
 
-bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi) const {
+bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi, float marginPx) const {
   if (empty()) return false;
   double minX = INFINITY, minY = INFINITY, maxX = -INFINITY, maxY = -INFINITY, nearest = 0.0;
   for (int k = 0; k < 8; ++k) {
@@ -75,10 +75,10 @@ bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::
   // arithmetic. (A whole pixel of margin, tried first, more than doubled a small
   // cluster's rectangle: on the isosurface 10M's framing view at 1 px it found 41%
   // of the cut's leaf triangles hidden, this 49%.)
-  constexpr double kSlack = 1.0 / 16.0;
+  const double slack = 1.0 / 16.0 + marginPx;
   // (None covered: no fragment, so nothing of it can show.)
-  const auto first = [](double v) { return int(std::clamp(std::ceil(v - 0.5 - kSlack), -1e9, 1e9)); };
-  const auto last = [](double v) { return int(std::clamp(std::floor(v - 0.5 + kSlack), -1e9, 1e9)); };
+  const auto first = [&](double v) { return int(std::clamp(std::ceil(v - 0.5 - slack), -1e9, 1e9)); };
+  const auto last = [&](double v) { return int(std::clamp(std::floor(v - 0.5 + slack), -1e9, 1e9)); };
   const float far = farthest(first(minX), first(minY), last(maxX), last(maxY));
   // Hidden only when clearly behind: relative slack for the float depth the GPU wrote.
   return nearest < double(far) * (1.0 - 1e-5);

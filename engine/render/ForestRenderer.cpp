@@ -102,7 +102,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   mTarget = &target;
   mCamera = camera;
   ++mFrameNumber;
-  mLeafDraws.clear();
+  mClusterDraws.clear();
   if (mFrameNumber % 64 == 0)  // leaves not drawn for a while: their test is stale anyway
     std::erase_if(mClusterStates, [&](const auto& e) { return e.second.frame + 2 < mFrameNumber; });
   mInstances = &instances;
@@ -234,6 +234,7 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
   g->leafView = d->leaf;
   g->clusters = d->clusters;
+  g->voxelClusters = d->voxelClusters;
   g->innerView = d->inner;
   mUploadLeft -= std::min(mUploadLeft, bytes);
   ++mFrame.uploads;
@@ -334,55 +335,79 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   if (f.cullBackFaces) glDisable(GL_CULL_FACE);
 }
 
-void ForestRenderer::drawLeafClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item,
-                                      const TreeFrame& f, const std::shared_ptr<GpuNode>& g) {
-  if (!mOptions.clusterCulling || g->clusters.size() < 2 || mTarget->samples() > 1) {
-    drawLeaf(f, *g);
-    return;
-  }
+const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const RenderInstance& inst,
+                                                   const DrawItem& item, const TreeFrame& f,
+                                                   const std::shared_ptr<GpuNode>& g) {
+  const std::size_t n = g->leaf ? g->clusters.size() : g->voxelClusters.size();
+  if (!mOptions.clusterCulling || n < 2 || mTarget->samples() > 1) return nullptr;
   ClusterState& s = mClusterStates[ClusterKey{nodeKey(inst.forest->id(), item.tree, item.node), instance}];
-  const std::size_t n = g->clusters.size();
-  if (s.frame == mFrameNumber) {  // drawn already this frame (the refiner draws a node once): whole
-    drawLeaf(f, *g);
-    return;
-  }
-  // What last frame's depth hid stays out; anything else (a leaf new to the cut, a
+  if (s.frame == mFrameNumber) return nullptr;  // drawn already this frame (the refiner draws a node once): whole
+  // What last frame's depth hid stays out; anything else (a node new to the cut, a
   // test from longer ago) is drawn whole.
   const bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n;
-  drawLeaf(f, *g, partial ? s.visible.data() : nullptr);
   s.frame = mFrameNumber;  // tested at the frame's end
-  mLeafDraws.push_back({g, instance, item.tree, item.node, partial, &f, &s});
+  mClusterDraws.push_back({g, instance, item.tree, item.node, g->leaf, partial, &f, &s});
+  return partial ? s.visible.data() : nullptr;
 }
 
 void ForestRenderer::cullClusters() {
-  if (mLeafDraws.empty()) return;
-  if (!mTarget->readDepth(mDepth)) return;
+  if (mClusterDraws.empty()) return;
+  if (!mTarget->readDepth(mDepth)) {
+    mClusterDraws.clear();
+    return;
+  }
   mPyramid.build(mDepth, mTarget->width(), mTarget->height());
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  // A splat reaches past its voxel's box: by its radius (half the splat diameter, a
+  // multiple of the voxel side), and on screen by up to half a pixel (a splat under
+  // a pixel across still takes the pixel its centre is in), and a pixel more where
+  // the resolve fills holes from neighbours.
+  const float splatReach = std::max(0.5f * mOptions.splatScale, 1.0f);
+  const float splatMarginPx = mOptions.fillHoles ? 1.5f : 0.5f;
   std::vector<std::uint8_t>& late = mLateSelect;
-  for (LeafDraw& d : mLeafDraws) {
+  bool lateSplats = false;
+  for (ClusterDraw& d : mClusterDraws) {
     ClusterState& s = *d.state;
     std::shared_ptr<GpuNode> g = d.node.lock();
     if (!g) {
       // Evicted since it was drawn (the frame's cut outgrew the GPU cache): back in
       // for the test, or forgotten, to be drawn whole next time.
       g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
-      if (!g || (d.partial && g->clusters.size() != s.visible.size())) {
+      const std::size_t n = g ? (d.leaf ? g->clusters.size() : g->voxelClusters.size()) : 0;
+      if (!g || (d.partial && n != s.visible.size())) {
         s.frame = 0;
         continue;
       }
     }
-    const std::vector<LeafCluster>& clusters = g->clusters;
-    s.visible.resize(clusters.size());
-    late.assign(clusters.size(), 0);
+    const std::size_t n = d.leaf ? g->clusters.size() : g->voxelClusters.size();
+    const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
+    const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
+    const glm::vec3 boxExt = glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo;
+    s.visible.resize(n);
+    late.assign(n, 0);
     bool anyLate = false;
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      const LeafCluster& k = clusters[c];
-      const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
-      const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
-      const bool visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
+    for (std::size_t c = 0; c < n; ++c) {
+      bool visible;
+      std::uint64_t* culled;
+      std::uint64_t count;
+      if (d.leaf) {
+        const LeafCluster& k = g->clusters[c];
+        const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
+        const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
+        visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
+        culled = &mFrame.culledTriangles;
+        count = k.triangles;
+      } else {
+        const VoxelCluster& k = g->voxelClusters[c];
+        const glm::vec3 pad(r.voxelSize * splatReach);
+        const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * (boxExt / 65535.0f) - pad;
+        const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * (boxExt / 65535.0f) + pad;
+        visible = !mPyramid.hidden(d.frame->mvp, lo, hi, splatMarginPx);
+        culled = &mFrame.culledVoxels[k.cls];
+        count = k.count;
+      }
       const bool drawn = !d.partial || s.visible[c];  // what this frame drew by, before it becomes the next's
       s.visible[c] = visible;
       ++mFrame.testedClusters;
@@ -392,14 +417,21 @@ void ForestRenderer::cullClusters() {
         anyLate = true;
         ++mFrame.lateClusters;
       } else {
-        mFrame.culledTriangles += k.triangles;
+        *culled += count;
       }
     }
     // Hidden last frame, showing now (the view moved): drawn over the finished
     // frame, depth-tested like everything else, so the picture misses nothing.
-    if (anyLate) drawLeaf(*d.frame, *g, late.data());
+    if (!anyLate) continue;
+    if (d.leaf) {
+      drawLeaf(*d.frame, *g, late.data());
+    } else {
+      mSplats->add(g, d.frame->splatTransform, r, instanceScale(*d.frame), late.data());
+      lateSplats = true;
+    }
   }
-  mLeafDraws.clear();
+  mClusterDraws.clear();
+  if (lateSplats) flush();
 }
 
 GLuint ForestRenderer::takeQuery() {
@@ -422,14 +454,15 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   const TreeFrame& f = treeFrame(instance, inst, item.tree);
   if (mOptions.showBoxes) mBoxesToShow.push_back({instance, item});
   if (!g->leaf && mOptions.splats == SplatPath::Compute && item.projectedVoxelPx <= mOptions.computeSplatMaxPx) {
-    const std::uint32_t slot = mSplats->add(g, f.splatTransform, r, static_cast<float>(f.pixelScale / mCamera.focalPx));
+    const std::uint32_t slot =
+        mSplats->add(g, f.splatTransform, r, instanceScale(f), selectClusters(instance, inst, item, f, g));
     // Held back until the next resolve; the splat pass itself says whether any of
     // the node's splats came out in front.
     return mNoQueries ? 0 : kHeldQuery | slot;
   }
   const GLuint q = mNoQueries ? 0 : takeQuery();
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
-  if (g->leaf) drawLeafClusters(instance, inst, item, f, g);
+  if (g->leaf) drawLeaf(f, *g, selectClusters(instance, inst, item, f, g));
   else {
     drawVoxelsWithPoints(f, r, *g);
     ++mFrame.pointNodes;

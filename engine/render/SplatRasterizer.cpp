@@ -91,7 +91,7 @@ std::uint32_t SplatRasterizer::addTransform(const SplatTransform& t) {
 }
 
 std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& r,
-                                   float scale) {
+                                   float scale, const std::uint8_t* select) {
   const std::uint32_t slot = mSlots++;
   const std::uint32_t page = node->block.page;
   if (mPerPage.size() <= page) mPerPage.resize(page + 1);
@@ -121,20 +121,39 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
   box.depth[2] = -row.z * ext.z;
   box.depth[3] = -(row.x * lo.x + row.y * lo.y + row.z * lo.z + row.w);
   growRect(box, t.eyeLocal.w);
-  for (int c = 0; c < 3; ++c) {
+  // Voxels [first, first + count) of class c, one descriptor: its streams' offsets
+  // moved to the first voxel (K1: 4-byte normals and colours; K2: 6 of each).
+  const auto queue = [&](std::uint32_t c, std::uint32_t first, std::uint32_t count) {
     const VoxelStreams& s = node->innerView.cls[c];
-    if (!s.count) continue;
+    const std::uint32_t stride = c == 2 ? 24u : 4u;
     Descriptor d = box;
-    // Each node starts on a workgroup boundary (SplatRasterizer.h).
+    // Each run starts on a workgroup boundary (SplatRasterizer.h).
     d.first = list.empty() ? 0u : (list.back().first + list.back().count + kGroup - 1) / kGroup * kGroup;
-    d.count = s.count;
-    d.pos = base + static_cast<std::uint32_t>(s.positionsOffset);
-    d.normal = base + static_cast<std::uint32_t>(s.normalsOffset);
-    d.color = base + static_cast<std::uint32_t>(s.frontOffset);
-    d.back = base + static_cast<std::uint32_t>(c == 2 ? s.frontOffset : s.backOffset);
+    d.count = count;
+    d.pos = base + static_cast<std::uint32_t>(s.positionsOffset) + first * 6u;
+    d.normal = base + static_cast<std::uint32_t>(s.normalsOffset) + first * stride;
+    d.color = base + static_cast<std::uint32_t>(s.frontOffset) + first * stride;
+    d.back = base + static_cast<std::uint32_t>(c == 2 ? s.frontOffset : s.backOffset) + first * stride;
     d.flags = (c == 2 ? 1u : 0u) | slot << 1;
     list.push_back(d);
-    mPendingCount += s.count;
+    mPendingCount += count;
+  };
+  if (!select) {
+    for (std::uint32_t c = 0; c < 3; ++c)
+      if (node->innerView.cls[c].count) queue(c, 0, node->innerView.cls[c].count);
+  } else {
+    // Runs of selected clusters of one class, each one descriptor.
+    const std::vector<VoxelCluster>& k = node->voxelClusters;
+    for (std::size_t i = 0; i < k.size(); ++i) {
+      if (!select[i]) continue;
+      std::uint32_t end = k[i].first + k[i].count;
+      const std::size_t start = i;
+      while (i + 1 < k.size() && select[i + 1] && k[i + 1].cls == k[start].cls) {
+        ++i;
+        end = k[i].first + k[i].count;
+      }
+      queue(k[start].cls, k[start].first, end - k[start].first);
+    }
   }
   mKeepAlive.push_back(std::move(node));
   return slot;

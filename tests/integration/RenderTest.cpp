@@ -210,6 +210,56 @@ TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
   EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
 }
 
+// Voxel clusters too: a cut of splats (leaves of 128 triangles, seen from 1.5
+// framing distances) drawn by the compute pass, settled, then frozen (the same cut
+// in both runs) while the view turns 6 degrees a frame.
+TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 128);
+  fv::RenderTarget target(384, 288);
+  std::unique_ptr<fv::FrameDriver> drivers[2];
+  glm::dvec3 lo, hi;
+  for (int k = 0; k < 2; ++k) {
+    fv::DriverOptions o = options(1.0);
+    o.occlusionCulling = false;
+    o.renderer.clusterCulling = k == 0;
+    drivers[k] = std::make_unique<fv::FrameDriver>(o);
+    openForest(*drivers[k], forest, &lo, &hi);
+  }
+  std::uint64_t culled = 0, late = 0, voxels = 0;
+  double worst = INFINITY;
+  for (int i = 0; i < 10; ++i) {
+    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height(), 50, 1.5);
+    fv::FrameStats st[2];
+    fv::Image img[2];
+    for (int k = 0; k < 2; ++k) {
+      st[k] = i == 0 ? settle(*drivers[k], v, target) : drivers[k]->frame(v, target);
+      img[k] = target.readColor();
+      drivers[k]->options().frozen = true;
+    }
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(st[0].refine.prims[c], st[1].refine.prims[c]) << "frame " << i << ": the same cut";
+      EXPECT_EQ(st[1].voxelsDrawn(c), st[1].refine.prims[c]);
+      EXPECT_EQ(st[0].voxelsDrawn(c) + st[0].render.culledVoxels[c], st[0].refine.prims[c]);
+      culled += st[0].render.culledVoxels[c];
+      voxels += st[0].refine.prims[c];
+    }
+    late += st[0].render.lateClusters;
+    // Splats left out change which ones a pixel averages only where they were
+    // within the depth epsilon of the front, and then by a level or two.
+    const fv::ImageError e = fv::compareImages(img[0], img[1]);
+    EXPECT_GT(e.psnr, 45.0) << "frame " << i;
+    EXPECT_LT(e.coverageError, 1e-3) << "frame " << i;
+    worst = std::min(worst, e.psnr);
+  }
+  std::printf("voxel cluster culling: %llu of %llu voxels culled, %llu clusters drawn late, PSNR >= %.1f dB\n",
+              (unsigned long long)culled, (unsigned long long)voxels, (unsigned long long)late, worst);
+  EXPECT_GT(voxels, 10000u) << "the cut must use voxels";
+  EXPECT_GT(culled, voxels / 30) << "a model with hidden layers: clusters must be culled";
+  EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
+}
+
 TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

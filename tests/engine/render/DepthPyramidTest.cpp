@@ -20,8 +20,9 @@ struct Scene {
     mvp = glm::mat4(fv::reversedZProjection(90.0, 64.0 / 48.0, 1.0));
   }
   // A box of side `s` centred at (x, y, -d).
-  bool hidden(float x, float y, float d, float s = 0.2f) const {
-    return pyramid.hidden(mvp, glm::vec3(x - s / 2, y - s / 2, -d - s / 2), glm::vec3(x + s / 2, y + s / 2, -d + s / 2));
+  bool hidden(float x, float y, float d, float s = 0.2f, float marginPx = 0.0f) const {
+    return pyramid.hidden(mvp, glm::vec3(x - s / 2, y - s / 2, -d - s / 2), glm::vec3(x + s / 2, y + s / 2, -d + s / 2),
+                          marginPx);
   }
 };
 
@@ -49,6 +50,15 @@ TEST(DepthPyramid, OnlyABoxWhollyBehindWhatTheFrameHoldsIsHidden) {
   EXPECT_FALSE(s.hidden(0.0f, 0.0f, 1.0f, 0.4f)) << "across the near plane";
   EXPECT_FALSE(s.hidden(0.0f, 0.0f, -3.0f)) << "behind the eye";
   EXPECT_TRUE(s.hidden(0.0f, 40.0f, 4.0f)) << "off the frame";
+}
+
+// What draws past its box (a splat) asks with a margin: the box at x 0.8-1.0, 4
+// away, spans pixels 37.9-38.2 (pixel x = 32 + 24 x / d); the wall ends at pixel 40.
+TEST(DepthPyramid, AMarginWidensTheBoxOnScreen) {
+  const Scene s;
+  EXPECT_TRUE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 0.0f));
+  EXPECT_TRUE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 2.0f)) << "reaches pixel 39, behind the wall";
+  EXPECT_FALSE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 3.0f)) << "reaches pixel 40, beside it";
 }
 
 TEST(DepthPyramid, AnEmptyPyramidHidesNothing) {

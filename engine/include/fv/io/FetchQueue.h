@@ -9,6 +9,7 @@
 
 #include <fv/format/LeafClusters.h>
 #include <fv/format/PayloadCodec.h>
+#include <fv/format/VoxelClusters.h>
 #include <fv/io/Forest.h>
 
 #include <atomic>
@@ -32,8 +33,13 @@ struct NodeData {
   std::vector<std::uint8_t> payload;
   LeafView leaf;    // offsets, for leaves
   InnerView inner;  // offsets, for inner nodes
-  std::vector<LeafCluster> clusters;  // leaves: for the renderer's cluster culling, found here off the render thread
-  std::uint64_t bytes() const { return payload.size() + clusters.size() * sizeof(LeafCluster) + sizeof(NodeData); }
+  // For the renderer's cluster culling, found here off the render thread.
+  std::vector<LeafCluster> clusters;        // leaves
+  std::vector<VoxelCluster> voxelClusters;  // inner nodes
+  std::uint64_t bytes() const {
+    return payload.size() + clusters.size() * sizeof(LeafCluster) + voxelClusters.size() * sizeof(VoxelCluster) +
+           sizeof(NodeData);
+  }
 };
 
 struct FetchResult {

@@ -12,6 +12,8 @@
 // Leaves are always triangles on the raster pipeline; both share one depth buffer.
 
 #include <fv/cache/NodeStore.h>
+#include <fv/format/LeafClusters.h>
+#include <fv/format/VoxelClusters.h>
 #include <fv/refine/Refiner.h>
 #include <fv/render/DepthPyramid.h>
 #include <fv/render/GlProgram.h>
@@ -60,11 +62,12 @@ struct RendererOptions {
   // are drawn two-sided otherwise, and on llvmpipe leaf-heavy frames pay for the
   // hidden half: 1M-triangle models at framing (all leaves) 1.45-1.75x faster culled.
   bool cullBackFaces = false;
-  // Leaf triangles in clusters (fv/format/LeafClusters.h) the last frame's depth
-  // buffer hid are not drawn; the end of the frame tests them against this frame's
-  // depth and draws the ones that show after all, so the picture is the same. The
-  // node-level occlusion queries cull whole nodes; this culls inside the leaves
-  // they let through. Needs one depth read-back per frame; off with multisampling.
+  // Leaf triangles in clusters (fv/format/LeafClusters.h), and compute-splat voxels
+  // in clusters (VoxelClusters.h), that the last frame's depth buffer hid are not
+  // drawn; the end of the frame tests them against this frame's depth and draws the
+  // ones that show after all, so the picture is the same. The node-level occlusion
+  // queries cull whole nodes; this culls inside the nodes they let through. Needs
+  // one depth read-back per frame; off with multisampling.
   bool clusterCulling = true;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
@@ -85,7 +88,8 @@ struct GpuNode {
   ArenaBlock block;
   bool leaf = false;
   LeafView leafView;
-  std::vector<LeafCluster> clusters;  // leaves
+  std::vector<LeafCluster> clusters;        // leaves
+  std::vector<VoxelCluster> voxelClusters;  // inner nodes
   InnerView innerView;
   GpuNode() = default;
   GpuNode(const GpuNode&) = delete;
@@ -99,10 +103,11 @@ struct RendererFrameStats {
   std::uint64_t uploads = 0, uploadedBytes = 0, refusedUploads = 0;
   std::uint64_t splatFlushes = 0;
   std::uint64_t pointNodes = 0;  // voxel nodes drawn as GL_POINTS (over computeSplatMaxPx, or the points path)
-  // Cluster culling: leaf triangles of the cut not drawn at all (their clusters were
-  // hidden), clusters drawn at the end of the frame (hidden last frame, showing now),
-  // and the clusters tested.
+  // Cluster culling: leaf triangles and voxels (K1a, K1b, K2) of the cut not drawn at
+  // all (their clusters were hidden), clusters drawn at the end of the frame (hidden
+  // last frame, showing now), and the clusters tested.
   std::uint64_t culledTriangles = 0, lateClusters = 0, testedClusters = 0;
+  std::uint64_t culledVoxels[3] = {0, 0, 0};
   CacheStats gpu;
 };
 
@@ -151,11 +156,14 @@ class ForestRenderer final : public RefineBackend {
   void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
   // The leaf's triangles, or only its clusters `select` flags.
   void drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select = nullptr);
-  // Cluster culling (RendererOptions::clusterCulling): which clusters a leaf drawn
-  // now draws, and at the end of the frame the test against its depth.
-  void drawLeafClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item, const TreeFrame& f,
-                        const std::shared_ptr<GpuNode>& g);
+  // Cluster culling (RendererOptions::clusterCulling): which clusters of a node drawn
+  // now to draw (null: all), the node kept for the end-of-frame test against the
+  // frame's depth, which draws those left out that show after all.
+  const std::uint8_t* selectClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item,
+                                     const TreeFrame& f, const std::shared_ptr<GpuNode>& g);
   void cullClusters();
+  // A splat-pass node's scale argument (SplatRasterizer::add): the instance's scale.
+  float instanceScale(const TreeFrame& f) const { return static_cast<float>(f.pixelScale / mCamera.focalPx); }
   GLuint takeQuery();
   // Marks the "queries" of compute-splat nodes: their slot in the splat pass's
   // visibility flags, not GL query names (Mesa and the drivers number those from 1
@@ -171,7 +179,7 @@ class ForestRenderer final : public RefineBackend {
   GlProgram mK1, mK2, mLeaf, mBox;
   GLuint mVaoK1 = 0, mVaoK2 = 0, mVaoLeaf = 0, mVaoBox = 0, mBoxBuffer = 0;
   std::vector<GLuint> mFreeQueries;
-  // Cluster culling: per leaf drawn (and instance), what the last test found.
+  // Cluster culling: per node drawn (and instance), what the last test found.
   struct ClusterKey {
     std::uint64_t node;
     std::uint32_t instance;
@@ -184,17 +192,18 @@ class ForestRenderer final : public RefineBackend {
     std::uint64_t frame = 0;            // the frame that drew the leaf last (its end tested `visible`)
     std::vector<std::uint8_t> visible;  // per cluster; until this frame's test, what it draws
   };
-  struct LeafDraw {
+  struct ClusterDraw {
     // Not a reference that would keep the node's GPU block: under GPU budget
     // pressure later nodes of the frame must be able to take its place.
     std::weak_ptr<GpuNode> node;
     std::uint32_t instance, tree, nodeIndex;
+    bool leaf;               // triangle clusters, else voxel clusters (splat pass)
     bool partial;            // drew only the clusters ClusterState::visible flags (else all)
     const TreeFrame* frame;  // in mTreeFrames, which holds it until the next frame
     ClusterState* state;
   };
   std::unordered_map<ClusterKey, ClusterState, ClusterKeyHash> mClusterStates;
-  std::vector<LeafDraw> mLeafDraws;
+  std::vector<ClusterDraw> mClusterDraws;
   std::vector<float> mDepth;
   DepthPyramid mPyramid;
   std::vector<GLsizei> mRangeCounts;

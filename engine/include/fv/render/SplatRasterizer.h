@@ -44,9 +44,11 @@ class SplatRasterizer {
                   bool fillHoles);
   // A transform for the nodes that follow; returns its index.
   std::uint32_t addTransform(const SplatTransform& t);
-  // Queues a voxel node; `scale` is the instance's uniform scale. Returns the node's
-  // visibility slot for visible().
-  std::uint32_t add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& record, float scale);
+  // Queues a voxel node; `scale` is the instance's uniform scale. With `select`,
+  // only the clusters it flags (one byte per GpuNode::voxelClusters). Returns the
+  // node's visibility slot for visible().
+  std::uint32_t add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& record, float scale,
+                    const std::uint8_t* select = nullptr);
   bool pending() const { return mPendingCount != 0; }
   // Splats everything queued into the target and empties the queue.
   void resolve(RenderTarget& target, const GpuArena& arena);
