@@ -47,4 +47,5 @@ fv_library(fv_render
   SOURCES render/GlProgram.cpp render/RenderTarget.cpp render/GpuArena.cpp render/ForestRenderer.cpp
           render/SplatRasterizer.cpp render/DepthPyramid.cpp
           ${FV_SHADERS_CPP}
-  PUBLIC_DEPS fv_refine fv_cache fv_image PkgConfig::EPOXY)
+  PUBLIC_DEPS fv_refine fv_cache fv_image PkgConfig::EPOXY
+  PRIVATE_DEPS TBB::tbb)

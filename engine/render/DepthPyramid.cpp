@@ -52,9 +52,11 @@ float DepthPyramid::farthest(int x0, int y0, int x1, int y1) const {
   return f;
 }
 
-bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi, float marginPx) const {
+bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi, float marginPx,
+                          float depthSlack) const {
   if (empty()) return false;
   double minX = INFINITY, minY = INFINITY, maxX = -INFINITY, maxY = -INFINITY, nearest = 0.0;
+  double closest = INFINITY, nearClip = 0.0;  // the corners' least w (eye distance) and that corner's z
   for (int k = 0; k < 8; ++k) {
     const double p[3] = {(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z};
     double c[4];
@@ -69,6 +71,17 @@ bool DepthPyramid::hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::
     minY = std::min(minY, y);
     maxY = std::max(maxY, y);
     nearest = std::max(nearest, c[2] / c[3]);
+    if (c[3] < closest) {
+      closest = c[3];
+      nearClip = c[2];
+    }
+  }
+  if (depthSlack > 0.0f) {
+    // Reversed Z is z / w with z constant (the near plane) over a perspective view:
+    // the nearest depth, brought depthSlack nearer, is z / (w - depthSlack).
+    if (closest - depthSlack <= 0.0) return false;
+    nearest = std::max(nearest, nearClip / (closest - depthSlack));
+    if (nearest > 1.0) return false;
   }
   // The pixels whose centres (i + 0.5) the projection covers, widened by 1/16 px:
   // the GPU snaps vertices to 1/256 px, and its float matrix is not this double

@@ -1,10 +1,13 @@
 #include <fv/render/ForestRenderer.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/ProcessStats.h>
 #include <fv/render/SplatRasterizer.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <cstring>
@@ -352,86 +355,120 @@ const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const
 
 void ForestRenderer::cullClusters() {
   if (mClusterDraws.empty()) return;
+  const double t0 = wallSeconds();
   if (!mTarget->readDepth(mDepth)) {
     mClusterDraws.clear();
     return;
   }
   mPyramid.build(mDepth, mTarget->width(), mTarget->height());
+  // On the render thread: every drawn node's GPU block (evicted since it was drawn
+  // when the frame's cut outgrew the GPU cache: back in for the test, or forgotten,
+  // to be drawn whole next time), and its place in the late flags.
+  std::size_t total = 0;
+  for (ClusterDraw& d : mClusterDraws) {
+    d.test = ClusterTest{};
+    std::shared_ptr<GpuNode> g = d.node.lock();
+    if (!g) g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
+    const std::size_t n = g ? (d.leaf ? g->clusters.size() : g->voxelClusters.size()) : 0;
+    if (!g || (d.partial && n != d.state->visible.size())) {
+      d.state->frame = 0;
+      continue;
+    }
+    d.test.node = std::move(g);
+    d.test.lateOffset = total;
+    total += n;
+  }
+  mLateSelect.assign(total, 0);
+  // A splat reaches past its voxel's position: by its radius (half the splat
+  // diameter, a multiple of the voxel side), on screen by up to half a pixel more (a
+  // splat under a pixel across still takes the pixel its centre is in), and a pixel
+  // more where the resolve fills holes from neighbours. In depth the colour pass
+  // averages the splats within a voxel side of a pixel's front one (splat.comp). So
+  // a cluster this test hides was drawn for nothing.
+  const float splatReach = 0.5f * mOptions.splatScale;
+  const float splatMarginPx = mOptions.fillHoles ? 1.5f : 0.5f;
+  // The tests, in parallel over the nodes (each has its own state and flags): on
+  // the isosurface 10M's framing view at 1 px, 113K clusters took 12 ms on one core.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mClusterDraws.size(), 16), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      ClusterDraw& d = mClusterDraws[i];
+      ClusterTest& t = d.test;
+      if (!t.node) continue;
+      const GpuNode& g = *t.node;
+      ClusterState& s = *d.state;
+      const std::size_t n = d.leaf ? g.clusters.size() : g.voxelClusters.size();
+      const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
+      const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
+      const glm::vec3 boxStep = (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f;
+      const glm::vec3 pad(r.voxelSize * splatReach);
+      const float depthSlack = r.voxelSize * instanceScale(*d.frame);
+      std::uint8_t* late = mLateSelect.data() + t.lateOffset;
+      s.visible.resize(n);
+      for (std::size_t c = 0; c < n; ++c) {
+        bool visible;
+        std::uint64_t* culled;
+        std::uint64_t count;
+        if (d.leaf) {
+          const LeafCluster& k = g.clusters[c];
+          const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
+          const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
+          visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
+          culled = &t.culledTriangles;
+          count = k.triangles;
+        } else {
+          const VoxelCluster& k = g.voxelClusters[c];
+          const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * boxStep - pad;
+          const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * boxStep + pad;
+          visible = !mPyramid.hidden(d.frame->mvp, lo, hi, splatMarginPx, depthSlack);
+          culled = &t.culledVoxels[k.cls];
+          count = k.count;
+        }
+        const bool drawn = !d.partial || s.visible[c];  // what this frame drew by, before it becomes the next's
+        s.visible[c] = visible;
+        if (drawn) continue;
+        ++t.predictedHidden;
+        if (visible) {
+          late[c] = 1;
+          ++t.late;
+        } else {
+          *culled += count;
+        }
+      }
+    }
+  });
+  // Back on the render thread: the figures, and the clusters hidden last frame that
+  // show now (the view moved), drawn over the finished frame, depth-tested like
+  // everything else, so the picture misses nothing.
+  std::uint64_t predictedHidden = 0;
+  bool lateSplats = false;
+  for (ClusterDraw& d : mClusterDraws) {
+    ClusterTest& t = d.test;
+    if (!t.node) continue;
+    mFrame.testedClusters += d.state->visible.size();
+    mFrame.culledTriangles += t.culledTriangles;
+    for (int k = 0; k < 3; ++k) mFrame.culledVoxels[k] += t.culledVoxels[k];
+    mFrame.lateClusters += t.late;
+    predictedHidden += t.predictedHidden;
+  }
+  mFrame.clusterTestMs = (wallSeconds() - t0) * 1000.0;
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  // A splat reaches past its voxel's box: by its radius (half the splat diameter, a
-  // multiple of the voxel side), and on screen by up to half a pixel (a splat under
-  // a pixel across still takes the pixel its centre is in), and a pixel more where
-  // the resolve fills holes from neighbours.
-  const float splatReach = std::max(0.5f * mOptions.splatScale, 1.0f);
-  const float splatMarginPx = mOptions.fillHoles ? 1.5f : 0.5f;
-  std::vector<std::uint8_t>& late = mLateSelect;
-  bool lateSplats = false;
   for (ClusterDraw& d : mClusterDraws) {
-    ClusterState& s = *d.state;
-    std::shared_ptr<GpuNode> g = d.node.lock();
-    if (!g) {
-      // Evicted since it was drawn (the frame's cut outgrew the GPU cache): back in
-      // for the test, or forgotten, to be drawn whole next time.
-      g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
-      const std::size_t n = g ? (d.leaf ? g->clusters.size() : g->voxelClusters.size()) : 0;
-      if (!g || (d.partial && n != s.visible.size())) {
-        s.frame = 0;
-        continue;
-      }
-    }
-    const std::size_t n = d.leaf ? g->clusters.size() : g->voxelClusters.size();
-    const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
-    const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
-    const glm::vec3 boxExt = glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo;
-    s.visible.resize(n);
-    late.assign(n, 0);
-    bool anyLate = false;
-    for (std::size_t c = 0; c < n; ++c) {
-      bool visible;
-      std::uint64_t* culled;
-      std::uint64_t count;
-      if (d.leaf) {
-        const LeafCluster& k = g->clusters[c];
-        const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
-        const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
-        visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
-        culled = &mFrame.culledTriangles;
-        count = k.triangles;
-      } else {
-        const VoxelCluster& k = g->voxelClusters[c];
-        const glm::vec3 pad(r.voxelSize * splatReach);
-        const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * (boxExt / 65535.0f) - pad;
-        const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * (boxExt / 65535.0f) + pad;
-        visible = !mPyramid.hidden(d.frame->mvp, lo, hi, splatMarginPx);
-        culled = &mFrame.culledVoxels[k.cls];
-        count = k.count;
-      }
-      const bool drawn = !d.partial || s.visible[c];  // what this frame drew by, before it becomes the next's
-      s.visible[c] = visible;
-      ++mFrame.testedClusters;
-      if (drawn) continue;
-      if (visible) {
-        late[c] = 1;
-        anyLate = true;
-        ++mFrame.lateClusters;
-      } else {
-        *culled += count;
-      }
-    }
-    // Hidden last frame, showing now (the view moved): drawn over the finished
-    // frame, depth-tested like everything else, so the picture misses nothing.
-    if (!anyLate) continue;
+    ClusterTest& t = d.test;
+    if (!t.node || !t.late) continue;
+    const std::uint8_t* late = mLateSelect.data() + t.lateOffset;
     if (d.leaf) {
-      drawLeaf(*d.frame, *g, late.data());
+      drawLeaf(*d.frame, *t.node, late);
     } else {
-      mSplats->add(g, d.frame->splatTransform, r, instanceScale(*d.frame), late.data());
+      const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
+      mSplats->add(t.node, d.frame->splatTransform, r, instanceScale(*d.frame), late);
       lateSplats = true;
     }
   }
   mClusterDraws.clear();
   if (lateSplats) flush();
+  mFrame.clusterMissRate = predictedHidden ? double(mFrame.lateClusters) / double(predictedHidden) : 0.0;
 }
 
 GLuint ForestRenderer::takeQuery() {

@@ -20,9 +20,9 @@ struct Scene {
     mvp = glm::mat4(fv::reversedZProjection(90.0, 64.0 / 48.0, 1.0));
   }
   // A box of side `s` centred at (x, y, -d).
-  bool hidden(float x, float y, float d, float s = 0.2f, float marginPx = 0.0f) const {
+  bool hidden(float x, float y, float d, float s = 0.2f, float marginPx = 0.0f, float depthSlack = 0.0f) const {
     return pyramid.hidden(mvp, glm::vec3(x - s / 2, y - s / 2, -d - s / 2), glm::vec3(x + s / 2, y + s / 2, -d + s / 2),
-                          marginPx);
+                          marginPx, depthSlack);
   }
 };
 
@@ -59,6 +59,15 @@ TEST(DepthPyramid, AMarginWidensTheBoxOnScreen) {
   EXPECT_TRUE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 0.0f));
   EXPECT_TRUE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 2.0f)) << "reaches pixel 39, behind the wall";
   EXPECT_FALSE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 3.0f)) << "reaches pixel 40, beside it";
+}
+
+// ... and a depth slack: the box 2.2-2.4 away, behind the wall at 2.
+TEST(DepthPyramid, ADepthSlackBringsTheBoxNearer) {
+  const Scene s;
+  EXPECT_TRUE(s.hidden(0.0f, 0.0f, 2.3f, 0.2f, 0.0f, 0.0f));
+  EXPECT_TRUE(s.hidden(0.0f, 0.0f, 2.3f, 0.2f, 0.0f, 0.15f)) << "2.05 away, still behind";
+  EXPECT_FALSE(s.hidden(0.0f, 0.0f, 2.3f, 0.2f, 0.0f, 0.25f)) << "1.95 away, in front";
+  EXPECT_FALSE(s.hidden(0.0f, 0.0f, 2.3f, 0.2f, 0.0f, 2.5f)) << "past the eye";
 }
 
 TEST(DepthPyramid, AnEmptyPyramidHidesNothing) {

@@ -21,7 +21,7 @@ namespace fv {
 // 41% of the cut's leaf triangles hidden with 128, 35% with 256 (before its
 // rectangle lost a pixel of margin; 49% now with 128), for twice the tests (5.5
 // against 3.8 ms for 56K clusters on 2 cores).
-inline constexpr std::uint32_t kLeafClusterTriangles = 64;
+inline constexpr std::uint32_t kLeafClusterTriangles = 32;
 
 struct LeafCluster {
   std::uint32_t firstIndex = 0;  // into the leaf's index stream

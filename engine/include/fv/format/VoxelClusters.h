@@ -17,7 +17,7 @@
 namespace fv {
 
 // 256 voxels: four of the splat pass's 64-voxel workgroups.
-inline constexpr std::uint32_t kVoxelClusterVoxels = 64;
+inline constexpr std::uint32_t kVoxelClusterVoxels = 32;
 
 struct VoxelCluster {
   std::uint32_t cls = 0;    // 0 K1a, 1 K1b, 2 K2

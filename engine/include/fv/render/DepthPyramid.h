@@ -26,8 +26,11 @@ class DepthPyramid {
   // True when no point of the box [lo, hi] (in the frame of `mvp`, which maps to
   // clip space with reversed Z, zero-to-one) can be in front of the frame's depth.
   // A box reaching the near plane, or behind the eye, is never hidden. `marginPx`
-  // widens its rectangle on screen (for what draws past its box: splats).
-  bool hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi, float marginPx = 0.0f) const;
+  // widens its rectangle on screen, and `depthSlack` (eye distance) brings its nearest
+  // point nearer: for splats, which reach past their box and which a pixel averages
+  // with its front one when that close behind.
+  bool hidden(const glm::mat4& mvp, const glm::vec3& lo, const glm::vec3& hi, float marginPx = 0.0f,
+              float depthSlack = 0.0f) const;
   // The farthest depth over pixels [x0, x1] × [y0, y1] (clamped to the frame; 1,
   // the nearest, for a rectangle off it), read from the level where the rectangle
   // spans at most 8 × 8 texels: never nearer than the true farthest depth there.

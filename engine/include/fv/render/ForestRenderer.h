@@ -108,6 +108,10 @@ struct RendererFrameStats {
   // last frame, showing now), and the clusters tested.
   std::uint64_t culledTriangles = 0, lateClusters = 0, testedClusters = 0;
   std::uint64_t culledVoxels[3] = {0, 0, 0};
+  // Of the clusters left out (last frame's test hid them), the share found showing:
+  // how well the last frame predicted this one.
+  double clusterMissRate = 0.0;
+  double clusterTestMs = 0.0;  // the end-of-frame test on the CPU: read-back, pyramid, tests (not the late draws)
   CacheStats gpu;
 };
 
@@ -192,6 +196,13 @@ class ForestRenderer final : public RefineBackend {
     std::uint64_t frame = 0;            // the frame that drew the leaf last (its end tested `visible`)
     std::vector<std::uint8_t> visible;  // per cluster; until this frame's test, what it draws
   };
+  // A drawn node's end-of-frame test: its block (kept for the test and the late
+  // draw), where its late flags start in mLateSelect, and what it found.
+  struct ClusterTest {
+    std::shared_ptr<GpuNode> node;  // null: not tested
+    std::size_t lateOffset = 0;
+    std::uint64_t culledTriangles = 0, culledVoxels[3] = {0, 0, 0}, late = 0, predictedHidden = 0;
+  };
   struct ClusterDraw {
     // Not a reference that would keep the node's GPU block: under GPU budget
     // pressure later nodes of the frame must be able to take its place.
@@ -201,6 +212,7 @@ class ForestRenderer final : public RefineBackend {
     bool partial;            // drew only the clusters ClusterState::visible flags (else all)
     const TreeFrame* frame;  // in mTreeFrames, which holds it until the next frame
     ClusterState* state;
+    ClusterTest test{};      // filled at the frame's end
   };
   std::unordered_map<ClusterKey, ClusterState, ClusterKeyHash> mClusterStates;
   std::vector<ClusterDraw> mClusterDraws;
