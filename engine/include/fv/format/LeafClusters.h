@@ -17,10 +17,12 @@
 
 namespace fv {
 
-// 128: on the isosurface 10M's framing view at 1 px the end-of-frame test found
-// 41% of the cut's leaf triangles hidden with 128, 35% with 256 (before its
-// rectangle lost a pixel of margin; 49% now with 128), for twice the tests (5.5
-// against 3.8 ms for 56K clusters on 2 cores).
+// 32: on the isosurface 10M's framing view at 1 px the end-of-frame test finds 59%
+// of the cut's leaf triangles hidden with 32, 51-53% with 64, 49% with 128 (and 35%
+// with 256 before its rectangle lost a pixel of margin), each forest built for its
+// size. Each halving doubles the tests: 226K clusters take 11.5 ms on 2 cores,
+// against 6.5 ms for 64; on llvmpipe the frame is still faster (414-428 against
+// 465-484 ms), as it would not be on a GPU that draws 3M triangles in a few ms.
 inline constexpr std::uint32_t kLeafClusterTriangles = 32;
 
 struct LeafCluster {

@@ -16,7 +16,10 @@
 
 namespace fv {
 
-// 256 voxels: four of the splat pass's 64-voxel workgroups.
+// 32: on the isosurface 10M's framing view at 2 px (0.65M voxels in the cut) the
+// end-of-frame test found 3.6% of the voxels hidden in clusters of 256, 12% in 64,
+// 19% in 32 and 27% in 16; but each run the splat pass is given starts a 64-voxel
+// workgroup, and with 16 the frame took 265 ms against 190-193 ms.
 inline constexpr std::uint32_t kVoxelClusterVoxels = 32;
 
 struct VoxelCluster {
