@@ -80,7 +80,10 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   if (!refined) {
     mRenderer->drawItems(mFrozen);
     s.refine.drawn = mFrozen.size();
-    std::copy(std::begin(mFrozenPrims), std::end(mFrozenPrims), s.refine.prims);  // what drawItems drew
+    // What drawItems drew, as refined (its voxels' projected sizes then).
+    std::copy(std::begin(mFrozenCut.prims), std::end(mFrozenCut.prims), s.refine.prims);
+    s.refine.voxelPxSum = mFrozenCut.voxelPxSum;
+    s.refine.maxVoxelPx = mFrozenCut.maxVoxelPx;
   } else {
     RefineOptions ro;
     ro.tolerancePx = s.tolerancePx;
@@ -89,7 +92,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
     mFrozen = mRefiner.lastDrawn();
     mFrozenTolerance = s.tolerancePx;
-    std::copy(std::begin(s.refine.prims), std::end(s.refine.prims), mFrozenPrims);
+    mFrozenCut = s.refine;
   }
   s.render = mRenderer->endFrame();
   target.resolve();

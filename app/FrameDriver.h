@@ -88,7 +88,7 @@ class FrameDriver {
   ToleranceGovernor mGovernor;
   std::vector<DrawItem> mFrozen;
   double mFrozenTolerance = 0.0;  // the tolerance the frozen cut was refined at
-  std::uint64_t mFrozenPrims[4] = {0, 0, 0, 0};  // and its primitives (RefineStats::prims)
+  RefineStats mFrozenCut;         // and its figures when refined (primitives, projected voxel sizes)
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
   double mLastFrameSeconds = 1.0 / 30.0;

@@ -32,8 +32,8 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
               std::to_string(node) + ": " + why;
     return r;
   }
-  if (rec.flags & kNodeLeaf) d->clusters = leafClusters(d->leaf);
-  else d->voxelClusters = voxelClusters(d->payload.data(), d->inner);
+  if (rec.flags & kNodeLeaf) d->clusters = std::make_shared<const std::vector<LeafCluster>>(leafClusters(d->leaf));
+  else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));
   r.data = std::move(d);
   return r;
 }

@@ -106,7 +106,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   mCamera = camera;
   ++mFrameNumber;
   mClusterDraws.clear();
-  if (mFrameNumber % 64 == 0)  // leaves not drawn for a while: their test is stale anyway
+  if (mFrameNumber % 64 == 0)  // nodes not drawn for a while: their test is stale anyway
     std::erase_if(mClusterStates, [&](const auto& e) { return e.second.frame + 2 < mFrameNumber; });
   mInstances = &instances;
   mTreeFrames.clear();
@@ -236,8 +236,10 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   mArena->upload(g->block, d->payload.data(), d->payload.size());
   g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
   g->leafView = d->leaf;
-  g->clusters = d->clusters;
-  g->voxelClusters = d->voxelClusters;
+  static const LeafClusterList kNoLeafClusters = std::make_shared<const std::vector<LeafCluster>>();
+  static const VoxelClusterList kNoVoxelClusters = std::make_shared<const std::vector<VoxelCluster>>();
+  g->clusters = d->clusters ? d->clusters : kNoLeafClusters;
+  g->voxelClusters = d->voxelClusters ? d->voxelClusters : kNoVoxelClusters;
   g->innerView = d->inner;
   mUploadLeft -= std::min(mUploadLeft, bytes);
   ++mFrame.uploads;
@@ -304,13 +306,14 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   if (select) {
     // Runs of selected clusters, each one range: a run's clusters are contiguous in
     // the index stream (a strip cut inside shares two indices with its neighbour).
-    for (std::size_t c = 0; c < g.clusters.size(); ++c) {
+    const std::vector<LeafCluster>& k = *g.clusters;
+    for (std::size_t c = 0; c < k.size(); ++c) {
       if (!select[c]) continue;
-      const std::size_t first = g.clusters[c].firstIndex;
-      std::size_t end = first + g.clusters[c].indexCount;
-      while (c + 1 < g.clusters.size() && select[c + 1]) {
+      const std::size_t first = k[c].firstIndex;
+      std::size_t end = first + k[c].indexCount;
+      while (c + 1 < k.size() && select[c + 1]) {
         ++c;
-        end = g.clusters[c].firstIndex + g.clusters[c].indexCount;
+        end = k[c].firstIndex + k[c].indexCount;
       }
       mRangeCounts.push_back(static_cast<GLsizei>(end - first));
       mRangeOffsets.push_back(reinterpret_cast<const void*>(base + v.indicesOffset + first * indexBytes));
@@ -341,7 +344,7 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
 const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const RenderInstance& inst,
                                                    const DrawItem& item, const TreeFrame& f,
                                                    const std::shared_ptr<GpuNode>& g) {
-  const std::size_t n = g->leaf ? g->clusters.size() : g->voxelClusters.size();
+  const std::size_t n = g->clusterCount();
   if (!mOptions.clusterCulling || n < 2 || mTarget->samples() > 1) return nullptr;
   ClusterState& s = mClusterStates[ClusterKey{nodeKey(inst.forest->id(), item.tree, item.node), instance}];
   if (s.frame == mFrameNumber) return nullptr;  // drawn already this frame (the refiner draws a node once): whole
@@ -349,7 +352,7 @@ const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const
   // test from longer ago) is drawn whole.
   const bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n;
   s.frame = mFrameNumber;  // tested at the frame's end
-  mClusterDraws.push_back({g, instance, item.tree, item.node, g->leaf, partial, &f, &s});
+  mClusterDraws.push_back({g, g->clusters, g->voxelClusters, instance, item.tree, item.node, g->leaf, partial, &f, &s});
   return partial ? s.visible.data() : nullptr;
 }
 
@@ -361,42 +364,33 @@ void ForestRenderer::cullClusters() {
     return;
   }
   mPyramid.build(mDepth, mTarget->width(), mTarget->height());
-  // On the render thread: every drawn node's GPU block (evicted since it was drawn
-  // when the frame's cut outgrew the GPU cache: back in for the test, or forgotten,
-  // to be drawn whole next time), and its place in the late flags.
+  // Each drawn node's place in the late flags.
   std::size_t total = 0;
   for (ClusterDraw& d : mClusterDraws) {
     d.test = ClusterTest{};
-    std::shared_ptr<GpuNode> g = d.node.lock();
-    if (!g) g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
-    const std::size_t n = g ? (d.leaf ? g->clusters.size() : g->voxelClusters.size()) : 0;
-    if (!g || (d.partial && n != d.state->visible.size())) {
-      d.state->frame = 0;
-      continue;
-    }
-    d.test.node = std::move(g);
     d.test.lateOffset = total;
-    total += n;
+    total += d.leaf ? d.clusters->size() : d.voxelClusters->size();
   }
   mLateSelect.assign(total, 0);
   // A splat reaches past its voxel's position: by its radius (half the splat
   // diameter, a multiple of the voxel side), on screen by up to half a pixel more (a
   // splat under a pixel across still takes the pixel its centre is in), and a pixel
   // more where the resolve fills holes from neighbours. In depth the colour pass
-  // averages the splats within a voxel side of a pixel's front one (splat.comp). So
-  // a cluster this test hides was drawn for nothing.
+  // averages the splats within a voxel side (along the view) of a pixel's front one
+  // (splat.comp). So a cluster this test hides was drawn for nothing (but where a
+  // hole fill next to it averages what is within 2% of its nearest neighbour).
   const float splatReach = 0.5f * mOptions.splatScale;
   const float splatMarginPx = mOptions.fillHoles ? 1.5f : 0.5f;
-  // The tests, in parallel over the nodes (each has its own state and flags): on
-  // the isosurface 10M's framing view at 1 px, 113K clusters took 12 ms on one core.
+  // The tests, in parallel over the nodes (each has its own state and flags), on
+  // their cluster lists alone: no GPU block is held or uploaded for them. On the
+  // isosurface 10M's framing view at 1 px, 113K clusters took 12 ms on one core
+  // and 6.5 ms on two.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mClusterDraws.size(), 16), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       ClusterDraw& d = mClusterDraws[i];
       ClusterTest& t = d.test;
-      if (!t.node) continue;
-      const GpuNode& g = *t.node;
       ClusterState& s = *d.state;
-      const std::size_t n = d.leaf ? g.clusters.size() : g.voxelClusters.size();
+      const std::size_t n = d.leaf ? d.clusters->size() : d.voxelClusters->size();
       const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
       const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
       const glm::vec3 boxStep = (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f;
@@ -409,14 +403,14 @@ void ForestRenderer::cullClusters() {
         std::uint64_t* culled;
         std::uint64_t count;
         if (d.leaf) {
-          const LeafCluster& k = g.clusters[c];
+          const LeafCluster& k = (*d.clusters)[c];
           const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
           const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
           visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
           culled = &t.culledTriangles;
           count = k.triangles;
         } else {
-          const VoxelCluster& k = g.voxelClusters[c];
+          const VoxelCluster& k = (*d.voxelClusters)[c];
           const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * boxStep - pad;
           const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * boxStep + pad;
           visible = !mPyramid.hidden(d.frame->mvp, lo, hi, splatMarginPx, depthSlack);
@@ -436,14 +430,9 @@ void ForestRenderer::cullClusters() {
       }
     }
   });
-  // Back on the render thread: the figures, and the clusters hidden last frame that
-  // show now (the view moved), drawn over the finished frame, depth-tested like
-  // everything else, so the picture misses nothing.
   std::uint64_t predictedHidden = 0;
-  bool lateSplats = false;
   for (ClusterDraw& d : mClusterDraws) {
-    ClusterTest& t = d.test;
-    if (!t.node) continue;
+    const ClusterTest& t = d.test;
     mFrame.testedClusters += d.state->visible.size();
     mFrame.culledTriangles += t.culledTriangles;
     for (int k = 0; k < 3; ++k) mFrame.culledVoxels[k] += t.culledVoxels[k];
@@ -451,24 +440,39 @@ void ForestRenderer::cullClusters() {
     predictedHidden += t.predictedHidden;
   }
   mFrame.clusterTestMs = (wallSeconds() - t0) * 1000.0;
+  mFrame.clusterMissRate = predictedHidden ? double(mFrame.lateClusters) / double(predictedHidden) : 0.0;
+  // Back on the render thread: the clusters hidden last frame that show now (the
+  // view moved), drawn over the finished frame, depth-tested like everything else,
+  // so the picture misses nothing.
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  bool lateSplats = false;
   for (ClusterDraw& d : mClusterDraws) {
-    ClusterTest& t = d.test;
-    if (!t.node || !t.late) continue;
-    const std::uint8_t* late = mLateSelect.data() + t.lateOffset;
+    if (!d.test.late) continue;
+    std::shared_ptr<GpuNode> g = d.node.lock();
+    if (!g) {
+      // Evicted since it was drawn (the frame's cut outgrew the GPU cache): back in.
+      // Splats queued here hold their nodes' blocks until drawn, so draw them first.
+      if (lateSplats) flush();
+      lateSplats = false;
+      g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
+      if (!g || g->clusterCount() != d.state->visible.size()) {
+        d.state->frame = 0;  // to be drawn whole next time
+        continue;
+      }
+    }
+    const std::uint8_t* late = mLateSelect.data() + d.test.lateOffset;
     if (d.leaf) {
-      drawLeaf(*d.frame, *t.node, late);
+      drawLeaf(*d.frame, *g, late);
     } else {
       const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
-      mSplats->add(t.node, d.frame->splatTransform, r, instanceScale(*d.frame), late);
+      mSplats->add(g, d.frame->splatTransform, r, instanceScale(*d.frame), late);
       lateSplats = true;
     }
   }
   mClusterDraws.clear();
   if (lateSplats) flush();
-  mFrame.clusterMissRate = predictedHidden ? double(mFrame.lateClusters) / double(predictedHidden) : 0.0;
 }
 
 GLuint ForestRenderer::takeQuery() {

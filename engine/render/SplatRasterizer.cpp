@@ -93,6 +93,8 @@ std::uint32_t SplatRasterizer::addTransform(const SplatTransform& t) {
 std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t transform, const NodeRecord& r,
                                    float scale, const std::uint8_t* select) {
   const std::uint32_t slot = mSlots++;
+  if (select && std::none_of(select, select + node->voxelClusters->size(), [](std::uint8_t f) { return f != 0; }))
+    return slot;  // nothing to draw: the slot stays "not visible"
   const std::uint32_t page = node->block.page;
   if (mPerPage.size() <= page) mPerPage.resize(page + 1);
   auto& list = mPerPage[page];
@@ -143,7 +145,7 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
       if (node->innerView.cls[c].count) queue(c, 0, node->innerView.cls[c].count);
   } else {
     // Runs of selected clusters of one class, each one descriptor.
-    const std::vector<VoxelCluster>& k = node->voxelClusters;
+    const std::vector<VoxelCluster>& k = *node->voxelClusters;
     for (std::size_t i = 0; i < k.size(); ++i) {
       if (!select[i]) continue;
       std::uint32_t end = k[i].first + k[i].count;

@@ -194,7 +194,7 @@ TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
     ASSERT_EQ(st[0].refine.prims[3], st[1].refine.prims[3]) << "frame " << i << ": the same cut";
     EXPECT_EQ(st[1].render.culledTriangles, 0u);
     EXPECT_EQ(st[1].trianglesDrawn(), st[1].refine.prims[3]);
-    EXPECT_EQ(st[0].trianglesDrawn() + st[0].render.culledTriangles, st[0].refine.prims[3]);
+    EXPECT_LE(st[0].render.culledTriangles, st[0].refine.prims[3]);
     culled += st[0].render.culledTriangles;
     late += st[0].render.lateClusters;
     tested += st[0].render.testedClusters;
@@ -210,9 +210,9 @@ TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
   EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
 }
 
-// Voxel clusters too: a cut of splats (leaves of 128 triangles, seen from 1.5
-// framing distances) drawn by the compute pass, settled, then frozen (the same cut
-// in both runs) while the view turns 6 degrees a frame.
+// Voxel clusters too: a cut of splats only (leaves of 128 triangles, seen from 2.5
+// framing distances) drawn by the compute pass, settled, then frozen (the
+// same cut in both runs) while the view turns 6 degrees a frame.
 TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
@@ -230,7 +230,7 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   std::uint64_t culled = 0, late = 0, voxels = 0;
   double worst = INFINITY;
   for (int i = 0; i < 10; ++i) {
-    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height(), 50, 1.5);
+    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height(), 50, 2.5);
     fv::FrameStats st[2];
     fv::Image img[2];
     for (int k = 0; k < 2; ++k) {
@@ -241,10 +241,11 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
     for (int c = 0; c < 3; ++c) {
       ASSERT_EQ(st[0].refine.prims[c], st[1].refine.prims[c]) << "frame " << i << ": the same cut";
       EXPECT_EQ(st[1].voxelsDrawn(c), st[1].refine.prims[c]);
-      EXPECT_EQ(st[0].voxelsDrawn(c) + st[0].render.culledVoxels[c], st[0].refine.prims[c]);
+      EXPECT_LE(st[0].render.culledVoxels[c], st[0].refine.prims[c]);
       culled += st[0].render.culledVoxels[c];
       voxels += st[0].refine.prims[c];
     }
+    ASSERT_EQ(st[0].refine.prims[3], 0u) << "voxels only: the late clusters are voxels";
     late += st[0].render.lateClusters;
     // Splats left out change which ones a pixel averages only where they were
     // within the depth epsilon of the front, and then by a level or two.

@@ -53,7 +53,7 @@ TEST(DepthPyramid, OnlyABoxWhollyBehindWhatTheFrameHoldsIsHidden) {
 }
 
 // What draws past its box (a splat) asks with a margin: the box at x 0.8-1.0, 4
-// away, spans pixels 37.9-38.2 (pixel x = 32 + 24 x / d); the wall ends at pixel 40.
+// away, spans pixels 36.7-38.2 (pixel x = 32 + 24 x / d); the wall ends at pixel 40.
 TEST(DepthPyramid, AMarginWidensTheBoxOnScreen) {
   const Scene s;
   EXPECT_TRUE(s.hidden(0.9f, 0.0f, 4.0f, 0.2f, 0.0f));

@@ -13,6 +13,7 @@
 #include <fv/format/PayloadCodec.h>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace fv {
@@ -36,5 +37,9 @@ struct LeafCluster {
 // the strip that reaches it, up to twice that) covering every triangle of a
 // validated leaf exactly once, in stream order. Empty for a leaf without triangles.
 std::vector<LeafCluster> leafClusters(const LeafView& leaf, std::uint32_t triangles = kLeafClusterTriangles);
+
+// Shared between the RAM and GPU caches' copies of a node and the renderer's
+// end-of-frame test, which must not keep a node's GPU block for it.
+using LeafClusterList = std::shared_ptr<const std::vector<LeafCluster>>;
 
 }  // namespace fv

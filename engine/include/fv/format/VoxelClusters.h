@@ -12,6 +12,7 @@
 #include <fv/format/PayloadCodec.h>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace fv {
@@ -34,5 +35,8 @@ struct VoxelCluster {
 // stream order. `payload` is the bytes `view` was validated from.
 std::vector<VoxelCluster> voxelClusters(const std::uint8_t* payload, const InnerView& view,
                                         std::uint32_t voxels = kVoxelClusterVoxels);
+
+// Shared like LeafClusterList.
+using VoxelClusterList = std::shared_ptr<const std::vector<VoxelCluster>>;
 
 }  // namespace fv

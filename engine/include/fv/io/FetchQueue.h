@@ -34,11 +34,11 @@ struct NodeData {
   LeafView leaf;    // offsets, for leaves
   InnerView inner;  // offsets, for inner nodes
   // For the renderer's cluster culling, found here off the render thread.
-  std::vector<LeafCluster> clusters;        // leaves
-  std::vector<VoxelCluster> voxelClusters;  // inner nodes
+  LeafClusterList clusters;        // leaves
+  VoxelClusterList voxelClusters;  // inner nodes
   std::uint64_t bytes() const {
-    return payload.size() + clusters.size() * sizeof(LeafCluster) + voxelClusters.size() * sizeof(VoxelCluster) +
-           sizeof(NodeData);
+    return payload.size() + (clusters ? clusters->size() * sizeof(LeafCluster) : 0) +
+           (voxelClusters ? voxelClusters->size() * sizeof(VoxelCluster) : 0) + sizeof(NodeData);
   }
 };
 

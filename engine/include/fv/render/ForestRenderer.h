@@ -88,8 +88,9 @@ struct GpuNode {
   ArenaBlock block;
   bool leaf = false;
   LeafView leafView;
-  std::vector<LeafCluster> clusters;        // leaves
-  std::vector<VoxelCluster> voxelClusters;  // inner nodes
+  LeafClusterList clusters;        // leaves (never null once uploaded)
+  VoxelClusterList voxelClusters;  // inner nodes (never null once uploaded)
+  std::size_t clusterCount() const { return leaf ? clusters->size() : voxelClusters->size(); }
   InnerView innerView;
   GpuNode() = default;
   GpuNode(const GpuNode&) = delete;
@@ -193,13 +194,12 @@ class ForestRenderer final : public RefineBackend {
     std::size_t operator()(const ClusterKey& k) const { return std::hash<std::uint64_t>()(k.node * 0x9E3779B97F4A7C15ull ^ k.instance); }
   };
   struct ClusterState {
-    std::uint64_t frame = 0;            // the frame that drew the leaf last (its end tested `visible`)
+    std::uint64_t frame = 0;            // the frame that drew the node last (its end tested `visible`)
     std::vector<std::uint8_t> visible;  // per cluster; until this frame's test, what it draws
   };
-  // A drawn node's end-of-frame test: its block (kept for the test and the late
-  // draw), where its late flags start in mLateSelect, and what it found.
+  // A drawn node's end-of-frame test: where its late flags start in mLateSelect, and
+  // what it found.
   struct ClusterTest {
-    std::shared_ptr<GpuNode> node;  // null: not tested
     std::size_t lateOffset = 0;
     std::uint64_t culledTriangles = 0, culledVoxels[3] = {0, 0, 0}, late = 0, predictedHidden = 0;
   };
@@ -207,6 +207,8 @@ class ForestRenderer final : public RefineBackend {
     // Not a reference that would keep the node's GPU block: under GPU budget
     // pressure later nodes of the frame must be able to take its place.
     std::weak_ptr<GpuNode> node;
+    LeafClusterList clusters;  // the node's, for the test (which needs no GPU block)
+    VoxelClusterList voxelClusters;
     std::uint32_t instance, tree, nodeIndex;
     bool leaf;               // triangle clusters, else voxel clusters (splat pass)
     bool partial;            // drew only the clusters ClusterState::visible flags (else all)

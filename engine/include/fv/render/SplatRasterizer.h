@@ -6,8 +6,8 @@
 // leaf triangles. Nodes queue up between resolves; each resolve is one dispatch per
 // GPU-cache page and pass, whatever the number of nodes. The renderer resolves
 // before any occlusion query must see them, and at the end of the frame. Each
-// node's voxels start on a workgroup boundary; a table gives every workgroup its
-// node.
+// run of a node's voxels (a class, or the clusters of one that cluster culling
+// draws) starts on a workgroup boundary; a table gives every workgroup its run.
 
 #include <fv/format/PayloadCodec.h>
 #include <fv/render/GlProgram.h>
