@@ -162,6 +162,35 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+namespace {
+
+// The same forest in two drivers without node-level occlusion culling (so that both
+// refine the same cut), cluster culling on in the first and off in the second.
+struct ClusterCullingPair {
+  std::unique_ptr<fv::FrameDriver> drivers[2];
+  glm::dvec3 lo, hi;
+  ClusterCullingPair(const fs::path& forest, double tolerance) {
+    for (int k = 0; k < 2; ++k) {
+      fv::DriverOptions o = options(tolerance);
+      o.occlusionCulling = false;
+      o.renderer.clusterCulling = k == 0;
+      drivers[k] = std::make_unique<fv::FrameDriver>(o);
+      openForest(*drivers[k], forest, &lo, &hi);
+    }
+  }
+  // Frame i of `v` in both (frame 0 settled; with `freeze`, later frames keep its
+  // cut): their figures and pictures.
+  void frame(int i, const fv::View& v, fv::RenderTarget& target, fv::FrameStats st[2], fv::Image img[2], bool freeze) {
+    for (int k = 0; k < 2; ++k) {
+      st[k] = i == 0 ? settle(*drivers[k], v, target) : drivers[k]->frame(v, target);
+      img[k] = target.readColor();
+      drivers[k]->options().frozen = freeze;
+    }
+  }
+};
+
+}  // namespace
+
 // Leaf clusters the last frame's depth hid are left out, and the ones that show
 // after all are drawn at the end of the frame, so every frame is the picture it was
 // without cluster culling, also while the view moves. At full resolution and without
@@ -172,25 +201,14 @@ TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 2048);
   fv::RenderTarget target(384, 288);
-  std::unique_ptr<fv::FrameDriver> drivers[2];
-  glm::dvec3 lo, hi;
-  for (int k = 0; k < 2; ++k) {
-    fv::DriverOptions o = options(0.0);
-    o.occlusionCulling = false;
-    o.renderer.clusterCulling = k == 0;
-    drivers[k] = std::make_unique<fv::FrameDriver>(o);
-    openForest(*drivers[k], forest, &lo, &hi);
-  }
+  ClusterCullingPair pair(forest, 0.0);
   std::uint64_t culled = 0, late = 0, tested = 0, triangles = 0;
   for (int i = 0; i < 12; ++i) {
     // Settled, then turning 6 degrees a frame: what the last frame hid shows now.
-    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height());
+    const fv::View v = fv::framingView(pair.lo, pair.hi, 30 + 6 * i, 20, target.width(), target.height());
     fv::FrameStats st[2];
     fv::Image img[2];
-    for (int k = 0; k < 2; ++k) {
-      st[k] = i == 0 ? settle(*drivers[k], v, target) : drivers[k]->frame(v, target);
-      img[k] = target.readColor();
-    }
+    pair.frame(i, v, target, st, img, false);
     ASSERT_EQ(st[0].refine.prims[3], st[1].refine.prims[3]) << "frame " << i << ": the same cut";
     EXPECT_EQ(st[1].render.culledTriangles, 0u);
     EXPECT_EQ(st[1].trianglesDrawn(), st[1].refine.prims[3]);
@@ -218,26 +236,14 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 128);
   fv::RenderTarget target(384, 288);
-  std::unique_ptr<fv::FrameDriver> drivers[2];
-  glm::dvec3 lo, hi;
-  for (int k = 0; k < 2; ++k) {
-    fv::DriverOptions o = options(1.0);
-    o.occlusionCulling = false;
-    o.renderer.clusterCulling = k == 0;
-    drivers[k] = std::make_unique<fv::FrameDriver>(o);
-    openForest(*drivers[k], forest, &lo, &hi);
-  }
+  ClusterCullingPair pair(forest, 1.0);
   std::uint64_t culled = 0, late = 0, voxels = 0;
   double worst = INFINITY;
   for (int i = 0; i < 10; ++i) {
-    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height(), 50, 2.5);
+    const fv::View v = fv::framingView(pair.lo, pair.hi, 30 + 6 * i, 20, target.width(), target.height(), 50, 2.5);
     fv::FrameStats st[2];
     fv::Image img[2];
-    for (int k = 0; k < 2; ++k) {
-      st[k] = i == 0 ? settle(*drivers[k], v, target) : drivers[k]->frame(v, target);
-      img[k] = target.readColor();
-      drivers[k]->options().frozen = true;
-    }
+    pair.frame(i, v, target, st, img, true);
     for (int c = 0; c < 3; ++c) {
       ASSERT_EQ(st[0].refine.prims[c], st[1].refine.prims[c]) << "frame " << i << ": the same cut";
       EXPECT_EQ(st[1].voxelsDrawn(c), st[1].refine.prims[c]);
