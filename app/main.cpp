@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
   app.add_flag("--cull-backfaces", cullBackFaces,
                "do not draw leaf triangles facing away (closed models seen from outside only: open sheets lose their back)");
   app.add_flag("--no-cluster-culling", noClusterCulling,
-               "draw every triangle of a leaf in the cut, also clusters of it the depth buffer hides");
+               "draw every triangle and voxel of the cut's nodes, also the clusters of them the depth buffer hides");
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");

@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--cull-backfaces", s.options.renderer.cullBackFaces, "do not draw leaf triangles facing away (closed models)");
   bool noClusterCulling = false;
-  app.add_flag("--no-cluster-culling", noClusterCulling, "draw every triangle of the cut's leaves (no cluster culling)");
+  app.add_flag("--no-cluster-culling", noClusterCulling, "draw every triangle and voxel of the cut's nodes (no cluster culling)");
   bool renderThreadPages = false;
   app.add_flag("--render-thread-pages", renderThreadPages,
                "make GPU cache pages on the render thread when needed (stalling that frame), not ahead on a worker");

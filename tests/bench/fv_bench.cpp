@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes between splats unfilled");
   app.add_flag("--cull-backfaces", cullBackFaces, "farvoxels and the GL peers: do not draw triangles facing away (closed models)");
-  app.add_flag("--no-cluster-culling", noClusterCulling, "farvoxels: draw every triangle of the cut's leaves");
+  app.add_flag("--no-cluster-culling", noClusterCulling, "farvoxels: draw every triangle and voxel of the cut's nodes");
   app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
