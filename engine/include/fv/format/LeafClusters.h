@@ -19,7 +19,7 @@
 namespace fv {
 
 // 32: on the isosurface 10M's framing view at 1 px the end-of-frame test finds 59%
-// of the cut's leaf triangles hidden with 32, 51-53% with 64, 49% with 128 (and 35%
+// of the cut's leaf triangles hidden with 32, 49-55% with 64, 49% with 128 (and 35%
 // with 256 before its rectangle lost a pixel of margin), each forest built for its
 // size. Each halving doubles the tests: 226K clusters take 11.5 ms on 2 cores,
 // against 6.5 ms for 64; on llvmpipe the frame is still faster (414-428 against
