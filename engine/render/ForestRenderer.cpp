@@ -2,6 +2,7 @@
 
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/render/ClusterRuns.h>
 #include <fv/render/SplatRasterizer.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -236,10 +237,8 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   mArena->upload(g->block, d->payload.data(), d->payload.size());
   g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
   g->leafView = d->leaf;
-  static const LeafClusterList kNoLeafClusters = std::make_shared<const std::vector<LeafCluster>>();
-  static const VoxelClusterList kNoVoxelClusters = std::make_shared<const std::vector<VoxelCluster>>();
-  g->clusters = d->clusters ? d->clusters : kNoLeafClusters;
-  g->voxelClusters = d->voxelClusters ? d->voxelClusters : kNoVoxelClusters;
+  g->clusters = d->clusters;
+  g->voxelClusters = d->voxelClusters;
   g->innerView = d->inner;
   mUploadLeft -= std::min(mUploadLeft, bytes);
   ++mFrame.uploads;
@@ -307,17 +306,12 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
     // Runs of selected clusters, each one range: a run's clusters are contiguous in
     // the index stream (a strip cut inside shares two indices with its neighbour).
     const std::vector<LeafCluster>& k = *g.clusters;
-    for (std::size_t c = 0; c < k.size(); ++c) {
-      if (!select[c]) continue;
-      const std::size_t first = k[c].firstIndex;
-      std::size_t end = first + k[c].indexCount;
-      while (c + 1 < k.size() && select[c + 1]) {
-        ++c;
-        end = k[c].firstIndex + k[c].indexCount;
-      }
-      mRangeCounts.push_back(static_cast<GLsizei>(end - first));
-      mRangeOffsets.push_back(reinterpret_cast<const void*>(base + v.indicesOffset + first * indexBytes));
-    }
+    forEachSelectedRun(
+        select, k.size(), [](std::size_t, std::size_t) { return true; },
+        [&](std::size_t first, std::size_t last) {
+          mRangeCounts.push_back(static_cast<GLsizei>(k[last].firstIndex + k[last].indexCount - k[first].firstIndex));
+          mRangeOffsets.push_back(reinterpret_cast<const void*>(base + v.indicesOffset + k[first].firstIndex * indexBytes));
+        });
     if (mRangeCounts.empty()) return;
   }
   mLeaf.use();
@@ -369,7 +363,7 @@ void ForestRenderer::cullClusters() {
   for (ClusterDraw& d : mClusterDraws) {
     d.test = ClusterTest{};
     d.test.lateOffset = total;
-    total += d.leaf ? d.clusters->size() : d.voxelClusters->size();
+    total += d.count();
   }
   mLateSelect.assign(total, 0);
   // A splat reaches past its voxel's position: by its radius (half the splat
@@ -390,7 +384,7 @@ void ForestRenderer::cullClusters() {
       ClusterDraw& d = mClusterDraws[i];
       ClusterTest& t = d.test;
       ClusterState& s = *d.state;
-      const std::size_t n = d.leaf ? d.clusters->size() : d.voxelClusters->size();
+      const std::size_t n = d.count();
       const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
       const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
       const glm::vec3 boxStep = (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f;

@@ -1,5 +1,6 @@
 #include <fv/render/SplatRasterizer.h>
 
+#include <fv/render/ClusterRuns.h>
 #include <fv/render/ForestRenderer.h>
 #include <fv/render/GpuArena.h>
 #include <fv/render/RenderTarget.h>
@@ -146,16 +147,11 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
   } else {
     // Runs of selected clusters of one class, each one descriptor.
     const std::vector<VoxelCluster>& k = *node->voxelClusters;
-    for (std::size_t i = 0; i < k.size(); ++i) {
-      if (!select[i]) continue;
-      std::uint32_t end = k[i].first + k[i].count;
-      const std::size_t start = i;
-      while (i + 1 < k.size() && select[i + 1] && k[i + 1].cls == k[start].cls) {
-        ++i;
-        end = k[i].first + k[i].count;
-      }
-      queue(k[start].cls, k[start].first, end - k[start].first);
-    }
+    forEachSelectedRun(
+        select, k.size(), [&](std::size_t a, std::size_t b) { return k[a].cls == k[b].cls; },
+        [&](std::size_t first, std::size_t last) {
+          queue(k[first].cls, k[first].first, k[last].first + k[last].count - k[first].first);
+        });
   }
   mKeepAlive.push_back(std::move(node));
   return slot;

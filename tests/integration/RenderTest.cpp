@@ -178,14 +178,18 @@ struct ClusterCullingPair {
       openForest(*drivers[k], forest, &lo, &hi);
     }
   }
-  // Frame i of `v` in both (frame 0 settled; with `freeze`, later frames keep its
-  // cut): their figures and pictures.
-  void frame(int i, const fv::View& v, fv::RenderTarget& target, fv::FrameStats st[2], fv::Image img[2], bool freeze) {
+  // Frame i in both, from the framing view at `distance` turned 30 + 6 i degrees
+  // (frame 0 settled; with `freeze`, later frames keep its cut): their figures, and
+  // how far apart their pictures are.
+  fv::ImageError frame(int i, double distance, fv::RenderTarget& target, fv::FrameStats st[2], bool freeze) {
+    const fv::View v = fv::framingView(lo, hi, 30 + 6 * i, 20, target.width(), target.height(), 50, distance);
+    fv::Image img[2];
     for (int k = 0; k < 2; ++k) {
       st[k] = i == 0 ? settle(*drivers[k], v, target) : drivers[k]->frame(v, target);
       img[k] = target.readColor();
       drivers[k]->options().frozen = freeze;
     }
+    return fv::compareImages(img[0], img[1]);
   }
 };
 
@@ -205,10 +209,8 @@ TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
   std::uint64_t culled = 0, late = 0, tested = 0, triangles = 0;
   for (int i = 0; i < 12; ++i) {
     // Settled, then turning 6 degrees a frame: what the last frame hid shows now.
-    const fv::View v = fv::framingView(pair.lo, pair.hi, 30 + 6 * i, 20, target.width(), target.height());
     fv::FrameStats st[2];
-    fv::Image img[2];
-    pair.frame(i, v, target, st, img, false);
+    const fv::ImageError e = pair.frame(i, 1.0, target, st, false);
     ASSERT_EQ(st[0].refine.prims[3], st[1].refine.prims[3]) << "frame " << i << ": the same cut";
     EXPECT_EQ(st[1].render.culledTriangles, 0u);
     EXPECT_EQ(st[1].trianglesDrawn(), st[1].refine.prims[3]);
@@ -218,7 +220,6 @@ TEST(Render, ClusterCullingLeavesEveryFrameAsItWasAlsoWhileTheViewMoves) {
     tested += st[0].render.testedClusters;
     triangles += st[0].refine.prims[3];
     // Equal depths may resolve the other way where the late clusters are drawn.
-    const fv::ImageError e = fv::compareImages(img[0], img[1]);
     EXPECT_GT(e.psnr, 50.0) << "frame " << i;
     EXPECT_LT(e.coverageError, 1e-4) << "frame " << i;
   }
@@ -240,10 +241,8 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   std::uint64_t culled = 0, late = 0, voxels = 0;
   double worst = INFINITY;
   for (int i = 0; i < 10; ++i) {
-    const fv::View v = fv::framingView(pair.lo, pair.hi, 30 + 6 * i, 20, target.width(), target.height(), 50, 2.5);
     fv::FrameStats st[2];
-    fv::Image img[2];
-    pair.frame(i, v, target, st, img, true);
+    const fv::ImageError e = pair.frame(i, 2.5, target, st, true);
     for (int c = 0; c < 3; ++c) {
       ASSERT_EQ(st[0].refine.prims[c], st[1].refine.prims[c]) << "frame " << i << ": the same cut";
       EXPECT_EQ(st[1].voxelsDrawn(c), st[1].refine.prims[c]);
@@ -255,7 +254,6 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
     late += st[0].render.lateClusters;
     // Splats left out change which ones a pixel averages only where they were
     // within the depth epsilon of the front, and then by a level or two.
-    const fv::ImageError e = fv::compareImages(img[0], img[1]);
     EXPECT_GT(e.psnr, 45.0) << "frame " << i;
     EXPECT_LT(e.coverageError, 1e-3) << "frame " << i;
     worst = std::min(worst, e.psnr);

@@ -4,11 +4,12 @@
 // clusters its depth buffer hides: an 8K-triangle leaf drawn because part of it
 // shows keeps the rest off the (on llvmpipe single-threaded) vertex stage.
 //
-// The builder orders a leaf's triangles for the vertex cache
-// (meshopt_optimizeVertexCache), which walks neighbouring triangles, so runs of the
-// stream are compact patches and need no reordering here. Strip leaves are cut at
-// restart markers, or inside a long strip at an even triangle so the winding (and
-// so front and back faces) stays what the whole strip gives.
+// The builder orders a leaf's triangles in compact clusters of kLeafClusterTriangles
+// (fv/build/ClusterOrder.h), each stripified on its own, so cutting the stream
+// every kLeafClusterTriangles (lists) or at the first restart past it (strips) finds
+// them again; older forests, in vertex-cache order only, get runs that are less
+// compact. A long strip is cut inside at an even triangle so the winding (and so
+// front and back faces) stays what the whole strip gives.
 
 #include <fv/format/PayloadCodec.h>
 

@@ -88,9 +88,11 @@ struct GpuNode {
   ArenaBlock block;
   bool leaf = false;
   LeafView leafView;
-  LeafClusterList clusters;        // leaves (never null once uploaded)
-  VoxelClusterList voxelClusters;  // inner nodes (never null once uploaded)
-  std::size_t clusterCount() const { return leaf ? clusters->size() : voxelClusters->size(); }
+  LeafClusterList clusters;        // leaves
+  VoxelClusterList voxelClusters;  // inner nodes
+  std::size_t clusterCount() const {
+    return leaf ? (clusters ? clusters->size() : 0) : (voxelClusters ? voxelClusters->size() : 0);
+  }
   InnerView innerView;
   GpuNode() = default;
   GpuNode(const GpuNode&) = delete;
@@ -215,6 +217,7 @@ class ForestRenderer final : public RefineBackend {
     const TreeFrame* frame;  // in mTreeFrames, which holds it until the next frame
     ClusterState* state;
     ClusterTest test{};      // filled at the frame's end
+    std::size_t count() const { return leaf ? clusters->size() : voxelClusters->size(); }  // at least 2
   };
   std::unordered_map<ClusterKey, ClusterState, ClusterKeyHash> mClusterStates;
   std::vector<ClusterDraw> mClusterDraws;
