@@ -45,7 +45,9 @@ struct FrameStats {
   double ramHitRate = 1.0;
   // Leaf triangles and voxels of class k (0 K1a, 1 K1b, 2 K2) drawn: the cut's, less
   // those in clusters found hidden.
-  std::uint64_t trianglesDrawn() const { return refine.prims[3] - std::min(refine.prims[3], render.culledTriangles); }
+  std::uint64_t trianglesDrawn() const {
+    return refine.prims[3] - std::min(refine.prims[3], render.culledTriangles + render.lodSkippedTriangles);
+  }
   std::uint64_t voxelsDrawn(int k) const { return refine.prims[k] - std::min(refine.prims[k], render.culledVoxels[k]); }
   std::uint64_t cutPrimitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
   // Primitives drawn (what stats.csv's prims_* columns add up to).

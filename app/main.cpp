@@ -49,6 +49,9 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
   fv::RenderTarget target(16, 16);
   int shots = 0;
   double budgetOff = driver.options().frameBudgetMs > 0 ? driver.options().frameBudgetMs : 1000.0 / 30.0;
+  // L turns leaf levels off and back on at the share given (or the default).
+  float lodErrorOff = driver.options().renderer.leafLodError > 0 ? driver.options().renderer.leafLodError
+                                                                  : fv::RendererOptions{}.leafLodError;
   double fpsTime = fv::wallSeconds();
   int fpsFrames = 0;
   while (!window.shouldClose()) {
@@ -98,6 +101,10 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     if (pressed(GLFW_KEY_H)) o.renderer.fillHoles = !o.renderer.fillHoles;
     if (pressed(GLFW_KEY_K)) o.renderer.cullBackFaces = !o.renderer.cullBackFaces;
     if (pressed(GLFW_KEY_U)) o.renderer.clusterCulling = !o.renderer.clusterCulling;
+    if (pressed(GLFW_KEY_L)) {
+      if (o.renderer.leafLodError > 0) lodErrorOff = o.renderer.leafLodError;
+      o.renderer.leafLodError = o.renderer.leafLodError > 0 ? 0.0f : lodErrorOff;
+    }
     if (pressed(GLFW_KEY_S))
       o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
     if (pressed(GLFW_KEY_HOME)) orbit.frame(lo, hi);
@@ -128,12 +135,13 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
       char title[448];
       std::snprintf(title, sizeof title,
                     "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s, RAM %.0f/%.0f MB, GPU "
-                    "%.0f/%.0f MB%s%s%s%s%s%s [%s]",
+                    "%.0f/%.0f MB%s%s%s%s%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
                     s.tolerancePx, budgetText, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
                     o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
                     o.renderer.classColors ? ", classes" : "", o.renderer.fillHoles ? "" : ", holes unfilled", o.renderer.cullBackFaces ? ", back faces culled" : "",
-                    o.renderer.clusterCulling ? "" : ", no cluster culling", o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
+                    o.renderer.clusterCulling ? "" : ", no cluster culling", o.renderer.leafLodError > 0 ? "" : ", no leaf levels",
+                    o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
       glfwSetWindowTitle(w, title);
       fpsTime = fv::wallSeconds();
       fpsFrames = 0;
@@ -150,6 +158,7 @@ int main(int argc, char** argv) {
   std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
        settle = false, row = false, noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
+  float leafLodError = fv::RendererOptions{}.leafLodError;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0;
   double tolerance = 1.0, frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale,
          computeMax = fv::RendererOptions{}.computeSplatMaxPx;
@@ -183,6 +192,7 @@ int main(int argc, char** argv) {
                "do not draw leaf triangles facing away (closed models seen from outside only: open sheets lose their back)");
   app.add_flag("--no-cluster-culling", noClusterCulling,
                "draw every triangle and voxel of the cut's nodes, also the clusters of them the depth buffer hides");
+  app.add_option("--leaf-lod-error", leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
@@ -214,6 +224,7 @@ int main(int argc, char** argv) {
     o.renderer.fillHoles = !noHoleFill;
     o.renderer.cullBackFaces = cullBackFaces;
     o.renderer.clusterCulling = !noClusterCulling;
+    o.renderer.leafLodError = leafLodError;
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;
     // Load what is to be shown before opening a window: bad input fails fast.

@@ -16,7 +16,7 @@ fv_library(fv_gen
 target_include_directories(fv_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_library(fv_build
-  SOURCES build/TriangleClipper.cpp build/SahBsp.cpp build/LeafBuilder.cpp build/ClusterOrder.cpp build/VoxelGrid.cpp
+  SOURCES build/TriangleClipper.cpp build/SahBsp.cpp build/LeafBuilder.cpp build/LeafSimplifier.cpp build/ClusterOrder.cpp build/VoxelGrid.cpp
           build/ChunkScene.cpp build/Sampler.cpp build/ShaderFit.cpp build/InnerNodeBuilder.cpp
           build/Progress.cpp build/Chunker.cpp build/TreeBuilder.cpp build/ForestBuilder.cpp
   PUBLIC_DEPS fv_stage fv_format embree TBB::tbb

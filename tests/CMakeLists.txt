@@ -50,7 +50,7 @@ fv_test(runtime_tests
 add_dependencies(runtime_tests fv-gen)
 fv_test(build_tests
   SOURCES preprocess/build/ShaderFitTest.cpp preprocess/build/TriangleClipperTest.cpp preprocess/build/SahBspTest.cpp
-          preprocess/build/ClusterOrderTest.cpp
+          preprocess/build/ClusterOrderTest.cpp preprocess/build/LeafSimplifierTest.cpp
   DEPS fv_build)
 fv_test(integration_tests
   SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp

@@ -2,6 +2,7 @@
 
 #include <fv/format/Checksum.h>
 
+#include <cmath>
 #include <cstring>
 
 namespace fv {
@@ -56,19 +57,21 @@ std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags)
   const bool index32 = v > 65535;  // 16-bit ids 0..65534 leave 0xFFFF for restarts
   *flags = static_cast<std::uint16_t>(kNodeLeaf | (leaf.strip ? kNodeStrip : 0) | (index32 ? kNodeIndex32 : 0));
   std::vector<std::uint8_t> out;
-  out.reserve(leafPayloadBytes(v, i, index32));
+  out.reserve(leafPayloadBytes(v, i + static_cast<std::uint32_t>(leaf.lodIndices.size()), index32));
   Writer w{out};
   const LeafPayloadHeader h{kLeafMagic, v, i, static_cast<std::uint32_t>(*flags & (kNodeStrip | kNodeIndex32))};
   w.put(&h, sizeof h);
   w.put(leaf.positions.data(), std::size_t(v) * 8);
   w.put(leaf.normals.data(), std::size_t(v) * 4);
   w.put(leaf.colors.data(), std::size_t(v) * 4);
-  if (index32) {
-    w.put(leaf.indices.data(), std::size_t(i) * 4);
-  } else {
-    for (std::uint32_t x : leaf.indices) {
-      const auto s = static_cast<std::uint16_t>(x == kStripRestart32 ? kStripRestart16 : x);
-      w.put(&s, 2);
+  for (const std::vector<std::uint32_t>* list : {&leaf.indices, &leaf.lodIndices}) {
+    if (index32) {
+      w.put(list->data(), list->size() * 4);
+    } else {
+      for (std::uint32_t x : *list) {
+        const auto s = static_cast<std::uint16_t>(x == kStripRestart32 ? kStripRestart16 : x);
+        w.put(&s, 2);
+      }
     }
   }
   w.pad(kPayloadAlignment);
@@ -109,7 +112,21 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
   if (h.vertexCount != r.vertexCount || h.indexCount != r.indexCount) return "leaf counts disagree with the record";
   if (h.flags != (r.flags & (kNodeStrip | kNodeIndex32))) return "leaf flags disagree with the record";
   const bool index32 = h.flags & kNodeIndex32, strip = h.flags & kNodeStrip;
-  if (size != leafPayloadBytes(h.vertexCount, h.indexCount, index32)) return "leaf payload size does not match its counts";
+  std::uint64_t lodIndices = 0;
+  std::uint32_t lodCount = 0;
+  for (int l = 0; l < kMaxLeafLods; ++l) {
+    const std::uint32_t n = r.lodIndexCount[l];
+    if (n == 0) break;
+    if (n % 3 != 0) return "leaf level " + std::to_string(l + 1) + " index count not a multiple of 3";
+    if (!std::isfinite(r.lodError[l]) || r.lodError[l] < 0.0f) return "leaf level " + std::to_string(l + 1) + " has a bad error";
+    lodIndices += n;
+    ++lodCount;
+  }
+  for (int l = static_cast<int>(lodCount); l < kMaxLeafLods; ++l)
+    if (r.lodIndexCount[l] != 0) return "leaf level counts have a gap";
+  if (lodIndices > 0xFFFFFFFFull - h.indexCount) return "leaf level counts overflow";
+  if (size != leafPayloadBytes(h.vertexCount, h.indexCount + static_cast<std::uint32_t>(lodIndices), index32))
+    return "leaf payload size does not match its counts";
   if (!strip && h.indexCount % 3 != 0) return "triangle list index count not a multiple of 3";
   LeafView v;
   v.vertexCount = h.vertexCount;
@@ -126,8 +143,10 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
   v.indices = bytes + v.indicesOffset;
   // Every index must name a vertex (or be a strip restart): the GPU must never read
   // past a buffer because a file said so.
+  // Also the levels', which are lists: no restarts.
   std::uint32_t triangles = 0, run = 0;
-  for (std::uint32_t k = 0; k < h.indexCount; ++k) {
+  const std::uint32_t total = h.indexCount + static_cast<std::uint32_t>(lodIndices);
+  for (std::uint32_t k = 0; k < total; ++k) {
     std::uint32_t x;
     if (index32) {
       std::memcpy(&x, bytes + v.indicesOffset + std::size_t(k) * 4, 4);
@@ -136,16 +155,22 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
       std::memcpy(&s, bytes + v.indicesOffset + std::size_t(k) * 2, 2);
       x = s == kStripRestart16 ? kStripRestart32 : s;
     }
-    if (strip && x == kStripRestart32) {
+    if (strip && k < h.indexCount && x == kStripRestart32) {
       run = 0;
       continue;
     }
     if (x >= h.vertexCount) return "index " + std::to_string(k) + " names vertex " + std::to_string(x) + " of " +
                                    std::to_string(h.vertexCount);
-    if (strip && ++run >= 3) ++triangles;
+    if (strip && k < h.indexCount && ++run >= 3) ++triangles;
   }
   if (!strip) triangles = h.indexCount / 3;
   if (triangles != r.count[int(PrimClass::Triangle)]) return "leaf triangle count disagrees with the record";
+  v.lodCount = lodCount;
+  for (std::uint32_t l = 0, at = h.indexCount; l < lodCount; at += r.lodIndexCount[l], ++l) {
+    v.lodFirstIndex[l] = at;
+    v.lodIndexCount[l] = r.lodIndexCount[l];
+    v.lodError[l] = r.lodError[l];
+  }
   if (out) *out = v;
   return {};
 }

@@ -50,7 +50,7 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
   std::memcpy(&t.header, bytes, sizeof(IndexHeader));
   const IndexHeader& h = t.header;
   if (std::memcmp(h.magic, kIndexMagic, sizeof h.magic) != 0) throw errorAtByte(name, 0, "not a farvoxels index (bad magic)");
-  if (h.version != kFormatVersion) throw errorAtByte(name, 8, "unsupported index version " + std::to_string(h.version));
+  if (h.version < kOldestFormatVersion || h.version > kFormatVersion) throw errorAtByte(name, 8, "unsupported index version " + std::to_string(h.version));
   if (h.headerCrc != indexHeaderChecksum(h)) throw errorAtByte(name, offsetof(IndexHeader, headerCrc), "index header checksum mismatch");
   if (h.headerBytes != sizeof(IndexHeader) || h.recordBytes != sizeof(NodeRecord))
     throw errorAtByte(name, 12, "unexpected index record layout");
@@ -85,12 +85,14 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
     if (leaf) {
       if (r.child[0] != kNoNode || r.child[1] != kNoNode) nodeError(name, i, "leaf with children");
       if (r.count[0] || r.count[1] || r.count[2]) nodeError(name, i, "leaf with voxels");
-      if (r.payloadBytes != leafPayloadBytes(r.vertexCount, r.indexCount, r.flags & kNodeIndex32))
+      const std::uint64_t indices = std::uint64_t(r.indexCount) + r.lodIndexCount[0] + r.lodIndexCount[1] + r.lodIndexCount[2];
+      if (indices > 0xFFFFFFFFull || r.payloadBytes != leafPayloadBytes(r.vertexCount, static_cast<std::uint32_t>(indices), r.flags & kNodeIndex32))
         nodeError(name, i, "payload size does not match vertex and index counts");
       if (r.voxelSize != 0.0f) nodeError(name, i, "leaf with a voxel size");
     } else {
       if (r.child[0] == kNoNode) nodeError(name, i, "inner node without children");
-      if (r.count[3] || r.vertexCount || r.indexCount || (r.flags & (kNodeStrip | kNodeIndex32)))
+      if (r.count[3] || r.vertexCount || r.indexCount || (r.flags & (kNodeStrip | kNodeIndex32)) || r.lodIndexCount[0] ||
+          r.lodIndexCount[1] || r.lodIndexCount[2])
         nodeError(name, i, "inner node with triangles");
       if (r.payloadBytes != innerPayloadBytes(r.count[0], r.count[1], r.count[2]))
         nodeError(name, i, "payload size does not match voxel counts");

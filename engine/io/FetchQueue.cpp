@@ -7,6 +7,25 @@
 
 namespace fv {
 
+namespace {
+
+// Each coarser level's clusters, with first indices into the whole stream as the
+// leaf's own.
+void findLevelClusters(NodeData& d) {
+  const LeafView& v = d.leaf;
+  for (std::uint32_t l = 0; l < v.lodCount; ++l) {
+    LeafView level = v;
+    level.strip = false;
+    level.indices = static_cast<const std::uint8_t*>(v.indices) + std::size_t(v.lodFirstIndex[l]) * (v.index32 ? 4 : 2);
+    level.indexCount = v.lodIndexCount[l];
+    std::vector<LeafCluster> k = leafClusters(level);
+    for (LeafCluster& c : k) c.firstIndex += v.lodFirstIndex[l];
+    d.lodClusters[l] = std::make_shared<const std::vector<LeafCluster>>(std::move(k));
+  }
+}
+
+}  // namespace
+
 FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
   FetchResult r;
   r.key = nodeKey(forest.id(), tree, node);
@@ -32,8 +51,10 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
               std::to_string(node) + ": " + why;
     return r;
   }
-  if (rec.flags & kNodeLeaf) d->clusters = std::make_shared<const std::vector<LeafCluster>>(leafClusters(d->leaf));
-  else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));
+  if (rec.flags & kNodeLeaf) {
+    d->clusters = std::make_shared<const std::vector<LeafCluster>>(leafClusters(d->leaf));
+    findLevelClusters(*d);
+  } else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));
   r.data = std::move(d);
   return r;
 }

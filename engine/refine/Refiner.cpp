@@ -120,7 +120,11 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
   auto drawNode = [&](const Pending& p, double px) {
     const RenderInstance& inst = instances[p.instance];
     const NodeRecord& r = inst.forest->trees()[p.tree].nodes[p.node];
-    const DrawItem item{p.instance, p.tree, p.node, static_cast<float>(std::min(px, 1e30))};
+    DrawItem item{p.instance, p.tree, p.node, static_cast<float>(std::min(px, 1e30))};
+    if (r.flags & kNodeLeaf) {
+      item.tolerancePx = static_cast<float>(opt.tolerancePx * inst.settings.toleranceScale);
+      item.pxPerUnit = static_cast<float>(std::min(cam.projectedSize(mScale[p.instance], p.lo, p.hi), 1e30));
+    }
     const std::uint32_t q = backend.draw(inst, item);
     mDrawn.push_back(item);
     ++st.drawn;

@@ -238,6 +238,7 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
   g->leafView = d->leaf;
   g->clusters = d->clusters;
+  for (int l = 0; l < kMaxLeafLods; ++l) g->lodClusters[l] = d->lodClusters[l];
   g->voxelClusters = d->voxelClusters;
   g->innerView = d->inner;
   mUploadLeft -= std::min(mUploadLeft, bytes);
@@ -295,9 +296,21 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
   glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
 }
 
-void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select) {
+int ForestRenderer::leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const {
+  const LeafView& v = g.leafView;
+  if (mOptions.leafLodError <= 0.0f || item.tolerancePx <= 0.0f) return 0;
+  const float allowed = mOptions.leafLodError * item.tolerancePx / (f.quantStep * item.pxPerUnit);  // in grid steps
+  int level = 0;
+  for (std::uint32_t l = 0; l < v.lodCount; ++l)
+    if (v.lodError[l] <= allowed) level = static_cast<int>(l) + 1;
+  return level;
+}
+
+void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select, int level) {
   const LeafView& v = g.leafView;
   if (!v.indexCount) return;
+  const std::uint32_t firstIndex = level ? v.lodFirstIndex[level - 1] : 0;
+  const std::uint32_t count = level ? v.lodIndexCount[level - 1] : v.indexCount;
   const std::size_t base = static_cast<std::size_t>(g.block.offset);
   const std::size_t indexBytes = v.index32 ? 4 : 2;
   mRangeCounts.clear();
@@ -305,7 +318,7 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   if (select) {
     // Runs of selected clusters, each one range: a run's clusters are contiguous in
     // the index stream (a strip cut inside shares two indices with its neighbour).
-    const std::vector<LeafCluster>& k = *g.clusters;
+    const std::vector<LeafCluster>& k = *g.levelClusters(level);
     forEachSelectedRun(
         select, k.size(), [](std::size_t, std::size_t) { return true; },
         [&](std::size_t first, std::size_t last) {
@@ -327,8 +340,9 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   glBindVertexArray(mVaoLeaf);
   if (f.mirrored) glFrontFace(GL_CW);
   if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
-  const GLenum mode = v.strip ? GL_TRIANGLE_STRIP : GL_TRIANGLES, type = v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT;
-  if (!select) glDrawElements(mode, static_cast<GLsizei>(v.indexCount), type, reinterpret_cast<const void*>(base + v.indicesOffset));
+  const GLenum mode = v.strip && !level ? GL_TRIANGLE_STRIP : GL_TRIANGLES, type = v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT;
+  if (!select)
+    glDrawElements(mode, static_cast<GLsizei>(count), type, reinterpret_cast<const void*>(base + v.indicesOffset + firstIndex * indexBytes));
   else if (mRangeCounts.size() == 1) glDrawElements(mode, mRangeCounts[0], type, mRangeOffsets[0]);
   else glMultiDrawElements(mode, mRangeCounts.data(), type, mRangeOffsets.data(), static_cast<GLsizei>(mRangeCounts.size()));
   if (f.mirrored) glFrontFace(GL_CCW);
@@ -337,16 +351,18 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
 
 const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const RenderInstance& inst,
                                                    const DrawItem& item, const TreeFrame& f,
-                                                   const std::shared_ptr<GpuNode>& g) {
-  const std::size_t n = g->clusterCount();
+                                                   const std::shared_ptr<GpuNode>& g, int level) {
+  const std::size_t n = g->clusterCount(level);
   if (!mOptions.clusterCulling || n < 2 || mTarget->samples() > 1) return nullptr;
   ClusterState& s = mClusterStates[ClusterKey{nodeKey(inst.forest->id(), item.tree, item.node), instance}];
   if (s.frame == mFrameNumber) return nullptr;  // drawn already this frame (the refiner draws a node once): whole
   // What last frame's depth hid stays out; anything else (a node new to the cut, a
   // test from longer ago) is drawn whole.
-  const bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n;
+  const bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n && s.level == level;
   s.frame = mFrameNumber;  // tested at the frame's end
-  mClusterDraws.push_back({g, g->clusters, g->voxelClusters, instance, item.tree, item.node, g->leaf, partial, &f, &s});
+  s.level = level;
+  mClusterDraws.push_back(
+      {g, g->levelClusters(level), g->voxelClusters, instance, item.tree, item.node, g->leaf, level, partial, &f, &s});
   return partial ? s.visible.data() : nullptr;
 }
 
@@ -451,14 +467,14 @@ void ForestRenderer::cullClusters() {
       if (lateSplats) flush();
       lateSplats = false;
       g = upload((*mInstances)[d.instance], d.tree, d.nodeIndex, true);
-      if (!g || g->clusterCount() != d.state->visible.size()) {
+      if (!g || g->clusterCount(d.level) != d.state->visible.size()) {
         d.state->frame = 0;  // to be drawn whole next time
         continue;
       }
     }
     const std::uint8_t* late = mLateSelect.data() + d.test.lateOffset;
     if (d.leaf) {
-      drawLeaf(*d.frame, *g, late);
+      drawLeaf(*d.frame, *g, late, d.level);
     } else {
       const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
       mSplats->add(g, d.frame->splatTransform, r, instanceScale(*d.frame), late);
@@ -497,7 +513,14 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   }
   const GLuint q = mNoQueries ? 0 : takeQuery();
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
-  if (g->leaf) drawLeaf(f, *g, selectClusters(instance, inst, item, f, g));
+  if (g->leaf) {
+    const int level = leafLevel(f, item, *g);
+    if (level) {
+      ++mFrame.lodLeaves;
+      mFrame.lodSkippedTriangles += r.count[int(PrimClass::Triangle)] - g->leafView.lodTriangles(level - 1);
+    }
+    drawLeaf(f, *g, selectClusters(instance, inst, item, f, g, level), level);
+  }
   else {
     drawVoxelsWithPoints(f, r, *g);
     ++mFrame.pointNodes;

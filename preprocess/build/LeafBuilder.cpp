@@ -1,6 +1,7 @@
 #include <fv/build/LeafBuilder.h>
 
 #include <fv/build/ClusterOrder.h>
+#include <fv/build/LeafSimplifier.h>
 #include <fv/build/TriangleClipper.h>
 #include <fv/format/Color.h>
 #include <fv/format/LeafClusters.h>
@@ -102,6 +103,7 @@ LeafResult buildLeaf(const LeafInput& in, const std::uint32_t* ids, std::size_t 
     leaf.colors.clear();
   }
   leaf.triangles = static_cast<std::uint32_t>(indices.size() / 3);
+  if (in.levels) addLeafLevels(leaf, indices);
   leaf.indices = std::move(indices);
   if (in.allowStrips && !leaf.indices.empty()) {
     // One strip run per cluster, a restart between them, so the runtime's cut at the

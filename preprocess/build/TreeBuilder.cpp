@@ -109,7 +109,7 @@ void buildTree(const std::vector<StagedTriangle>& tris, const glm::dvec3& soupOr
   io.sampler.thetaMaxDeg = opt.params.thetaMaxDeg;
   io.sampler.occlusion = opt.params.occlusion;
   io.sampler.measureOcclusion = opt.measureOcclusion && opt.params.occlusion;
-  const LeafInput leafIn{&tris, toTree, quantStep, opt.strips};
+  const LeafInput leafIn{&tris, toTree, quantStep, opt.strips, opt.leafLevels};
 
   progress.phase("tree " + std::to_string(tree) + ": " + std::to_string(bsp.nodes.size()) + " nodes",
                  bsp.nodes.size());
@@ -149,6 +149,10 @@ void buildTree(const std::vector<StagedTriangle>& tris, const glm::dvec3& soupOr
         r.vertexCount = static_cast<std::uint32_t>(leaf.data.positions.size());
         r.indexCount = static_cast<std::uint32_t>(leaf.data.indices.size());
         r.count[int(PrimClass::Triangle)] = leaf.data.triangles;
+        for (int l = 0; l < kMaxLeafLods; ++l) {
+          r.lodIndexCount[l] = leaf.data.lodIndexCount[l];
+          r.lodError[l] = leaf.data.lodError[l];
+        }
         o.leafTriangles = leaf.data.triangles;
         storeBounds(leaf.bounds, r);
         o.leafSeconds = wallSeconds() - t0;

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fv-build: stage triangle soups and build Far Voxels forests"};
   std::vector<std::string> inputs;
   std::string output, report;
-  bool stage = false, noOcclusion = false, occlusionStats = false, noStrips = false, quiet = false;
+  bool stage = false, noOcclusion = false, occlusionStats = false, noStrips = false, noLeafLevels = false, quiet = false;
   fv::BuildParams p;
   int threads = 0;
   app.add_option("inputs", inputs, "input models (.ply .obj .stl .off .gltf .glb)")->required();
@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)");
   app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)");
   app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller");
+  app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--stage-only", stage, "only stage the inputs into OUT/soup.fvs and print a JSON summary");
   try {
@@ -119,6 +120,7 @@ int main(int argc, char** argv) {
     o.threads = threads;
     o.measureOcclusion = occlusionStats;
     o.strips = !noStrips;
+    o.leafLevels = !noLeafLevels;
     o.report = report;
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
     o.cancel = &gCancel;

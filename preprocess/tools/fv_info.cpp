@@ -9,12 +9,19 @@
 
 #include <cstdio>
 #include <iostream>
+#include <algorithm>
 #include <map>
 
 namespace {
 
 struct LevelRow {
   std::uint64_t nodes = 0, leaves = 0, prims[4] = {0, 0, 0, 0}, bytes = 0;
+};
+
+// A leaf level (LeafSimplifier.h) over the leaves that have it.
+struct LeafLevelRow {
+  std::uint64_t leaves = 0, triangles = 0, fullTriangles = 0;
+  double errorSum = 0.0;  // leaf-grid steps
 };
 
 }  // namespace
@@ -32,8 +39,15 @@ int main(int argc, char** argv) {
     const fv::ForestManifest& m = f.manifest;
     std::map<int, LevelRow> levels;
     LevelRow total;
+    LeafLevelRow leafLevels[fv::kMaxLeafLods];
     for (const auto& t : f.trees)
       for (const auto& r : t.nodes) {
+        for (int l = 0; l < fv::kMaxLeafLods && r.lodIndexCount[l]; ++l) {
+          ++leafLevels[l].leaves;
+          leafLevels[l].triangles += r.lodIndexCount[l] / 3;
+          leafLevels[l].fullTriangles += r.count[3];
+          leafLevels[l].errorSum += r.lodError[l];
+        }
         LevelRow& row = levels[r.level];
         for (LevelRow* x : {&row, &total}) {
           ++x->nodes;
@@ -65,6 +79,14 @@ int main(int argc, char** argv) {
       j["nodes"] = total.nodes;
       j["leaves"] = total.leaves;
       j["primitives"] = {{"k1a", total.prims[0]}, {"k1b", total.prims[1]}, {"k2", total.prims[2]}, {"triangles", total.prims[3]}};
+      nlohmann::json ll = nlohmann::json::array();
+      for (int l = 0; l < fv::kMaxLeafLods; ++l) {
+        const LeafLevelRow& x = leafLevels[l];
+        if (!x.leaves) break;
+        ll.push_back({{"level", l + 1}, {"leaves", x.leaves}, {"triangles", x.triangles}, {"leaf_triangles", x.fullTriangles},
+                      {"mean_error_steps", x.errorSum / double(x.leaves)}});
+      }
+      j["leaf_levels"] = ll;
       if (verify) j["verify"] = verified;
       std::cout << j.dump(2) << std::endl;
       return 0;
@@ -90,6 +112,12 @@ int main(int argc, char** argv) {
     };
     for (const auto& [level, row] : levels) line(std::to_string(level).c_str(), row);
     line("all", total);
+    for (int l = 0; l < fv::kMaxLeafLods && leafLevels[l].leaves; ++l) {
+      const LeafLevelRow& x = leafLevels[l];
+      std::printf("%s leaf level %d: %llu leaves, %.1f%% of their triangles, mean error %.1f grid steps\n", l ? " " : "\n ", l + 1,
+                  static_cast<unsigned long long>(x.leaves), 100.0 * double(x.triangles) / double(std::max<std::uint64_t>(1, x.fullTriangles)),
+                  x.errorSum / double(x.leaves));
+    }
     std::printf("\n  on disk   %.2f MB, %.1f MB per million input vertices\n", bytes / 1e6, mbPerMv);
     if (verify) std::printf("  verify    ok: every record, payload and checksum\n");
     return 0;

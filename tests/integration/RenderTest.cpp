@@ -265,6 +265,45 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
 }
 
+// Where the finest voxels still project over the tolerance the cut is leaves, and a
+// leaf's coarser levels stand in for it where their error projects to under half
+// the tolerance: far fewer triangles for nearly the picture, and no cracks where
+// leaves at different levels meet (cracks would show the background: coverage).
+TEST(Render, LeafLevelsDrawFewerTrianglesForNearlyThePicture) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 2048);
+  fv::RenderTarget target(384, 288);
+  Frame f[3];
+  const float lodError[3] = {0.5f, 0.0f, 0.5f};
+  for (int k = 0; k < 3; ++k) {
+    fv::DriverOptions o = options(k < 2 ? 1.0 : 1e-9);
+    o.renderer.leafLodError = lodError[k];
+    f[k] = settledFrame(forest, o, target, 30, 20);
+  }
+  const fv::FrameStats& lod = f[0].stats;
+  const fv::FrameStats& leaves = f[1].stats;
+  EXPECT_GT(lod.render.lodLeaves, 0u);
+  EXPECT_EQ(leaves.render.lodLeaves, 0u);
+  EXPECT_EQ(f[2].stats.render.lodLeaves, 0u) << "full resolution is every leaf as it is";
+  EXPECT_EQ(leaves.render.lodSkippedTriangles, 0u);
+  EXPECT_LE(lod.render.lodSkippedTriangles + lod.render.culledTriangles, lod.refine.prims[3]);
+  const fv::ImageError e = fv::compareImages(f[0].image, f[1].image);
+  const fv::ImageError full[2] = {fv::compareImages(f[0].image, f[2].image), fv::compareImages(f[1].image, f[2].image)};
+  std::printf("leaf levels: %llu leaves coarser, %llu of %llu triangles drawn (%llu without); PSNR %.2f dB against "
+              "the leaves, %.2f / %.2f dB with / without against full resolution, coverage error %.5f\n",
+              (unsigned long long)lod.render.lodLeaves, (unsigned long long)lod.trianglesDrawn(),
+              (unsigned long long)lod.refine.prims[3], (unsigned long long)leaves.trianglesDrawn(), e.psnr, full[0].psnr,
+              full[1].psnr, e.coverageError);
+  // Measured 64.7K against 89.7K (the cut's 152K less its hidden clusters).
+  EXPECT_LT(lod.trianglesDrawn() * 10, leaves.trianglesDrawn() * 8) << "at least 20% fewer triangles";
+  // Sub-pixel detail smooths out (shading, mostly; measured 33.8 dB at half the
+  // tolerance, the setting that shows it best); a crack or a misplaced level would
+  // show as a block of error or as background.
+  EXPECT_GT(e.psnr, 30.0);
+  EXPECT_LT(e.coverageError, 0.003);
+}
+
 TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

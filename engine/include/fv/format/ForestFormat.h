@@ -13,7 +13,11 @@ namespace fv {
 
 inline constexpr char kIndexMagic[8] = {'F', 'V', 'I', 'D', 'X', '\r', '\n', 0x1A};
 inline constexpr char kDataMagic[8] = {'F', 'V', 'D', 'A', 'T', '\r', '\n', 0x1A};
-inline constexpr std::uint32_t kFormatVersion = 1;
+// 2: leaves may carry coarser levels (NodeRecord::lodIndexCount). Version 1 files,
+// where those fields are zero, are read as they are.
+inline constexpr std::uint32_t kFormatVersion = 2;
+inline constexpr std::uint32_t kOldestFormatVersion = 1;
+inline constexpr int kMaxLeafLods = 3;
 inline constexpr std::uint32_t kNoNode = 0xFFFFFFFFu;
 
 // Primitive classes, in the order of NodeRecord::count and of inner payload sections.
@@ -62,7 +66,10 @@ struct NodeRecord {
   std::uint32_t indexCount;      // leaf: indices (list or strip); inner: 0
   std::uint16_t level;           // depth, root 0
   std::uint16_t flags;           // NodeFlags
-  std::uint32_t reserved[6];     // zero
+  // Leaf: its coarser levels (fv/build/LeafSimplifier.h), triangle lists after its own
+  // indices in the payload, in the same index type; 0: none (and for inner nodes).
+  std::uint32_t lodIndexCount[kMaxLeafLods];
+  float lodError[kMaxLeafLods];  // each level's largest distance from the leaf's surface, in leaf-grid steps
   std::uint32_t recordCrc;       // crc32c of the bytes before this field
 };
 static_assert(sizeof(NodeRecord) == 112);

@@ -4,7 +4,8 @@
 // become GL vertex buffers as they are.
 //
 // Leaf:  LeafPayloadHeader | positions u64[v] (LeafGrid.h) | normals u32[v] (octahedral)
-//        | colours u32[v] (RGBA8) | indices u16[i] or u32[i] | zero padding to 8
+//        | colours u32[v] (RGBA8) | indices u16[i] or u32[i] | each coarser level's
+//        triangle list, u16 or u32 as the indices (NodeRecord::lodIndexCount) | zero padding to 8
 // Inner: InnerPayloadHeader | per class K1a, K1b, K2 with n voxels:
 //        positions u16[3n] (in the node box, 0..65535) padded to 4 |
 //        K1: normals u32[n], front colours u32[n], back colours u32[n]
@@ -46,6 +47,11 @@ struct LeafData {
   std::vector<std::uint32_t> indices;  // list triangles, or a strip with restart markers
   bool strip = false;
   std::uint32_t triangles = 0;         // triangles the indices describe
+  // Coarser levels, coarsest last: their triangle lists one after the other.
+  std::vector<std::uint32_t> lodIndices;
+  std::uint32_t lodCount = 0;
+  std::uint32_t lodIndexCount[kMaxLeafLods] = {0, 0, 0};
+  float lodError[kMaxLeafLods] = {0.0f, 0.0f, 0.0f};  // leaf-grid steps
 };
 
 struct K1Voxel {
@@ -62,7 +68,8 @@ struct InnerData {
 };
 
 // Serializes; the record's flags say whether indices are 16 or 32 bit (decided here:
-// 32-bit only when there are more than 65535 vertices).
+// 32-bit only when there are more than 65535 vertices). The record's level fields
+// are the caller's to copy from LeafData.
 std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags);
 std::vector<std::uint8_t> encodeInner(const InnerData& inner);
 
@@ -75,6 +82,12 @@ struct LeafView {
   const std::uint32_t* colors = nullptr;
   const void* indices = nullptr;
   std::size_t positionsOffset = 0, normalsOffset = 0, colorsOffset = 0, indicesOffset = 0;
+  // Coarser levels: triangle lists in the same index type, lodFirstIndex[l] indices
+  // past indicesOffset, lodError[l] in leaf-grid steps (NodeRecord::lodError).
+  std::uint32_t lodCount = 0;
+  std::uint32_t lodFirstIndex[kMaxLeafLods] = {0, 0, 0}, lodIndexCount[kMaxLeafLods] = {0, 0, 0};
+  float lodError[kMaxLeafLods] = {0.0f, 0.0f, 0.0f};
+  std::uint32_t lodTriangles(int l) const { return lodIndexCount[l] / 3; }
 };
 struct VoxelStreams {
   std::uint32_t count = 0;
@@ -91,7 +104,7 @@ std::string validateInnerPayload(const NodeRecord& r, const std::uint8_t* bytes,
 // Either, by the record's leaf flag.
 std::string validatePayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size);
 
-// Exact payload sizes, for both sides.
+// Exact payload sizes, for both sides; a leaf's `indices` counts its levels' too.
 std::size_t leafPayloadBytes(std::uint32_t vertices, std::uint32_t indices, bool index32);
 std::size_t innerPayloadBytes(std::uint32_t k1a, std::uint32_t k1b, std::uint32_t k2);
 

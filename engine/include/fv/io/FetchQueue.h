@@ -35,9 +35,12 @@ struct NodeData {
   InnerView inner;  // offsets, for inner nodes
   // For the renderer's cluster culling, found here off the render thread.
   LeafClusterList clusters;        // leaves
+  LeafClusterList lodClusters[kMaxLeafLods];  // leaves: the clusters of each coarser level (LeafView::lod*)
   VoxelClusterList voxelClusters;  // inner nodes
   std::uint64_t bytes() const {
-    return payload.size() + (clusters ? clusters->size() * sizeof(LeafCluster) : 0) +
+    std::uint64_t lod = 0;
+    for (const LeafClusterList& k : lodClusters) lod += k ? k->size() * sizeof(LeafCluster) : 0;
+    return payload.size() + lod + (clusters ? clusters->size() * sizeof(LeafCluster) : 0) +
            (voxelClusters ? voxelClusters->size() * sizeof(VoxelCluster) : 0) + sizeof(NodeData);
   }
 };

@@ -34,6 +34,10 @@ struct DrawItem {
   std::uint32_t instance = 0;  // index into the instance list given to refine()
   std::uint32_t tree = 0, node = 0;
   float projectedVoxelPx = 0.0f;  // 0 for leaves
+  // Leaves: the tolerance they were drawn for (0: full resolution), and what one unit
+  // of their tree projects to at their nearest point (for a coarser level's error).
+  float tolerancePx = 0.0f;
+  float pxPerUnit = 0.0f;
 };
 
 class RefineBackend {

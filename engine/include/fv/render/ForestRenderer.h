@@ -69,6 +69,14 @@ struct RendererOptions {
   // queries cull whole nodes; this culls inside the nodes they let through. Needs
   // one depth read-back per frame; off with multisampling.
   bool clusterCulling = true;
+  // A leaf is drawn at its coarsest level (fv/build/LeafSimplifier.h) whose deviation
+  // from the leaf projects to at most this share of the tolerance; 0: always the leaf
+  // itself. A level keeps the leaf's vertex normals, so what it loses first is the
+  // shading of sub-pixel relief, not the shape: fv-bench at 1 px on the 10M models,
+  // error share 0 / 0.1 / 0.25 / 0.5, isosurface 35.36 / 35.13 / 33.24 / 30.31 dB with
+  // 2.81 / 1.71 / 1.01 / 0.77M primitives, scan 36.93 / 36.79 / 35.30 / 35.25 dB with
+  // 2.26 / 0.81 / 0.56 / 0.56M. 0.1 keeps within 0.25 dB of the leaves.
+  float leafLodError = 0.1f;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
@@ -89,9 +97,14 @@ struct GpuNode {
   bool leaf = false;
   LeafView leafView;
   LeafClusterList clusters;        // leaves
+  LeafClusterList lodClusters[kMaxLeafLods];  // leaves: each coarser level's
   VoxelClusterList voxelClusters;  // inner nodes
-  std::size_t clusterCount() const {
-    return leaf ? (clusters ? clusters->size() : 0) : (voxelClusters ? voxelClusters->size() : 0);
+  // A leaf's at `level` (0: the leaf itself, l: LeafView's level l - 1).
+  const LeafClusterList& levelClusters(int level) const { return level ? lodClusters[level - 1] : clusters; }
+  std::size_t clusterCount(int level = 0) const {
+    if (!leaf) return voxelClusters ? voxelClusters->size() : 0;
+    const LeafClusterList& k = levelClusters(level);
+    return k ? k->size() : 0;
   }
   InnerView innerView;
   GpuNode() = default;
@@ -115,6 +128,9 @@ struct RendererFrameStats {
   // how well the last frame predicted this one.
   double clusterMissRate = 0.0;
   double clusterTestMs = 0.0;  // the end-of-frame test on the CPU: read-back, pyramid, tests (not the late draws)
+  // Leaf triangles of the cut left out because a coarser level of their leaf was drawn.
+  std::uint64_t lodSkippedTriangles = 0;
+  std::uint64_t lodLeaves = 0;  // leaves drawn at a coarser level
   CacheStats gpu;
 };
 
@@ -161,13 +177,15 @@ class ForestRenderer final : public RefineBackend {
   std::shared_ptr<GpuNode> upload(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, bool force);
   void setCommon(GlProgram& p, const TreeFrame& f, const NodeRecord& r);  // per node
   void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
-  // The leaf's triangles, or only its clusters `select` flags.
-  void drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select = nullptr);
+  // The leaf's triangles at `level`, or only that level's clusters `select` flags.
+  void drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select, int level);
+  // The coarsest level of the leaf within RendererOptions::leafLodError.
+  int leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const;
   // Cluster culling (RendererOptions::clusterCulling): which clusters of a node drawn
   // now to draw (null: all), the node kept for the end-of-frame test against the
   // frame's depth, which draws those left out that show after all.
   const std::uint8_t* selectClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item,
-                                     const TreeFrame& f, const std::shared_ptr<GpuNode>& g);
+                                     const TreeFrame& f, const std::shared_ptr<GpuNode>& g, int level = 0);
   void cullClusters();
   // A splat-pass node's scale argument (SplatRasterizer::add): the instance's scale.
   float instanceScale(const TreeFrame& f) const { return static_cast<float>(f.pixelScale / mCamera.focalPx); }
@@ -197,6 +215,7 @@ class ForestRenderer final : public RefineBackend {
   };
   struct ClusterState {
     std::uint64_t frame = 0;            // the frame that drew the node last (its end tested `visible`)
+    int level = 0;                      // a leaf's level that frame drew (whose clusters `visible` flags)
     std::vector<std::uint8_t> visible;  // per cluster; until this frame's test, what it draws
   };
   // A drawn node's end-of-frame test: where its late flags start in mLateSelect, and
@@ -213,6 +232,7 @@ class ForestRenderer final : public RefineBackend {
     VoxelClusterList voxelClusters;
     std::uint32_t instance, tree, nodeIndex;
     bool leaf;               // triangle clusters, else voxel clusters (splat pass)
+    int level;               // a leaf's level (GpuNode::levelClusters)
     bool partial;            // drew only the clusters ClusterState::visible flags (else all)
     const TreeFrame* frame;  // in mTreeFrames, which holds it until the next frame
     ClusterState* state;

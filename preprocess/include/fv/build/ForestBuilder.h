@@ -23,6 +23,7 @@ struct ForestBuildOptions {
   int threads = 0;                        // 0: all cores
   bool measureOcclusion = false;          // count the voxels environment occlusion removes (re-traces occluded rays)
   bool strips = true;
+  bool leafLevels = true;                 // coarser levels of each leaf (LeafSimplifier.h)
   std::filesystem::path report;           // also write build.json here (besides NAME.fvf/build.json)
   Progress::Mode progress = Progress::Mode::Off;
   const std::atomic<bool>* cancel = nullptr;

@@ -2,7 +2,8 @@
 // Leaf payloads (paper §4.2): every original triangle of the leaf, clipped to the
 // leaf's cell, its vertices quantized on the tree's grid (LeafGrid.h), connectivity
 // rebuilt by hashing position + normal + colour, ordered for the vertex cache
-// (meshoptimizer), and stored as one strip with restarts when that is smaller.
+// (meshoptimizer), and stored as one strip with restarts when that is smaller; with
+// coarser levels of it as lists after (LeafSimplifier.h).
 
 #include <fv/build/Aabb.h>
 #include <fv/format/PayloadCodec.h>
@@ -18,6 +19,7 @@ struct LeafInput {
   glm::dvec3 toTree;                             // add to a staged position to make it tree-relative
   double quantStep;                              // the tree's grid step
   bool allowStrips = true;
+  bool levels = true;  // coarser levels (LeafSimplifier.h)
 };
 
 struct LeafResult {

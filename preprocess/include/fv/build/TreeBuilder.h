@@ -20,6 +20,7 @@ struct TreeBuildOptions {
   BuildParams params;
   bool measureOcclusion = false;
   bool strips = true;
+  bool leafLevels = true;
   const std::atomic<bool>* cancel = nullptr;  // checked between batches
 };
 
