@@ -118,7 +118,10 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // A frozen cut is not refined, so its time says nothing about the tolerance.
   // The cut's primitives, not those drawn: the look-ahead's savings are counted in
   // the cut's terms (node records), and what cluster culling leaves out varies with
-  // the view, not with the tolerance.
+  // the view, not with the tolerance. What leaf levels leave out does grow with the
+  // tolerance, so the model counts a coarsening's saving on a leaf drawn at a coarser
+  // level in its full triangles, more than the frame saves: where that is short, the
+  // next frames take another step.
   if (refined) mGovernor.update(governorOptions(), s.ms, double(s.cutPrimitives()), &mRefiner.lastCoarser());
   else mGovernor.forget();  // the camera moved on while the cut stood still
   return s;

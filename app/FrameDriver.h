@@ -44,7 +44,7 @@ struct FrameStats {
   std::uint64_t gpuAllocatedBytes = 0;  // GL buffer pages of the GPU cache, used or not
   double ramHitRate = 1.0;
   // Leaf triangles and voxels of class k (0 K1a, 1 K1b, 2 K2) drawn: the cut's, less
-  // those in clusters found hidden.
+  // those in clusters found hidden and (triangles) those leaf levels left out.
   std::uint64_t trianglesDrawn() const {
     return refine.prims[3] - std::min(refine.prims[3], render.culledTriangles + render.lodSkippedTriangles);
   }

@@ -119,11 +119,12 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
     if (n == 0) break;
     if (n % 3 != 0) return "leaf level " + std::to_string(l + 1) + " index count not a multiple of 3";
     if (!std::isfinite(r.lodError[l]) || r.lodError[l] < 0.0f) return "leaf level " + std::to_string(l + 1) + " has a bad error";
+    if (n / 3 > r.count[int(PrimClass::Triangle)]) return "leaf level " + std::to_string(l + 1) + " has more triangles than the leaf";
     lodIndices += n;
     ++lodCount;
   }
   for (int l = static_cast<int>(lodCount); l < kMaxLeafLods; ++l)
-    if (r.lodIndexCount[l] != 0) return "leaf level counts have a gap";
+    if (r.lodIndexCount[l] != 0 || r.lodError[l] != 0.0f) return "leaf level counts have a gap";
   if (lodIndices > 0xFFFFFFFFull - h.indexCount) return "leaf level counts overflow";
   if (size != leafPayloadBytes(h.vertexCount, h.indexCount + static_cast<std::uint32_t>(lodIndices), index32))
     return "leaf payload size does not match its counts";

@@ -82,6 +82,10 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
     const std::uint64_t expected = i == 0 ? sizeof(DataHeader) : t.nodes[i - 1].payloadOffset + t.nodes[i - 1].payloadBytes;
     if (r.payloadOffset != expected || r.payloadOffset + r.payloadBytes > h.dataBytes)
       nodeError(name, i, "payload range not where the previous one ends");
+    // Version 1 had these fields reserved, zero.
+    if (h.version < 2 && (r.lodIndexCount[0] || r.lodIndexCount[1] || r.lodIndexCount[2] || r.lodError[0] != 0.0f ||
+                          r.lodError[1] != 0.0f || r.lodError[2] != 0.0f))
+      nodeError(name, i, "leaf levels in a version 1 index");
     if (leaf) {
       if (r.child[0] != kNoNode || r.child[1] != kNoNode) nodeError(name, i, "leaf with children");
       if (r.count[0] || r.count[1] || r.count[2]) nodeError(name, i, "leaf with voxels");

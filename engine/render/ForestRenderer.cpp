@@ -299,10 +299,19 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
 int ForestRenderer::leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const {
   const LeafView& v = g.leafView;
   if (mOptions.leafLodError <= 0.0f || item.tolerancePx <= 0.0f) return 0;
-  const float allowed = mOptions.leafLodError * item.tolerancePx / (f.quantStep * item.pxPerUnit);  // in grid steps
+  // In grid steps: the tolerance, and the share of it a level may deviate by. A
+  // level's triangles must also be no larger on screen than a voxel at the
+  // tolerance: a mean edge of 1.5 tolerances is an equilateral triangle of about a
+  // voxel face's area, so normals and colours interpolated across it are averaged
+  // over no more than a voxel averages them, and a flat patch, whose levels deviate
+  // by nothing, is still drawn whole close up. (At 1 tolerance the isosurface 10M's
+  // framing view drew 2.51M triangles, at 1.5 1.79M, without this bound 1.7M.)
+  const float tolerance = item.tolerancePx / (f.quantStep * item.pxPerUnit);
+  const float allowed = mOptions.leafLodError * tolerance;
+  constexpr float kLevelEdge = 1.5f;
   int level = 0;
   for (std::uint32_t l = 0; l < v.lodCount; ++l)
-    if (v.lodError[l] <= allowed) level = static_cast<int>(l) + 1;
+    if (v.lodError[l] <= allowed && v.lodEdge[l] <= kLevelEdge * tolerance) level = static_cast<int>(l) + 1;
   return level;
 }
 
@@ -517,7 +526,8 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
     const int level = leafLevel(f, item, *g);
     if (level) {
       ++mFrame.lodLeaves;
-      mFrame.lodSkippedTriangles += r.count[int(PrimClass::Triangle)] - g->leafView.lodTriangles(level - 1);
+      const std::uint64_t all = r.count[int(PrimClass::Triangle)], kept = g->leafView.lodTriangles(level - 1);
+      mFrame.lodSkippedTriangles += all - std::min(all, kept);
     }
     drawLeaf(f, *g, selectClusters(instance, inst, item, f, g, level), level);
   }

@@ -6,7 +6,10 @@
 
 #include <fv/build/ForestBuilder.h>
 #include <fv/core/Error.h>
+#include <fv/format/Checksum.h>
 #include <fv/format/ForestFiles.h>
+#include <fv/format/ForestManifest.h>
+#include <fv/format/TreeIndex.h>
 #include <fv/format/LeafGrid.h>
 #include <fv/format/PayloadCodec.h>
 
@@ -20,6 +23,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <thread>
 
 extern char** environ;
@@ -387,4 +391,54 @@ TEST(ForestBuild, RealModelsBuildAndVerify) {
     ++built;
   }
   EXPECT_GE(built, 4);
+}
+
+// Forests of format version 1 (before leaf levels: the record's level fields were
+// reserved, zero) load and verify; such a file with level fields set does not.
+TEST(ForestBuild, VersionOneForestsStillLoad) {
+  fv::test::ScratchDir d;
+  fv::test::PlyFixture f;
+  addSphere(f, {0, 0, 0}, 1.0, 24, 48, 200);
+  const auto ply = writePly(d, "s.ply", f);
+  auto o = smallOptions();
+  o.params.leafTris = 400;
+  o.leafLevels = false;
+  const fs::path dir = d / "v1.fvf";
+  fv::buildForest({ply}, dir, o);
+  // Rewrite both headers as version 1, and the manifest's checksum of the index.
+  auto rewrite = [&](const std::function<void(fv::TreeIndex&)>& records) {
+    const std::string idx = fv::test::readFile(dir / "tree-0.idx");
+    fv::TreeIndex t = fv::parseIndex(reinterpret_cast<const std::uint8_t*>(idx.data()), idx.size(), "tree-0.idx");
+    records(t);
+    for (fv::NodeRecord& r : t.nodes) r.recordCrc = fv::recordChecksum(r);
+    t.header.version = 1;
+    t.header.headerCrc = fv::indexHeaderChecksum(t.header);
+    std::string out(sizeof t.header + t.nodes.size() * sizeof(fv::NodeRecord), '\0');
+    std::memcpy(out.data(), &t.header, sizeof t.header);
+    std::memcpy(out.data() + sizeof t.header, t.nodes.data(), t.nodes.size() * sizeof(fv::NodeRecord));
+    fv::test::writeFile(dir / "tree-0.idx", out);
+    std::string dat = fv::test::readFile(dir / "tree-0.dat");
+    fv::DataHeader h;
+    std::memcpy(&h, dat.data(), sizeof h);
+    h.version = 1;
+    h.headerCrc = fv::dataHeaderChecksum(h);
+    std::memcpy(dat.data(), &h, sizeof h);
+    fv::test::writeFile(dir / "tree-0.dat", dat);
+    fv::ForestManifest m = fv::readManifest(dir);
+    m.trees[0].idxCrc32c = fv::crc32c(out.data(), out.size());
+    fv::test::writeFile(dir / "forest.json", fv::manifestToJson(m));
+  };
+  rewrite([](fv::TreeIndex&) {});
+  EXPECT_EQ(verifyError(dir), "");
+  const fv::LocalForest forest = fv::openLocalForest(dir);
+  EXPECT_EQ(forest.trees[0].header.version, 1u);
+  std::uint32_t leaf = 0;
+  while (!forest.trees[0].isLeaf(leaf)) ++leaf;
+  fv::LeafView v;
+  std::vector<std::uint8_t> payload;
+  EXPECT_EQ(fv::readLocalPayload(forest, 0, leaf, payload), "");
+  EXPECT_EQ(fv::validateLeafPayload(forest.trees[0].nodes[leaf], payload.data(), payload.size(), &v), "");
+  EXPECT_EQ(v.lodCount, 0u);
+  rewrite([&](fv::TreeIndex& t) { t.nodes[leaf].lodError[0] = 1.0f; });
+  EXPECT_NE(verifyError(dir).find("version 1"), std::string::npos) << verifyError(dir);
 }

@@ -265,10 +265,12 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
 }
 
-// Where the finest voxels still project over the tolerance the cut is leaves, and a
+// Where the finest voxels still project over the tolerance the cut is leaves (here at
+// 3 framing distances, with the test forests' coarse voxels), and a
 // leaf's coarser levels stand in for it where their error projects to under half
-// the tolerance: far fewer triangles for nearly the picture, and no cracks where
-// leaves at different levels meet (cracks would show the background: coverage).
+// the tolerance: far fewer triangles for nearly the picture. (That leaves at
+// different levels meet without cracks is LeafSimplifier's test: borders kept edge
+// for edge. Here a crack at a silhouette would show the background, coverage.)
 TEST(Render, LeafLevelsDrawFewerTrianglesForNearlyThePicture) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
@@ -277,9 +279,9 @@ TEST(Render, LeafLevelsDrawFewerTrianglesForNearlyThePicture) {
   Frame f[3];
   const float lodError[3] = {0.5f, 0.0f, 0.5f};
   for (int k = 0; k < 3; ++k) {
-    fv::DriverOptions o = options(k < 2 ? 1.0 : 1e-9);
+    fv::DriverOptions o = options(k < 2 ? 1.0 : 0.0);
     o.renderer.leafLodError = lodError[k];
-    f[k] = settledFrame(forest, o, target, 30, 20);
+    f[k] = settledFrame(forest, o, target, 30, 20, 3.0);
   }
   const fv::FrameStats& lod = f[0].stats;
   const fv::FrameStats& leaves = f[1].stats;
@@ -295,11 +297,11 @@ TEST(Render, LeafLevelsDrawFewerTrianglesForNearlyThePicture) {
               (unsigned long long)lod.render.lodLeaves, (unsigned long long)lod.trianglesDrawn(),
               (unsigned long long)lod.refine.prims[3], (unsigned long long)leaves.trianglesDrawn(), e.psnr, full[0].psnr,
               full[1].psnr, e.coverageError);
-  // Measured 64.7K against 89.7K (the cut's 152K less its hidden clusters).
-  EXPECT_LT(lod.trianglesDrawn() * 10, leaves.trianglesDrawn() * 8) << "at least 20% fewer triangles";
-  // Sub-pixel detail smooths out (shading, mostly; measured 33.8 dB at half the
-  // tolerance, the setting that shows it best); a crack or a misplaced level would
-  // show as a block of error or as background.
+  // Measured 22.4K against 52.6K (the cut's 102K less its hidden clusters).
+  EXPECT_LT(lod.trianglesDrawn() * 10, leaves.trianglesDrawn() * 6) << "at least 40% fewer triangles";
+  // Sub-pixel detail smooths out (shading, mostly; measured 39.1 dB at half the
+  // tolerance, which uses more of the levels than the default); a crack or a
+  // misplaced level would show as a block of error or as background.
   EXPECT_GT(e.psnr, 30.0);
   EXPECT_LT(e.coverageError, 0.003);
 }

@@ -69,7 +69,7 @@ struct NodeRecord {
   // Leaf: its coarser levels (fv/build/LeafSimplifier.h), triangle lists after its own
   // indices in the payload, in the same index type; 0: none (and for inner nodes).
   std::uint32_t lodIndexCount[kMaxLeafLods];
-  float lodError[kMaxLeafLods];  // each level's largest distance from the leaf's surface, in leaf-grid steps
+  float lodError[kMaxLeafLods];  // each level's deviation from the leaf (meshopt_simplify's estimate), in leaf-grid steps
   std::uint32_t recordCrc;       // crc32c of the bytes before this field
 };
 static_assert(sizeof(NodeRecord) == 112);

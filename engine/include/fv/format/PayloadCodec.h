@@ -87,6 +87,7 @@ struct LeafView {
   std::uint32_t lodCount = 0;
   std::uint32_t lodFirstIndex[kMaxLeafLods] = {0, 0, 0}, lodIndexCount[kMaxLeafLods] = {0, 0, 0};
   float lodError[kMaxLeafLods] = {0.0f, 0.0f, 0.0f};
+  float lodEdge[kMaxLeafLods] = {0.0f, 0.0f, 0.0f};  // mean edge length, leaf-grid steps (found on load, not stored)
   std::uint32_t lodTriangles(int l) const { return lodIndexCount[l] / 3; }
 };
 struct VoxelStreams {
