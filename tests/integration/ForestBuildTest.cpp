@@ -139,14 +139,25 @@ TEST(ForestBuild, BuildsVerifiesAndIsTheSameForAnyThreadCount) {
     EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
 }
 
-TEST(ForestBuild, VerifyCatchesEverySingleFlippedByte) {
-  fv::test::ScratchDir d;
+namespace {
+
+// A sphere's forest, leaves of about 400 triangles, at d / name.
+fs::path sphereForest(const fv::test::ScratchDir& d, const std::string& name, bool leafLevels = true) {
   fv::test::PlyFixture f;
   addSphere(f, {0, 0, 0}, 1.0, 24, 48, 200);
   const auto ply = writePly(d, "s.ply", f);
   auto o = smallOptions();
   o.params.leafTris = 400;
-  fv::buildForest({ply}, d / "f.fvf", o);
+  o.leafLevels = leafLevels;
+  fv::buildForest({ply}, d / name, o);
+  return d / name;
+}
+
+}  // namespace
+
+TEST(ForestBuild, VerifyCatchesEverySingleFlippedByte) {
+  fv::test::ScratchDir d;
+  sphereForest(d, "f.fvf");
   ASSERT_EQ(verifyError(d / "f.fvf"), "");
   int checked = 0;
   for (const char* name : {"forest.json", "tree-0.idx", "tree-0.dat"}) {
@@ -397,14 +408,7 @@ TEST(ForestBuild, RealModelsBuildAndVerify) {
 // reserved, zero) load and verify; such a file with level fields set does not.
 TEST(ForestBuild, VersionOneForestsStillLoad) {
   fv::test::ScratchDir d;
-  fv::test::PlyFixture f;
-  addSphere(f, {0, 0, 0}, 1.0, 24, 48, 200);
-  const auto ply = writePly(d, "s.ply", f);
-  auto o = smallOptions();
-  o.params.leafTris = 400;
-  o.leafLevels = false;
-  const fs::path dir = d / "v1.fvf";
-  fv::buildForest({ply}, dir, o);
+  const fs::path dir = sphereForest(d, "v1.fvf", false);
   // Rewrite both headers as version 1, and the manifest's checksum of the index.
   auto rewrite = [&](const std::function<void(fv::TreeIndex&)>& records) {
     const std::string idx = fv::test::readFile(dir / "tree-0.idx");

@@ -73,9 +73,9 @@ struct RendererOptions {
   // from the leaf projects to at most this share of the tolerance; 0: always the leaf
   // itself. A level keeps the leaf's vertex normals, so what it loses first is the
   // shading of sub-pixel relief, not the shape: fv-bench at 1 px on the 10M models,
-  // error share 0 / 0.1 / 0.25 / 0.5, isosurface 35.36 / 35.13 / 33.24 / 30.31 dB with
-  // 2.81 / 1.71 / 1.01 / 0.77M primitives, scan 36.93 / 36.79 / 35.30 / 35.25 dB with
-  // 2.26 / 0.81 / 0.56 / 0.56M. 0.1 keeps within 0.25 dB of the leaves.
+  // share 0 / 0.1 / 0.25, isosurface 35.36 / 35.19 / 34.61 dB with 2.81 / 1.75 / 1.48M
+  // primitives, scan 36.93 / 36.82 / 35.95 dB with 2.26 / 0.98 / 0.85M. 0.1 keeps
+  // within 0.2 dB of the leaves.
   float leafLodError = 0.1f;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
