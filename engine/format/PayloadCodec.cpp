@@ -112,7 +112,6 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
   if (h.vertexCount != r.vertexCount || h.indexCount != r.indexCount) return "leaf counts disagree with the record";
   if (h.flags != (r.flags & (kNodeStrip | kNodeIndex32))) return "leaf flags disagree with the record";
   const bool index32 = h.flags & kNodeIndex32, strip = h.flags & kNodeStrip;
-  std::uint64_t lodIndices = 0;
   std::uint32_t lodCount = 0;
   for (int l = 0; l < kMaxLeafLods; ++l) {
     const std::uint32_t n = r.lodIndexCount[l];
@@ -120,9 +119,9 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
     if (n % 3 != 0) return "leaf level " + std::to_string(l + 1) + " index count not a multiple of 3";
     if (!std::isfinite(r.lodError[l]) || r.lodError[l] < 0.0f) return "leaf level " + std::to_string(l + 1) + " has a bad error";
     if (n / 3 > r.count[int(PrimClass::Triangle)]) return "leaf level " + std::to_string(l + 1) + " has more triangles than the leaf";
-    lodIndices += n;
     ++lodCount;
   }
+  const std::uint64_t lodIndices = leafLevelIndices(r);
   for (int l = static_cast<int>(lodCount); l < kMaxLeafLods; ++l)
     if (r.lodIndexCount[l] != 0 || r.lodError[l] != 0.0f) return "leaf level counts have a gap";
   if (lodIndices > 0xFFFFFFFFull - h.indexCount) return "leaf level counts overflow";
@@ -148,14 +147,7 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
   std::uint32_t triangles = 0, run = 0;
   const std::uint32_t total = h.indexCount + static_cast<std::uint32_t>(lodIndices);
   for (std::uint32_t k = 0; k < total; ++k) {
-    std::uint32_t x;
-    if (index32) {
-      std::memcpy(&x, bytes + v.indicesOffset + std::size_t(k) * 4, 4);
-    } else {
-      std::uint16_t s;
-      std::memcpy(&s, bytes + v.indicesOffset + std::size_t(k) * 2, 2);
-      x = s == kStripRestart16 ? kStripRestart32 : s;
-    }
+    const std::uint32_t x = v.index(k);
     if (strip && k < h.indexCount && x == kStripRestart32) {
       run = 0;
       continue;

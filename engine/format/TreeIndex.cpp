@@ -83,20 +83,17 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
     if (r.payloadOffset != expected || r.payloadOffset + r.payloadBytes > h.dataBytes)
       nodeError(name, i, "payload range not where the previous one ends");
     // Version 1 had these fields reserved, zero.
-    if (h.version < 2 && (r.lodIndexCount[0] || r.lodIndexCount[1] || r.lodIndexCount[2] || r.lodError[0] != 0.0f ||
-                          r.lodError[1] != 0.0f || r.lodError[2] != 0.0f))
-      nodeError(name, i, "leaf levels in a version 1 index");
+    if (h.version < 2 && hasLeafLevelFields(r)) nodeError(name, i, "leaf levels in a version 1 index");
     if (leaf) {
       if (r.child[0] != kNoNode || r.child[1] != kNoNode) nodeError(name, i, "leaf with children");
       if (r.count[0] || r.count[1] || r.count[2]) nodeError(name, i, "leaf with voxels");
-      const std::uint64_t indices = std::uint64_t(r.indexCount) + r.lodIndexCount[0] + r.lodIndexCount[1] + r.lodIndexCount[2];
+      const std::uint64_t indices = r.indexCount + leafLevelIndices(r);
       if (indices > 0xFFFFFFFFull || r.payloadBytes != leafPayloadBytes(r.vertexCount, static_cast<std::uint32_t>(indices), r.flags & kNodeIndex32))
         nodeError(name, i, "payload size does not match vertex and index counts");
       if (r.voxelSize != 0.0f) nodeError(name, i, "leaf with a voxel size");
     } else {
       if (r.child[0] == kNoNode) nodeError(name, i, "inner node without children");
-      if (r.count[3] || r.vertexCount || r.indexCount || (r.flags & (kNodeStrip | kNodeIndex32)) || r.lodIndexCount[0] ||
-          r.lodIndexCount[1] || r.lodIndexCount[2])
+      if (r.count[3] || r.vertexCount || r.indexCount || (r.flags & (kNodeStrip | kNodeIndex32)) || hasLeafLevelFields(r))
         nodeError(name, i, "inner node with triangles");
       if (r.payloadBytes != innerPayloadBytes(r.count[0], r.count[1], r.count[2]))
         nodeError(name, i, "payload size does not match voxel counts");

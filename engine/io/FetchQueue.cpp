@@ -8,40 +8,32 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <cstring>
 
 namespace fv {
 
 namespace {
 
-// Each coarser level's clusters, with first indices into the whole stream as the
-// leaf's own, and its triangles' mean edge length.
-void findLevelClusters(NodeData& d) {
+// A list's mean edge length, in leaf-grid steps.
+float meanEdge(const LeafView& list) {
+  double edges = 0.0;
+  for (std::uint32_t t = 0; t + 2 < list.indexCount; t += 3) {
+    glm::dvec3 p[3];
+    for (int c = 0; c < 3; ++c) p[c] = glm::dvec3(unpackLeafGrid(list.positions[list.index(t + c)]));
+    edges += glm::length(p[1] - p[0]) + glm::length(p[2] - p[1]) + glm::length(p[0] - p[2]);
+  }
+  return list.indexCount ? static_cast<float>(edges / list.indexCount) : 0.0f;
+}
+
+// Every level's clusters, with first indices into the whole stream, and each coarser
+// level's mean edge (for the renderer's choice of level).
+void findLeafClusters(NodeData& d) {
   LeafView& v = d.leaf;
-  for (std::uint32_t l = 0; l < v.lodCount; ++l) {
-    LeafView level = v;
-    level.strip = false;
-    level.indices = static_cast<const std::uint8_t*>(v.indices) + std::size_t(v.lodFirstIndex[l]) * (v.index32 ? 4 : 2);
-    level.indexCount = v.lodIndexCount[l];
+  for (std::uint32_t l = 0; l <= v.lodCount; ++l) {
+    const LeafView level = v.level(static_cast<int>(l));
     std::vector<LeafCluster> k = leafClusters(level);
-    double edges = 0.0;
-    for (std::uint32_t t = 0; t + 2 < level.indexCount; t += 3) {
-      glm::dvec3 p[3];
-      for (int c = 0; c < 3; ++c) {
-        std::uint32_t x;
-        if (v.index32) std::memcpy(&x, static_cast<const std::uint8_t*>(level.indices) + std::size_t(t + c) * 4, 4);
-        else {
-          std::uint16_t s;
-          std::memcpy(&s, static_cast<const std::uint8_t*>(level.indices) + std::size_t(t + c) * 2, 2);
-          x = s;
-        }
-        p[c] = glm::dvec3(unpackLeafGrid(v.positions[x]));
-      }
-      edges += glm::length(p[1] - p[0]) + glm::length(p[2] - p[1]) + glm::length(p[0] - p[2]);
-    }
-    v.lodEdge[l] = level.indexCount ? static_cast<float>(edges / level.indexCount) : 0.0f;
-    for (LeafCluster& c : k) c.firstIndex += v.lodFirstIndex[l];
-    d.lodClusters[l] = std::make_shared<const std::vector<LeafCluster>>(std::move(k));
+    for (LeafCluster& c : k) c.firstIndex += v.levelFirstIndex(static_cast<int>(l));
+    d.clusters[l] = std::make_shared<const std::vector<LeafCluster>>(std::move(k));
+    if (l) v.lodEdge[l - 1] = meanEdge(level);
   }
 }
 
@@ -72,10 +64,8 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
               std::to_string(node) + ": " + why;
     return r;
   }
-  if (rec.flags & kNodeLeaf) {
-    d->clusters = std::make_shared<const std::vector<LeafCluster>>(leafClusters(d->leaf));
-    findLevelClusters(*d);
-  } else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));
+  if (rec.flags & kNodeLeaf) findLeafClusters(*d);
+  else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));
   r.data = std::move(d);
   return r;
 }

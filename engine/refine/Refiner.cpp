@@ -109,6 +109,8 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       }
     }
 
+  // The tolerance an instance is refined to (it may scale the frame's); 0: every leaf.
+  auto toleranceOf = [&](const RenderInstance& inst) { return opt.tolerancePx * inst.settings.toleranceScale; };
   // px: the node's projected voxel size, which in tolerance units (the instance may
   // scale its tolerance) is where it would stop instead of its children.
   auto pushChildren = [&](const Pending& p, double px) {
@@ -122,7 +124,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     const NodeRecord& r = inst.forest->trees()[p.tree].nodes[p.node];
     DrawItem item{p.instance, p.tree, p.node, static_cast<float>(std::min(px, 1e30))};
     if (r.flags & kNodeLeaf) {
-      item.tolerancePx = static_cast<float>(opt.tolerancePx * inst.settings.toleranceScale);
+      item.tolerancePx = static_cast<float>(toleranceOf(inst));
       item.pxPerUnit = static_cast<float>(std::min(cam.projectedSize(mScale[p.instance], p.lo, p.hi), 1e30));
     }
     const std::uint32_t q = backend.draw(inst, item);
@@ -205,7 +207,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     }
     const bool leaf = r.flags & kNodeLeaf;
     const double px = leaf ? 0.0 : cam.projectedSize(double(r.voxelSize) * mScale[p.instance], p.lo, p.hi);
-    const double tolerance = opt.tolerancePx * inst.settings.toleranceScale;
+    const double tolerance = toleranceOf(inst);
     bool stop = leaf || (tolerance > 0.0 && px <= tolerance);  // 0: every leaf
     if (!stop) {
       bool ready = true;

@@ -237,8 +237,7 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   mArena->upload(g->block, d->payload.data(), d->payload.size());
   g->leaf = inst.forest->trees()[tree].nodes[node].flags & kNodeLeaf;
   g->leafView = d->leaf;
-  g->clusters = d->clusters;
-  for (int l = 0; l < kMaxLeafLods; ++l) g->lodClusters[l] = d->lodClusters[l];
+  std::copy(std::begin(d->clusters), std::end(d->clusters), std::begin(g->clusters));
   g->voxelClusters = d->voxelClusters;
   g->innerView = d->inner;
   mUploadLeft -= std::min(mUploadLeft, bytes);
@@ -318,8 +317,7 @@ int ForestRenderer::leafLevel(const TreeFrame& f, const DrawItem& item, const Gp
 void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select, int level) {
   const LeafView& v = g.leafView;
   if (!v.indexCount) return;
-  const std::uint32_t firstIndex = level ? v.lodFirstIndex[level - 1] : 0;
-  const std::uint32_t count = level ? v.lodIndexCount[level - 1] : v.indexCount;
+  const std::uint32_t firstIndex = v.levelFirstIndex(level), count = v.level(level).indexCount;
   const std::size_t base = static_cast<std::size_t>(g.block.offset);
   const std::size_t indexBytes = v.index32 ? 4 : 2;
   mRangeCounts.clear();
@@ -327,7 +325,7 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   if (select) {
     // Runs of selected clusters, each one range: a run's clusters are contiguous in
     // the index stream (a strip cut inside shares two indices with its neighbour).
-    const std::vector<LeafCluster>& k = *g.levelClusters(level);
+    const std::vector<LeafCluster>& k = *g.clusters[level];
     forEachSelectedRun(
         select, k.size(), [](std::size_t, std::size_t) { return true; },
         [&](std::size_t first, std::size_t last) {
@@ -371,7 +369,7 @@ const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const
   s.frame = mFrameNumber;  // tested at the frame's end
   s.level = level;
   mClusterDraws.push_back(
-      {g, g->levelClusters(level), g->voxelClusters, instance, item.tree, item.node, g->leaf, level, partial, &f, &s});
+      {g, g->clusters[level], g->voxelClusters, instance, item.tree, item.node, g->leaf, level, partial, &f, &s});
   return partial ? s.visible.data() : nullptr;
 }
 

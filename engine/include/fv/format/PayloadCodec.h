@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,32 @@ struct LeafView {
   float lodError[kMaxLeafLods] = {0.0f, 0.0f, 0.0f};
   float lodEdge[kMaxLeafLods] = {0.0f, 0.0f, 0.0f};  // mean edge length, leaf-grid steps (found on load, not stored)
   std::uint32_t lodTriangles(int l) const { return lodIndexCount[l] / 3; }
+
+  // Index k of the stream (strip restarts as kStripRestart32, whatever the width).
+  std::uint32_t index(std::size_t k) const {
+    const auto* p = static_cast<const std::uint8_t*>(indices);
+    if (index32) {
+      std::uint32_t x;
+      std::memcpy(&x, p + k * 4, 4);
+      return x;
+    }
+    std::uint16_t s;
+    std::memcpy(&s, p + k * 2, 2);
+    return s == kStripRestart16 ? kStripRestart32 : s;
+  }
+  // The leaf at `level` (0: itself; l: its coarser level l - 1, a list) as a view of
+  // its own: its indices start at the level's.
+  LeafView level(int l) const {
+    if (l == 0) return *this;
+    LeafView v = *this;
+    v.strip = false;
+    v.indices = static_cast<const std::uint8_t*>(indices) + std::size_t(lodFirstIndex[l - 1]) * (index32 ? 4 : 2);
+    v.indexCount = lodIndexCount[l - 1];
+    v.lodCount = 0;
+    return v;
+  }
+  // Where `level`'s indices start in the whole stream.
+  std::uint32_t levelFirstIndex(int l) const { return l ? lodFirstIndex[l - 1] : 0; }
 };
 struct VoxelStreams {
   std::uint32_t count = 0;
@@ -97,6 +124,19 @@ struct VoxelStreams {
 struct InnerView {
   VoxelStreams cls[3];
 };
+
+// A record's leaf-level fields: the indices they add to the payload, and whether any
+// is set (version 1 files and inner nodes have none).
+inline std::uint64_t leafLevelIndices(const NodeRecord& r) {
+  std::uint64_t n = 0;
+  for (std::uint32_t c : r.lodIndexCount) n += c;
+  return n;
+}
+inline bool hasLeafLevelFields(const NodeRecord& r) {
+  for (int l = 0; l < kMaxLeafLods; ++l)
+    if (r.lodIndexCount[l] != 0 || r.lodError[l] != 0.0f) return true;
+  return false;
+}
 
 // Checks size, CRC, header against the record, and every index below vertexCount.
 // Returns an empty string when the payload can be used, else what is wrong.

@@ -34,14 +34,12 @@ struct NodeData {
   LeafView leaf;    // offsets, for leaves
   InnerView inner;  // offsets, for inner nodes
   // For the renderer's cluster culling, found here off the render thread.
-  LeafClusterList clusters;        // leaves
-  LeafClusterList lodClusters[kMaxLeafLods];  // leaves: the clusters of each coarser level (LeafView::lod*)
-  VoxelClusterList voxelClusters;  // inner nodes
+  LeafClusterList clusters[1 + kMaxLeafLods];  // leaves: per level (0 the leaf itself, LeafView::level)
+  VoxelClusterList voxelClusters;              // inner nodes
   std::uint64_t bytes() const {
-    std::uint64_t lod = 0;
-    for (const LeafClusterList& k : lodClusters) lod += k ? k->size() * sizeof(LeafCluster) : 0;
-    return payload.size() + lod + (clusters ? clusters->size() * sizeof(LeafCluster) : 0) +
-           (voxelClusters ? voxelClusters->size() * sizeof(VoxelCluster) : 0) + sizeof(NodeData);
+    std::uint64_t k = voxelClusters ? voxelClusters->size() * sizeof(VoxelCluster) : 0;
+    for (const LeafClusterList& c : clusters) k += c ? c->size() * sizeof(LeafCluster) : 0;
+    return payload.size() + k + sizeof(NodeData);
   }
 };
 

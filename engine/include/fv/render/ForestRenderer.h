@@ -96,15 +96,11 @@ struct GpuNode {
   ArenaBlock block;
   bool leaf = false;
   LeafView leafView;
-  LeafClusterList clusters;        // leaves
-  LeafClusterList lodClusters[kMaxLeafLods];  // leaves: each coarser level's
-  VoxelClusterList voxelClusters;  // inner nodes
-  // A leaf's at `level` (0: the leaf itself, l: LeafView's level l - 1).
-  const LeafClusterList& levelClusters(int level) const { return level ? lodClusters[level - 1] : clusters; }
+  LeafClusterList clusters[1 + kMaxLeafLods];  // leaves: per level (NodeData::clusters)
+  VoxelClusterList voxelClusters;              // inner nodes
   std::size_t clusterCount(int level = 0) const {
     if (!leaf) return voxelClusters ? voxelClusters->size() : 0;
-    const LeafClusterList& k = levelClusters(level);
-    return k ? k->size() : 0;
+    return clusters[level] ? clusters[level]->size() : 0;
   }
   InnerView innerView;
   GpuNode() = default;
@@ -232,7 +228,7 @@ class ForestRenderer final : public RefineBackend {
     VoxelClusterList voxelClusters;
     std::uint32_t instance, tree, nodeIndex;
     bool leaf;               // triangle clusters, else voxel clusters (splat pass)
-    int level;               // a leaf's level (GpuNode::levelClusters)
+    int level;               // a leaf's level (GpuNode::clusters)
     bool partial;            // drew only the clusters ClusterState::visible flags (else all)
     const TreeFrame* frame;  // in mTreeFrames, which holds it until the next frame
     ClusterState* state;
