@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
        settle = false, row = false, noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
   float leafLodError = fv::RendererOptions{}.leafLodError;
+  std::uint32_t queryBatch = fv::RendererOptions{}.queryBatch;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0;
   double tolerance = 1.0, frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale,
          computeMax = fv::RendererOptions{}.computeSplatMaxPx;
@@ -193,6 +194,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-cluster-culling", noClusterCulling,
                "draw every triangle and voxel of the cut's nodes, also the clusters of them the depth buffer hides");
   app.add_option("--leaf-lod-error", leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
+  app.add_option("--query-batch", queryBatch, "ask about an occlusion query the driver has not flushed only once this many primitives were drawn since the last flush; 0: after every node");
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
@@ -225,6 +227,7 @@ int main(int argc, char** argv) {
     o.renderer.cullBackFaces = cullBackFaces;
     o.renderer.clusterCulling = !noClusterCulling;
     o.renderer.leafLodError = leafLodError;
+    o.renderer.queryBatch = queryBatch;
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;
     // Load what is to be shown before opening a window: bad input fails fast.

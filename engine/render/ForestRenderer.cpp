@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <numeric>
 
 namespace fv {
 
@@ -114,6 +115,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   mBoxesToShow.clear();
   mFrame = RendererFrameStats{};
   mUploadLeft = mOptions.uploadBytesPerFrame;
+  mFlushedWork = mDrawnWork;  // the last frame ended with glFinish
   if (mOptions.gpuBudgetBytes > mArena->capacity()) {
     // A larger budget needs a larger arena: start the GPU cache afresh.
     mGpu->clear();
@@ -281,6 +283,7 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
     glVertexArrayVertexBuffer(mVaoK1, 3, buffer, base + static_cast<GLintptr>(s.backOffset), 4);
     glBindVertexArray(mVaoK1);
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
+    mDrawnWork += s.count;
   }
   const VoxelStreams& s = g.innerView.cls[2];
   if (!s.count) return;
@@ -293,6 +296,7 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
   }
   glBindVertexArray(mVaoK2);
   glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(s.count));
+  mDrawnWork += s.count;
 }
 
 int ForestRenderer::leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const {
@@ -348,6 +352,9 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   if (f.mirrored) glFrontFace(GL_CW);
   if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
   const GLenum mode = v.strip && !level ? GL_TRIANGLE_STRIP : GL_TRIANGLES, type = v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT;
+  std::uint64_t indices = count;
+  if (select) indices = std::accumulate(mRangeCounts.begin(), mRangeCounts.end(), std::uint64_t{0});
+  mDrawnWork += mode == GL_TRIANGLES ? indices / 3 : indices;  // a strip: about one a triangle
   if (!select)
     glDrawElements(mode, static_cast<GLsizei>(count), type, reinterpret_cast<const void*>(base + v.indicesOffset + firstIndex * indexBytes));
   else if (mRangeCounts.size() == 1) glDrawElements(mode, mRangeCounts[0], type, mRangeOffsets[0]);
@@ -533,7 +540,7 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
     drawVoxelsWithPoints(f, r, *g);
     ++mFrame.pointNodes;
   }
-  if (q) glEndQuery(GL_ANY_SAMPLES_PASSED);
+  if (q) endQuery(q);
   return q;
 }
 
@@ -566,10 +573,18 @@ std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t
   const GLuint q = takeQuery();
   glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
   glDrawElements(GL_TRIANGLES, 36, GL_UNSIGNED_BYTE, reinterpret_cast<const void*>(sizeof kCube));
-  glEndQuery(GL_ANY_SAMPLES_PASSED);
+  mDrawnWork += 64;  // twelve triangles, but large ones
+  endQuery(q);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_TRUE);
   return q;
+}
+
+void ForestRenderer::endQuery(GLuint q) {
+  glEndQuery(GL_ANY_SAMPLES_PASSED);
+  ++mDrawnWork;  // so that a query ended after a flush is never taken for flushed
+  if (q >= mQueryWork.size()) mQueryWork.resize(q + 64);
+  mQueryWork[q] = mDrawnWork;
 }
 
 bool ForestRenderer::heldBack(std::uint32_t q) const { return (q & kHeldQuery) != 0; }
@@ -578,8 +593,14 @@ bool ForestRenderer::holdingBack() const { return mSplats->pending(); }
 
 bool ForestRenderer::queryReady(std::uint32_t q) {
   if (heldBack(q)) return !mSplats->pending();
+  const bool flushes = q < mQueryWork.size() && mQueryWork[q] > mFlushedWork;
+  if (flushes && mDrawnWork - mFlushedWork < mOptions.queryBatch) return false;
   GLuint ready = 0;
   glGetQueryObjectuiv(q, GL_QUERY_RESULT_AVAILABLE, &ready);
+  if (flushes) {
+    mFlushedWork = mDrawnWork;
+    ++mFrame.queryFlushes;
+  }
   return ready != 0;
 }
 
@@ -590,6 +611,10 @@ std::uint64_t ForestRenderer::queryResult(std::uint32_t q) {
   }
   GLuint samples = 0;
   glGetQueryObjectuiv(q, GL_QUERY_RESULT, &samples);
+  if (q < mQueryWork.size() && mQueryWork[q] > mFlushedWork) {
+    mFlushedWork = mDrawnWork;
+    ++mFrame.queryFlushes;
+  }
   mFreeQueries.push_back(q);
   return samples;
 }

@@ -162,6 +162,47 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+// Asking whether an occlusion query has its answer makes the driver flush what was
+// drawn when it has not been given the query yet (llvmpipe ends its scene: binning
+// and rasterizing stop overlapping). Asked only after a batch of primitives (here:
+// never before the frame runs out of nodes), the queries come back later in the
+// frame, so the traversal's order changes, but not what is hidden: the same picture,
+// nodes still culled. (How many asks flush depends on how far the rasterizer lags
+// behind, so the counts are printed, not compared: 162 against 3 on an idle
+// machine, 7 against 4 with two builds beside it.)
+TEST(Render, BatchedOcclusionQueriesKeepThePictureAndTheCulling) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 512);
+  fv::RenderTarget target(512, 384);
+  Frame f[2];
+  const std::uint32_t batch[2] = {0, 1u << 30};
+  for (int k = 0; k < 2; ++k) {
+    fv::DriverOptions o = options(1.0);
+    o.renderer.queryBatch = batch[k];
+    f[k] = settledFrame(forest, o, target, 30, 20, 1.5, 3);
+  }
+  const fv::FrameStats& every = f[0].stats;
+  const fv::FrameStats& batched = f[1].stats;
+  const fv::ImageError e = fv::compareImages(f[0].image, f[1].image);
+  std::printf("query flushes: %llu asking after every node, %llu batched; %llu / %llu box and %llu / %llu draw "
+              "queries, %llu / %llu nodes culled; PSNR %.2f dB, coverage error %.5f\n",
+              (unsigned long long)every.render.queryFlushes, (unsigned long long)batched.render.queryFlushes,
+              (unsigned long long)every.refine.boxQueries, (unsigned long long)batched.refine.boxQueries,
+              (unsigned long long)every.refine.drawQueries, (unsigned long long)batched.refine.drawQueries,
+              (unsigned long long)every.refine.culledOcclusion, (unsigned long long)batched.refine.culledOcclusion,
+              e.psnr, e.coverageError);
+  EXPECT_GT(every.refine.drawQueries, 50u) << "the cut's nodes are queried as they are drawn";
+  EXPECT_GT(batched.refine.drawQueries, 50u);
+  EXPECT_GT(every.render.queryFlushes, 0u) << "the first ask of a frame always finds its query unflushed";
+  EXPECT_GT(every.refine.culledOcclusion, 0u);
+  EXPECT_GT(batched.refine.culledOcclusion, 0u);
+  // Splats and triangles reach the frame in another order, which may move averaged
+  // edge pixels by a level or two (as with and without culling above).
+  EXPECT_GT(e.psnr, 40.0);
+  EXPECT_LT(e.coverageError, 0.002);
+}
+
 namespace {
 
 // The same forest in two drivers without node-level occlusion culling (so that both

@@ -77,6 +77,15 @@ struct RendererOptions {
   // primitives, scan 36.93 / 36.82 / 35.95 dB with 2.26 / 0.98 / 0.85M. 0.1 keeps
   // within 0.2 dB of the leaves.
   float leafLodError = 0.1f;
+  // The refiner asks whether the oldest occlusion query has its answer after every
+  // node, but asking about a query the driver has not been given yet makes it flush
+  // what was drawn so far (Mesa's llvmpipe does, as do most drivers on the first
+  // ask). After every node that cut the frame into ~1000 flushes, and on llvmpipe
+  // each ends a scene: binning and rasterizing stop taking turns in parallel. So such
+  // a query is only asked about once this many primitives (triangles, points, 64 a
+  // box) were drawn since the last flush; until then it counts as not answered yet,
+  // as on a GPU still busy with it. 0: ask every time.
+  std::uint32_t queryBatch = 262144;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
   std::uint64_t gpuBudgetBytes = 512ull << 20;
@@ -127,6 +136,9 @@ struct RendererFrameStats {
   // Leaf triangles of the cut left out because a coarser level of their leaf was drawn.
   std::uint64_t lodSkippedTriangles = 0;
   std::uint64_t lodLeaves = 0;  // leaves drawn at a coarser level
+  // Asks about occlusion queries the driver had not been given yet, which made it
+  // flush what was drawn so far (see RendererOptions::queryBatch).
+  std::uint64_t queryFlushes = 0;
   CacheStats gpu;
 };
 
@@ -186,6 +198,8 @@ class ForestRenderer final : public RefineBackend {
   // A splat-pass node's scale argument (SplatRasterizer::add): the instance's scale.
   float instanceScale(const TreeFrame& f) const { return static_cast<float>(f.pixelScale / mCamera.focalPx); }
   GLuint takeQuery();
+  // queryBatch: ends query `q`, noting how much work was drawn before it.
+  void endQuery(GLuint q);
   // Marks the "queries" of compute-splat nodes: their slot in the splat pass's
   // visibility flags, not GL query names (Mesa and the drivers number those from 1
   // up; the bit keeps the two apart).
@@ -200,6 +214,10 @@ class ForestRenderer final : public RefineBackend {
   GlProgram mK1, mK2, mLeaf, mBox;
   GLuint mVaoK1 = 0, mVaoK2 = 0, mVaoLeaf = 0, mVaoBox = 0, mBoxBuffer = 0;
   std::vector<GLuint> mFreeQueries;
+  // queryBatch: primitives drawn (ever; a box query counts 64), how many of them the
+  // driver was last made to flush, and per query name the count when it ended.
+  std::uint64_t mDrawnWork = 0, mFlushedWork = 0;
+  std::vector<std::uint64_t> mQueryWork;
   // Cluster culling: per node drawn (and instance), what the last test found.
   struct ClusterKey {
     std::uint64_t node;
