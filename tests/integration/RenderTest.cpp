@@ -546,6 +546,13 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
       "avg_proj_px,max_proj_px,ram_bytes,gpu_bytes,ram_hit_rate,gpu_hit_rate,bytes_fetched,pending_fetches,rss_bytes";
   EXPECT_EQ(csv.rfind(required, 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+  {  // every row has a value for every column
+    std::istringstream lines(csv);
+    std::string line;
+    std::getline(lines, line);
+    const auto columns = std::count(line.begin(), line.end(), ',');
+    while (std::getline(lines, line)) EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns) << line;
+  }
   for (int i = 0; i < 6; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "frame-%05d.png", i);
