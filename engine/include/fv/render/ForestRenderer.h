@@ -84,7 +84,9 @@ struct RendererOptions {
   // each ends a scene: binning and rasterizing stop taking turns in parallel. So such
   // a query is only asked about once this many primitives (triangles, points, 64 a
   // box) were drawn since the last flush; until then it counts as not answered yet,
-  // as on a GPU still busy with it. 0: ask every time.
+  // as on a GPU still busy with it. 0: ask every time. Measured on the 10M
+  // isosurface's framing orbit: 0 / 16K / 64K / 256K gave 389 / 396 / 330 / 302 ms,
+  // 429 flushes a frame at 0, 14 at 256K, the same nodes culled within 6%.
   std::uint32_t queryBatch = 262144;
   bool classColors = false; // red K2, yellow K1, white triangles (paper Fig. 5)
   bool showBoxes = false;   // outline the boxes of drawn nodes
