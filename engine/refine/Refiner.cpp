@@ -127,7 +127,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       item.tolerancePx = static_cast<float>(toleranceOf(inst));
       item.pxPerUnit = static_cast<float>(std::min(cam.projectedSize(mScale[p.instance], p.lo, p.hi), 1e30));
     }
-    const std::uint32_t q = backend.draw(inst, item);
+    const std::uint32_t q = backend.draw(inst, item, opt.occlusionCulling);
     mDrawn.push_back(item);
     ++st.drawn;
     for (int c = 0; c < 4; ++c) st.prims[c] += r.count[c];

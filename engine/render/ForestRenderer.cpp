@@ -111,6 +111,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   if (mFrameNumber % 64 == 0)  // nodes not drawn for a while: their test is stale anyway
     std::erase_if(mClusterStates, [&](const auto& e) { return e.second.frame + 2 < mFrameNumber; });
   mInstances = &instances;
+  mLastTreeFrames.swap(mTreeFrames);
   mTreeFrames.clear();
   mBoxesToShow.clear();
   mFrame = RendererFrameStats{};
@@ -370,14 +371,60 @@ const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const
   if (!mOptions.clusterCulling || n < 2 || mTarget->samples() > 1) return nullptr;
   ClusterState& s = mClusterStates[ClusterKey{nodeKey(inst.forest->id(), item.tree, item.node), instance}];
   if (s.frame == mFrameNumber) return nullptr;  // drawn already this frame (the refiner draws a node once): whole
-  // What last frame's depth hid stays out; anything else (a node new to the cut, a
-  // test from longer ago) is drawn whole.
-  const bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n && s.level == level;
+  // What last frame's test of the node hid stays out.
+  bool partial = s.frame + 1 == mFrameNumber && s.visible.size() == n && s.level == level;
   s.frame = mFrameNumber;  // tested at the frame's end
   s.level = level;
-  mClusterDraws.push_back(
-      {g, g->clusters[level], g->voxelClusters, instance, item.tree, item.node, g->leaf, level, partial, &f, &s});
+  ClusterDraw& d = mClusterDraws.emplace_back(
+      ClusterDraw{g, g->clusters[level], g->voxelClusters, instance, item.tree, item.node, g->leaf, level, partial, &f, &s});
+  // A node new to the cut, hidden last frame or at another level: what last frame's
+  // depth hides of it may stay out as well (the end-of-frame test draws what shows
+  // after all). On the isosurface's framing orbit a tenth to a fifth of the triangles
+  // drawn were such nodes' drawn whole, most of them behind the front layer.
+  if (!partial) partial = d.partial = predictClusters(d);
+  if (!partial) {
+    const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
+    ++mFrame.wholeNodes;
+    mFrame.wholePrimitives += g->leaf ? (level ? g->leafView.lodTriangles(level - 1) : r.count[int(PrimClass::Triangle)])
+                                      : std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
+  }
   return partial ? s.visible.data() : nullptr;
+}
+
+bool ForestRenderer::clusterShows(const ClusterDraw& d, std::size_t c, const TreeFrame& f, const NodeRecord& r) const {
+  if (d.leaf) {
+    const LeafCluster& k = (*d.clusters)[c];
+    return !mPyramid.hidden(f.mvp, glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * f.quantStep,
+                            glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * f.quantStep);
+  }
+  // A splat reaches past its voxel's position: by its radius (half the splat
+  // diameter, a multiple of the voxel side), on screen by up to half a pixel more (a
+  // splat under a pixel across still takes the pixel its centre is in), and a pixel
+  // more where the resolve fills holes from neighbours. In depth the colour pass
+  // averages the splats within a voxel side (along the view) of a pixel's front one
+  // (splat.comp). So a cluster this test hides was drawn for nothing (but where a
+  // hole fill next to it averages what is within 2% of its nearest neighbour).
+  const VoxelCluster& k = (*d.voxelClusters)[c];
+  const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
+  const glm::vec3 boxStep = (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f;
+  const glm::vec3 pad(r.voxelSize * 0.5f * mOptions.splatScale);
+  const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * boxStep - pad;
+  const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * boxStep + pad;
+  return !mPyramid.hidden(f.mvp, lo, hi, mOptions.fillHoles ? 1.5f : 0.5f, r.voxelSize * instanceScale(f));
+}
+
+bool ForestRenderer::predictClusters(ClusterDraw& d) {
+  if (mPyramidFrame + 1 != mFrameNumber || mPyramid.width() != mTarget->width() || mPyramid.height() != mTarget->height())
+    return false;
+  // The tree as last frame saw it, whose depth the pyramid holds.
+  const auto it = mLastTreeFrames.find((std::uint64_t(d.instance) << 32) | d.tree);
+  if (it == mLastTreeFrames.end()) return false;
+  const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
+  const std::size_t n = d.count();
+  d.state->visible.resize(n);
+  for (std::size_t c = 0; c < n; ++c) d.state->visible[c] = clusterShows(d, c, it->second, r);
+  ++mFrame.predictedNodes;
+  return true;
 }
 
 void ForestRenderer::cullClusters() {
@@ -388,6 +435,7 @@ void ForestRenderer::cullClusters() {
     return;
   }
   mPyramid.build(mDepth, mTarget->width(), mTarget->height());
+  mPyramidFrame = mFrameNumber;
   // Each drawn node's place in the late flags.
   std::size_t total = 0;
   for (ClusterDraw& d : mClusterDraws) {
@@ -396,15 +444,6 @@ void ForestRenderer::cullClusters() {
     total += d.count();
   }
   mLateSelect.assign(total, 0);
-  // A splat reaches past its voxel's position: by its radius (half the splat
-  // diameter, a multiple of the voxel side), on screen by up to half a pixel more (a
-  // splat under a pixel across still takes the pixel its centre is in), and a pixel
-  // more where the resolve fills holes from neighbours. In depth the colour pass
-  // averages the splats within a voxel side (along the view) of a pixel's front one
-  // (splat.comp). So a cluster this test hides was drawn for nothing (but where a
-  // hole fill next to it averages what is within 2% of its nearest neighbour).
-  const float splatReach = 0.5f * mOptions.splatScale;
-  const float splatMarginPx = mOptions.fillHoles ? 1.5f : 0.5f;
   // The tests, in parallel over the nodes (each has its own state and flags), on
   // their cluster lists alone: no GPU block is held or uploaded for them. On the
   // isosurface 10M's framing view at 1 px, 113K clusters took 12 ms on one core
@@ -416,28 +455,16 @@ void ForestRenderer::cullClusters() {
       ClusterState& s = *d.state;
       const std::size_t n = d.count();
       const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
-      const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
-      const glm::vec3 boxStep = (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f;
-      const glm::vec3 pad(r.voxelSize * splatReach);
-      const float depthSlack = r.voxelSize * instanceScale(*d.frame);
       std::uint8_t* late = mLateSelect.data() + t.lateOffset;
       s.visible.resize(n);
       for (std::size_t c = 0; c < n; ++c) {
-        bool visible;
-        std::uint64_t* culled;
-        std::uint64_t count;
+        const bool visible = clusterShows(d, c, *d.frame, r);
+        std::uint64_t* culled = &t.culledTriangles;
+        std::uint64_t count = 0;
         if (d.leaf) {
-          const LeafCluster& k = (*d.clusters)[c];
-          const glm::vec3 lo = glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * d.frame->quantStep;
-          const glm::vec3 hi = glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * d.frame->quantStep;
-          visible = !mPyramid.hidden(d.frame->mvp, lo, hi);
-          culled = &t.culledTriangles;
-          count = k.triangles;
+          count = (*d.clusters)[c].triangles;
         } else {
           const VoxelCluster& k = (*d.voxelClusters)[c];
-          const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * boxStep - pad;
-          const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * boxStep + pad;
-          visible = !mPyramid.hidden(d.frame->mvp, lo, hi, splatMarginPx, depthSlack);
           culled = &t.culledVoxels[k.cls];
           count = k.count;
         }
@@ -510,7 +537,7 @@ GLuint ForestRenderer::takeQuery() {
   return q;
 }
 
-std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& item) {
+std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& item, bool query) {
   const std::uint32_t instance = instanceIndex(inst);
   const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
   // Drawing this frame is a promise resident() made: upload if it was evicted since.
@@ -523,9 +550,9 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
         mSplats->add(g, f.splatTransform, r, instanceScale(f), selectClusters(instance, inst, item, f, g));
     // Held back until the next resolve; the splat pass itself says whether any of
     // the node's splats came out in front.
-    return mNoQueries ? 0 : kHeldQuery | slot;
+    return query ? kHeldQuery | slot : 0;
   }
-  const GLuint q = mNoQueries ? 0 : takeQuery();
+  const GLuint q = query ? takeQuery() : 0;
   if (q) glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
   if (g->leaf) {
     const int level = leafLevel(f, item, *g);
@@ -545,14 +572,12 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
 }
 
 void ForestRenderer::drawItems(const std::vector<DrawItem>& items) {
-  mNoQueries = true;
   for (const DrawItem& item : items) {
     if (item.instance >= mInstances->size()) continue;
     const RenderInstance& inst = (*mInstances)[item.instance];
     if (item.tree >= inst.forest->trees().size() || item.node >= inst.forest->trees()[item.tree].nodes.size()) continue;
-    draw(inst, item);
+    draw(inst, item, false);
   }
-  mNoQueries = false;
 }
 
 std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {

@@ -306,6 +306,49 @@ TEST(Render, ClusterCullingVoxelsKeepsThePictureAlsoWhileTheViewMoves) {
   EXPECT_GT(late, 0u) << "turning, some clusters hidden the frame before must show";
 }
 
+// A node that was not drawn last frame (new to the cut as the view turns and the
+// refinement moves) has no test of its own from last frame: its clusters are tested
+// against last frame's depth when it is drawn, and what shows after all is drawn at
+// the frame's end. Every view is settled in both runs first, so that each view's
+// cut is resident and both runs refine the same cut frame by frame.
+TEST(Render, ClusterCullingPredictsNodesNewToTheCutFromTheLastFrame) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 512);
+  fv::RenderTarget target(384, 288);
+  ClusterCullingPair pair(forest, 1.0);
+  const auto view = [&](int i) {
+    return fv::framingView(pair.lo, pair.hi, 30 + 9 * i, 20 + 2 * i, target.width(), target.height(), 50, 1.6 - 0.06 * i);
+  };
+  const int frames = 10;
+  for (int i = 0; i < frames; ++i)
+    for (auto& driver : pair.drivers) settle(*driver, view(i), target);
+  std::uint64_t predicted = 0, late = 0, culled = 0, triangles = 0;
+  for (int i = 0; i < frames; ++i) {
+    fv::FrameStats st[2];
+    fv::Image img[2];
+    for (int k = 0; k < 2; ++k) {
+      st[k] = pair.drivers[k]->frame(view(i), target);
+      img[k] = target.readColor();
+    }
+    for (int c = 0; c < 4; ++c) ASSERT_EQ(st[0].refine.prims[c], st[1].refine.prims[c]) << "frame " << i << ": the same cut";
+    EXPECT_EQ(st[1].render.predictedNodes, 0u);
+    predicted += st[0].render.predictedNodes;
+    late += st[0].render.lateClusters;
+    culled += st[0].render.culledTriangles;
+    triangles += st[0].refine.prims[3];
+    const fv::ImageError e = fv::compareImages(img[0], img[1]);
+    EXPECT_GT(e.psnr, 45.0) << "frame " << i;
+    EXPECT_LT(e.coverageError, 1e-3) << "frame " << i;
+  }
+  std::printf("predicted: %llu nodes tested against last frame's depth, %llu clusters drawn late, %llu of %llu "
+              "triangles culled\n",
+              (unsigned long long)predicted, (unsigned long long)late, (unsigned long long)culled,
+              (unsigned long long)triangles);
+  EXPECT_GT(predicted, 0u) << "the cut must change as the view moves";
+  EXPECT_GT(culled, 0u);
+}
+
 // Where the finest voxels still project over the tolerance the cut is leaves (here at
 // 3 framing distances, with the test forests' coarse voxels), and a
 // leaf's coarser levels stand in for it where their error projects to under half

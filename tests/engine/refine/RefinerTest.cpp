@@ -20,6 +20,7 @@ struct RecordingBackend : fv::RefineBackend {
   std::set<std::uint32_t> hidden;          // box queries of these report 0 samples
   std::vector<std::pair<std::uint32_t, float>> requests;
   std::vector<fv::DrawItem> draws;
+  std::size_t drawQueried = 0;  // draws asked to query
   std::vector<std::uint32_t> boxQueries;
   std::map<std::uint32_t, std::uint32_t> queryNode;
   std::uint32_t nextQuery = 1;
@@ -30,8 +31,10 @@ struct RecordingBackend : fv::RefineBackend {
 
   bool resident(const fv::RenderInstance&, std::uint32_t, std::uint32_t n) override { return residentNodes.count(n) != 0; }
   void request(const fv::RenderInstance&, std::uint32_t, std::uint32_t n, float p) override { requests.push_back({n, p}); }
-  std::uint32_t draw(const fv::RenderInstance&, const fv::DrawItem& item) override {
+  std::uint32_t draw(const fv::RenderInstance&, const fv::DrawItem& item, bool query) override {
     draws.push_back(item);
+    if (!query) return 0;
+    ++drawQueried;
     queryNode[nextQuery] = item.node;
     return nextQuery++;
   }
@@ -52,8 +55,8 @@ struct HoldingBackend final : RecordingBackend {
   int flushes = 0;
   bool boxWhileHolding = false, heldAnsweredEarly = false;
   std::set<std::uint32_t> held;
-  std::uint32_t draw(const fv::RenderInstance& inst, const fv::DrawItem& item) override {
-    const std::uint32_t q = RecordingBackend::draw(inst, item);
+  std::uint32_t draw(const fv::RenderInstance& inst, const fv::DrawItem& item, bool query) override {
+    const std::uint32_t q = RecordingBackend::draw(inst, item, query);
     held.insert(q);
     pending = true;
     return q;
@@ -187,6 +190,18 @@ TEST(Refiner, FrustumAndOcclusionCulling) {
   b.draws.clear();
   r.refine(inst, cam, o, b);
   for (std::uint32_t q : b.boxQueries) EXPECT_NE(q, 0u) << "the visible root needs no query";
+  // Without occlusion culling nothing is queried, not even around what is drawn,
+  // and what was hidden is drawn.
+  b.boxQueries.clear();
+  b.draws.clear();
+  b.drawQueried = 0;
+  o.occlusionCulling = false;
+  s = r.refine(inst, cam, o, b);
+  EXPECT_TRUE(b.boxQueries.empty());
+  EXPECT_EQ(b.drawQueried, 0u);
+  EXPECT_EQ(s.drawQueries, 0u);
+  EXPECT_EQ(s.culledOcclusion, 0u);
+  EXPECT_FALSE(b.draws.empty());
 }
 
 TEST(Refiner, InstancesAreIndependentAndTransformed) {

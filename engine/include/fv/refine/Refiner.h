@@ -47,9 +47,10 @@ class RefineBackend {
   virtual bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) = 0;
   // Asks for the node's data; larger priorities first.
   virtual void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) = 0;
-  // Draws a node now; returns an occlusion query around the drawing, or 0 (the node
-  // then counts as visible).
-  virtual std::uint32_t draw(const RenderInstance& inst, const DrawItem& item) = 0;
+  // Draws a node now; with `query`, returns an occlusion query around the drawing, or
+  // 0 (the node then counts as visible). Without (occlusion culling off, a frozen
+  // cut), returns 0: a query nobody reads costs the driver all the same.
+  virtual std::uint32_t draw(const RenderInstance& inst, const DrawItem& item, bool query) = 0;
   // Whether draw() returned this query with its drawing held back: answered only
   // after flush().
   virtual bool heldBack(std::uint32_t /*query*/) const { return false; }

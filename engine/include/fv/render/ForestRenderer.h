@@ -141,6 +141,12 @@ struct RendererFrameStats {
   // Asks about occlusion queries the driver had not been given yet, which made it
   // flush what was drawn so far (see RendererOptions::queryBatch).
   std::uint64_t queryFlushes = 0;
+  // Cluster culling: nodes drawn whole for want of last frame's test of them (new
+  // to the cut, hidden or at another level last frame), and their primitives.
+  std::uint64_t wholeNodes = 0, wholePrimitives = 0;
+  // Nodes without last frame's test whose clusters were tested when drawn, against
+  // last frame's depth as that frame's camera saw them.
+  std::uint64_t predictedNodes = 0;
   CacheStats gpu;
 };
 
@@ -165,7 +171,7 @@ class ForestRenderer final : public RefineBackend {
 
   bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
   void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) override;
-  std::uint32_t draw(const RenderInstance& inst, const DrawItem& item) override;
+  std::uint32_t draw(const RenderInstance& inst, const DrawItem& item, bool query) override;
   std::uint32_t queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
   bool heldBack(std::uint32_t query) const override;
   bool holdingBack() const override;
@@ -197,6 +203,13 @@ class ForestRenderer final : public RefineBackend {
   const std::uint8_t* selectClusters(std::uint32_t instance, const RenderInstance& inst, const DrawItem& item,
                                      const TreeFrame& f, const std::shared_ptr<GpuNode>& g, int level = 0);
   void cullClusters();
+  struct ClusterDraw;
+  // Whether cluster `c` of `d` can show in front of mPyramid's depth, its tree seen
+  // through `f` (the frame mPyramid is of).
+  bool clusterShows(const ClusterDraw& d, std::size_t c, const TreeFrame& f, const NodeRecord& r) const;
+  // For a node drawn without last frame's test of it: tests its clusters against last
+  // frame's depth now (into its state's `visible`); false when there is no such depth.
+  bool predictClusters(ClusterDraw& d);
   // A splat-pass node's scale argument (SplatRasterizer::add): the instance's scale.
   float instanceScale(const TreeFrame& f) const { return static_cast<float>(f.pixelScale / mCamera.focalPx); }
   GLuint takeQuery();
@@ -259,6 +272,7 @@ class ForestRenderer final : public RefineBackend {
   std::vector<ClusterDraw> mClusterDraws;
   std::vector<float> mDepth;
   DepthPyramid mPyramid;
+  std::uint64_t mPyramidFrame = 0;  // the frame whose depth mPyramid holds
   std::vector<GLsizei> mRangeCounts;
   std::vector<const void*> mRangeOffsets;
   std::vector<std::uint8_t> mLateSelect;
@@ -268,11 +282,10 @@ class ForestRenderer final : public RefineBackend {
   FrameCamera mCamera;
   glm::dmat4 mProjection{1.0};
   const std::vector<RenderInstance>* mInstances = nullptr;
-  std::unordered_map<std::uint64_t, TreeFrame> mTreeFrames;
+  std::unordered_map<std::uint64_t, TreeFrame> mTreeFrames, mLastTreeFrames;  // this frame's, the last one's
   std::uint64_t mUploadLeft = 0;
   RendererFrameStats mFrame;
   std::vector<std::pair<std::uint32_t, DrawItem>> mBoxesToShow;
-  bool mNoQueries = false;
 };
 
 // Infinite reversed-Z projection for a zero-to-one clip range (glClipControl):
