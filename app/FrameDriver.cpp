@@ -18,7 +18,7 @@ std::string statsCsvHeader() {
 }
 
 std::string statsCsvRow(const FrameStats& s) {
-  char b[2048];  // 45 columns of at most 20 digits
+  char b[2048];  // 43 columns of at most 20 digits and a comma each
   const RefineStats& r = s.refine;
   std::snprintf(b, sizeof b,
                 "%llu,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.4f,%llu,%llu,%.4f,%.4f,%llu,%llu,%llu,%llu,%llu,"
