@@ -12,7 +12,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <numeric>
 
 namespace fv {
 
@@ -300,6 +299,11 @@ void ForestRenderer::drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& 
   mDrawnWork += s.count;
 }
 
+std::uint64_t ForestRenderer::primitives(const NodeRecord& r, const GpuNode& g, int level) {
+  if (!g.leaf) return std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
+  return level ? g.leafView.lodTriangles(level - 1) : r.count[int(PrimClass::Triangle)];
+}
+
 int ForestRenderer::leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const {
   const LeafView& v = g.leafView;
   if (mOptions.leafLodError <= 0.0f || item.tolerancePx <= 0.0f) return 0;
@@ -327,7 +331,9 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   const std::size_t indexBytes = v.index32 ? 4 : 2;
   mRangeCounts.clear();
   mRangeOffsets.clear();
+  std::uint64_t indices = count;  // what is drawn, for queryBatch
   if (select) {
+    indices = 0;
     // Runs of selected clusters, each one range: a run's clusters are contiguous in
     // the index stream (a strip cut inside shares two indices with its neighbour).
     const std::vector<LeafCluster>& k = *g.clusters[level];
@@ -335,6 +341,7 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
         select, k.size(), [](std::size_t, std::size_t) { return true; },
         [&](std::size_t first, std::size_t last) {
           mRangeCounts.push_back(static_cast<GLsizei>(k[last].firstIndex + k[last].indexCount - k[first].firstIndex));
+          indices += mRangeCounts.back();
           mRangeOffsets.push_back(reinterpret_cast<const void*>(base + v.indicesOffset + k[first].firstIndex * indexBytes));
         });
     if (mRangeCounts.empty()) return;
@@ -353,8 +360,6 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   if (f.mirrored) glFrontFace(GL_CW);
   if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
   const GLenum mode = v.strip && !level ? GL_TRIANGLE_STRIP : GL_TRIANGLES, type = v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT;
-  std::uint64_t indices = count;
-  if (select) indices = std::accumulate(mRangeCounts.begin(), mRangeCounts.end(), std::uint64_t{0});
   mDrawnWork += mode == GL_TRIANGLES ? indices / 3 : indices;  // a strip: about one a triangle
   if (!select)
     glDrawElements(mode, static_cast<GLsizei>(count), type, reinterpret_cast<const void*>(base + v.indicesOffset + firstIndex * indexBytes));
@@ -383,20 +388,13 @@ const std::uint8_t* ForestRenderer::selectClusters(std::uint32_t instance, const
   // drawn were such nodes' drawn whole, most of them behind the front layer.
   if (!partial) partial = d.partial = predictClusters(d);
   if (!partial) {
-    const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
     ++mFrame.wholeNodes;
-    mFrame.wholePrimitives += g->leaf ? (level ? g->leafView.lodTriangles(level - 1) : r.count[int(PrimClass::Triangle)])
-                                      : std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
+    mFrame.wholePrimitives += primitives(inst.forest->trees()[item.tree].nodes[item.node], *g, level);
   }
   return partial ? s.visible.data() : nullptr;
 }
 
-bool ForestRenderer::clusterShows(const ClusterDraw& d, std::size_t c, const TreeFrame& f, const NodeRecord& r) const {
-  if (d.leaf) {
-    const LeafCluster& k = (*d.clusters)[c];
-    return !mPyramid.hidden(f.mvp, glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * f.quantStep,
-                            glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * f.quantStep);
-  }
+ForestRenderer::ClusterSpace ForestRenderer::clusterSpace(const NodeRecord& r, const TreeFrame& f) const {
   // A splat reaches past its voxel's position: by its radius (half the splat
   // diameter, a multiple of the voxel side), on screen by up to half a pixel more (a
   // splat under a pixel across still takes the pixel its centre is in), and a pixel
@@ -404,13 +402,23 @@ bool ForestRenderer::clusterShows(const ClusterDraw& d, std::size_t c, const Tre
   // averages the splats within a voxel side (along the view) of a pixel's front one
   // (splat.comp). So a cluster this test hides was drawn for nothing (but where a
   // hole fill next to it averages what is within 2% of its nearest neighbour).
-  const VoxelCluster& k = (*d.voxelClusters)[c];
   const glm::vec3 boxLo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
-  const glm::vec3 boxStep = (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f;
-  const glm::vec3 pad(r.voxelSize * 0.5f * mOptions.splatScale);
-  const glm::vec3 lo = boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * boxStep - pad;
-  const glm::vec3 hi = boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * boxStep + pad;
-  return !mPyramid.hidden(f.mvp, lo, hi, mOptions.fillHoles ? 1.5f : 0.5f, r.voxelSize * instanceScale(f));
+  return {&f, boxLo, (glm::vec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) - boxLo) / 65535.0f,
+          glm::vec3(r.voxelSize * 0.5f * mOptions.splatScale), mOptions.fillHoles ? 1.5f : 0.5f,
+          r.voxelSize * instanceScale(f)};
+}
+
+bool ForestRenderer::clusterShows(const ClusterDraw& d, std::size_t c, const ClusterSpace& s) const {
+  const TreeFrame& f = *s.frame;
+  if (d.leaf) {
+    const LeafCluster& k = (*d.clusters)[c];
+    return !mPyramid.hidden(f.mvp, glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * f.quantStep,
+                            glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * f.quantStep);
+  }
+  const VoxelCluster& k = (*d.voxelClusters)[c];
+  const glm::vec3 lo = s.boxLo + glm::vec3(k.lo[0], k.lo[1], k.lo[2]) * s.boxStep - s.pad;
+  const glm::vec3 hi = s.boxLo + glm::vec3(k.hi[0], k.hi[1], k.hi[2]) * s.boxStep + s.pad;
+  return !mPyramid.hidden(f.mvp, lo, hi, s.marginPx, s.depthSlack);
 }
 
 bool ForestRenderer::predictClusters(ClusterDraw& d) {
@@ -419,10 +427,10 @@ bool ForestRenderer::predictClusters(ClusterDraw& d) {
   // The tree as last frame saw it, whose depth the pyramid holds.
   const auto it = mLastTreeFrames.find((std::uint64_t(d.instance) << 32) | d.tree);
   if (it == mLastTreeFrames.end()) return false;
-  const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
+  const ClusterSpace space = clusterSpace((*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex], it->second);
   const std::size_t n = d.count();
   d.state->visible.resize(n);
-  for (std::size_t c = 0; c < n; ++c) d.state->visible[c] = clusterShows(d, c, it->second, r);
+  for (std::size_t c = 0; c < n; ++c) d.state->visible[c] = clusterShows(d, c, space);
   ++mFrame.predictedNodes;
   return true;
 }
@@ -454,11 +462,11 @@ void ForestRenderer::cullClusters() {
       ClusterTest& t = d.test;
       ClusterState& s = *d.state;
       const std::size_t n = d.count();
-      const NodeRecord& r = (*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex];
+      const ClusterSpace space = clusterSpace((*mInstances)[d.instance].forest->trees()[d.tree].nodes[d.nodeIndex], *d.frame);
       std::uint8_t* late = mLateSelect.data() + t.lateOffset;
       s.visible.resize(n);
       for (std::size_t c = 0; c < n; ++c) {
-        const bool visible = clusterShows(d, c, *d.frame, r);
+        const bool visible = clusterShows(d, c, space);
         std::uint64_t* culled = &t.culledTriangles;
         std::uint64_t count = 0;
         if (d.leaf) {
@@ -558,7 +566,7 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
     const int level = leafLevel(f, item, *g);
     if (level) {
       ++mFrame.lodLeaves;
-      const std::uint64_t all = r.count[int(PrimClass::Triangle)], kept = g->leafView.lodTriangles(level - 1);
+      const std::uint64_t all = r.count[int(PrimClass::Triangle)], kept = primitives(r, *g, level);
       mFrame.lodSkippedTriangles += all - std::min(all, kept);
     }
     drawLeaf(f, *g, selectClusters(instance, inst, item, f, g, level), level);
@@ -612,20 +620,24 @@ void ForestRenderer::endQuery(GLuint q) {
   mQueryWork[q] = mDrawnWork;
 }
 
+bool ForestRenderer::unflushed(GLuint q) const { return q < mQueryWork.size() && mQueryWork[q] > mFlushedWork; }
+
+void ForestRenderer::flushed() {
+  mFlushedWork = mDrawnWork;
+  ++mFrame.queryFlushes;
+}
+
 bool ForestRenderer::heldBack(std::uint32_t q) const { return (q & kHeldQuery) != 0; }
 
 bool ForestRenderer::holdingBack() const { return mSplats->pending(); }
 
 bool ForestRenderer::queryReady(std::uint32_t q) {
   if (heldBack(q)) return !mSplats->pending();
-  const bool flushes = q < mQueryWork.size() && mQueryWork[q] > mFlushedWork;
+  const bool flushes = unflushed(q);
   if (flushes && mDrawnWork - mFlushedWork < mOptions.queryBatch) return false;
   GLuint ready = 0;
   glGetQueryObjectuiv(q, GL_QUERY_RESULT_AVAILABLE, &ready);
-  if (flushes) {
-    mFlushedWork = mDrawnWork;
-    ++mFrame.queryFlushes;
-  }
+  if (flushes) flushed();
   return ready != 0;
 }
 
@@ -635,11 +647,9 @@ std::uint64_t ForestRenderer::queryResult(std::uint32_t q) {
     return mSplats->visible(q & ~kHeldQuery) ? 1 : 0;
   }
   GLuint samples = 0;
+  const bool flushes = unflushed(q);
   glGetQueryObjectuiv(q, GL_QUERY_RESULT, &samples);
-  if (q < mQueryWork.size() && mQueryWork[q] > mFlushedWork) {
-    mFlushedWork = mDrawnWork;
-    ++mFrame.queryFlushes;
-  }
+  if (flushes) flushed();
   mFreeQueries.push_back(q);
   return samples;
 }

@@ -195,6 +195,8 @@ class ForestRenderer final : public RefineBackend {
   void drawVoxelsWithPoints(const TreeFrame& f, const NodeRecord& r, const GpuNode& g);
   // The leaf's triangles at `level`, or only that level's clusters `select` flags.
   void drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select, int level);
+  // A node's primitives: a voxel node's voxels, a leaf's triangles at `level`.
+  static std::uint64_t primitives(const NodeRecord& r, const GpuNode& g, int level);
   // The coarsest level of the leaf within RendererOptions::leafLodError.
   int leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const;
   // Cluster culling (RendererOptions::clusterCulling): which clusters of a node drawn
@@ -204,17 +206,29 @@ class ForestRenderer final : public RefineBackend {
                                      const TreeFrame& f, const std::shared_ptr<GpuNode>& g, int level = 0);
   void cullClusters();
   struct ClusterDraw;
-  // Whether cluster `c` of `d` can show in front of mPyramid's depth, its tree seen
-  // through `f` (the frame mPyramid is of).
-  bool clusterShows(const ClusterDraw& d, std::size_t c, const TreeFrame& f, const NodeRecord& r) const;
+  // What the tests of one node's clusters share: its tree seen through `frame` (the
+  // frame mPyramid is of) and, for voxel clusters, the node's box in the steps of
+  // their bounds and how far a splat reaches past its voxel.
+  struct ClusterSpace {
+    const TreeFrame* frame;
+    glm::vec3 boxLo, boxStep, pad;
+    float marginPx, depthSlack;
+  };
+  ClusterSpace clusterSpace(const NodeRecord& r, const TreeFrame& f) const;
+  // Whether cluster `c` of `d` can show in front of mPyramid's depth.
+  bool clusterShows(const ClusterDraw& d, std::size_t c, const ClusterSpace& s) const;
   // For a node drawn without last frame's test of it: tests its clusters against last
   // frame's depth now (into its state's `visible`); false when there is no such depth.
   bool predictClusters(ClusterDraw& d);
   // A splat-pass node's scale argument (SplatRasterizer::add): the instance's scale.
   float instanceScale(const TreeFrame& f) const { return static_cast<float>(f.pixelScale / mCamera.focalPx); }
   GLuint takeQuery();
-  // queryBatch: ends query `q`, noting how much work was drawn before it.
+  // queryBatch: ends query `q`, noting how much work was drawn before it; whether
+  // asking about `q` makes the driver flush (it ended after the last flush); notes
+  // that asking did.
   void endQuery(GLuint q);
+  bool unflushed(GLuint q) const;
+  void flushed();
   // Marks the "queries" of compute-splat nodes: their slot in the splat pass's
   // visibility flags, not GL query names (Mesa and the drivers number those from 1
   // up; the bit keeps the two apart).
