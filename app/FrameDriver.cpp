@@ -101,10 +101,16 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   target.resolve();
   glFinish();
 
-  // The I/O budget: what the workers can read in about one frame at the target rate.
-  const double bw = mStore->fetch().bandwidth();
-  const std::uint64_t budget = bw > 0.0 ? static_cast<std::uint64_t>(std::clamp(bw / mOptions.targetFps, 2e6, 512e6))
-                                        : (16ull << 20);
+  // The I/O budget: what the workers get through before the next issue, which comes
+  // a frame later: the last interval between issues, at least a frame at the target
+  // rate and at most a quarter second (older requests are stale: the camera moved).
+  // One target-rate frame, as before, starved the workers whenever frames ran long:
+  // a cold fly-in's 300 ms frames fetched 2 MB each, and its voxels stayed over the
+  // tolerance for 90 frames instead of 50.
+  const double now = wallSeconds();
+  const double interval = std::clamp(now - mLastIssueSeconds, 1.0 / mOptions.targetFps, 0.25);
+  mLastIssueSeconds = now;
+  const std::uint64_t budget = std::clamp<std::uint64_t>(mStore->fetch().budgetFor(interval), 2'000'000, 512'000'000);
   s.store.issued = mStore->issue(budget);
 
   s.ramBytes = mStore->ram().bytes();

@@ -28,7 +28,7 @@ struct DriverOptions {
   bool occlusionCulling = true;
   bool frozen = false;               // keep the last cut, draw it from the new camera
   std::uint64_t ramBudgetBytes = 1024ull << 20;
-  double targetFps = 30.0;           // sets the per-frame I/O budget from the measured bandwidth
+  double targetFps = 30.0;           // the shortest frame the I/O budget plans for
   int ioWorkers = 2;
   RendererOptions renderer;
 };
@@ -94,6 +94,7 @@ class FrameDriver {
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
   double mLastFrameSeconds = 1.0 / 30.0;
+  double mLastIssueSeconds = 0.0;  // wallSeconds() of the last fetch issue
 };
 
 }  // namespace fv

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 
+#include <pthread.h>
+
 namespace fv {
 
 namespace {
@@ -144,7 +146,14 @@ double FetchQueue::bandwidth() const {
   return mBusySeconds > 0.0 ? double(mBusyBytes) / mBusySeconds : 0.0;
 }
 
+std::uint64_t FetchQueue::budgetFor(double seconds, std::uint64_t unmeasured) const {
+  const double bw = bandwidth();
+  if (bw <= 0.0) return unmeasured;
+  return static_cast<std::uint64_t>(std::max(0.0, bw * workers() * seconds));
+}
+
 void FetchQueue::work() {
+  pthread_setname_np(pthread_self(), "fv-io");  // so profilers and top tell the workers apart
   for (;;) {
     Job job;
     {

@@ -59,6 +59,24 @@ TEST(FetchQueue, FetchesCheckedPayloadsAsynchronously) {
   EXPECT_GT(q.bandwidth(), 0.0);
 }
 
+TEST(FetchQueue, TheBudgetIsWhatEveryWorkerGetsThroughInTheTimeGiven) {
+  auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  fv::FetchQueue q(2);
+  EXPECT_EQ(q.workers(), 2);
+  // Before anything was read there is no rate: the caller's fallback.
+  EXPECT_EQ(q.budgetFor(0.1, 12345), 12345u);
+  const auto& nodes = forest->trees()[0].nodes;
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) q.request(forest, 0, n, 1.0f);
+  q.issue(1ull << 30);
+  ASSERT_EQ(waitFor(q, nodes.size()).size(), nodes.size());
+  // Both workers at the measured rate, for as long as asked: a 300 ms frame may
+  // issue ten times what a 30 ms one does (the frame driver's slow-frame case).
+  const double perWorker = q.bandwidth();
+  EXPECT_NEAR(double(q.budgetFor(0.3)), 2.0 * perWorker * 0.3, 2.0);
+  EXPECT_NEAR(double(q.budgetFor(0.3)), 10.0 * double(q.budgetFor(0.03)), 20.0);
+  EXPECT_EQ(q.budgetFor(0.0), 0u);
+}
+
 TEST(FetchQueue, BudgetIssuesHighestPriorityFirstAndForgetsTheRest) {
   auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
   fv::FetchQueue q(1);

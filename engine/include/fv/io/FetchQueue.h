@@ -71,8 +71,13 @@ class FetchQueue {
 
   std::uint64_t inFlight() const { return mInFlightCount.load(); }
   std::uint64_t inFlightBytes() const { return mInFlightBytes.load(); }
-  // Measured worker throughput (bytes per second of reading), 0 until measured.
+  // Measured throughput of one worker (bytes per second of reading, decoding and
+  // checking), 0 until measured.
   double bandwidth() const;
+  int workers() const { return static_cast<int>(mWorkers.size()); }
+  // The payload bytes all workers get through in `seconds` at the measured rate
+  // (`unmeasured` before anything was measured), for issue()'s budget.
+  std::uint64_t budgetFor(double seconds, std::uint64_t unmeasured = 16ull << 20) const;
 
  private:
   struct Job {
