@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
        settle = false, row = false, noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
   float leafLodError = fv::RendererOptions{}.leafLodError;
   std::uint32_t queryBatch = fv::RendererOptions{}.queryBatch;
-  int width = 1024, height = 768, maxFrames = -1, warmup = 0;
+  int width = 1024, height = 768, maxFrames = -1, warmup = 0, ioWorkers = fv::DriverOptions{}.ioWorkers;
   double tolerance = 1.0, frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale,
          computeMax = fv::RendererOptions{}.computeSplatMaxPx;
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
@@ -184,6 +184,7 @@ int main(int argc, char** argv) {
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--upload", uploadMb, "GPU upload budget per frame, MB")->check(CLI::Range(0.1, 1e6));
+  app.add_option("--io-workers", ioWorkers, "threads that read, decode and check nodes")->check(CLI::Range(1, 64));
   app.add_option("--splats", splats, "voxel splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_option("--compute-splat-max", computeMax, "compute splats for voxels up to this projected size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
@@ -218,6 +219,7 @@ int main(int argc, char** argv) {
     o.occlusionCulling = !noOcclusion;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.targetFps = fps;
+    o.ioWorkers = ioWorkers;
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     o.renderer.uploadBytesPerFrame = static_cast<std::uint64_t>(uploadMb * 1048576.0);
     o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
