@@ -37,6 +37,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     seconds += f.ms / 1000.0;
     projSum += f.refine.averageVoxelPx();
     tolSum += f.tolerancePx;
+    if (f.tolerancePx > 0.0 && f.refine.averageVoxelPx() > f.tolerancePx) ++s.framesOverTolerance;
     s.maxTolerancePx = std::max(s.maxTolerancePx, f.tolerancePx);
     s.maxProjPx = std::max(s.maxProjPx, f.refine.maxVoxelPx);
     s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
@@ -93,6 +94,7 @@ nlohmann::json summaryJson(const HeadlessSummary& s) {
           {"mean_primitives", s.meanPrimitives},
           {"mean_avg_proj_px", s.meanAvgProjPx},
           {"max_proj_px", s.maxProjPx},
+          {"frames_over_tolerance", s.framesOverTolerance},
           {"mean_tolerance_px", s.meanTolerancePx},
           {"max_governed_tolerance_px", s.maxTolerancePx},
           {"peak_rss_bytes", s.peakRssBytes},

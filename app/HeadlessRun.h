@@ -33,6 +33,9 @@ struct HeadlessSummary {
   double primitivesPerSecond = 0;   // all primitives drawn / all frame time
   double meanPrimitives = 0;
   double meanAvgProjPx = 0, maxProjPx = 0;
+  // Frames whose average projected voxel is over the tolerance they were refined at
+  // (their cut still waits for children: a cold start, or the I/O falling behind).
+  std::uint64_t framesOverTolerance = 0;
   double meanTolerancePx = 0, maxTolerancePx = 0;  // as refined (they move under a frame budget)
   std::uint64_t peakRssBytes = 0, maxRamBytes = 0, maxGpuBytes = 0;
   // The largest resident set beyond the caches in any frame: RSS - RAM cache - the

@@ -205,9 +205,11 @@ int main(int argc, char** argv) {
         if (budget > 0)
           std::snprintf(held, sizeof held, " holding %.0f ms: tolerance %.2f px on average, %.2f at most;", budget,
                         r.meanTolerancePx, r.maxTolerancePx);
-        std::printf("cold fly-in%s %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px\n",
+        std::printf("cold fly-in%s %llu frames, median %.1f ms, p99 %.1f ms, p99/median %.2f, avg voxel %.2f px, max %.1f px, "
+                    "%llu frames with the average voxel over the tolerance\n",
                     budget > 0 ? held : ":", (unsigned long long)r.frames, r.medianMs, r.p99Ms,
-                    r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0, r.meanAvgProjPx, r.maxProjPx);
+                    r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0, r.meanAvgProjPx, r.maxProjPx,
+                    (unsigned long long)r.framesOverTolerance);
         std::printf("  RAM cache max %.1f MB of %.0f, GPU cache max %.1f MB, RSS beyond the RAM cache and the GPU cache's pages at most %.1f MB\n",
                     r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
         if (budget == 0.0 && frameBudget == 0.0) break;

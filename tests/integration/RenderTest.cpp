@@ -603,6 +603,26 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
   }
   const auto summary = nlohmann::json::parse(fv::test::readFile(d / "run" / "summary.json"));
   EXPECT_EQ(summary["frames"].get<int>(), 6);
+  {  // frames_over_tolerance counts the rows whose avg_proj_px is over tolerance_px
+    std::istringstream lines(csv);
+    std::string line;
+    std::getline(lines, line);
+    std::vector<std::string> names;
+    for (std::istringstream h(line); std::getline(h, names.emplace_back(), ',');) {}
+    const auto column = [&](const std::string& n) { return std::size_t(std::find(names.begin(), names.end(), n) - names.begin()); };
+    const std::size_t avg = column("avg_proj_px"), tol = column("tolerance_px");
+    ASSERT_LT(tol, names.size());
+    int over = 0;
+    while (std::getline(lines, line)) {
+      std::vector<std::string> v;
+      for (std::istringstream cells(line); std::getline(cells, v.emplace_back(), ',');) {}
+      if (std::stod(v[avg]) > std::stod(v[tol])) ++over;
+    }
+    EXPECT_EQ(summary["frames_over_tolerance"].get<int>(), over);
+    // A cold start draws the root alone for a frame at least (its children are asked
+    // for at that frame's end), and the root's voxels are several pixels here.
+    EXPECT_GT(over, 0);
+  }
   // A scene file and a camera-path file work the same way.
   fv::test::writeFile(d / "s.json", R"({"instances": [{"forest": "a.fvf", "translate": [1e7, 0, 0]}]})");
   fv::test::writeFile(d / "p.json", R"({"keyframes": [{"t": 0, "eye": [10000300, -100, 50], "target": [10000100, 0, 0]},
