@@ -11,14 +11,15 @@
 //
 // One dispatch covers every queued node of one GPU-cache page. Each node's voxels
 // start on a workgroup boundary, so a workgroup reads its node index once from a
-// table (a per-invocation binary search cost a third of the frame on llvmpipe).
+// table (a per-invocation binary search cost a third of the frame on llvmpipe), and
+// each invocation its node's descriptor once for all of its voxels.
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
 layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16
 
 struct Node {
-  uint first, count, pos, normal;  // first voxel (a multiple of 64); byte offsets into the page
+  uint first, count, pos, normal;  // first voxel (a multiple of a workgroup's voxels); byte offsets into the page
   uint color, back, flags, transform;  // flags: K2 | visibility slot << 1
   vec4 boxLo;   // w: voxel side, local units
   vec4 boxExt;  // w: voxel side in eye units (the depth epsilon)
@@ -44,14 +45,13 @@ uniform float uSplatScale;
 uniform ivec2 uSize;
 uniform int uPass;
 uniform uint uGroupBase;  // first workgroup of this dispatch (dispatches are capped in size)
+// Voxels each invocation splats, one after the other (SplatRasterizer.h: 8 on
+// llvmpipe, where an invocation's fixed cost rivals a splat's).
+uniform uint uVoxelsPerInvocation;
 uniform vec3 uClassTintK2;  // uClassTint (common.glsl) is K1's here
 
-void main() {
-  uint group = gl_WorkGroupID.x + uGroupBase;
-  Node nd = nodes[groupNode[group]];
-  uint i = group * 64u + gl_LocalInvocationID.x - nd.first;
-  if (i >= nd.count) return;
-  Transform tf = transforms[nd.transform];
+// Voxel i of node nd: pass 0 its depth, pass 1 its colour.
+void splat(uint i, Node nd, Transform tf) {
 
   uint pb = nd.pos + i * 6u;
   vec3 q = readUnorm16x3(pb);
@@ -155,4 +155,13 @@ void main() {
       atomicAdd(accum[idx].x, c8.r | (c8.g << 16));
       atomicAdd(accum[idx].y, c8.b | (1u << 16));
     }
+}
+
+void main() {
+  uint group = gl_WorkGroupID.x + uGroupBase;
+  Node nd = nodes[groupNode[group]];
+  Transform tf = transforms[nd.transform];
+  // A workgroup's voxels, 64 at a time: voxel k * 64 + lane of the group's run.
+  uint i = group * 64u * uVoxelsPerInvocation + gl_LocalInvocationID.x - nd.first;
+  for (uint k = 0u; k < uVoxelsPerInvocation && i < nd.count; ++k, i += 64u) splat(i, nd, tf);
 }

@@ -157,7 +157,8 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   }
   mK1.set("uSplatScale", mOptions.splatScale);
   mK2.set("uSplatScale", mOptions.splatScale);
-  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, light, mOptions.classColors, mOptions.fillHoles);
+  mSplats->beginFrame(target, nearPlane, mOptions.splatScale, light, mOptions.classColors, mOptions.fillHoles,
+                     mOptions.splatVoxelsPerInvocation);
 }
 
 RendererFrameStats ForestRenderer::endFrame() {

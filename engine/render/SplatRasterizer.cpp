@@ -7,11 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace fv {
 
 namespace {
-constexpr GLuint kGroup = 64;
 constexpr std::uint32_t kMaxGroups = 65535;  // GL's guaranteed minimum per dispatch axis
 
 // A storage buffer of at least `bytes`, regrown (to twice that) when smaller. With
@@ -37,6 +37,8 @@ SplatRasterizer::SplatRasterizer() {
   mResolve = GlProgram("splat_resolve", {{GL_VERTEX_SHADER, {"common.glsl", "fullscreen.vert"}},
                                          {GL_FRAGMENT_SHADER, {"common.glsl", "splat_resolve.frag"}}});
   glCreateVertexArrays(1, &mVao);
+  const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  mAutoVoxelsPerInvocation = renderer && std::strstr(renderer, "llvmpipe") ? 8 : 1;
 }
 
 SplatRasterizer::~SplatRasterizer() {
@@ -46,8 +48,9 @@ SplatRasterizer::~SplatRasterizer() {
 }
 
 void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light,
-                                 bool classColors, bool fillHoles) {
+                                 bool classColors, bool fillHoles, std::uint32_t voxelsPerInvocation) {
   mNear = static_cast<float>(nearPlane);
+  mVoxelsPerInvocation = voxelsPerInvocation ? std::min<std::uint32_t>(voxelsPerInvocation, 64) : mAutoVoxelsPerInvocation;
   mFillHoles = fillHoles;
   clearQueue();
   mKeepAlive.clear();
@@ -131,7 +134,8 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
     const std::uint32_t stride = c == 2 ? 24u : 4u;
     Descriptor d = box;
     // Each run starts on a workgroup boundary (SplatRasterizer.h).
-    d.first = list.empty() ? 0u : (list.back().first + list.back().count + kGroup - 1) / kGroup * kGroup;
+    const std::uint32_t group = groupVoxels();
+    d.first = list.empty() ? 0u : (list.back().first + list.back().count + group - 1) / group * group;
     d.count = count;
     d.pos = base + static_cast<std::uint32_t>(s.positionsOffset) + first * 6u;
     d.normal = base + static_cast<std::uint32_t>(s.normalsOffset) + first * stride;
@@ -212,6 +216,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   groupRanges.resize(mPerPage.size());
   all.clear();
   groups.clear();
+  const std::uint32_t group = groupVoxels();
   for (std::size_t p = 0; p < mPerPage.size(); ++p) {
     ranges[p] = {all.size() * sizeof(Descriptor), mPerPage[p].size()};
     // Group ranges start on a 16-byte boundary (SSBO offset alignment).
@@ -219,7 +224,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
     const std::size_t g0 = groups.size();
     for (std::uint32_t n = 0; n < mPerPage[p].size(); ++n) {
       const Descriptor& d = mPerPage[p][n];
-      for (std::uint32_t g = d.first / kGroup; g < (d.first + d.count + kGroup - 1) / kGroup; ++g) groups.push_back(n);
+      for (std::uint32_t g = d.first / group; g < (d.first + d.count + group - 1) / group; ++g) groups.push_back(n);
     }
     groupRanges[p] = {g0 * 4, groups.size() - g0};
     all.insert(all.end(), mPerPage[p].begin(), mPerPage[p].end());
@@ -235,6 +240,7 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
 
   mCompute.use();
   glProgramUniform2i(mCompute.id(), mCompute.location("uSize"), mWidth, mHeight);
+  glProgramUniform1ui(mCompute.id(), mCompute.location("uVoxelsPerInvocation"), mVoxelsPerInvocation);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mDepth);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, mAccum);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, mTransforms);

@@ -203,6 +203,34 @@ TEST(Render, BatchedOcclusionQueriesKeepThePictureAndTheCulling) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+TEST(Render, SplattingSeveralVoxelsPerInvocationKeepsThePicture) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "150000"}, 512);
+  fv::RenderTarget target(512, 384);
+  // 1: one voxel per invocation (GPUs); 8: llvmpipe's default; 3: runs that end
+  // mid-invocation (node runs are not multiples of 3 * 64).
+  const std::uint32_t per[3] = {1, 8, 3};
+  Frame f[3];
+  for (int k = 0; k < 3; ++k) {
+    fv::DriverOptions o = options(1.0);
+    o.renderer.splatVoxelsPerInvocation = per[k];
+    f[k] = settledFrame(forest, o, target, 30, 20, 3.0, 2);
+  }
+  const fv::FrameStats& s = f[0].stats;
+  ASSERT_GT(s.voxelsDrawn(0) + s.voxelsDrawn(1) + s.voxelsDrawn(2), 1000u) << "the cut is voxels at this distance";
+  for (int k = 1; k < 3; ++k) {
+    const fv::ImageError e = fv::compareImages(f[0].image, f[k].image);
+    std::printf("%u voxels per invocation against 1: PSNR %.2f dB, coverage error %.5f, %llu / %llu voxels drawn\n", per[k],
+                e.psnr, e.coverageError, (unsigned long long)(s.voxelsDrawn(0) + s.voxelsDrawn(1) + s.voxelsDrawn(2)),
+                (unsigned long long)(f[k].stats.voxelsDrawn(0) + f[k].stats.voxelsDrawn(1) + f[k].stats.voxelsDrawn(2)));
+    // Every voxel is splatted once either way and the sums are integers: the same
+    // picture, up to what a cut reached by another arrival order may differ in.
+    EXPECT_GT(e.psnr, 50.0);
+    EXPECT_LT(e.coverageError, 1e-3);
+  }
+}
+
 namespace {
 
 // The same forest in two drivers without node-level occlusion culling (so that both

@@ -47,6 +47,7 @@ struct RendererOptions {
   SplatPath splats = SplatPath::Compute;
   float splatScale = 1.4f;  // splat diameter over the projected voxel side (fv-bench: best of 1.0-1.7)
   bool fillHoles = true;    // compute splats: fill one-pixel holes and cracks between splats
+  std::uint32_t splatVoxelsPerInvocation = 0;  // compute splats: voxels per shader invocation; 0: per driver (SplatRasterizer.h)
   // Compute splats for nodes whose voxels project to at most this many pixels; larger
   // voxels go to GL_POINTS. The compute pass loops over a splat's pixels in one
   // invocation, so its cost grows with the splat's area, and points are cheaper for

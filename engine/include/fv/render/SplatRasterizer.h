@@ -40,8 +40,14 @@ class SplatRasterizer {
   SplatRasterizer(const SplatRasterizer&) = delete;
   SplatRasterizer& operator=(const SplatRasterizer&) = delete;
 
+  // `voxelsPerInvocation`: voxels each compute invocation splats in turn; 0: 8 on
+  // llvmpipe, 1 elsewhere. llvmpipe runs invocations in SIMD batches with a fixed cost
+  // each (the node's descriptor gathered per lane, the batch's set-up) that rivals a
+  // splat's: 8 per invocation cut the scan's splat passes at 2.5x the framing distance
+  // from 12.5 + 14.0 to 8.3 + 9.6 ms. A GPU wants the invocations instead. The picture
+  // is the same.
   void beginFrame(RenderTarget& target, double nearPlane, float splatScale, const glm::vec3& light, bool classColors,
-                  bool fillHoles);
+                  bool fillHoles, std::uint32_t voxelsPerInvocation = 0);
   // A transform for the nodes that follow; returns its index.
   std::uint32_t addTransform(const SplatTransform& t);
   // Queues a voxel node; `scale` is the instance's uniform scale. With `select`,
@@ -75,6 +81,9 @@ class SplatRasterizer {
   void resetRect() { mRect = {1 << 30, 1 << 30, -1, -1}; }
   std::array<int, 4> mRect{};
   float mSplatScale = 1.0f;
+  std::uint32_t mVoxelsPerInvocation = 1, mAutoVoxelsPerInvocation = 1;
+  // Voxels a workgroup covers; each node's run starts on a multiple of it.
+  std::uint32_t groupVoxels() const { return 64u * mVoxelsPerInvocation; }  // 64: local_size_x of splat.comp
 
   GlProgram mCompute, mResolve;
   GLuint mDepth = 0, mAccum = 0, mVao = 0, mNodes = 0, mTransforms = 0, mGroups = 0, mVisible = 0;
