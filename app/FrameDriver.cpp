@@ -121,7 +121,6 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   s.badNodes = mStore->badCount();
   s.rssBytes = currentRssBytes();
   s.ms = (wallSeconds() - t0) * 1000.0;
-  mLastFrameSeconds = s.ms / 1000.0;
   // A frozen cut is not refined, so its time says nothing about the tolerance.
   // The cut's primitives, not those drawn: the look-ahead's savings are counted in
   // the cut's terms (node records), and what cluster culling leaves out varies with

@@ -50,8 +50,9 @@ struct FrameStats {
   }
   std::uint64_t voxelsDrawn(int k) const { return refine.prims[k] - std::min(refine.prims[k], render.culledVoxels[k]); }
   std::uint64_t cutPrimitives() const { return refine.prims[0] + refine.prims[1] + refine.prims[2] + refine.prims[3]; }
+  std::uint64_t voxelsDrawn() const { return voxelsDrawn(0) + voxelsDrawn(1) + voxelsDrawn(2); }
   // Primitives drawn (what stats.csv's prims_* columns add up to).
-  std::uint64_t primitives() const { return voxelsDrawn(0) + voxelsDrawn(1) + voxelsDrawn(2) + trianglesDrawn(); }
+  std::uint64_t primitives() const { return voxelsDrawn() + trianglesDrawn(); }
 };
 
 // The stats.csv header and one row (the headless mode's contract; more columns
@@ -93,7 +94,6 @@ class FrameDriver {
   RefineStats mFrozenCut;         // and its figures when refined (primitives, projected voxel sizes)
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
-  double mLastFrameSeconds = 1.0 / 30.0;
   double mLastIssueSeconds = 0.0;  // wallSeconds() of the last fetch issue
 };
 

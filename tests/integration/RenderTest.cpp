@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -76,6 +77,20 @@ Frame settledFrame(const fs::path& forest, const fv::DriverOptions& o, fv::Rende
   Frame f{settle(driver, v, target), {}};
   for (int i = 0; i < extraFrames; ++i) f.stats = driver.frame(v, target);
   f.image = target.readColor();
+  return f;
+}
+
+// The same view (azimuth 30, elevation 20), settled in a fresh driver once per
+// variant: vary(k, options) sets variant k's options.
+template <std::size_t N, typename Vary>
+std::array<Frame, N> settledVariants(const fs::path& forest, fv::RenderTarget& target, Vary vary, double distance,
+                                     int extraFrames) {
+  std::array<Frame, N> f;
+  for (std::size_t k = 0; k < N; ++k) {
+    fv::DriverOptions o = options(1.0);
+    vary(k, o);
+    f[k] = settledFrame(forest, o, target, 30, 20, distance, extraFrames);
+  }
   return f;
 }
 
@@ -175,13 +190,9 @@ TEST(Render, BatchedOcclusionQueriesKeepThePictureAndTheCulling) {
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 512);
   fv::RenderTarget target(512, 384);
-  Frame f[2];
   const std::uint32_t batch[2] = {0, 1u << 30};
-  for (int k = 0; k < 2; ++k) {
-    fv::DriverOptions o = options(1.0);
-    o.renderer.queryBatch = batch[k];
-    f[k] = settledFrame(forest, o, target, 30, 20, 1.5, 3);
-  }
+  const auto f = settledVariants<2>(
+      forest, target, [&](std::size_t k, fv::DriverOptions& o) { o.renderer.queryBatch = batch[k]; }, 1.5, 3);
   const fv::FrameStats& every = f[0].stats;
   const fv::FrameStats& batched = f[1].stats;
   const fv::ImageError e = fv::compareImages(f[0].image, f[1].image);
@@ -211,19 +222,14 @@ TEST(Render, SplattingSeveralVoxelsPerInvocationKeepsThePicture) {
   // 1: one voxel per invocation (GPUs); 8: llvmpipe's default; 3: runs that end
   // mid-invocation (node runs are not multiples of 3 * 64).
   const std::uint32_t per[3] = {1, 8, 3};
-  Frame f[3];
-  for (int k = 0; k < 3; ++k) {
-    fv::DriverOptions o = options(1.0);
-    o.renderer.splatVoxelsPerInvocation = per[k];
-    f[k] = settledFrame(forest, o, target, 30, 20, 3.0, 2);
-  }
-  const fv::FrameStats& s = f[0].stats;
-  ASSERT_GT(s.voxelsDrawn(0) + s.voxelsDrawn(1) + s.voxelsDrawn(2), 1000u) << "the cut is voxels at this distance";
+  const auto f = settledVariants<3>(
+      forest, target, [&](std::size_t k, fv::DriverOptions& o) { o.renderer.splatVoxelsPerInvocation = per[k]; }, 3.0, 2);
+  ASSERT_GT(f[0].stats.voxelsDrawn(), 1000u) << "the cut is voxels at this distance";
   for (int k = 1; k < 3; ++k) {
     const fv::ImageError e = fv::compareImages(f[0].image, f[k].image);
     std::printf("%u voxels per invocation against 1: PSNR %.2f dB, coverage error %.5f, %llu / %llu voxels drawn\n", per[k],
-                e.psnr, e.coverageError, (unsigned long long)(s.voxelsDrawn(0) + s.voxelsDrawn(1) + s.voxelsDrawn(2)),
-                (unsigned long long)(f[k].stats.voxelsDrawn(0) + f[k].stats.voxelsDrawn(1) + f[k].stats.voxelsDrawn(2)));
+                e.psnr, e.coverageError, (unsigned long long)f[0].stats.voxelsDrawn(),
+                (unsigned long long)f[k].stats.voxelsDrawn());
     // Every voxel is splatted once either way and the sums are integers: the same
     // picture, up to what a cut reached by another arrival order may differ in.
     EXPECT_GT(e.psnr, 50.0);
