@@ -9,7 +9,14 @@
 // earlier resolves): splats behind it lose there, so the passes need not read the
 // raster depth (binding it doubled the depth pass on llvmpipe).
 //
-// One dispatch covers every queued node of one GPU-cache page. Each node's voxels
+// The pass (SPLAT_PASS 0 or 1) and the class (SPLAT_K2 0: K1a and K1b, 1: K2) are
+// compile-time constants, one program each, never uniforms: llvmpipe runs both sides
+// of every branch under a lane mask, uniform or not, so a branch on the pass or the
+// class cost as much as taking it. Split so, the depth pass went from 102 to 58 ns
+// a voxel and the colour pass from 120 to 68 (isosurface 10M, --leaf-tris 2048,
+// at framing).
+//
+// One dispatch covers every queued node of one class on one GPU-cache page. Each node's voxels
 // start on a workgroup boundary, so a workgroup reads its node index once from a
 // table (a per-invocation binary search cost a third of the frame on llvmpipe), and
 // each invocation its node's descriptor once for all of its voxels.
@@ -20,7 +27,7 @@ layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B 
 
 struct Node {
   uint first, count, pos, normal;  // first voxel (a multiple of a workgroup's voxels); byte offsets into the page
-  uint color, back, flags, transform;  // flags: K2 | visibility slot << 1
+  uint color, back, slot, transform;  // slot: the node's visibility flag
   vec4 boxLo;   // w: voxel side, local units
   vec4 boxExt;  // w: voxel side in eye units (the depth epsilon)
   // clip(q) = clip0 + q.x clipX + q.y clipY + q.z clipZ for q in [0,1]^3 (box corner
@@ -43,7 +50,6 @@ layout(std430, binding = 6) writeonly buffer Visible { uint visibleFlags[]; };
 
 uniform float uSplatScale;
 uniform ivec2 uSize;
-uniform int uPass;
 uniform uint uGroupBase;  // first workgroup of this dispatch (dispatches are capped in size)
 // Voxels each invocation splats, one after the other (SplatRasterizer.h: 8 on
 // llvmpipe, where an invocation's fixed cost rivals a splat's).
@@ -75,10 +81,10 @@ void splat(uint i, Node nd, Transform tf) {
   {
     vec3 v = normalize(tf.eyeLocal.xyz - p);
     vec3 sn;
-    if ((nd.flags & 1u) != 0u) {
+    if (SPLAT_K2 != 0) {
       vec3 av = abs(v);
-      int slot = av.x >= av.y && av.x >= av.z ? (v.x <= 0.0 ? 0 : 1) : av.y >= av.z ? (v.y <= 0.0 ? 2 : 3) : (v.z <= 0.0 ? 4 : 5);
-      sn = octDecode(readSnorm2(nd.normal + (i * 6u + uint(slot)) * 4u));
+      int face = av.x >= av.y && av.x >= av.z ? (v.x <= 0.0 ? 0 : 1) : av.y >= av.z ? (v.y <= 0.0 ? 2 : 3) : (v.z <= 0.0 ? 4 : 5);
+      sn = octDecode(readSnorm2(nd.normal + (i * 6u + uint(face)) * 4u));
     } else {
       sn = octDecode(readSnorm2(nd.normal + i * 4u));
     }
@@ -105,7 +111,7 @@ void splat(uint i, Node nd, Transform tf) {
   b = min(b, uSize - 1);
   if (any(greaterThan(a, b))) return;
 
-  if (uPass == 0) {
+  if (SPLAT_PASS == 0) {
     uint zb = floatBitsToUint(z);
     for (int y = a.y; y <= b.y; ++y)
       for (int x = a.x; x <= b.x; ++x) {
@@ -127,8 +133,8 @@ void splat(uint i, Node nd, Transform tf) {
         break;
       }
   if (!front) return;
-  visibleFlags[nd.flags >> 1] = 1u;
-  bool k2 = (nd.flags & 1u) != 0u;
+  visibleFlags[nd.slot] = 1u;
+  const bool k2 = SPLAT_K2 != 0;
   vec3 albedo, n, d;
   if (k2) {
     vec2 nk[6];

@@ -6,7 +6,8 @@
 
 namespace fv {
 
-GlProgram::GlProgram(const std::string& name, const std::vector<std::pair<GLenum, std::vector<std::string>>>& stages) {
+GlProgram::GlProgram(const std::string& name, const std::vector<std::pair<GLenum, std::vector<std::string>>>& stages,
+                     const std::string& defines) {
   mId = glCreateProgram();
   std::vector<GLuint> shaders;
   for (const auto& [type, files] : stages) {
@@ -16,6 +17,11 @@ GlProgram::GlProgram(const std::string& name, const std::vector<std::pair<GLenum
       if (!s) throw Error("missing embedded shader '" + f + "'");
       text += s;
       text += "\n";
+    }
+    if (!defines.empty()) {
+      const std::size_t version = text.find("#version");
+      if (version == std::string::npos) throw Error("shader " + name + " has no #version line for its defines");
+      text.insert(text.find('\n', version) + 1, defines);
     }
     const GLuint sh = glCreateShader(type);
     const char* src = text.c_str();

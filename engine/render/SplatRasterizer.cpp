@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 namespace fv {
 
@@ -33,7 +34,11 @@ void ensureCapacity(GLuint* buffer, std::uint64_t* capacity, std::uint64_t bytes
 }  // namespace
 
 SplatRasterizer::SplatRasterizer() {
-  mCompute = GlProgram("splat.comp", {{GL_COMPUTE_SHADER, {"common.glsl", "voxel_eval.glsl", "page_read.glsl", "splat.comp"}}});
+  for (int pass = 0; pass < 2; ++pass)
+    for (int k2 = 0; k2 < 2; ++k2)
+      mCompute[pass][k2] = GlProgram(
+          "splat.comp", {{GL_COMPUTE_SHADER, {"common.glsl", "voxel_eval.glsl", "page_read.glsl", "splat.comp"}}},
+          "#define SPLAT_PASS " + std::to_string(pass) + "\n#define SPLAT_K2 " + std::to_string(k2) + "\n");
   mResolve = GlProgram("splat_resolve", {{GL_VERTEX_SHADER, {"common.glsl", "fullscreen.vert"}},
                                          {GL_FRAGMENT_SHADER, {"common.glsl", "splat_resolve.frag"}}});
   glCreateVertexArrays(1, &mVao);
@@ -78,15 +83,20 @@ void SplatRasterizer::beginFrame(RenderTarget& target, double nearPlane, float s
   }
   mSplatScale = splatScale;
   resetRect();
-  mCompute.set("uSplatScale", splatScale);
-  mCompute.set("uLight", light);
-  mCompute.set("uClassColors", classColors ? 1 : 0);
-  mCompute.set("uClassTint", kClassTintK1);
-  mCompute.set("uClassTintK2", kClassTintK2);
+  for (auto& pass : mCompute)
+    for (GlProgram& c : pass) {
+      c.set("uSplatScale", splatScale);
+      c.set("uLight", light);
+      c.set("uClassColors", classColors ? 1 : 0);
+      c.set("uClassTint", kClassTintK1);
+      c.set("uClassTintK2", kClassTintK2);
+      glProgramUniform2i(c.id(), c.location("uSize"), mWidth, mHeight);
+      glProgramUniform1ui(c.id(), c.location("uVoxelsPerInvocation"), mVoxelsPerInvocation);
+    }
 }
 
 void SplatRasterizer::clearQueue() {
-  for (auto& list : mPerPage) list.clear();  // keep each page's list and its memory
+  for (auto& list : mLists) list.clear();  // keep each list and its memory
 }
 
 std::uint32_t SplatRasterizer::addTransform(const SplatTransform& t) {
@@ -100,8 +110,7 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
   if (select && std::none_of(select, select + node->voxelClusters->size(), [](std::uint8_t f) { return f != 0; }))
     return slot;  // nothing to draw: the slot stays "not visible"
   const std::uint32_t page = node->block.page;
-  if (mPerPage.size() <= page) mPerPage.resize(page + 1);
-  auto& list = mPerPage[page];
+  if (mLists.size() < 2 * (page + 1)) mLists.resize(2 * (page + 1));
   const auto base = static_cast<std::uint32_t>(node->block.offset);
   // The node's box and its affine map from q in [0,1]^3 to clip space and eye depth,
   // shared by the node's classes.
@@ -131,6 +140,7 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
   // moved to the first voxel (K1: 4-byte normals and colours; K2: 6 of each).
   const auto queue = [&](std::uint32_t c, std::uint32_t first, std::uint32_t count) {
     const VoxelStreams& s = node->innerView.cls[c];
+    auto& list = mLists[2 * page + (c == 2)];
     const std::uint32_t stride = c == 2 ? 24u : 4u;
     Descriptor d = box;
     // Each run starts on a workgroup boundary (SplatRasterizer.h).
@@ -141,7 +151,7 @@ std::uint32_t SplatRasterizer::add(std::shared_ptr<GpuNode> node, std::uint32_t 
     d.normal = base + static_cast<std::uint32_t>(s.normalsOffset) + first * stride;
     d.color = base + static_cast<std::uint32_t>(s.frontOffset) + first * stride;
     d.back = base + static_cast<std::uint32_t>(c == 2 ? s.frontOffset : s.backOffset) + first * stride;
-    d.flags = (c == 2 ? 1u : 0u) | slot << 1;
+    d.slot = slot;
     list.push_back(d);
     mPendingCount += count;
   };
@@ -206,28 +216,28 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   if (!mPendingCount) return;
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 
-  // All descriptors in one buffer, page after page, and the node of every workgroup
-  // (indices within its page's range).
+  // All descriptors in one buffer, list after list, and the node of every workgroup
+  // (indices within its list's range).
   std::vector<std::pair<std::uint64_t, std::uint64_t>>& ranges = mRanges;            // offset, count
   std::vector<std::pair<std::uint64_t, std::uint64_t>>& groupRanges = mGroupRanges;  // offset, groups
   std::vector<Descriptor>& all = mAll;
   std::vector<std::uint32_t>& groups = mGroupNodes;
-  ranges.resize(mPerPage.size());
-  groupRanges.resize(mPerPage.size());
+  ranges.resize(mLists.size());
+  groupRanges.resize(mLists.size());
   all.clear();
   groups.clear();
   const std::uint32_t group = groupVoxels();
-  for (std::size_t p = 0; p < mPerPage.size(); ++p) {
-    ranges[p] = {all.size() * sizeof(Descriptor), mPerPage[p].size()};
+  for (std::size_t p = 0; p < mLists.size(); ++p) {
+    ranges[p] = {all.size() * sizeof(Descriptor), mLists[p].size()};
     // Group ranges start on a 16-byte boundary (SSBO offset alignment).
     while (groups.size() % 4) groups.push_back(0);
     const std::size_t g0 = groups.size();
-    for (std::uint32_t n = 0; n < mPerPage[p].size(); ++n) {
-      const Descriptor& d = mPerPage[p][n];
+    for (std::uint32_t n = 0; n < mLists[p].size(); ++n) {
+      const Descriptor& d = mLists[p][n];
       for (std::uint32_t g = d.first / group; g < (d.first + d.count + group - 1) / group; ++g) groups.push_back(n);
     }
     groupRanges[p] = {g0 * 4, groups.size() - g0};
-    all.insert(all.end(), mPerPage[p].begin(), mPerPage[p].end());
+    all.insert(all.end(), mLists[p].begin(), mLists[p].end());
   }
   ensureCapacity(&mNodes, &mNodesCapacity, all.size() * sizeof(Descriptor));
   glNamedBufferSubData(mNodes, 0, static_cast<GLsizeiptr>(all.size() * sizeof(Descriptor)), all.data());
@@ -238,26 +248,24 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   glNamedBufferSubData(mTransforms, 0, static_cast<GLsizeiptr>(mTransformData.size() * sizeof(SplatTransform)),
                        mTransformData.data());
 
-  mCompute.use();
-  glProgramUniform2i(mCompute.id(), mCompute.location("uSize"), mWidth, mHeight);
-  glProgramUniform1ui(mCompute.id(), mCompute.location("uVoxelsPerInvocation"), mVoxelsPerInvocation);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mDepth);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, mAccum);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, mTransforms);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, mVisible);
   for (int pass = 0; pass < 2; ++pass) {
-    mCompute.set("uPass", pass);
-    for (std::size_t p = 0; p < mPerPage.size(); ++p) {
-      const auto& list = mPerPage[p];
+    for (std::size_t p = 0; p < mLists.size(); ++p) {
+      const auto& list = mLists[p];
       if (list.empty()) continue;
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, arena.buffer(static_cast<std::uint32_t>(p)));
+      GlProgram& program = mCompute[pass][p % 2];
+      program.use();
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, arena.buffer(static_cast<std::uint32_t>(p / 2)));
       glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 3, mNodes, static_cast<GLintptr>(ranges[p].first),
                         static_cast<GLsizeiptr>(ranges[p].second * sizeof(Descriptor)));
       glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 5, mGroups, static_cast<GLintptr>(groupRanges[p].first),
                         static_cast<GLsizeiptr>(groupRanges[p].second * 4));
       const auto total = static_cast<std::uint32_t>(groupRanges[p].second);
       for (std::uint32_t base = 0; base < total; base += kMaxGroups) {
-        glProgramUniform1ui(mCompute.id(), mCompute.location("uGroupBase"), base);
+        glProgramUniform1ui(program.id(), program.location("uGroupBase"), base);
         glDispatchCompute(std::min<std::uint32_t>(kMaxGroups, total - base), 1, 1);
       }
     }

@@ -20,8 +20,10 @@ const char* shaderSource(const char* name);
 class GlProgram {
  public:
   GlProgram() = default;
-  // Each stage: {type, {file, file, ...}} concatenated in order.
-  GlProgram(const std::string& name, const std::vector<std::pair<GLenum, std::vector<std::string>>>& stages);
+  // Each stage: {type, {file, file, ...}} concatenated in order. `defines` ("#define
+  // X 1\n" lines) follow each stage's #version line: variants of one source.
+  GlProgram(const std::string& name, const std::vector<std::pair<GLenum, std::vector<std::string>>>& stages,
+            const std::string& defines = {});
   ~GlProgram();
   GlProgram(GlProgram&& o) noexcept;
   GlProgram& operator=(GlProgram&& o) noexcept;

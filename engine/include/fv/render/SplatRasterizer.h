@@ -4,7 +4,8 @@
 // splats within a depth epsilon of the nearest), then resolved into the frame's
 // colour and depth, where the raster pipeline's depth test merges them with the
 // leaf triangles. Nodes queue up between resolves; each resolve is one dispatch per
-// GPU-cache page and pass, whatever the number of nodes. The renderer resolves
+// GPU-cache page, pass and class group (K1a and K1b; K2), whatever the number of
+// nodes, each pass and class its own program (splat.comp says why). The renderer resolves
 // before any occlusion query must see them, and at the end of the frame. Each
 // run of a node's voxels (a class, or the clusters of one that cluster culling
 // draws) starts on a workgroup boundary; a table gives every workgroup its run.
@@ -68,7 +69,7 @@ class SplatRasterizer {
   // Matches `struct Node` in splat.comp (std430).
   struct Descriptor {
     std::uint32_t first, count, pos, normal;
-    std::uint32_t color, back, flags, transform;  // flags: K2 | visibility slot << 1
+    std::uint32_t color, back, slot, transform;  // slot: the node's visibility flag
     float boxLo[4];
     float boxExt[4];
     float clip[4][4];  // clip0, clipX, clipY, clipZ
@@ -85,7 +86,8 @@ class SplatRasterizer {
   // Voxels a workgroup covers; each node's run starts on a multiple of it.
   std::uint32_t groupVoxels() const { return 64u * mVoxelsPerInvocation; }  // 64: local_size_x of splat.comp
 
-  GlProgram mCompute, mResolve;
+  GlProgram mCompute[2][2];  // [pass][K2]: splat.comp's variants
+  GlProgram mResolve;
   GLuint mDepth = 0, mAccum = 0, mVao = 0, mNodes = 0, mTransforms = 0, mGroups = 0, mVisible = 0;
   std::uint64_t mNodesCapacity = 0, mTransformsCapacity = 0, mGroupsCapacity = 0, mVisibleCapacity = 0;
   // Visibility slots handed out this frame, and the flags read back of the first
@@ -95,7 +97,9 @@ class SplatRasterizer {
   int mWidth = 0, mHeight = 0;
   float mNear = 1e-3f;
   bool mFillHoles = true;
-  std::vector<std::vector<Descriptor>> mPerPage;     // pending descriptors by arena page
+  // Pending descriptors by arena page and class: list 2 * page for K1a and K1b, 2 *
+  // page + 1 for K2 (one dispatch and program each).
+  std::vector<std::vector<Descriptor>> mLists;
   std::vector<std::shared_ptr<GpuNode>> mKeepAlive;  // nodes queued (eviction may not free them yet)
   std::vector<SplatTransform> mTransformData;
   // resolve()'s working sets, kept between flushes for their memory.
