@@ -27,14 +27,14 @@ using fv::test::runTool;
 namespace {
 
 fs::path buildForest(const fv::test::ScratchDir& d, const std::string& name, const std::vector<std::string>& gen,
-                     std::uint32_t leafTris = 512) {
+                     std::uint32_t leafTris = 512, std::uint32_t voxels = 2048) {
   const auto ply = d / (name + ".ply");
   std::vector<std::string> args = gen;
   args.insert(args.end(), {"-o", ply.string(), "-q"});
   EXPECT_EQ(runTool("fv-gen", args).status, 0);
   fv::ForestBuildOptions o;
   o.params.leafTris = leafTris;
-  o.params.voxels = 2048;
+  o.params.voxels = voxels;
   o.params.rays = 16384;
   const fs::path out = d / (name + ".fvf");
   fv::buildForest({ply}, out, o);
@@ -234,6 +234,46 @@ TEST(Render, SplattingSeveralVoxelsPerInvocationKeepsThePicture) {
     // picture, up to what a cut reached by another arrival order may differ in.
     EXPECT_GT(e.psnr, 50.0);
     EXPECT_LT(e.coverageError, 1e-3);
+  }
+}
+
+// splat.comp is four programs, depth and colour for K1 and for K2, the K2 voxels in
+// dispatches of their own: in class colours (red K2, yellow K1), the compute path
+// must draw each class where the GL_POINTS reference path draws it.
+TEST(Render, ComputeSplatsDrawEveryVoxelClassWherePointsDo) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  // Coarse voxels (256 a node) for K2's share: 3.5% of the voxels, 0.04% at 2048.
+  const fs::path forest = buildForest(d, "assembly", {"assembly", "--triangles", "150000"}, 512, 256);
+  fv::RenderTarget target(512, 384);
+  const auto f = settledVariants<2>(
+      forest, target,
+      [](std::size_t k, fv::DriverOptions& o) {
+        o.tolerancePx = 3.0;  // a cut of voxels, large on screen
+        o.renderer.classColors = true;
+        o.renderer.splats = k == 0 ? fv::SplatPath::Compute : fv::SplatPath::Points;
+      },
+      1.0, 2);
+  ASSERT_GT(f[0].stats.refine.prims[2], 100u) << "the cut has K2 voxels at this distance";
+  ASSERT_GT(f[0].stats.refine.prims[0] + f[0].stats.refine.prims[1], 1000u) << "and K1 voxels";
+  // Pixels of one tint: red for K2, yellow for K1 (lit, so by hue, not value).
+  const auto count = [](const fv::Image& img, bool k2) {
+    std::size_t n = 0;
+    for (const glm::vec4& p : img.pixels) {
+      if (p.r < 0.2f) continue;
+      const bool red = p.g < 0.35f * p.r && p.b < 0.35f * p.r, yellow = p.g > 0.7f * p.r && p.b < 0.35f * p.r;
+      n += k2 ? red : yellow;
+    }
+    return n;
+  };
+  for (bool k2 : {false, true}) {
+    const std::size_t compute = count(f[0].image, k2), points = count(f[1].image, k2);
+    std::printf("%s pixels: compute %zu, points %zu\n", k2 ? "K2 (red)" : "K1 (yellow)", compute, points);
+    EXPECT_GT(points, k2 ? 20u : 1000u);
+    // Compute splats are elliptical and blended, points square and not: the counts
+    // differ, but a class missing from a dispatch would leave next to none.
+    EXPECT_GT(compute, points / 3);
+    EXPECT_LT(compute, points * 3);
   }
 }
 
