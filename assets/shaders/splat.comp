@@ -12,9 +12,9 @@
 // The pass (SPLAT_PASS 0 or 1) and the class (SPLAT_K2 0: K1a and K1b, 1: K2) are
 // compile-time constants, one program each, never uniforms: llvmpipe runs both sides
 // of every branch under a lane mask, uniform or not, so a branch on the pass or the
-// class cost as much as taking it. Split so, the depth pass went from 102 to 58 ns
-// a voxel and the colour pass from 120 to 68 (isosurface 10M, --leaf-tris 2048,
-// at framing).
+// class cost as much as taking it. Split so, the depth pass went from 102 to 58-65
+// ns a voxel and the colour pass from 110 to 68-76 (isosurface 10M, --leaf-tris
+// 2048, at framing).
 //
 // One dispatch covers every queued node of one class on one GPU-cache page. Each node's voxels
 // start on a workgroup boundary, so a workgroup reads its node index once from a

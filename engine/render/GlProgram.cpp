@@ -66,7 +66,7 @@ GlProgram& GlProgram::operator=(GlProgram&& o) noexcept {
 }
 
 GLint GlProgram::location(const char* uniform) {
-  const auto it = mLocations.find(uniform);
+  const auto it = mLocations.find(std::string_view(uniform));
   if (it != mLocations.end()) return it->second;
   const GLint l = glGetUniformLocation(mId, uniform);
   mLocations.emplace(uniform, l);

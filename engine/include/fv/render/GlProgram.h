@@ -8,7 +8,9 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <functional>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -41,7 +43,14 @@ class GlProgram {
 
  private:
   GLuint mId = 0;
-  std::unordered_map<std::string, GLint> mLocations;
+  // Looked up by the caller's const char* without building a std::string: uniforms
+  // are set every frame, and names over 15 characters ("uVoxelsPerInvocation")
+  // would be a heap allocation each time.
+  struct NameHash {
+    using is_transparent = void;
+    std::size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+  };
+  std::unordered_map<std::string, GLint, NameHash, std::equal_to<>> mLocations;
 };
 
 }  // namespace fv
