@@ -7,6 +7,7 @@
 #include "HeadlessRun.h"
 #include "OrbitController.h"
 
+#include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
@@ -24,17 +25,47 @@ namespace {
 
 struct Input {
   double lastX = 0, lastY = 0;
+  bool lastLeft = false, lastRight = false;  // the buttons at the last frame
   double wheel = 0;
-  // Keys pressed since the last frame, from the callback: a tap shorter than a slow
-  // frame still counts (polling glfwGetKey would miss it).
-  std::vector<std::pair<int, int>> pressed;  // key, modifiers
+  // Key events since the last frame, from the callback, in order: a tap shorter than
+  // a slow frame still counts (polling glfwGetKey would miss it), and so does each
+  // of several taps within one frame (at llvmpipe's 10 Hz a quick "- - -" is one
+  // frame's events).
+  struct Key {
+    int key, mods;
+    bool repeat;  // held down: the keys that step a value step again; toggles do not
+  };
+  std::vector<Key> keys;
 };
+
+// The next farvoxels-N.png in dir that does not exist yet: screenshots of an earlier
+// session are never overwritten.
+std::string nextScreenshotPath(const std::string& dir, int& counter) {
+  for (;; ++counter) {
+    const std::string path = dir + "/farvoxels-" + std::to_string(counter) + ".png";
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      ++counter;
+      return path;
+    }
+  }
+}
 
 void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::string& screenshotDir) {
   fv::OrbitController orbit;
   glm::dvec3 lo, hi;
   fv::sceneBounds(driver.scene(), &lo, &hi);
-  orbit.frame(lo, hi);
+  // Home: the framing view. A scene much wider in x than in y (forests stood in a
+  // row, --row) is seen from the front, where the default 35 degrees would line them
+  // up one behind the other.
+  const fv::OrbitController initial = orbit;
+  const bool row = (hi.x - lo.x) > 2.0 * (hi.y - lo.y);
+  auto home = [&] {
+    orbit.azimuthDeg = row ? -80.0 : initial.azimuthDeg;
+    orbit.elevationDeg = row ? 15.0 : initial.elevationDeg;
+    orbit.frame(lo, hi);
+  };
+  home();
   Input in;
   GLFWwindow* w = window.handle();
   glfwSetWindowUserPointer(w, &in);
@@ -42,14 +73,13 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     static_cast<Input*>(glfwGetWindowUserPointer(win))->wheel += dy;
   });
   glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int mods) {
-    if (action != GLFW_PRESS) return;
+    if (action == GLFW_RELEASE) return;
     if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
-    static_cast<Input*>(glfwGetWindowUserPointer(win))->pressed.emplace_back(key, mods);
+    static_cast<Input*>(glfwGetWindowUserPointer(win))->keys.push_back({key, mods, action == GLFW_REPEAT});
   });
   fv::RenderTarget target(16, 16);
   int shots = 0;
   double budgetOff = driver.options().frameBudgetMs > 0 ? driver.options().frameBudgetMs : 1000.0 / 30.0;
-  // L turns leaf levels off and back on at the share given (or the default).
   float lodErrorOff = driver.options().renderer.leafLodError > 0 ? driver.options().renderer.leafLodError
                                                                   : fv::RendererOptions{}.leafLodError;
   double fpsTime = fv::wallSeconds();
@@ -63,67 +93,75 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     const bool shift = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
     int fw, fh;
     window.framebufferSize(&fw, &fh);
-    if (left && !shift) orbit.orbit(x - in.lastX, y - in.lastY);
-    if (right || (left && shift)) orbit.pan(x - in.lastX, y - in.lastY, fh);
+    // Only a drag moves the view: on the frame a button goes down, the pointer's last
+    // position is wherever it was before the press (a click would swing the view).
+    if (left && in.lastLeft && !shift) orbit.orbit(x - in.lastX, y - in.lastY);
+    if ((right && in.lastRight) || (left && in.lastLeft && shift)) orbit.pan(x - in.lastX, y - in.lastY, fh);
     in.lastX = x;
     in.lastY = y;
+    in.lastLeft = left;
+    in.lastRight = right;
     if (in.wheel != 0) {
       orbit.dolly(in.wheel);
       in.wheel = 0;
     }
-    std::vector<std::pair<int, int>> keys;
-    keys.swap(in.pressed);
-    bool keyShift = false;
-    auto pressed = [&](int key) {
-      for (const auto& [k, mods] : keys)
-        if (k == key) {
-          keyShift = mods & GLFW_MOD_SHIFT;
-          return true;
-        }
-      return false;
-    };
+    std::vector<Input::Key> keys;
+    keys.swap(in.keys);
     fv::DriverOptions& o = driver.options();
-    if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25);
-    if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) o.tolerancePx = std::clamp(o.tolerancePx * 1.25, 0.125, 64.0);
-    // G: hold the frame rate (the --frame-budget, or 30 Hz) by coarsening the tolerance.
-    if (pressed(GLFW_KEY_G)) {
-      if (o.frameBudgetMs > 0) {
-        budgetOff = o.frameBudgetMs;
-        o.frameBudgetMs = 0;
-      } else {
-        o.frameBudgetMs = budgetOff;
+    int shoot = 0;
+    for (const Input::Key& k : keys) {
+      const bool shifted = k.mods & GLFW_MOD_SHIFT;
+      // [ and ] halve and double the RAM cache budget, with shift the GPU cache's: the
+      // caches shrink to a new budget at the next frame.
+      std::uint64_t& budget = shifted ? o.renderer.gpuBudgetBytes : o.ramBudgetBytes;
+      switch (k.key) {  // the keys that step a value, held down too
+        case GLFW_KEY_EQUAL:
+        case GLFW_KEY_KP_ADD: o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25); break;
+        case GLFW_KEY_MINUS:
+        case GLFW_KEY_KP_SUBTRACT: o.tolerancePx = std::clamp(o.tolerancePx * 1.25, 0.125, 64.0); break;
+        case GLFW_KEY_LEFT_BRACKET: budget = std::max<std::uint64_t>(budget / 2, 8ull << 20); break;
+        case GLFW_KEY_RIGHT_BRACKET: budget = std::min<std::uint64_t>(budget * 2, 1ull << 40); break;
+        default: break;
+      }
+      if (k.repeat) continue;
+      switch (k.key) {
+        case GLFW_KEY_G:  // hold the frame rate (the --frame-budget, or 30 Hz) by coarsening the tolerance
+          if (o.frameBudgetMs > 0) {
+            budgetOff = o.frameBudgetMs;
+            o.frameBudgetMs = 0;
+          } else {
+            o.frameBudgetMs = budgetOff;
+          }
+          break;
+        case GLFW_KEY_C: o.renderer.classColors = !o.renderer.classColors; break;
+        case GLFW_KEY_B: o.renderer.showBoxes = !o.renderer.showBoxes; break;
+        case GLFW_KEY_F: o.frozen = !o.frozen; break;
+        case GLFW_KEY_O: o.occlusionCulling = !o.occlusionCulling; break;
+        case GLFW_KEY_H: o.renderer.fillHoles = !o.renderer.fillHoles; break;
+        case GLFW_KEY_K: o.renderer.cullBackFaces = !o.renderer.cullBackFaces; break;
+        case GLFW_KEY_U: o.renderer.clusterCulling = !o.renderer.clusterCulling; break;
+        case GLFW_KEY_L:  // leaf levels off, and back on at the share given (or the default)
+          if (o.renderer.leafLodError > 0) lodErrorOff = o.renderer.leafLodError;
+          o.renderer.leafLodError = o.renderer.leafLodError > 0 ? 0.0f : lodErrorOff;
+          break;
+        case GLFW_KEY_S:
+          o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
+          break;
+        case GLFW_KEY_HOME: home(); break;
+        case GLFW_KEY_P: ++shoot; break;
+        default: break;
       }
     }
-    if (pressed(GLFW_KEY_C)) o.renderer.classColors = !o.renderer.classColors;
-    if (pressed(GLFW_KEY_B)) o.renderer.showBoxes = !o.renderer.showBoxes;
-    if (pressed(GLFW_KEY_F)) o.frozen = !o.frozen;
-    if (pressed(GLFW_KEY_O)) o.occlusionCulling = !o.occlusionCulling;
-    if (pressed(GLFW_KEY_H)) o.renderer.fillHoles = !o.renderer.fillHoles;
-    if (pressed(GLFW_KEY_K)) o.renderer.cullBackFaces = !o.renderer.cullBackFaces;
-    if (pressed(GLFW_KEY_U)) o.renderer.clusterCulling = !o.renderer.clusterCulling;
-    if (pressed(GLFW_KEY_L)) {
-      if (o.renderer.leafLodError > 0) lodErrorOff = o.renderer.leafLodError;
-      o.renderer.leafLodError = o.renderer.leafLodError > 0 ? 0.0f : lodErrorOff;
-    }
-    if (pressed(GLFW_KEY_S))
-      o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
-    if (pressed(GLFW_KEY_HOME)) orbit.frame(lo, hi);
-    // [ and ] halve and double the RAM cache budget, with shift the GPU cache's:
-    // the caches shrink to a new budget at the next frame.
-    const bool halve = pressed(GLFW_KEY_LEFT_BRACKET), twice = pressed(GLFW_KEY_RIGHT_BRACKET);
-    std::uint64_t& budget = keyShift ? o.renderer.gpuBudgetBytes : o.ramBudgetBytes;
-    if (halve) budget = std::max<std::uint64_t>(budget / 2, 8ull << 20);
-    if (twice) budget = std::min<std::uint64_t>(budget * 2, 1ull << 40);
-    const bool shoot = pressed(GLFW_KEY_P);
     if (fw <= 0 || fh <= 0) continue;
     target.resize(fw, fh);
     const fv::FrameStats s = driver.frame(orbit.view(fw, fh), target);
     target.blitToWindow(fw, fh);
     window.swap();
     if (shoot) {
-      const std::string path = screenshotDir + "/farvoxels-" + std::to_string(shots++) + ".png";
+      const std::string path = nextScreenshotPath(screenshotDir, shots);
       fv::writePng(path, target.readColor());
       std::printf("farvoxels: screenshot %s\n", path.c_str());
+      std::fflush(stdout);  // seen at once also when stdout is a file or a pipe
     }
     ++fpsFrames;
     if (fv::wallSeconds() - fpsTime > 0.5) {
@@ -135,11 +173,11 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
       char title[448];
       std::snprintf(title, sizeof title,
                     "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s, RAM %.0f/%.0f MB, GPU "
-                    "%.0f/%.0f MB%s%s%s%s%s%s%s [%s]",
+                    "%.0f/%.0f MB%s%s%s%s%s%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
                     s.tolerancePx, budgetText, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
                     o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
-                    o.renderer.classColors ? ", classes" : "", o.renderer.fillHoles ? "" : ", holes unfilled", o.renderer.cullBackFaces ? ", back faces culled" : "",
+                    o.renderer.classColors ? ", classes" : "", o.renderer.showBoxes ? ", node boxes" : "", o.renderer.fillHoles ? "" : ", holes unfilled", o.renderer.cullBackFaces ? ", back faces culled" : "",
                     o.renderer.clusterCulling ? "" : ", no cluster culling", o.renderer.leafLodError > 0 ? "" : ", no leaf levels",
                     o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
       glfwSetWindowTitle(w, title);
@@ -202,11 +240,7 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot", screenshot, "render one frame of the framing view to this PNG and exit");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--gl-debug", glDebug, "print GL debug messages");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto status = fv::cli::parse(app, argc, argv, "farvoxels")) return *status;
   try {
     if (forests.empty() && scenePath.empty()) throw fv::Error("nothing to show: give forests or --scene");
     if (headless && (pathArg.empty() || out.empty())) throw fv::Error("--headless needs --camera-path and --out");

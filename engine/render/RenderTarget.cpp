@@ -100,6 +100,13 @@ bool RenderTarget::readDepth(std::vector<float>& out) const {
 
 void RenderTarget::blitToWindow(int w, int h) const {
   resolve();
+  // A blit alone never has Mesa look at the window's size again: after a resize its
+  // framebuffer stayed as it was made (the picture shifted, cut off, beside stale
+  // frames). Binding it and clearing it goes through that check.
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, w, h);
+  glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
   glBlitNamedFramebuffer(mFbo, 0, 0, 0, mWidth, mHeight, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
 }
 

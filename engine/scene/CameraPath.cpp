@@ -55,7 +55,19 @@ View CameraPath::at(double t, int width, int height) const {
   const double u = (t - a.t) / (b.t - a.t);
   v.eye = catmullRom(a0.eye, a.eye, b.eye, b1.eye, u);
   v.target = catmullRom(a0.target, a.target, b.target, b1.target, u);
-  v.up = glm::normalize(glm::mix(a.up, b.up, u));
+  // Keyframes' ups each make a frame with their own line of sight, but their blend
+  // may be zero (up turned over) or lie along the blended line of sight: then the
+  // nearer keyframe's up, or the farther's, or any normal to the line of sight.
+  v.up = glm::mix(a.up, b.up, u);
+  for (const glm::dvec3& up : {u < 0.5 ? a.up : b.up, u < 0.5 ? b.up : a.up}) {
+    if (cameraFrameProblem(v.eye, v.target, v.up).empty()) break;
+    v.up = up;
+  }
+  if (!cameraFrameProblem(v.eye, v.target, v.up).empty() && glm::length(v.target - v.eye) > 0.0) {
+    const glm::dvec3 f = glm::normalize(v.target - v.eye);
+    v.up = std::fabs(f.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(0, 1, 0);
+  }
+  v.up = glm::normalize(v.up);
   return v;
 }
 
@@ -81,7 +93,8 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
       c.eye = vec(k, "eye");
       c.target = vec(k, "target");
       c.up = k.contains("up") ? vec(k, "up") : glm::dvec3(0, 0, 1);
-      if (glm::length(c.up) == 0.0 || glm::length(c.target - c.eye) == 0.0) throw Error("degenerate keyframe");
+      const std::string bad = cameraFrameProblem(c.eye, c.target, c.up);
+      if (!bad.empty()) throw Error("keyframe " + std::to_string(p.keys.size()) + ": " + bad);
       if (!p.keys.empty() && !(c.t > p.keys.back().t)) throw Error("keyframe times must increase");
       p.keys.push_back(c);
     }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
 namespace fv {
 
@@ -177,7 +178,50 @@ glm::dvec3 vec3Field(const nlohmann::json& j, const char* key, glm::dvec3 fallba
   if (!j.contains(key)) return fallback;
   const auto& a = j.at(key);
   if (!a.is_array() || a.size() != 3) throw Error(std::string("'") + key + "' must be [x, y, z]");
+  for (const auto& c : a)
+    if (!c.is_number()) throw Error(std::string("'") + key + "' must be [x, y, z]");
   return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
+}
+
+// A field of the given JSON type, or the fallback when absent; a field of another
+// type is an error that names it (nlohmann's own names neither field nor instance).
+template <typename T>
+T typedField(const nlohmann::json& j, const char* key, T fallback) {
+  if (!j.contains(key)) return fallback;
+  const auto& v = j.at(key);
+  const bool ok = std::is_same_v<T, bool> ? v.is_boolean() : std::is_same_v<T, std::string> ? v.is_string() : v.is_number();
+  if (!ok) {
+    const char* want = std::is_same_v<T, bool> ? "true or false" : std::is_same_v<T, std::string> ? "a string" : "a number";
+    throw Error(std::string("'") + key + "' must be " + want);
+  }
+  return v.get<T>();
+}
+
+// One entry of "instances": every field is read and checked before the forest is
+// opened and the entity made, so a bad one adds nothing.
+void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
+  const std::string src = typedField<std::string>(inst, "forest", "");
+  std::filesystem::path p = src;
+  if (p.is_relative()) p = file.parent_path() / p;
+  const std::string name = typedField<std::string>(inst, "name", std::filesystem::path(src).filename().string());
+  const glm::dvec3 translate = vec3Field(inst, "translate", glm::dvec3(0.0));
+  const glm::dvec3 rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
+  const double scale = typedField<double>(inst, "scale", 1.0);
+  if (!(scale > 0.0) || !std::isfinite(scale)) throw Error("scale must be positive");
+  ForestInstance fi{nullptr, src, {}};
+  fi.settings.visible = typedField<bool>(inst, "visible", true);
+  fi.settings.toleranceScale = typedField<float>(inst, "tolerance_scale", 1.0f);
+  // The refiner multiplies the tolerance by it: 0 or less would draw nothing.
+  if (!(fi.settings.toleranceScale > 0.0f) || !std::isfinite(fi.settings.toleranceScale))
+    throw Error("tolerance_scale must be positive");
+  fi.settings.cullBackFaces = typedField<bool>(inst, "cull_backfaces", false);
+  fi.forest = library.open(p.string());  // last: a bad field fails without reading a forest
+  const Entity e = scene.create(name);
+  Transform& t = *scene.transforms.get(e);
+  t.translate = translate;
+  t.rotateDeg = rotateDeg;
+  t.scale = scale;
+  scene.forests.add(e, std::move(fi));
 }
 }  // namespace
 
@@ -199,26 +243,11 @@ void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& l
     for (const auto& inst : j["instances"]) {
       const std::string where = "instance " + std::to_string(index++);
       if (!inst.is_object() || !inst.contains("forest")) throw Error(where + ": no \"forest\"");
-      const std::string src = inst["forest"].get<std::string>();
-      std::filesystem::path p = src;
-      if (p.is_relative()) p = file.parent_path() / p;
-      std::shared_ptr<Forest> forest;
       try {
-        forest = library.open(p.string());
+        loadInstance(inst, file, scene, library);
       } catch (const Error& e) {
         throw Error(where + ": " + e.what());
       }
-      const Entity e = scene.create(inst.value("name", std::filesystem::path(src).filename().string()));
-      Transform& t = *scene.transforms.get(e);
-      t.translate = vec3Field(inst, "translate", glm::dvec3(0.0));
-      t.rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
-      t.scale = inst.value("scale", 1.0);
-      if (!(t.scale > 0.0) || !std::isfinite(t.scale)) throw Error(where + ": scale must be positive");
-      ForestInstance fi{forest, src, {}};
-      fi.settings.visible = inst.value("visible", true);
-      fi.settings.toleranceScale = inst.value("tolerance_scale", 1.0f);
-      fi.settings.cullBackFaces = inst.value("cull_backfaces", false);
-      scene.forests.add(e, std::move(fi));
     }
   } catch (const Error& e) {
     throw errorInFile(file.string(), e.what());

@@ -98,6 +98,7 @@ nlohmann::json vec(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y
 
 void checkOutput(const fs::path& output) {
   std::error_code ec;
+  if (output.empty()) throw Error("the output path is empty");
   if (!fs::exists(output, ec)) return;
   if (!fs::is_directory(output, ec)) throw errorInFile(output.string(), "exists and is not a forest directory");
   // Never replace a directory that is not a forest: it may hold the user's data.
@@ -112,10 +113,19 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   if (inputs.empty()) throw Error("no input files");
   for (const auto& in : inputs) {
     std::error_code ec;
-    if (!fs::is_regular_file(in, ec)) throw errorInFile(in.string(), "no such file");
+    if (!fs::is_regular_file(in, ec))
+      throw errorInFile(in.string(), fs::exists(in, ec) ? "not a regular file" : "no such file");
     detectInputFormat(in);
   }
   checkOutput(output);
+  // The report's temporary is made now, so a report that cannot be written fails
+  // the build before it starts, and never after the forest has replaced the old one.
+  std::unique_ptr<AtomicFile> reportFile;
+  if (!opt.report.empty()) {
+    std::error_code ec;
+    if (fs::is_directory(opt.report, ec)) throw errorInFile(opt.report.string(), "is a directory, not a report file");
+    reportFile = std::make_unique<AtomicFile>(opt.report, std::size_t(1) << 16);
+  }
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   removeStaleWorkDirs(output);
@@ -231,8 +241,9 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
 
   // forest.json appears last; then the directory goes into place.
   fs::rename(work.path() / "forest.json.pending", work.path() / kManifestName);
+  if (reportFile) reportFile->write(report.data(), report.size());
   work.commit(output);
-  if (!opt.report.empty()) writeFileAtomically(opt.report, report);
+  if (reportFile) reportFile->commit();
   return r;
 }
 

@@ -1,6 +1,7 @@
 // fv-build INPUT... -o NAME.fvf [options]       build a Far Voxels forest
 // fv-build INPUT... -o DIR --stage-only         only stage, print a JSON summary
 
+#include <fv/core/CommandLine.h>
 #include <fv/build/ForestBuilder.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
@@ -97,7 +98,7 @@ int main(int argc, char** argv) {
   app.add_option("--rays", p.rays, "sampling rays per inner node")->check(CLI::Range(256u, 1u << 28))->capture_default_str();
   app.add_option("--theta-max", p.thetaMaxDeg, "largest angle a voxel may subtend, degrees")->check(CLI::Range(0.001, 45.0))->capture_default_str();
   app.add_option("--chunk-tris", p.chunkTris, "triangles per tree (chunk) at most")->check(CLI::Range(1000ull, 4000000000ull))->capture_default_str();
-  app.add_option("-j,--threads", threads, "worker threads (0: all cores); the output does not depend on it")->check(CLI::NonNegativeNumber);
+  app.add_option("-j,--threads", threads, "worker threads (0: all cores); the output does not depend on it")->check(fv::cli::nonNegative());
   app.add_option("--seed", p.seed, "random seed of the sampling")->capture_default_str();
   app.add_option("--report", report, "also write the build report (JSON) to this file");
   app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)");
@@ -106,11 +107,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--stage-only", stage, "only stage the inputs into OUT/soup.fvs and print a JSON summary");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto status = fv::cli::parse(app, argc, argv, "fv-build")) return *status;
   try {
     if (stage) return stageOnly(inputs, output);
     if (p.chunkTris < p.leafTris) throw fv::Error("--chunk-tris must be at least --leaf-tris");

@@ -2,6 +2,7 @@
 //        [--nonfinite F] [--threads T]
 // Writes a deterministic synthetic hard case as binary PLY with normals and colours.
 
+#include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/gen/Generators.h>
@@ -29,13 +30,9 @@ int main(int argc, char** argv) {
   app.add_option("--offset", offset, "translate the model by X Y Z (written in double precision)")->expected(3);
   app.add_option("--degenerate", degenerate, "fraction of zero-area, collinear and duplicate triangles")->check(CLI::Range(0.0, 0.9));
   app.add_option("--nonfinite", nonfinite, "fraction of triangles with NaN or infinite vertices")->check(CLI::Range(0.0, 0.9));
-  app.add_option("-j,--threads", threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("-j,--threads", threads, "worker threads (0: all cores)")->check(fv::cli::nonNegative());
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto status = fv::cli::parse(app, argc, argv, "fv-gen")) return *status;
   try {
     if (degenerate + nonfinite > 0.9) throw fv::Error("--degenerate plus --nonfinite must stay below 0.9");
     const double t0 = fv::wallSeconds();

@@ -1,6 +1,7 @@
 // fv-info NAME.fvf [--verify] [--json]
 // Describes a forest; --verify checks every structural invariant and checksum.
 
+#include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/format/ForestFiles.h>
 
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("forest", dir, "forest directory (NAME.fvf)")->required();
   app.add_flag("--verify", verify, "check every structural invariant and every checksum; exit 1 at the first failure");
   app.add_flag("--json", json, "print JSON instead of a table");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = fv::cli::parse(app, argc, argv, "fv-info")) return *status;
   try {
     const fv::LocalForest f = fv::openLocalForest(dir);
     const fv::ForestManifest& m = f.manifest;

@@ -8,6 +8,7 @@
 
 #include "../support/TestUtil.h"
 
+#include <fv/core/CommandLine.h>
 #include <fv/build/ForestBuilder.h>
 #include <fv/gen/Generators.h>
 #include <fv/gen/PlyWriter.h>
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("--kinds", kinds);
   app.add_option("--threads", threads);
   app.add_flag("--occlusion-comparison", comparison);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = fv::cli::parse(app, argc, argv, "bench_build")) return *status;
   fv::test::ScratchDir dir("fvbench");
   std::printf("%-11s %9s %8s %12s %7s %8s %6s %9s %8s %7s %8s %9s\n", "model", "triangles", "seconds", "tris/s/core",
               "MB/Mv", "peak MB", "bsp%", "sampling%", "fitting%", "leaves%", "writing%", "occl.rm%");

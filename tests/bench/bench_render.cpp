@@ -20,6 +20,7 @@
 #include "GlWindow.h"
 #include "HeadlessRun.h"
 
+#include <fv/core/CommandLine.h>
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/MemoryPolicy.h>
@@ -134,14 +135,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance the frame budget may use, px")
       ->check(CLI::Range(0.01, 1000.0));
-  app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',');
+  app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',')->check(fv::cli::positive());
   app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
-  app.add_option("--width", s.width);
-  app.add_option("--height", s.height);
-  app.add_option("--fps", s.fps, "frames per path-second of the orbit (the path lasts 10 s)");
-  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
-  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
-  app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)");
+  app.add_option("--width", s.width)->check(CLI::Range(16, 16384));
+  app.add_option("--height", s.height)->check(CLI::Range(16, 16384));
+  app.add_option("--fps", s.fps, "frames per path-second of the orbit (the path lasts 10 s)")->check(fv::cli::range(0.1, 1000.0));
+  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(fv::cli::range(1.0, 1e7));
+  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(fv::cli::range(1.0, 1e7));
+  app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)")->check(CLI::Range(0, 1000));
   app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--cull-backfaces", s.options.renderer.cullBackFaces, "do not draw leaf triangles facing away (closed models)");
   bool noClusterCulling = false;
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
                "make GPU cache pages on the render thread when needed (stalling that frame), not ahead on a worker");
   app.add_option("--out", s.out, "directory for the stats.csv of each run")->default_val("bench-render-out");
   app.add_option("--json", jsonOut, "also write the figures to this JSON file");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = fv::cli::parse(app, argc, argv, "bench_render")) return *status;
 
   try {
     s.options.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);

@@ -1,6 +1,7 @@
 // bench_sampling MODEL [--rays N] [--eyes-rays R] : rays per second of node sampling
 // on the root box and on a few deeper boxes of a model, with and without occlusion.
 
+#include <fv/core/CommandLine.h>
 #include <fv/build/ChunkScene.h>
 #include <fv/build/SahBsp.h>
 #include <fv/build/Sampler.h>
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--rays", rays);
   app.add_option("--level", levelsDown, "BSP level of the deeper boxes");
   app.add_option("--cut", cut, "cut triangles longer than extent / CUT for the BVH (0: never)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = fv::cli::parse(app, argc, argv, "bench_sampling")) return *status;
   fv::MemorySoup soup;
   fv::Stager stager(soup);
   fv::stageInput(model, stager);

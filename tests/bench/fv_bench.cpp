@@ -19,6 +19,7 @@
 #include "FrameDriver.h"
 #include "GlWindow.h"
 
+#include <fv/core/CommandLine.h>
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/MemoryPolicy.h>
@@ -162,7 +163,7 @@ int main(int argc, char** argv) {
   app.add_option("--model", model, "the original model (.ply .obj .stl .off .gltf .glb)")->required();
   app.add_option("--forest", forest, "its forest (NAME.fvf, built by fv-build from the model)")->required();
   app.add_option("--camera-path", paths, "camera path (JSON) or 'orbit'; repeat for several")->required();
-  app.add_option("--tolerances", tolerances, "pixel tolerances")->delimiter(',')->check(CLI::PositiveNumber);
+  app.add_option("--tolerances", tolerances, "pixel tolerances")->delimiter(',')->check(fv::cli::positive());
   app.add_option("--out", out, "output directory: results.csv, report.md, plots")->required();
   app.add_option("--samples", samples, "frames sampled evenly along each path")->check(CLI::Range(1, 1000));
   app.add_option("--width", width)->check(CLI::Range(16, 8192));
@@ -183,7 +184,7 @@ int main(int argc, char** argv) {
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
   app.add_flag("--no-meshopt", noMeshopt, "skip the meshoptimizer peers");
   app.add_flag("-q,--quiet", quiet, "no progress bar");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = fv::cli::parse(app, argc, argv, "fv-bench")) return *status;
   std::sort(tolerances.begin(), tolerances.end());
   if (name.empty()) name = fs::path(model).stem().string();
 

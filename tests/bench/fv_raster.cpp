@@ -4,6 +4,8 @@
 #include "../support/ForestRasterizer.h"
 #include "../support/RayCastReference.h"
 
+#include <fv/core/CommandLine.h>
+#include <fv/core/Error.h>
 #include <fv/image/ImageMetrics.h>
 #include <fv/stage/InputFormat.h>
 
@@ -24,27 +26,30 @@ int main(int argc, char** argv) {
   std::vector<double> eye, target;
   app.add_option("forest", forest)->required();
   app.add_option("-o,--output", output)->required();
-  app.add_option("--tolerance", tolerance, "pixels");
-  app.add_option("--level", level, "draw this level instead of a tolerance cut");
+  app.add_option("--tolerance", tolerance, "pixels (0: every leaf)")->check(fv::cli::nonNegative());
+  app.add_option("--level", level, "draw this level instead of a tolerance cut (and leaves above it; -1: the tolerance cut)")
+      ->check(CLI::Range(-1, 1 << 20));
   app.add_flag("--classes", classes, "primitive classes: red K2, yellow K1, white triangles");
   int only = -1;
-  app.add_option("--only-class", only, "draw only voxels of class 0 (K1a), 1 (K1b) or 2 (K2)");
+  app.add_option("--only-class", only, "draw only voxels of class 0 (K1a), 1 (K1b) or 2 (K2)")->check(CLI::Range(-1, 2));
   app.add_option("--azimuth", azimuth);
   app.add_option("--elevation", elevation);
-  app.add_option("--distance", distance);
-  app.add_option("--fov", fov);
+  app.add_option("--distance", distance)->check(fv::cli::positive());
+  app.add_option("--fov", fov)->check(fv::cli::range(0.5, 179.0));
   app.add_option("--eye", eye)->expected(3);
   app.add_option("--target", target)->expected(3);
-  app.add_option("--width", width);
-  app.add_option("--height", height);
+  app.add_option("--width", width)->check(CLI::Range(1, 16384));
+  app.add_option("--height", height)->check(CLI::Range(1, 16384));
   app.add_option("--compare", model, "also render MODEL with Embree (S x S rays per pixel) and print the image error");
-  app.add_option("--supersample", supersample, "reference rays per pixel side");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
+  if (const auto status = fv::cli::parse(app, argc, argv, "fv-raster")) return *status;
   try {
+    if (!(output.size() > 4 && output.substr(output.size() - 4) == ".png")) throw fv::errorInFile(output, "the output must be a .png file");
     const fv::LocalForest f = fv::openLocalForest(forest);
     fv::View v = fv::framingView(f.manifest.boundsMin, f.manifest.boundsMax, azimuth, elevation, width, height, fov, distance);
     if (!eye.empty()) v.eye = {eye[0], eye[1], eye[2]};
     if (!target.empty()) v.target = {target[0], target[1], target[2]};
+    if (const std::string bad = v.problem(); !bad.empty()) throw fv::Error("no view: " + bad);
     fv::RasterOptions o;
     o.tolerancePx = tolerance;
     o.level = level;

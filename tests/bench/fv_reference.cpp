@@ -4,6 +4,7 @@
 
 #include "../support/RayCastReference.h"
 
+#include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/image/Image.h>
@@ -25,13 +26,16 @@ int main(int argc, char** argv) {
   app.add_option("--target", target, "point looked at")->expected(3);
   app.add_option("--azimuth", azimuth, "framing view: degrees around +z");
   app.add_option("--elevation", elevation, "framing view: degrees above the horizon");
-  app.add_option("--distance", distance, "framing view: distance as a multiple of the framing distance");
-  app.add_option("--fov", fov, "vertical field of view, degrees");
+  app.add_option("--distance", distance, "framing view: distance as a multiple of the framing distance")->check(fv::cli::positive());
+  app.add_option("--fov", fov, "vertical field of view, degrees")->check(fv::cli::range(0.5, 179.0));
   app.add_option("--width", width)->check(CLI::Range(1, 16384));
   app.add_option("--height", height)->check(CLI::Range(1, 16384));
   app.add_option("--supersample", ss, "rays per pixel side")->check(CLI::Range(1, 16));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = fv::cli::parse(app, argc, argv, "fv-reference")) return *status;
   try {
+    const bool exr = output.size() > 4 && output.substr(output.size() - 4) == ".exr";
+    if (!exr && !(output.size() > 4 && output.substr(output.size() - 4) == ".png"))
+      throw fv::errorInFile(output, "the output must be a .png or an .exr file");
     fv::MemorySoup soup;
     fv::Stager stager(soup);
     fv::stageInput(model, stager);
@@ -41,8 +45,9 @@ int main(int argc, char** argv) {
     fv::View view = fv::framingView(stager.boundsMin(), stager.boundsMax(), azimuth, elevation, width, height, fov, distance);
     if (!eye.empty()) view.eye = {eye[0], eye[1], eye[2]};
     if (!target.empty()) view.target = {target[0], target[1], target[2]};
+    if (const std::string bad = view.problem(); !bad.empty()) throw fv::Error("no view: " + bad);
     const fv::Image img = ref.render(view, fv::Lighting{}, ss);
-    if (output.size() > 4 && output.substr(output.size() - 4) == ".exr") fv::writeExr(output, img);
+    if (exr) fv::writeExr(output, img);
     else fv::writePng(output, img);
     std::printf("%s: %zu triangles, BVH %.2f s, %.2f M rays/s\n", output.c_str(), soup.triangles.size(), tBuild,
                 ref.lastRaysPerSecond() / 1e6);

@@ -108,3 +108,51 @@ TEST(GenCli, RejectsBadArguments) {
   EXPECT_NE(runTool("fv-gen", {"scan", "-o", "/nonexistent-dir/x.ply"}).status, 0);
   EXPECT_FALSE(std::filesystem::exists(d / "x.ply"));
 }
+
+// Every tool's numbers: CLI11's own range checks let NaN through (each comparison
+// with it is false), which looped fv-gen forever, asked farvoxels for 2^63 frames and
+// reached an Embree assertion in fv-build. Each is now one line and status 1, before
+// anything is read or written.
+TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
+  fv::test::ScratchDir d;
+  const std::string ply = (d / "m.ply").string(), out = (d / "out").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> runs = {
+      {{"fv-gen", "scan", "--degenerate", "nan", "-o", ply}, "--degenerate: 'nan' is not a finite number"},
+      {{"fv-gen", "scan", "--offset", "nan", "0", "0", "-o", ply}, "--offset"},
+      {{"fv-gen", "scan", "--threads", "-1", "-o", ply}, "'-1' is not a number of at least 0"},
+      {{"fv-build", ply, "-o", out, "--theta-max", "nan"}, "--theta-max"},
+      {{"fv-build", ply, "-o", out, "--bogus-flag"}, "--bogus-flag"},
+      {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--fps", "nan"}, "--fps"},
+      {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--tolerance", "inf"}, "--tolerance"},
+      {{"bench_render", "--forest", "a.fvf", "--distances", "1,0"}, "--distances: '0' is not a number above 0"},
+      {{"fv-bench", "--model", ply, "--forest", "a.fvf", "--camera-path", "orbit", "--tolerances", "-1"}, "--tolerances"},
+      {{"fv-reference", ply, "-o", (d / "r.png").string(), "--fov", "0"}, "--fov: '0' is not a number from 0.5 to 179"},
+  };
+  for (const auto& [argv, mention] : runs) {
+    const auto r = runTool(argv[0], std::vector<std::string>(argv.begin() + 1, argv.end()));
+    SCOPED_TRACE(argv[0]);
+    expectOneLineError(r, argv[0] + ": error: ");
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(d.path())) << "a rejected run wrote something";
+}
+
+// A report that cannot be written fails the build before it starts: the forest at
+// the output is the one that was there (it used to be replaced, then the report
+// failed).
+TEST(StageCli, AnUnwritableReportKeepsThePreviousForest) {
+  fv::test::ScratchDir d;
+  const auto a = d / "a.ply", b = d / "b.ply", forest = d / "f.fvf";
+  ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "2000", "-o", a.string(), "-q"}).status, 0);
+  ASSERT_EQ(runTool("fv-gen", {"isosurface", "--triangles", "2000", "-o", b.string(), "-q"}).status, 0);
+  const auto built = runTool("fv-build", {a.string(), "-o", forest.string(), "-q"});
+  ASSERT_EQ(built.status, 0) << built.err;
+  const std::string before = fv::test::readFile(forest / "forest.json");
+  fv::test::writeFile(d / "file", "x");
+  expectOneLineError(runTool("fv-build", {b.string(), "-o", forest.string(), "-q", "--report", (d / "file" / "r.json").string()}),
+                     "cannot create");
+  expectOneLineError(runTool("fv-build", {b.string(), "-o", forest.string(), "-q", "--report", d.path().string()}),
+                     "is a directory");
+  EXPECT_EQ(fv::test::readFile(forest / "forest.json"), before);
+  expectOneLineError(runTool("fv-build", {a.string(), "-o", "", "-q"}), "the output path is empty");
+}

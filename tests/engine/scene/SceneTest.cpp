@@ -65,6 +65,23 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
   fv::ForestLibrary lib;
   const std::vector<std::string> bad = {"", "{", "[]", R"({"instances": 3})", R"({"instances": [{}]})",
                                         R"({"instances": [{"forest": "nope.fvf"}]})"};
+  for (const auto& [json, mention] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": 0}]})", "instance 0: tolerance_scale must be positive"},
+           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": -1}]})", "tolerance_scale must be positive"},
+           {R"({"instances": [{"forest": "a.fvf", "scale": "big"}]})", "instance 0: 'scale' must be a number"},
+           {R"({"instances": [{"forest": 3}]})", "instance 0: 'forest' must be a string"},
+           {R"({"instances": [{"forest": "a.fvf", "visible": 1}]})", "'visible' must be true or false"},
+           {R"({"instances": [{"forest": "a.fvf", "translate": [1, "x", 2]}]})", "'translate' must be [x, y, z]"}}) {
+    fv::test::writeFile(d / "s.json", json);
+    fv::Scene s;
+    try {
+      fv::loadScene(d / "s.json", s, lib);
+      FAIL() << json;
+    } catch (const fv::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(mention), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(s.entityCount(), 0u) << json;
+  }
   for (std::size_t i = 0; i < bad.size(); ++i) {
     fv::test::writeFile(d / "s.json", bad[i]);
     fv::Scene s;
@@ -90,9 +107,20 @@ TEST(CameraPath, PassesThroughKeyframesAndRejectsBadFiles) {
   const fv::CameraPath round = fv::CameraPath::parse(p.toJson(), "round");
   EXPECT_EQ(round.keys.size(), 3u);
   for (const char* bad : {R"({"keyframes": []})", R"({"keyframes": [{"t": 1, "eye": [0,0,0], "target": [0,0,0]}]})",
-                          R"({"keyframes": [{"t": 1, "eye": [0,0,1], "target": [0,0,0]}, {"t": 1, "eye": [0,1,1], "target": [0,0,0]}]})",
-                          R"({"fov_y_deg": 0, "keyframes": [{"t": 0, "eye": [0,0,1], "target": [0,0,0]}]})", "nope"})
+                          R"({"keyframes": [{"t": 1, "eye": [0,-1,1], "target": [0,0,0]}, {"t": 1, "eye": [0,1,1], "target": [0,0,0]}]})",
+                          R"({"fov_y_deg": 0, "keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}]})",
+                          // Looking straight down with the default up: no camera frame.
+                          R"({"keyframes": [{"t": 0, "eye": [0,0,5], "target": [0,0,0]}]})",
+                          R"({"keyframes": [{"t": 0, "eye": [0,-1,0], "target": [0,0,0], "up": [0,2,0]}]})", "nope"})
     EXPECT_THROW(fv::CameraPath::parse(bad, "bad.json"), fv::Error) << bad;
+  // Each keyframe has a frame, but halfway the blend of their ups is zero, or lies
+  // along the line of sight: every view of the path still has one.
+  for (const char* turning :
+       {R"({"keyframes": [{"t": 0, "eye": [0,-10,0], "target": [0,0,0], "up": [0,0,1]}, {"t": 1, "eye": [0,-10,0], "target": [0,0,0], "up": [0,0,-1]}]})",
+        R"({"keyframes": [{"t": 0, "eye": [0,-10,0], "target": [0,0,0], "up": [0,1,1]}, {"t": 1, "eye": [0,-10,0], "target": [0,0,0], "up": [0,1,-1]}]})"}) {
+    const auto path = fv::CameraPath::parse(turning, "turning.json");
+    for (double t = 0.0; t <= 1.0; t += 0.125) EXPECT_EQ(path.at(t, 64, 48).problem(), "") << turning << " at " << t;
+  }
   const auto orbit = fv::CameraPath::orbit(glm::dvec3(-1), glm::dvec3(1));
   EXPECT_DOUBLE_EQ(orbit.duration(), 10.0);
   for (double t = 0; t <= 10; t += 0.7) EXPECT_GT(glm::length(orbit.at(t, 10, 10).eye), std::sqrt(3.0));

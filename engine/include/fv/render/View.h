@@ -8,8 +8,23 @@
 #include <glm/vec3.hpp>
 
 #include <cmath>
+#include <string>
 
 namespace fv {
+
+// Why an eye, a target and an up give no camera frame ("" when they give one): the
+// eye on the target, or up along the line of sight (the frame's right is then
+// cross(forward, up) = 0, and every ray and matrix NaN: a blank frame or an Embree
+// assertion).
+inline std::string cameraFrameProblem(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up) {
+  const glm::dvec3 d = target - eye;
+  const double ld = glm::length(d), lu = glm::length(up);
+  if (!std::isfinite(ld) || !std::isfinite(lu)) return "eye, target and up must be finite";
+  if (!(ld > 0.0)) return "eye and target coincide";
+  if (!(lu > 0.0)) return "up is zero";
+  if (!(glm::length(glm::cross(d / ld, up / lu)) > 1e-6)) return "up is along the line of sight";
+  return {};
+}
 
 struct View {
   glm::dvec3 eye{0.0, -10.0, 0.0};
@@ -20,6 +35,11 @@ struct View {
   int height = 768;
   double zNear = 0.0;  // 0: chosen from the scene
 
+  // "" when the view can be rendered (cameraFrameProblem, and a field of view in (0, 180) degrees).
+  std::string problem() const {
+    if (!(fovYDeg > 0.0 && fovYDeg < 180.0)) return "the field of view must be between 0 and 180 degrees";
+    return cameraFrameProblem(eye, target, up);
+  }
   double aspect() const { return static_cast<double>(width) / static_cast<double>(height); }
   // Orthonormal camera frame: forward, right, true up.
   glm::dvec3 forward() const { return glm::normalize(target - eye); }

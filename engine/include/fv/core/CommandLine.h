@@ -1,0 +1,95 @@
+#pragma once
+// What every executable's command line shares: number checks and the parse itself.
+// Header-only, for the executables (they link CLI11; the engine does not).
+//
+// CLI11's Range, PositiveNumber and NonNegativeNumber compare, and every comparison
+// with NaN is false, so `nan` passed them all: `fv-gen --degenerate nan` then looped
+// forever, `farvoxels --headless --fps nan` asked for 2^63 frames, `fv-build
+// --theta-max nan` reached an Embree assertion. Their messages also printed an open
+// bound as DBL_MAX's 309 digits. parse() therefore gives every floating-point option
+// a finiteness check, and the checks here print their bounds as a person writes them.
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+
+namespace fv::cli {
+
+namespace detail {
+
+inline bool toDouble(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end && *end == '\0';
+}
+
+inline std::string number(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+// lo and hi may be infinite (no bound); open: lo itself is out.
+inline CLI::Validator bounded(double lo, bool open, double hi) {
+  const bool hasLo = std::isfinite(lo), hasHi = std::isfinite(hi);
+  std::string want;
+  if (hasLo && hasHi) want = "a number from " + number(lo) + " to " + number(hi);
+  else if (hasLo) want = (open ? "a number above " : "a number of at least ") + number(lo);
+  else if (hasHi) want = "a number of at most " + number(hi);
+  else want = "a finite number";
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!toDouble(s, v) || !std::isfinite(v) || v < lo || (open && v == lo) || v > hi)
+          return "'" + s + "' is not " + want;
+        return {};
+      },
+      want);
+}
+
+}  // namespace detail
+
+constexpr double kNoBound = std::numeric_limits<double>::infinity();
+
+// A finite number from lo to hi, both included.
+inline CLI::Validator range(double lo, double hi) { return detail::bounded(lo, false, hi); }
+// A finite number above 0.
+inline CLI::Validator positive() { return detail::bounded(0.0, true, kNoBound); }
+// A finite number of at least 0.
+inline CLI::Validator nonNegative() { return detail::bounded(0.0, false, kNoBound); }
+// Any finite number.
+inline CLI::Validator finite() { return detail::bounded(-kNoBound, false, kNoBound); }
+
+// Parses argv. --help prints and gives 0; an argument error is one line on stderr,
+// "TOOL: error: what" as every other error of the tools, and exit status 1 (CLI11's
+// own are two lines and statuses from 100). Returns the status to exit with, or
+// nothing when the run goes on.
+inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* tool) {
+  for (CLI::Option* o : app.get_options())
+    if (o->get_type_name().find("FLOAT") != std::string::npos) o->check(finite());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "%s: error: %s\n", tool, what.c_str());
+    return 1;
+  }
+  return std::nullopt;
+}
+
+}  // namespace fv::cli
