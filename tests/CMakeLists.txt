@@ -55,7 +55,7 @@ fv_test(build_tests
 fv_test(integration_tests
   SOURCES integration/StageCliTest.cpp integration/RealModelsTest.cpp integration/ForestBuildTest.cpp
   DEPS fv_build)
-add_dependencies(integration_tests fv-gen fv-build fv-info)
+add_dependencies(integration_tests fv-gen fv-build fv-info farvoxels bench_render fv-bench fv-reference)
 fv_test(render_tests SOURCES integration/RenderTest.cpp integration/HardCasesTest.cpp integration/GroundTruthTest.cpp
         integration/GpuArenaTest.cpp engine/render/DepthPyramidTest.cpp
         support/RenderCompare.cpp DEPS fv_app fv_build)

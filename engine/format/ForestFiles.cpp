@@ -94,8 +94,8 @@ LocalForest openLocalForest(const std::filesystem::path& dir) {
       throw errorInFile(idxPath.string(), std::to_string(idx.size()) + " bytes, forest.json says " + std::to_string(t.idxBytes));
     if (crc32c(idx.data(), idx.size()) != t.idxCrc32c) throw errorInFile(idxPath.string(), "checksum mismatch with forest.json");
     TreeIndex ti = parseIndex(idx.data(), idx.size(), idxPath.string());
-    if (ti.header.treeIndex != t.index || ti.header.dataBytes != t.datBytes || ti.nodes.size() != t.nodes)
-      throw errorInFile(idxPath.string(), "header disagrees with forest.json");
+    if (const std::string what = manifestDisagreement(t, ti); !what.empty())
+      throw errorInFile(idxPath.string(), "disagrees with forest.json (" + what + ")");
     f.trees.push_back(std::move(ti));
   }
   return f;

@@ -125,3 +125,34 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
 }
 
 }  // namespace fv
+
+namespace fv {
+
+std::string manifestDisagreement(const TreeInfo& t, const TreeIndex& ti) {
+  const IndexHeader& h = ti.header;
+  if (h.treeIndex != t.index) return "tree number";
+  if (h.dataBytes != t.datBytes) return "data size";
+  if (ti.nodes.size() != t.nodes) return "node count";
+  if (h.levelCount != t.levels) return "level count";
+  if (glm::dvec3(h.origin[0], h.origin[1], h.origin[2]) != t.origin) return "origin";
+  if (h.quantStep != t.quantStep) return "quantization step";
+  if (!(t.boundsMin.x <= t.boundsMax.x && t.boundsMin.y <= t.boundsMax.y && t.boundsMin.z <= t.boundsMax.z) ||
+      !std::isfinite(t.boundsMin.x + t.boundsMin.y + t.boundsMin.z + t.boundsMax.x + t.boundsMax.y + t.boundsMax.z))
+    return "bounds";
+  std::uint64_t leaves = 0, triangles = 0, voxels[3] = {0, 0, 0};
+  for (const NodeRecord& r : ti.nodes) {
+    if (r.flags & kNodeLeaf) {
+      ++leaves;
+      triangles += r.count[3];
+    } else {
+      for (int c = 0; c < 3; ++c) voxels[c] += r.count[c];
+    }
+  }
+  if (leaves != t.leaves) return "leaf count";
+  if (triangles != t.triangles) return "triangle count";
+  for (int c = 0; c < 3; ++c)
+    if (voxels[c] != t.voxels[c]) return "voxel count";
+  return {};
+}
+
+}  // namespace fv

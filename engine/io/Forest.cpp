@@ -21,8 +21,8 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
     if (bytes.size() != t.idxBytes || crc32c(bytes.data(), bytes.size()) != t.idxCrc32c)
       throw errorInFile(name, "does not match forest.json (size or checksum)");
     TreeIndex ti = parseIndex(bytes.data(), bytes.size(), name);
-    if (ti.header.treeIndex != t.index || ti.header.dataBytes != t.datBytes)
-      throw errorInFile(name, "header disagrees with forest.json");
+    if (const std::string what = manifestDisagreement(t, ti); !what.empty())
+      throw errorInFile(name, "disagrees with forest.json (" + what + ")");
     f->mTrees.push_back(std::move(ti));
   }
   f->mSource = std::move(source);

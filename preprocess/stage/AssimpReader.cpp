@@ -16,6 +16,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 namespace fv {
@@ -130,19 +131,54 @@ void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& 
 
 // OFF promises its vertex and face counts up front; Assimp believes them and can
 // spend a minute allocating for a corrupt header. Each vertex takes at least 6 bytes
-// ("0 0 0\n"), each face 4 ("1 0\n").
-void checkOffCounts(const std::filesystem::path& path, std::uintmax_t size) {
+// ("0 0 0\n"), each face 4 ("1 0\n"). Assimp also reads a face's indices without
+// checking them (one past the end is clamped to the last vertex, a negative one read
+// as 0): the faces are checked here first, so a bad one is an error naming its line.
+void checkOff(const std::filesystem::path& path, std::uintmax_t size) {
   std::ifstream f(path, std::ios::binary);
+  std::string line;
+  std::uint64_t lineNo = 0;
+  // The next line with something on it, comments (#) cut off.
+  auto next = [&](std::istringstream& in) {
+    while (std::getline(f, line)) {
+      ++lineNo;
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      in.clear();
+      in.str(line);
+      return true;
+    }
+    return false;
+  };
+  std::istringstream in;
   std::string word;
-  f >> word;
-  if (word.find("OFF") == std::string::npos) return;  // Assimp will say what is wrong
+  if (!next(in) || !(in >> word) || word.find("OFF") == std::string::npos) return;  // Assimp will say what is wrong
   double v = 0, fc = 0;
-  if (!(f >> v >> fc)) return;
-  if (v < 0 || fc < 0 || v * 6.0 + fc * 4.0 > static_cast<double>(size) + 1.0)
-    throw errorAtLine(path.string(), 1,
+  if (!(in >> v >> fc)) {
+    if (!next(in) || !(in >> v >> fc)) return;
+  }
+  const std::uint64_t headerLine = lineNo;
+  if (v < 0 || fc < 0) throw errorAtLine(path.string(), headerLine, "OFF header gives a negative count");
+  if (v * 6.0 + fc * 4.0 > static_cast<double>(size) + 1.0)
+    throw errorAtLine(path.string(), headerLine,
                       "OFF header promises " + std::to_string(static_cast<long long>(v)) + " vertices and " +
                           std::to_string(static_cast<long long>(fc)) + " faces, more than a " + std::to_string(size) +
                           "-byte file can hold");
+  const auto vertices = static_cast<std::uint64_t>(v), faces = static_cast<std::uint64_t>(fc);
+  for (std::uint64_t i = 0; i < vertices; ++i)
+    if (!next(in)) throw errorAtLine(path.string(), lineNo, "the file ends after " + std::to_string(i) + " of " + std::to_string(vertices) + " vertices");
+  for (std::uint64_t i = 0; i < faces; ++i) {
+    if (!next(in)) throw errorAtLine(path.string(), lineNo, "the file ends after " + std::to_string(i) + " of " + std::to_string(faces) + " faces");
+    long long n = 0;
+    if (!(in >> n) || n < 0 || n > 1 << 20) throw errorAtLine(path.string(), lineNo, "face " + std::to_string(i) + ": no vertex count");
+    for (long long k = 0; k < n; ++k) {
+      long long idx = 0;
+      if (!(in >> idx)) throw errorAtLine(path.string(), lineNo, "face " + std::to_string(i) + ": fewer than " + std::to_string(n) + " indices");
+      if (idx < 0 || static_cast<std::uint64_t>(idx) >= vertices)
+        throw errorAtLine(path.string(), lineNo, "face " + std::to_string(i) + " refers to vertex " + std::to_string(idx) +
+                                                     ", the file has " + std::to_string(vertices));
+    }
+  }
 }
 
 }  // namespace
@@ -154,7 +190,7 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".off") checkOffCounts(path, size);
+  if (ext == ".off") checkOff(path, size);
   Assimp::Importer importer;
   emitScene(importer.ReadFile(path.string(), kFlags), path.string(), importer, sink);
 }

@@ -1,9 +1,10 @@
 // fv-build INPUT... -o NAME.fvf [options]       build a Far Voxels forest
 // fv-build INPUT... -o DIR --stage-only         only stage, print a JSON summary
 
-#include <fv/core/CommandLine.h>
 #include <fv/build/ForestBuilder.h>
+#include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
@@ -63,6 +64,9 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
     if (!fs::is_regular_file(in, ec)) throw fv::errorInFile(in, "no such file");
     fv::detectInputFormat(in);  // fail on an unknown format before creating anything
   }
+  std::error_code ec;
+  if (fs::exists(outDir / fv::kManifestName, ec))
+    throw fv::errorInFile(outDir.string(), "is a forest; --stage-only writes a staging directory, give another");
   CreatedDirGuard guard(outDir);
   const fs::path soup = outDir / "soup.fvs";
   fv::SoupWriter writer(soup);

@@ -180,6 +180,34 @@ TEST(ForestBuild, VerifyCatchesEverySingleFlippedByte) {
   EXPECT_EQ(verifyError(d / "f.fvf"), "");
 }
 
+// forest.json has its own checksum, so a manifest edited and re-checksummed (by a
+// tool, by hand) passed every check while saying things of a tree that its index
+// does not: each such field is now compared with the index, at every open
+// (openLocalForest here, the runtime's Forest::open through the same check).
+TEST(ForestBuild, AManifestThatDisagreesWithTheIndexIsRejected) {
+  fv::test::ScratchDir d;
+  const fs::path forest = sphereForest(d, "f.fvf");
+  const fv::ForestManifest good = fv::readManifest(forest);
+  ASSERT_FALSE(good.trees.empty());
+  const std::vector<std::pair<std::string, std::function<void(fv::TreeInfo&)>>> edits = {
+      {"level count", [](fv::TreeInfo& t) { t.levels += 1; }},
+      {"quantization step", [](fv::TreeInfo& t) { t.quantStep *= 2.0; }},
+      {"origin", [](fv::TreeInfo& t) { t.origin.x = 1e308; }},
+      {"leaf count", [](fv::TreeInfo& t) { t.leaves = 0; }},
+      {"triangle count", [](fv::TreeInfo& t) { t.triangles += 1; }},
+      {"voxel count", [](fv::TreeInfo& t) { t.voxels[2] += 1; }},
+      {"bounds", [](fv::TreeInfo& t) { t.boundsMax.z = t.boundsMin.z - 1.0; }},
+  };
+  for (const auto& [what, edit] : edits) {
+    fv::ForestManifest m = good;
+    edit(m.trees[0]);
+    fv::test::writeFile(forest / "forest.json", fv::manifestToJson(m));
+    EXPECT_NE(verifyError(forest).find(what), std::string::npos) << what << ": " << verifyError(forest);
+  }
+  fv::test::writeFile(forest / "forest.json", fv::manifestToJson(good));
+  EXPECT_EQ(verifyError(forest), "");
+}
+
 TEST(ForestBuild, FvInfoVerifyNamesTheBadNode) {
   fv::test::ScratchDir d;
   fv::test::PlyFixture f;

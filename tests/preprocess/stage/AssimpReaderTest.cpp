@@ -129,6 +129,28 @@ TEST(AssimpReader, MalformedFilesFailWithOneLine) {
   }
 }
 
+// Assimp clamps an OFF face's index past the end to the last vertex and reads a
+// negative one as 0, and staged the wrong triangles without a word: each is an error
+// naming the line, as the PLY reader's are.
+TEST(AssimpReader, OffFaceIndicesOutOfRangeAreErrorsAtTheirLine) {
+  fv::test::ScratchDir d;
+  const std::string head = "OFF\n# a comment\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n";
+  for (const auto& [face, mention] : std::vector<std::pair<std::string, std::string>>{
+           {"3 0 2 4\n", "line 9: face 1 refers to vertex 4, the file has 4"},
+           {"3 0 -2 3\n", "line 9: face 1 refers to vertex -2"},
+           {"3 0 2\n", "line 9: face 1: fewer than 3 indices"}}) {
+    fv::test::writeFile(d / "t.off", head + face);
+    try {
+      stage(d / "t.off");
+      FAIL() << face;
+    } catch (const fv::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(mention), std::string::npos) << e.what();
+    }
+  }
+  fv::test::writeFile(d / "t.off", head + "3 0 2 3\n");
+  EXPECT_EQ(stage(d / "t.off").soup.triangles.size(), 2u);
+}
+
 TEST(InputFormat, DetectsByExtensionAndMagic) {
   fv::test::ScratchDir d;
   EXPECT_EQ(fv::detectInputFormat("x.PLY"), "ply");

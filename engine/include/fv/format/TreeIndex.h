@@ -5,6 +5,7 @@
 // A failure names the node.
 
 #include <fv/format/ForestFormat.h>
+#include <fv/format/ForestManifest.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +26,12 @@ std::vector<std::uint8_t> serializeIndex(TreeIndex& index);
 
 // Parses and checks; throws fv::Error ("NAME: node N: what") on the first problem.
 TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::string& name);
+
+// What forest.json says of a tree that its (checksummed) index disagrees with, or ""
+// when nothing: tree number, data size, nodes, levels, origin, quantization step,
+// and the leaves, triangles and voxels its records add up to. forest.json carries
+// its own checksum, so one edited with the checksum recomputed passed before.
+std::string manifestDisagreement(const TreeInfo& tree, const TreeIndex& index);
 
 // The record CRC as stored (over the bytes before recordCrc).
 std::uint32_t recordChecksum(const NodeRecord& r);
