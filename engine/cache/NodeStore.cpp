@@ -16,7 +16,9 @@ NodeStoreFrameStats NodeStore::collect() {
     ++s.arrived;
     s.bytesArrived += r.data->payload.size();
     const std::uint64_t bytes = r.data->bytes();
-    mRam.put(r.key, std::move(r.data), bytes);
+    if (!mRam.put(r.key, std::move(r.data), bytes) && mTooLarge.emplace(r.key, bytes).second && mLog)
+      mLog("a node of " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB is larger than the RAM cache (" +
+           std::to_string(mRam.budget() >> 20) + " MB): its parent is drawn until the budget grows");
   }
   return s;
 }
@@ -36,6 +38,10 @@ bool NodeStore::bad(const Forest& forest, std::uint32_t tree, std::uint32_t node
 void NodeStore::request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority) {
   // In RAM already (only the upload budget held it back this frame), or known bad.
   if (bad(*forest, tree, node) || contains(*forest, tree, node)) return;
+  if (const auto it = mTooLarge.find(nodeKey(forest->id(), tree, node)); it != mTooLarge.end()) {
+    if (it->second > mRam.budget()) return;
+    mTooLarge.erase(it);
+  }
   mFetch.request(forest, tree, node, priority);
 }
 

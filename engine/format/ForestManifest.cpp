@@ -118,6 +118,8 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
       ti.idxCrc32c = t.at("idx_crc32c").get<std::uint32_t>();
       ti.quantStep = t.at("quant_step").get<double>();
       if (ti.index != m.trees.size()) throw Error("trees out of order");
+      // Cache keys give a tree 16 bits (nodeKey): tree 65536 would be tree 0's.
+      if (m.trees.size() >= 65536) throw Error("more than 65536 trees (rebuild with a larger --chunk-tris)");
       m.trees.push_back(std::move(ti));
     }
     return m;

@@ -3,6 +3,8 @@
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
 #include <stb_image.h>
 #include <stb_image_write.h>
@@ -34,21 +36,40 @@ void writePng(const std::filesystem::path& path, const Image& image) {
   writeFileAtomically(path, png);
 }
 
+namespace {
+// An EXR file in memory, so that it reaches the disk as the PNGs do: through
+// writeFileAtomically (a temporary unique to the process, fsync, rename).
+class MemoryOStream : public Imf::OStream {
+ public:
+  MemoryOStream() : Imf::OStream("memory") {}
+  void write(const char c[], int n) override {
+    if (mAt + std::size_t(n) > mBytes.size()) mBytes.resize(mAt + std::size_t(n));
+    std::copy(c, c + n, mBytes.begin() + static_cast<std::ptrdiff_t>(mAt));
+    mAt += std::size_t(n);
+  }
+  std::uint64_t tellp() override { return mAt; }
+  void seekp(std::uint64_t pos) override { mAt = static_cast<std::size_t>(pos); }
+  const std::string& bytes() const { return mBytes; }
+
+ private:
+  std::string mBytes;
+  std::size_t mAt = 0;
+};
+}  // namespace
+
 void writeExr(const std::filesystem::path& path, const Image& image) {
   std::vector<Imf::Rgba> px(image.pixels.size());
   for (std::size_t i = 0; i < px.size(); ++i)
     px[i] = Imf::Rgba(image.pixels[i].r, image.pixels[i].g, image.pixels[i].b, image.pixels[i].a);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
+  MemoryOStream out;
   try {
-    Imf::RgbaOutputFile file(tmp.c_str(), image.width, image.height, Imf::WRITE_RGBA);
+    Imf::RgbaOutputFile file(out, Imf::Header(image.width, image.height), Imf::WRITE_RGBA);
     file.setFrameBuffer(px.data(), 1, static_cast<std::size_t>(image.width));
     file.writePixels(image.height);
   } catch (const std::exception& e) {
-    std::filesystem::remove(tmp);
-    throw errorInFile(path.string(), std::string("EXR write failed: ") + e.what());
+    throw errorInFile(path.string(), std::string("EXR encoding failed: ") + e.what());
   }
-  std::filesystem::rename(tmp, path);
+  writeFileAtomically(path, out.bytes());
 }
 
 Image readPng(const std::filesystem::path& path) {

@@ -164,7 +164,16 @@ void FetchQueue::work() {
       mQueue.pop_front();
     }
     const double t0 = wallSeconds();
-    FetchResult r = fetchNode(*job.forest, job.tree, job.node);
+    FetchResult r;
+    try {
+      r = fetchNode(*job.forest, job.tree, job.node);
+    } catch (const std::exception& e) {
+      // Out of memory for a huge payload, say: an exception left in a worker would end
+      // the process; the node is reported bad instead, as a corrupt one is.
+      r = FetchResult{};
+      r.key = job.key;
+      r.error = std::string("cannot load: ") + e.what();
+    }
     const double dt = wallSeconds() - t0;
     {
       std::lock_guard<std::mutex> lock(mMutex);

@@ -116,7 +116,10 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   mFrame = RendererFrameStats{};
   mUploadLeft = mOptions.uploadBytesPerFrame;
   mFlushedWork = mDrawnWork;  // the last frame ended with glFinish
-  if (mOptions.gpuBudgetBytes > mArena->capacity()) {
+  // Against what the arena was asked for, not its capacity: that is rounded down to
+  // whole page sizes, or capped where the GL refused a page, and a budget above it
+  // would make a new arena (and an empty GPU cache) every frame.
+  if (mOptions.gpuBudgetBytes > mArena->requestedBytes()) {
     // A larger budget needs a larger arena: start the GPU cache afresh.
     mGpu->clear();
     mArena.reset();
@@ -223,7 +226,16 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   std::shared_ptr<NodeData> d = mStore.get(*inst.forest, tree, node);
   if (!d) return nullptr;
   const std::uint64_t bytes = std::max<std::uint64_t>(d->payload.size(), 4);
-  if (bytes > mUploadLeft && !force) {
+  // The first upload of a frame goes whatever its size (a node larger than the
+  // per-frame budget would otherwise wait forever, and with it a whole tree).
+  if (bytes > mUploadLeft && !force && mUploadLeft < mOptions.uploadBytesPerFrame) {
+    ++mFrame.refusedUploads;
+    return nullptr;
+  }
+  const std::uint64_t charged = (bytes + GpuArena::kAlignment - 1) / GpuArena::kAlignment * GpuArena::kAlignment;
+  if (charged > mArena->pageBytes() || charged > mGpu->budget()) {
+    // It can never fit: refused before evicting anything for it (the loop below
+    // would empty the whole cache first, every frame). The refiner draws its parent.
     ++mFrame.refusedUploads;
     return nullptr;
   }
@@ -246,7 +258,6 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   mUploadLeft -= std::min(mUploadLeft, bytes);
   ++mFrame.uploads;
   mFrame.uploadedBytes += d->payload.size();
-  const std::uint64_t charged = (bytes + GpuArena::kAlignment - 1) / GpuArena::kAlignment * GpuArena::kAlignment;
   if (!mGpu->put(key, g, charged)) return nullptr;  // larger than the whole GPU budget
   return g;
 }

@@ -25,10 +25,13 @@ GLuint createPage(std::uint64_t bytes) {
 
 }  // namespace
 
-GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::uint64_t maxPageBytes) {
+GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::uint64_t maxPageBytes)
+    : mRequestedBytes(capacity) {
   GLint64 limit = 0;
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
   std::uint64_t maxPage = limit > 0 ? std::uint64_t(limit) : (128ull << 20);
+  // The splat shaders address a page with 32-bit byte offsets.
+  maxPage = std::min<std::uint64_t>(maxPage, (1ull << 32) - kAlignment);
   if (maxPageBytes) maxPage = std::min(maxPage, std::max(maxPageBytes, kAlignment));
   const std::uint64_t pages = std::max<std::uint64_t>(1, (capacity + maxPage - 1) / maxPage);
   mPageBytes = std::max<std::uint64_t>(kAlignment, (capacity + pages - 1) / pages / kAlignment * kAlignment);
@@ -175,7 +178,13 @@ bool GpuArena::allocate(std::uint64_t bytes, ArenaBlock* out, bool mayStall) {
     // No worker, or it could not make the page: make it here, where a failure is the
     // caller's.
     const GLuint buffer = createPage(mPageBytes);
-    if (!buffer) throw Error(pageFailure(mPageBytes));
+    if (!buffer) {
+      // The GL has no room for the budget asked (a --gpu-cache over what the device
+      // holds): the arena stops at the pages it has, and the cache evicts within them.
+      if (mPages.empty()) throw Error(pageFailure(mPageBytes));
+      mMaxPages = mPages.size();
+      return false;
+    }
     addPage(buffer);
   }
   const bool ok = allocateIn(static_cast<std::uint32_t>(mPages.size() - 1), need, out);

@@ -44,6 +44,9 @@ SplatRasterizer::SplatRasterizer() {
   glCreateVertexArrays(1, &mVao);
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   mAutoVoxelsPerInvocation = renderer && std::strstr(renderer, "llvmpipe") ? 8 : 1;
+  GLint align = 16;
+  glGetIntegerv(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, &align);
+  mSsboAlignment = static_cast<std::uint32_t>(std::max(align, 4));
 }
 
 SplatRasterizer::~SplatRasterizer() {
@@ -228,9 +231,11 @@ void SplatRasterizer::resolve(RenderTarget& target, const GpuArena& arena) {
   groups.clear();
   const std::uint32_t group = groupVoxels();
   for (std::size_t p = 0; p < mLists.size(); ++p) {
+    // Each list's ranges start where the GL lets a shader storage range start
+    // (GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT: 16 on llvmpipe, up to 256 elsewhere).
+    while ((all.size() * sizeof(Descriptor)) % mSsboAlignment) all.push_back(Descriptor{});
+    while ((groups.size() * 4) % mSsboAlignment) groups.push_back(0);
     ranges[p] = {all.size() * sizeof(Descriptor), mLists[p].size()};
-    // Group ranges start on a 16-byte boundary (SSBO offset alignment).
-    while (groups.size() % 4) groups.push_back(0);
     const std::size_t g0 = groups.size();
     for (std::uint32_t n = 0; n < mLists[p].size(); ++n) {
       const Descriptor& d = mLists[p][n];

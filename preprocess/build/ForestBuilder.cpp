@@ -163,6 +163,8 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
 
   // Chunks and trees.
   const std::vector<ChunkFile> chunks = splitIntoChunks(soupPath, opt.params.chunkTris, work.path());
+  if (chunks.size() > 65536)  // a tree has 16 bits in the runtime's cache keys (nodeKey)
+    throw Error(std::to_string(chunks.size()) + " trees, more than a forest may hold (65536): give a larger --chunk-tris");
   const double tChunked = wallSeconds();
   TreeStats stats;
   std::uint64_t duplicates = 0, kept = 0;

@@ -579,6 +579,32 @@ TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
   }
 }
 
+// Budgets that do not come out even. A GPU budget that is no whole number of
+// 256-byte pages gave an arena a few hundred bytes short of it, which beginFrame took
+// for a larger budget: a new arena, and an empty GPU cache, every frame. An upload
+// budget smaller than a node refused that node on every frame (and a root so, its
+// whole tree), a RAM budget smaller than a node had it fetched again every frame.
+TEST(Render, UnevenAndTinyBudgetsStillDrawAndKeepTheCache) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "60000"});
+  fv::RenderTarget target(256, 192);
+  fv::DriverOptions o = options(1.0);
+  o.renderer.gpuBudgetBytes = (300ull << 20) + 1000;
+  const Frame uneven = settledFrame(forest, o, target, 30, 20, 1.0, 3);
+  EXPECT_EQ(uneven.stats.render.uploads, 0u) << "the GPU cache was emptied between frames";
+  EXPECT_GT(uneven.stats.gpuBytes, 0u);
+  const Frame reference = settledFrame(forest, options(1.0), target, 30, 20, 1.0, 0);
+  const fv::ImageError same = fv::compareImages(uneven.image, reference.image);
+  EXPECT_GT(same.psnr, 60.0);
+
+  o = options(1.0);
+  o.renderer.uploadBytesPerFrame = 1024;  // smaller than any node
+  const Frame tinyUpload = settledFrame(forest, o, target, 30, 20, 1.0, 0);
+  EXPECT_GT(tinyUpload.stats.render.uploads + tinyUpload.stats.gpuBytes, 0u);
+  EXPECT_GT(fv::compareImages(tinyUpload.image, reference.image).psnr, 40.0) << "the tree was never drawn";
+}
+
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

@@ -123,3 +123,28 @@ TEST(NodeStore, ACorruptPayloadIsLoggedOnceAndNeverAskedForAgain) {
   store.request(forest, 0, 1, 5.0f);
   EXPECT_EQ(store.issue(1ull << 30).issued, 0u);
 }
+
+// A node larger than the whole RAM budget is thrown away on arrival; asked for
+// again every frame it was read again every frame. Now it is logged once and not
+// asked for until the budget grows past it.
+TEST(NodeStore, ANodeLargerThanTheRamBudgetIsNotFetchedAgainUntilTheBudgetGrows) {
+  auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  std::vector<std::string> log;
+  fv::NodeStoreOptions o;
+  o.ramBudgetBytes = 64;  // smaller than any node
+  fv::NodeStore store(o, [&](const std::string& m) { log.push_back(m); });
+  store.request(forest, 0, 0, 1.0f);
+  ASSERT_EQ(store.issue(1ull << 30).issued, 1u);
+  for (int i = 0; i < 1000 && log.empty(); ++i) {
+    store.collect();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_NE(log[0].find("larger than the RAM cache"), std::string::npos) << log[0];
+  EXPECT_FALSE(store.contains(*forest, 0, 0));
+  store.request(forest, 0, 0, 1.0f);
+  EXPECT_EQ(store.issue(1ull << 30).issued, 0u);
+  store.ram().setBudget(1ull << 30);
+  store.request(forest, 0, 0, 1.0f);
+  EXPECT_EQ(store.issue(1ull << 30).issued, 1u);
+}

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace fv {
@@ -48,6 +49,9 @@ class NodeStore {
   LruCache<NodeData> mRam;
   FetchQueue mFetch;
   std::unordered_set<std::uint64_t> mBad;
+  // Nodes larger than the whole RAM budget, with their size: not asked for again
+  // until the budget grows past it (each arrival would be thrown away).
+  std::unordered_map<std::uint64_t, std::uint64_t> mTooLarge;
   Log mLog;
 };
 

@@ -46,6 +46,9 @@ class GpuArena {
   GLuint buffer(std::uint32_t page) const { return mPages[page].buffer; }
   std::uint64_t pageBytes() const { return mPageBytes; }
   std::uint64_t capacity() const { return mPageBytes * mMaxPages; }
+  // What the arena was made for: capacity() is that, rounded to whole 256-byte page
+  // sizes (so up to a few KB less), or less once the GL refused a page.
+  std::uint64_t requestedBytes() const { return mRequestedBytes; }
   // Including the pages the worker made that no allocation has taken yet: they are
   // memory all the same.
   std::uint64_t allocatedBytes() const { return mPageBytes * (mPages.size() - mWorkerPages + mMade.load()); }
@@ -81,6 +84,7 @@ class GpuArena {
 
   std::vector<Page> mPages;
   std::uint64_t mPageBytes = 0;
+  std::uint64_t mRequestedBytes = 0;
   std::uint64_t mMaxPages = 0;
   std::uint64_t mUsed = 0;
   std::uint32_t mRequested = 0;  // pages asked of the worker and not adopted yet

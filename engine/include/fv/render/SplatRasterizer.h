@@ -83,6 +83,7 @@ class SplatRasterizer {
   std::array<int, 4> mRect{};
   float mSplatScale = 1.0f;
   std::uint32_t mVoxelsPerInvocation = 1, mAutoVoxelsPerInvocation = 1;
+  std::uint32_t mSsboAlignment = 16;  // GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT
   // Voxels a workgroup covers; each node's run starts on a multiple of it.
   std::uint32_t groupVoxels() const { return 64u * mVoxelsPerInvocation; }  // 64: local_size_x of splat.comp
 
