@@ -583,7 +583,7 @@ TEST(Render, CullingBackFacesDropsOnlyTheBacks) {
 // 256-byte pages gave an arena a few hundred bytes short of it, which beginFrame took
 // for a larger budget: a new arena, and an empty GPU cache, every frame. An upload
 // budget smaller than a node refused that node on every frame (and a root so, its
-// whole tree), a RAM budget smaller than a node had it fetched again every frame.
+// whole tree). (The RAM side: NodeStore.ANodeLargerThanTheRamBudget...)
 TEST(Render, UnevenAndTinyBudgetsStillDrawAndKeepTheCache) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
