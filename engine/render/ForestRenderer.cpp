@@ -119,8 +119,12 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   // Against what the arena was asked for, not its capacity: that is rounded down to
   // whole page sizes, or capped where the GL refused a page, and a budget above it
   // would make a new arena (and an empty GPU cache) every frame.
-  if (mOptions.gpuBudgetBytes > mArena->requestedBytes()) {
-    // A larger budget needs a larger arena: start the GPU cache afresh.
+  // A budget lowered to under half of what the arena's pages hold makes a smaller one
+  // too: evicting alone keeps every page (on llvmpipe, process memory).
+  const bool grow = mOptions.gpuBudgetBytes > mArena->requestedBytes();
+  const bool shrink = mArena->allocatedBytes() > 2 * mOptions.gpuBudgetBytes;
+  if (grow || shrink) {
+    // A new arena of the budget's size: the GPU cache starts afresh.
     mGpu->clear();
     mArena.reset();
     try {

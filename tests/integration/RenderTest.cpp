@@ -598,6 +598,20 @@ TEST(Render, UnevenAndTinyBudgetsStillDrawAndKeepTheCache) {
   const fv::ImageError same = fv::compareImages(uneven.image, reference.image);
   EXPECT_GT(same.psnr, 60.0);
 
+  // A budget lowered well below what the pages hold gives their memory back.
+  {
+    fv::FrameDriver driver(options(1.0));
+    glm::dvec3 lo, hi;
+    openForest(driver, forest, &lo, &hi);
+    const fv::View v = fv::framingView(lo, hi, 30, 20, target.width(), target.height());
+    const fv::FrameStats before = settle(driver, v, target);
+    driver.options().renderer.gpuBudgetBytes = 8ull << 20;
+    const fv::FrameStats after = settle(driver, v, target);
+    EXPECT_LE(after.gpuAllocatedBytes, 8ull << 20);
+    EXPECT_GT(before.gpuAllocatedBytes, after.gpuAllocatedBytes);
+    EXPECT_GT(fv::compareImages(target.readColor(), reference.image).psnr, 40.0);
+  }
+
   o = options(1.0);
   o.renderer.uploadBytesPerFrame = 1024;  // smaller than any node
   const Frame tinyUpload = settledFrame(forest, o, target, 30, 20, 1.0, 0);
