@@ -8,16 +8,61 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <regex>
 
 namespace fv {
+
+namespace {
+
+std::atomic<bool> gStop{false};
+extern "C" void onStopSignal(int) { gStop = true; }
+
+// While alive, Ctrl-C or a TERM ends the path at the next frame instead of the
+// process: the frames rendered so far still get their stats.csv and summary.json.
+class StopOnSignal {
+ public:
+  StopOnSignal() {
+    gStop = false;
+    mInt = std::signal(SIGINT, onStopSignal);
+    mTerm = std::signal(SIGTERM, onStopSignal);
+  }
+  ~StopOnSignal() {
+    std::signal(SIGINT, mInt);
+    std::signal(SIGTERM, mTerm);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+ private:
+  void (*mInt)(int) = SIG_DFL;
+  void (*mTerm)(int) = SIG_DFL;
+};
+
+// Frames of an earlier run into the same directory (frame-NNNNN.png or .exr, as
+// this writes them): stats.csv is replaced, so its frames go too, or a shorter run
+// would leave the longer run's frames after its own.
+void removeEarlierFrames(const std::filesystem::path& dir) {
+  static const std::regex kFrame(R"(frame-[0-9]{5,}\.(png|exr))");
+  std::error_code ec;
+  std::vector<std::filesystem::path> old;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), kFrame)) old.push_back(e.path());
+  for (const auto& p : old) std::filesystem::remove(p, ec);
+}
+
+}  // namespace
 
 HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const CameraPath& path,
                               const HeadlessOptions& o) {
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw errorInFile(o.out.string(), "cannot create: " + ec.message());
+  removeEarlierFrames(o.out);
+  const StopOnSignal stop;
   const auto count = static_cast<std::uint64_t>(std::floor(path.duration() * o.fps + 1e-9)) + 1;
   const std::uint64_t frames = o.maxFrames >= 0 ? std::min<std::uint64_t>(count, std::uint64_t(o.maxFrames)) : count;
   for (int w = 0; w < o.warmup; ++w) driver.frame(path.at(path.keys.front().t, o.width, o.height), target);
@@ -27,7 +72,8 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   std::vector<double> ms;
   HeadlessSummary s;
   double prims = 0, seconds = 0, projSum = 0, tolSum = 0;
-  for (std::uint64_t i = 0; i < frames; ++i) {
+  std::uint64_t done = 0;
+  for (std::uint64_t i = 0; i < frames && !gStop; ++i, ++done) {
     const double t = path.keys.front().t + double(i) / o.fps;
     FrameStats f = driver.frame(path.at(t, o.width, o.height), target);
     f.frame = i;
@@ -57,7 +103,8 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   if (!o.quiet) std::fprintf(stderr, "\n");
   writeFileAtomically(o.out / "stats.csv", csv);
 
-  s.frames = frames;
+  s.frames = done;
+  s.interrupted = done < frames;
   if (!ms.empty()) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
@@ -79,6 +126,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   j["max_tolerance_px"] = driver.options().maxTolerancePx;
   j["splats"] = driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points";
   j["cull_backfaces"] = driver.options().renderer.cullBackFaces;
+  if (s.interrupted) j["interrupted"] = true;
   writeFileAtomically(o.out / "summary.json", j.dump(2) + "\n");
   return s;
 }

@@ -41,6 +41,9 @@ struct HeadlessSummary {
   // The largest resident set beyond the caches in any frame: RSS - RAM cache - the
   // GPU cache's allocated pages (on llvmpipe GPU buffers are this process's memory).
   std::int64_t maxRssOverCachesBytes = 0;
+  // Ctrl-C (SIGINT, SIGTERM) ended the path early: `frames` were rendered, and
+  // stats.csv and summary.json hold them.
+  bool interrupted = false;
 };
 
 // The summary's figures as summary.json writes them.

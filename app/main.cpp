@@ -7,6 +7,7 @@
 #include "HeadlessRun.h"
 #include "OrbitController.h"
 
+#include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/MemoryPolicy.h>
@@ -246,6 +247,10 @@ int main(int argc, char** argv) {
     if (headless && (pathArg.empty() || out.empty())) throw fv::Error("--headless needs --camera-path and --out");
     if (frameBudget > 0 && tolerance <= 0) throw fv::Error("--frame-budget needs a --tolerance above 0: full resolution has nothing to coarsen");
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
+    if (!screenshot.empty()) {
+      fv::checkOutputFile(screenshot);
+      if (std::filesystem::path(screenshot).extension() != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
+    }
     fv::DriverOptions o;
     o.tolerancePx = tolerance;
     o.frameBudgetMs = frameBudget;
@@ -309,6 +314,11 @@ int main(int argc, char** argv) {
       ho.settle = settle;
       ho.quiet = quiet;
       const fv::HeadlessSummary s = fv::runCameraPath(driver, target, path, ho);
+      if (s.interrupted) {
+        std::fprintf(stderr, "farvoxels: interrupted after %llu frames; %s/stats.csv and summary.json hold them\n",
+                     static_cast<unsigned long long>(s.frames), out.c_str());
+        return 130;
+      }
       if (!quiet)
         std::printf("farvoxels: %llu frames, median %.1f ms, p99 %.1f ms, %.1fM primitives/s, avg voxel %.2f px, "
                     "tolerance %.2f px on average, %.2f at most (%s)\n",

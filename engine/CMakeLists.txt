@@ -1,7 +1,7 @@
 # The runtime library, one static target per part. core and format are free of GL and
 # are all that preprocess/ links.
 fv_library(fv_core
-  SOURCES core/Error.cpp core/MemoryPolicy.cpp core/ProcessStats.cpp core/AtomicFile.cpp core/TempFile.cpp
+  SOURCES core/Error.cpp core/MemoryPolicy.cpp core/ProcessStats.cpp core/AtomicFile.cpp core/TempFile.cpp core/ReadFile.cpp
   PUBLIC_DEPS Threads::Threads)
 target_include_directories(fv_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -78,4 +78,12 @@ void writeFileAtomically(const std::filesystem::path& path, const std::string& c
   f.commit();
 }
 
+void checkOutputFile(const std::filesystem::path& path) {
+  if (path.empty()) throw Error("an output path is empty");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw errorInFile(path.string(), "is a directory, not a file to write");
+  const std::filesystem::path dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  if (!std::filesystem::is_directory(dir, ec)) throw errorInFile(path.string(), "its directory does not exist");
+}
+
 }  // namespace fv

@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -122,6 +124,19 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
       if (m.trees.size() >= 65536) throw Error("more than 65536 trees (rebuild with a larger --chunk-tris)");
       m.trees.push_back(std::move(ti));
     }
+    // The forest's box holds its trees' (each checked against its index on open),
+    // and a forest of kept triangles has trees.
+    if (m.trees.empty() && m.inputTriangles > 0)
+      throw Error("no trees, but " + std::to_string(m.inputTriangles) + " input triangles");
+    for (int a = 0; a < 3; ++a)
+      if (!(m.boundsMin[a] <= m.boundsMax[a]) || !std::isfinite(m.boundsMin[a]) || !std::isfinite(m.boundsMax[a]))
+        throw Error("bad bounds");
+    const glm::dvec3 e = m.boundsMax - m.boundsMin;
+    const double slack = 1e-6 * std::max({e.x, e.y, e.z, 1e-30});
+    for (const TreeInfo& t : m.trees)
+      for (int a = 0; a < 3; ++a)
+        if (t.boundsMin[a] < m.boundsMin[a] - slack || t.boundsMax[a] > m.boundsMax[a] + slack)
+          throw Error("tree " + std::to_string(t.index) + " lies outside the forest's bounds");
     return m;
   } catch (const Error& e) {
     throw errorInFile(name, e.what());

@@ -4,6 +4,7 @@
 #include <fv/format/Checksum.h>
 #include <fv/format/PayloadCodec.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -139,6 +140,18 @@ std::string manifestDisagreement(const TreeInfo& t, const TreeIndex& ti) {
   if (!(t.boundsMin.x <= t.boundsMax.x && t.boundsMin.y <= t.boundsMax.y && t.boundsMin.z <= t.boundsMax.z) ||
       !std::isfinite(t.boundsMin.x + t.boundsMin.y + t.boundsMin.z + t.boundsMax.x + t.boundsMax.y + t.boundsMax.z))
     return "bounds";
+  // The tree's box is its triangles' box, and its root's (relative to the origin) is
+  // the same up to float precision and the leaf grid: a box edited away from it
+  // culled the whole tree, silently.
+  if (!ti.nodes.empty()) {
+    const NodeRecord& root = ti.nodes[0];
+    const glm::dvec3 extent = t.boundsMax - t.boundsMin;
+    const double slack = 1e-5 * std::max({extent.x, extent.y, extent.z}) + 4.0 * t.quantStep;
+    for (int a = 0; a < 3; ++a)
+      if (std::fabs(t.origin[a] + root.boundsMin[a] - t.boundsMin[a]) > slack ||
+          std::fabs(t.origin[a] + root.boundsMax[a] - t.boundsMax[a]) > slack)
+        return "bounds";
+  }
   std::uint64_t leaves = 0, triangles = 0, voxels[3] = {0, 0, 0};
   for (const NodeRecord& r : ti.nodes) {
     if (r.flags & kNodeLeaf) {

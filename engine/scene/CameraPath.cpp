@@ -1,6 +1,7 @@
 #include <fv/scene/CameraPath.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/ReadFile.h>
 
 #include <nlohmann/json.hpp>
 
@@ -19,8 +20,10 @@ glm::dvec3 catmullRom(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dve
 }
 
 glm::dvec3 vec(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key)) throw Error(std::string("needs '") + key + "'");
   const auto& a = j.at(key);
-  if (!a.is_array() || a.size() != 3) throw Error(std::string("'") + key + "' must be [x, y, z]");
+  if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number())
+    throw Error(std::string("'") + key + "' must be [x, y, z]");
   glm::dvec3 v(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
   if (!std::isfinite(v.x + v.y + v.z)) throw Error(std::string("'") + key + "' is not finite");
   return v;
@@ -89,10 +92,16 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
       throw Error("needs a non-empty \"keyframes\" array");
     for (const auto& k : j["keyframes"]) {
       CameraKey c;
-      c.t = k.at("t").get<double>();
-      c.eye = vec(k, "eye");
-      c.target = vec(k, "target");
-      c.up = k.contains("up") ? vec(k, "up") : glm::dvec3(0, 0, 1);
+      const std::string where = "keyframe " + std::to_string(p.keys.size());
+      try {
+        if (!k.is_object() || !k.contains("t") || !k["t"].is_number()) throw Error("needs a number \"t\"");
+        c.t = k["t"].get<double>();
+        c.eye = vec(k, "eye");
+        c.target = vec(k, "target");
+        c.up = k.contains("up") ? vec(k, "up") : glm::dvec3(0, 0, 1);
+      } catch (const std::exception& e) {
+        throw Error(where + ": " + e.what());
+      }
       const std::string bad = cameraFrameProblem(c.eye, c.target, c.up);
       if (!bad.empty()) throw Error("keyframe " + std::to_string(p.keys.size()) + ": " + bad);
       if (!p.keys.empty() && !(c.t > p.keys.back().t)) throw Error("keyframe times must increase");
@@ -107,11 +116,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
 }
 
 CameraPath CameraPath::load(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw errorInFile(file.string(), "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), file.string());
+  return parse(readSmallFile(file), file.string());
 }
 
 std::string CameraPath::toJson() const {

@@ -2,6 +2,7 @@
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
+#include <fv/core/ReadFile.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
@@ -226,13 +227,10 @@ void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file,
 }  // namespace
 
 void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
-  std::ifstream in(file);
-  if (!in) throw errorInFile(file.string(), "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = readSmallFile(file);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ss.str());
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw errorInFile(file.string(), std::string("not valid JSON: ") + e.what());
   }

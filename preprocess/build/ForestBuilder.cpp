@@ -123,7 +123,14 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   std::unique_ptr<AtomicFile> reportFile;
   if (!opt.report.empty()) {
     std::error_code ec;
+    const fs::path report = fs::weakly_canonical(opt.report, ec), out = fs::weakly_canonical(output, ec);
     if (fs::is_directory(opt.report, ec)) throw errorInFile(opt.report.string(), "is a directory, not a report file");
+    for (const auto& in : inputs)
+      if (fs::equivalent(in, opt.report, ec)) throw errorInFile(opt.report.string(), "is an input of this build, not a report file");
+    // Inside the forest being replaced it would go with the old directory; inside any
+    // other it would overwrite that forest's files.
+    if (report == out || report.parent_path() == out || fs::exists(report.parent_path() / kManifestName, ec))
+      throw errorInFile(opt.report.string(), "is inside a forest; write the report elsewhere (the forest has its own build.json)");
     reportFile = std::make_unique<AtomicFile>(opt.report, std::size_t(1) << 16);
   }
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

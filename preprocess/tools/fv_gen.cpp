@@ -2,6 +2,7 @@
 //        [--nonfinite F] [--threads T]
 // Writes a deterministic synthetic hard case as binary PLY with normals and colours.
 
+#include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-gen")) return *status;
   try {
     if (degenerate + nonfinite > 0.9) throw fv::Error("--degenerate plus --nonfinite must stay below 0.9");
+    fv::checkOutputFile(output);  // before generating, not after
     const double t0 = fv::wallSeconds();
     fv::PlyWriterOptions wo;
     if (!offset.empty()) {

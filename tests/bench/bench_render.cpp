@@ -161,6 +161,7 @@ int main(int argc, char** argv) {
     s.options.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
     s.options.renderer.clusterCulling = !noClusterCulling;
+    if (!jsonOut.empty()) fv::checkOutputFile(jsonOut);  // before minutes of benchmark, not after
     fs::create_directories(s.out);
     fv::GlWindow window(s.width, s.height, "bench_render", false);
     if (!renderThreadPages) s.options.renderer.pageContext = window.sharedContext();

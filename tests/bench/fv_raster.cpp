@@ -4,6 +4,7 @@
 #include "../support/ForestRasterizer.h"
 #include "../support/RayCastReference.h"
 
+#include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/image/ImageMetrics.h>
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-raster")) return *status;
   try {
     if (!(output.size() > 4 && output.substr(output.size() - 4) == ".png")) throw fv::errorInFile(output, "the output must be a .png file");
+    fv::checkOutputFile(output);
     const fv::LocalForest f = fv::openLocalForest(forest);
     fv::View v = fv::framingView(f.manifest.boundsMin, f.manifest.boundsMax, azimuth, elevation, width, height, fov, distance);
     if (!eye.empty()) v.eye = {eye[0], eye[1], eye[2]};

@@ -4,6 +4,7 @@
 
 #include "../support/RayCastReference.h"
 
+#include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     const bool exr = output.size() > 4 && output.substr(output.size() - 4) == ".exr";
     if (!exr && !(output.size() > 4 && output.substr(output.size() - 4) == ".png"))
       throw fv::errorInFile(output, "the output must be a .png or an .exr file");
+    fv::checkOutputFile(output);
     fv::MemorySoup soup;
     fv::Stager stager(soup);
     fv::stageInput(model, stager);

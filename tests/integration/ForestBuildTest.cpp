@@ -197,6 +197,8 @@ TEST(ForestBuild, AManifestThatDisagreesWithTheIndexIsRejected) {
       {"triangle count", [](fv::TreeInfo& t) { t.triangles += 1; }},
       {"voxel count", [](fv::TreeInfo& t) { t.voxels[2] += 1; }},
       {"bounds", [](fv::TreeInfo& t) { t.boundsMax.z = t.boundsMin.z - 1.0; }},
+      {"bounds", [](fv::TreeInfo& t) { t.boundsMax.x += 1.0; }},  // the root's box says otherwise
+      {"bounds", [](fv::TreeInfo& t) { t.boundsMin = t.boundsMax = glm::dvec3(0.0); }},
   };
   for (const auto& [what, edit] : edits) {
     fv::ForestManifest m = good;
@@ -204,6 +206,10 @@ TEST(ForestBuild, AManifestThatDisagreesWithTheIndexIsRejected) {
     fv::test::writeFile(forest / "forest.json", fv::manifestToJson(m));
     EXPECT_NE(verifyError(forest).find(what), std::string::npos) << what << ": " << verifyError(forest);
   }
+  fv::ForestManifest none = good;
+  none.trees.clear();
+  fv::test::writeFile(forest / "forest.json", fv::manifestToJson(none));
+  EXPECT_NE(verifyError(forest).find("no trees"), std::string::npos) << verifyError(forest);
   fv::test::writeFile(forest / "forest.json", fv::manifestToJson(good));
   EXPECT_EQ(verifyError(forest), "");
 }

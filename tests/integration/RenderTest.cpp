@@ -717,6 +717,22 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
   }
   const auto summary = nlohmann::json::parse(fv::test::readFile(d / "run" / "summary.json"));
   EXPECT_EQ(summary["frames"].get<int>(), 6);
+  {  // a shorter run into the same directory replaces the frames too, not only stats.csv
+    fv::test::writeFile(d / "run" / "notes.txt", "mine");
+    const auto again = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height",
+                                             "120", "--out", (d / "run2frames").string(), "--frames", "png", "--max-frames", "2", "-q"});
+    ASSERT_EQ(again.status, 0) << again.err;
+    fs::copy(d / "run2frames" / "frame-00000.png", d / "run" / "keep.png");
+    const auto shorter = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "160", "--height",
+                                               "120", "--out", (d / "run").string(), "--frames", "exr", "--max-frames", "2", "-q"});
+    ASSERT_EQ(shorter.status, 0) << shorter.err;
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(d / "run")) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names, (std::vector<std::string>{"frame-00000.exr", "frame-00001.exr", "keep.png", "notes.txt", "stats.csv",
+                                               "summary.json"}));
+    fs::remove_all(d / "run2frames");
+  }
   {  // frames_over_tolerance counts the rows whose avg_proj_px is over tolerance_px
     std::istringstream lines(csv);
     std::string line;

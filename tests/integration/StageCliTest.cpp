@@ -127,6 +127,10 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
       {{"bench_render", "--forest", "a.fvf", "--distances", "1,0"}, "--distances: '0' is not a number above 0"},
       {{"fv-bench", "--model", ply, "--forest", "a.fvf", "--camera-path", "orbit", "--tolerances", "-1"}, "--tolerances"},
       {{"fv-reference", ply, "-o", (d / "r.png").string(), "--fov", "0"}, "--fov: '0' is not a number from 0.5 to 179"},
+      // Outputs are checked before the work, not after it.
+      {{"fv-gen", "scan", "-o", d.path().string()}, "is a directory"},
+      {{"farvoxels", "a.fvf", "--screenshot", (d / "shot.jpg").string()}, "must be a .png"},
+      {{"farvoxels", "a.fvf", "--screenshot", (d / "no" / "shot.png").string()}, "its directory does not exist"},
   };
   for (const auto& [argv, mention] : runs) {
     const auto r = runTool(argv[0], std::vector<std::string>(argv.begin() + 1, argv.end()));
@@ -153,6 +157,14 @@ TEST(StageCli, AnUnwritableReportKeepsThePreviousForest) {
                      "cannot create");
   expectOneLineError(runTool("fv-build", {b.string(), "-o", forest.string(), "-q", "--report", d.path().string()}),
                      "is a directory");
+  // Never over an input, nor into a forest (this one, or another).
+  const std::string model = fv::test::readFile(b);
+  expectOneLineError(runTool("fv-build", {b.string(), "-o", (d / "g.fvf").string(), "-q", "--report", b.string()}), "is an input");
+  EXPECT_EQ(fv::test::readFile(b), model);
+  expectOneLineError(runTool("fv-build", {b.string(), "-o", forest.string(), "-q", "--report", (forest / "r.json").string()}),
+                     "inside a forest");
+  expectOneLineError(runTool("fv-build", {b.string(), "-o", (d / "g.fvf").string(), "-q", "--report", (forest / "forest.json").string()}),
+                     "inside a forest");
   EXPECT_EQ(fv::test::readFile(forest / "forest.json"), before);
   expectOneLineError(runTool("fv-build", {a.string(), "-o", "", "-q"}), "the output path is empty");
 }

@@ -65,6 +65,10 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
   fv::ForestLibrary lib;
   const std::vector<std::string> bad = {"", "{", "[]", R"({"instances": 3})", R"({"instances": [{}]})",
                                         R"({"instances": [{"forest": "nope.fvf"}]})"};
+  // Endless or special files are refused, not read for ever.
+  EXPECT_THROW(fv::loadScene("/dev/zero", *std::make_unique<fv::Scene>(), lib), fv::Error);
+  EXPECT_THROW(fv::CameraPath::load("/dev/zero"), fv::Error);
+  EXPECT_THROW(fv::CameraPath::load(d.path()), fv::Error);
   for (const auto& [json, mention] : std::vector<std::pair<std::string, std::string>>{
            {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": 0}]})", "instance 0: tolerance_scale must be positive"},
            {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": -1}]})", "tolerance_scale must be positive"},

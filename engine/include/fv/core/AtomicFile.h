@@ -42,4 +42,9 @@ class AtomicFile {
 // Writes a whole small file atomically (text or binary).
 void writeFileAtomically(const std::filesystem::path& path, const std::string& contents);
 
+// Throws, naming the path, unless a file can be put there: not empty, not a directory,
+// in a directory that exists. For the tools to ask before their work, not after it
+// (`bench_render --json .` ran the whole bench, then failed to rename).
+void checkOutputFile(const std::filesystem::path& path);
+
 }  // namespace fv
