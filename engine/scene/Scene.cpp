@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -201,6 +202,13 @@ T typedField(const nlohmann::json& j, const char* key, T fallback) {
 // One entry of "instances": every field is read and checked before the forest is
 // opened and the entity made, so a bad one adds nothing.
 void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
+  // A misspelt field ("tolerence_scale") would be ignored, and its instance drawn as
+  // if it were not there: every field is one of these (saveScene writes no other).
+  static const char* const kFields[] = {"forest", "name", "translate", "rotate_deg", "scale", "visible", "tolerance_scale",
+                                        "cull_backfaces"};
+  for (const auto& [key, value] : inst.items())
+    if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields))
+      throw Error("unknown field '" + key + "'");
   const std::string src = typedField<std::string>(inst, "forest", "");
   std::filesystem::path p = src;
   if (p.is_relative()) p = file.parent_path() / p;

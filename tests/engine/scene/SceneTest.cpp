@@ -75,7 +75,8 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
            {R"({"instances": [{"forest": "a.fvf", "scale": "big"}]})", "instance 0: 'scale' must be a number"},
            {R"({"instances": [{"forest": 3}]})", "instance 0: 'forest' must be a string"},
            {R"({"instances": [{"forest": "a.fvf", "visible": 1}]})", "'visible' must be true or false"},
-           {R"({"instances": [{"forest": "a.fvf", "translate": [1, "x", 2]}]})", "'translate' must be [x, y, z]"}}) {
+           {R"({"instances": [{"forest": "a.fvf", "translate": [1, "x", 2]}]})", "'translate' must be [x, y, z]"},
+           {R"({"instances": [{"forest": "a.fvf", "tolerence_scale": 2}]})", "instance 0: unknown field 'tolerence_scale'"}}) {
     fv::test::writeFile(d / "s.json", json);
     fv::Scene s;
     try {
