@@ -12,6 +12,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <optional>
 #include <regex>
 
 namespace fv {
@@ -62,7 +63,9 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw errorInFile(o.out.string(), "cannot create: " + ec.message());
   removeEarlierFrames(o.out);
-  const StopOnSignal stop;
+  std::optional<StopOnSignal> stop;
+  if (o.stopOnSignal) stop.emplace();
+  else gStop = false;
   const auto count = static_cast<std::uint64_t>(std::floor(path.duration() * o.fps + 1e-9)) + 1;
   const std::uint64_t frames = o.maxFrames >= 0 ? std::min<std::uint64_t>(count, std::uint64_t(o.maxFrames)) : count;
   for (int w = 0; w < o.warmup; ++w) driver.frame(path.at(path.keys.front().t, o.width, o.height), target);

@@ -25,6 +25,10 @@ struct HeadlessOptions {
   int warmup = 0;       // render the first view this often before recording (warm caches)
   bool settle = false;  // render the first view until its cut is complete before recording
   bool quiet = false;
+  // Ctrl-C (SIGINT, SIGTERM) ends the path at the next frame, with its stats written
+  // (farvoxels --headless); off, the signals do what they did (a bench of many paths
+  // must stop at once, not go on to the next).
+  bool stopOnSignal = false;
 };
 
 struct HeadlessSummary {

@@ -313,6 +313,7 @@ int main(int argc, char** argv) {
       ho.warmup = warmup;
       ho.settle = settle;
       ho.quiet = quiet;
+      ho.stopOnSignal = true;
       const fv::HeadlessSummary s = fv::runCameraPath(driver, target, path, ho);
       if (s.interrupted) {
         std::fprintf(stderr, "farvoxels: interrupted after %llu frames; %s/stats.csv and summary.json hold them\n",
