@@ -109,7 +109,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     std::vector<Input::Key> keys;
     keys.swap(in.keys);
     fv::DriverOptions& o = driver.options();
-    int shoot = 0;
+    bool shoot = false;  // P: one screenshot of this frame, however often pressed
     for (const Input::Key& k : keys) {
       const bool shifted = k.mods & GLFW_MOD_SHIFT;
       // [ and ] halve and double the RAM cache budget, with shift the GPU cache's: the
@@ -149,7 +149,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
           o.renderer.splats = o.renderer.splats == fv::SplatPath::Compute ? fv::SplatPath::Points : fv::SplatPath::Compute;
           break;
         case GLFW_KEY_HOME: home(); break;
-        case GLFW_KEY_P: ++shoot; break;
+        case GLFW_KEY_P: shoot = true; break;
         default: break;
       }
     }
