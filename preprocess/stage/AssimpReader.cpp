@@ -5,6 +5,7 @@
 #include <fv/format/Octahedral.h>
 
 #include <assimp/Importer.hpp>
+#include <assimp/config.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -22,8 +23,26 @@
 namespace fv {
 namespace {
 
-constexpr unsigned kFlags = aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_SortByPType |
-                            aiProcess_ValidateDataStructure;
+constexpr unsigned kCommonFlags = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+
+// Normals for a mesh that has none. Assimp's smooth normals average every vertex at
+// the same position, whatever the faces' angle: a cube of split faces came out a
+// rounded blob (the PLY reader, which averages by vertex index, keeps it flat). glTF
+// asks for flat normals then; elsewhere (OBJ, OFF) faces meeting at more than
+// kCreaseDeg keep their own normals, so a CAD part's edges stay sharp and a scan's
+// surface stays smooth.
+constexpr float kCreaseDeg = 60.0f;
+
+unsigned importFlags(const std::string& formatHint) {
+  const bool gltf = formatHint == "gltf" || formatHint == "glb";
+  return kCommonFlags | (gltf ? aiProcess_GenNormals : aiProcess_GenSmoothNormals);
+}
+
+std::string lowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext.empty() ? ext : ext.substr(1);
+}
 
 glm::dmat4 toGlm(const aiMatrix4x4& m) {
   // Assimp is row-major with column vectors; glm is column-major.
@@ -192,14 +211,16 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".off") checkOff(path, size);
   Assimp::Importer importer;
-  emitScene(importer.ReadFile(path.string(), kFlags), path.string(), importer, sink);
+  importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
+  emitScene(importer.ReadFile(path.string(), importFlags(lowerExtension(path))), path.string(), importer, sink);
 }
 
 void readWithAssimpMemory(const void* data, std::size_t size, const std::string& formatHint, const std::string& name,
                           TriangleSink& sink) {
   if (size == 0) throw errorAtByte(name, 0, "empty file");
   Assimp::Importer importer;
-  emitScene(importer.ReadFileFromMemory(data, size, kFlags, formatHint.c_str()), name, importer, sink);
+  importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
+  emitScene(importer.ReadFileFromMemory(data, size, importFlags(formatHint), formatHint.c_str()), name, importer, sink);
 }
 
 }  // namespace fv

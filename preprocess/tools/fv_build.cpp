@@ -131,13 +131,19 @@ int main(int argc, char** argv) {
     const nlohmann::json r = fv::buildForest(in, output, o);
     if (!quiet) {
       std::fprintf(stderr,
-                   "fv-build: %s: %llu triangles -> %llu trees, %llu nodes, %llu voxels, %.1f MB (%.1f MB per M vertices) "
+                   "fv-build: %s: %llu of %llu triangles kept -> %llu trees, %llu nodes, %llu voxels, %.1f MB (%.1f MB per M vertices) "
                    "in %.1f s (%.0f input triangles/s per core)\n",
-                   output.c_str(), r["triangles_kept"].get<unsigned long long>(), r["trees"].get<unsigned long long>(),
+                   output.c_str(), r["triangles_kept"].get<unsigned long long>(), r["triangles_read"].get<unsigned long long>(),
+                   r["trees"].get<unsigned long long>(),
                    r["nodes"].get<unsigned long long>(), r["voxels"]["total"].get<unsigned long long>(),
                    r["bytes_on_disk"].get<double>() / 1e6, r["mb_per_million_input_vertices"].get<double>(),
                    r["seconds"]["total"].get<double>(), r["input_triangles_per_second_per_core"].get<double>());
     }
+    // An input whose every triangle was dropped builds an empty forest; said even
+    // with -q, since nothing else would tell (build.json has the reasons).
+    if (r["triangles_kept"].get<unsigned long long>() == 0)
+      std::fprintf(stderr, "fv-build: warning: %s: no triangle was kept of %llu read (see %s/build.json)\n", output.c_str(),
+                   r["triangles_read"].get<unsigned long long>(), output.c_str());
     return 0;
   } catch (const fv::BuildCancelled&) {
     std::fprintf(stderr, "fv-build: cancelled; nothing was written\n");

@@ -151,6 +151,34 @@ TEST(AssimpReader, OffFaceIndicesOutOfRangeAreErrorsAtTheirLine) {
   EXPECT_EQ(stage(d / "t.off").soup.triangles.size(), 2u);
 }
 
+// Normals for a model without them. Assimp's smooth normals averaged every vertex at
+// one position whatever the angle, so a cube came out a rounded blob; now faces that
+// meet at more than 60 degrees keep their own normals, and gentle ones are averaged.
+TEST(AssimpReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
+  fv::test::ScratchDir d;
+  // A cube: every staged normal is its face's.
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+  obj += "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  fv::test::writeFile(d / "cube.obj", obj);
+  const Staged cube = stage(d / "cube.obj");
+  ASSERT_EQ(cube.soup.triangles.size(), 12u);
+  for (const auto& t : cube.soup.triangles) {
+    const glm::vec3 a(t.p[0][0], t.p[0][1], t.p[0][2]), b(t.p[1][0], t.p[1][1], t.p[1][2]), c(t.p[2][0], t.p[2][1], t.p[2][2]);
+    const glm::vec3 face = glm::normalize(glm::cross(b - a, c - a));
+    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), face), 0.999f);
+  }
+  // Two triangles folded by 10 degrees along their shared edge: one normal there.
+  fv::test::writeFile(d / "fold.obj", "v 0 0 0\nv 0 1 0\nv -1 0.5 0\nv 1 0.5 0.1763\nf 1 2 3\nf 2 1 4\n");
+  const Staged fold = stage(d / "fold.obj");
+  ASSERT_EQ(fold.soup.triangles.size(), 2u);
+  const auto normalAt = [](const fv::StagedTriangle& t, float y) {
+    for (int k = 0; k < 3; ++k)
+      if (t.p[k][0] == 0.0f && t.p[k][1] == y) return fv::octDecode(t.n[k]);
+    return glm::vec3(0.0f);
+  };
+  EXPECT_GT(glm::dot(normalAt(fold.soup.triangles[0], 0.0f), normalAt(fold.soup.triangles[1], 0.0f)), 0.9999f);
+}
+
 TEST(InputFormat, DetectsByExtensionAndMagic) {
   fv::test::ScratchDir d;
   EXPECT_EQ(fv::detectInputFormat("x.PLY"), "ply");
