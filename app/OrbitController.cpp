@@ -11,6 +11,12 @@ void OrbitController::frame(const glm::dvec3& lo, const glm::dvec3& hi) {
   distance = glm::length(v.eye - v.target);
 }
 
+void OrbitController::framingAngles(const glm::dvec3& lo, const glm::dvec3& hi, double* azimuthDeg, double* elevationDeg) {
+  const bool row = (hi.x - lo.x) > 2.0 * (hi.y - lo.y);
+  *azimuthDeg = row ? -80.0 : 35.0;
+  *elevationDeg = row ? 15.0 : 25.0;
+}
+
 void OrbitController::orbit(double dx, double dy) {
   azimuthDeg -= dx * 0.3;
   elevationDeg = std::clamp(elevationDeg + dy * 0.3, -89.0, 89.0);

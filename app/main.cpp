@@ -56,16 +56,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
   fv::OrbitController orbit;
   glm::dvec3 lo, hi;
   fv::sceneBounds(driver.scene(), &lo, &hi);
-  // Home: the framing view. A scene much wider in x than in y (forests stood in a
-  // row, --row) is seen from the front, where the default 35 degrees would line them
-  // up one behind the other.
-  const fv::OrbitController initial = orbit;
-  const bool row = (hi.x - lo.x) > 2.0 * (hi.y - lo.y);
-  auto home = [&] {
-    orbit.azimuthDeg = row ? -80.0 : initial.azimuthDeg;
-    orbit.elevationDeg = row ? 15.0 : initial.elevationDeg;
-    orbit.frame(lo, hi);
-  };
+  auto home = [&] { orbit.home(lo, hi); };
   home();
   Input in;
   GLFWwindow* w = window.handle();
@@ -292,7 +283,9 @@ int main(int argc, char** argv) {
     if (!screenshot.empty()) {
       // A settled frame of the framing view: render until nothing is in flight.
       fv::RenderTarget target(width, height);
-      const fv::View v = fv::framingView(lo, hi, 35.0, 25.0, width, height);
+      double azimuth = 0.0, elevation = 0.0;  // the window's Home view
+      fv::OrbitController::framingAngles(lo, hi, &azimuth, &elevation);
+      const fv::View v = fv::framingView(lo, hi, azimuth, elevation, width, height);
       const fv::FrameStats s = driver.settle(v, target);
       fv::writePng(screenshot, target.readColor());
       std::printf("farvoxels: screenshot %s (%s; %llu primitives, %.1f ms)\n", screenshot.c_str(),
