@@ -103,7 +103,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
         throw Error(where + ": " + e.what());
       }
       const std::string bad = cameraFrameProblem(c.eye, c.target, c.up);
-      if (!bad.empty()) throw Error("keyframe " + std::to_string(p.keys.size()) + ": " + bad);
+      if (!bad.empty()) throw Error(where + ": " + bad);
       if (!p.keys.empty() && !(c.t > p.keys.back().t)) throw Error("keyframe times must increase");
       p.keys.push_back(c);
     }

@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
+#include <fv/stage/InputFormat.h>
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
@@ -36,12 +37,6 @@ constexpr float kCreaseDeg = 60.0f;
 unsigned importFlags(const std::string& formatHint) {
   const bool gltf = formatHint == "gltf" || formatHint == "glb";
   return kCommonFlags | (gltf ? aiProcess_GenNormals : aiProcess_GenSmoothNormals);
-}
-
-std::string lowerExtension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext.empty() ? ext : ext.substr(1);
 }
 
 glm::dmat4 toGlm(const aiMatrix4x4& m) {
@@ -207,12 +202,11 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw errorInFile(path.string(), "cannot open: " + ec.message());
   if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".off") checkOff(path, size);
+  const std::string format = detectInputFormat(path);
+  if (format == "off") checkOff(path, size);
   Assimp::Importer importer;
   importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
-  emitScene(importer.ReadFile(path.string(), importFlags(lowerExtension(path))), path.string(), importer, sink);
+  emitScene(importer.ReadFile(path.string(), importFlags(format)), path.string(), importer, sink);
 }
 
 void readWithAssimpMemory(const void* data, std::size_t size, const std::string& formatHint, const std::string& name,

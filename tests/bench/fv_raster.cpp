@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-raster")) return *status;
   try {
-    if (!(output.size() > 4 && output.substr(output.size() - 4) == ".png")) throw fv::errorInFile(output, "the output must be a .png file");
+    if (std::filesystem::path(output).extension() != ".png") throw fv::errorInFile(output, "the output must be a .png file");
     fv::checkOutputFile(output);
     const fv::LocalForest f = fv::openLocalForest(forest);
     fv::View v = fv::framingView(f.manifest.boundsMin, f.manifest.boundsMax, azimuth, elevation, width, height, fov, distance);

@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
   app.add_option("--supersample", ss, "rays per pixel side")->check(CLI::Range(1, 16));
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-reference")) return *status;
   try {
-    const bool exr = output.size() > 4 && output.substr(output.size() - 4) == ".exr";
-    if (!exr && !(output.size() > 4 && output.substr(output.size() - 4) == ".png"))
+    const std::string ext = std::filesystem::path(output).extension().string();
+    const bool exr = ext == ".exr";
+    if (!exr && ext != ".png")
       throw fv::errorInFile(output, "the output must be a .png or an .exr file");
     fv::checkOutputFile(output);
     fv::MemorySoup soup;
