@@ -111,7 +111,8 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   if (!ms.empty()) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
-    s.medianMs = sorted[sorted.size() / 2];
+    const std::size_t n = sorted.size();  // an even count's median: the mean of its middle two
+    s.medianMs = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
     s.p99Ms = sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * double(sorted.size()))) - 1)];
     s.maxMs = sorted.back();
     s.meanMs = seconds * 1000.0 / double(ms.size());

@@ -740,15 +740,22 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
     std::vector<std::string> names;
     for (std::istringstream h(line); std::getline(h, names.emplace_back(), ',');) {}
     const auto column = [&](const std::string& n) { return std::size_t(std::find(names.begin(), names.end(), n) - names.begin()); };
-    const std::size_t avg = column("avg_proj_px"), tol = column("tolerance_px");
+    const std::size_t avg = column("avg_proj_px"), tol = column("tolerance_px"), ms = column("ms");
     ASSERT_LT(tol, names.size());
     int over = 0;
+    std::vector<double> times;
     while (std::getline(lines, line)) {
       std::vector<std::string> v;
       for (std::istringstream cells(line); std::getline(cells, v.emplace_back(), ',');) {}
       if (std::stod(v[avg]) > std::stod(v[tol])) ++over;
+      times.push_back(std::stod(v[ms]));
     }
     EXPECT_EQ(summary["frames_over_tolerance"].get<int>(), over);
+    // Six frames: the median is the mean of the middle two (the CSV rounds to 1 us).
+    std::sort(times.begin(), times.end());
+    ASSERT_EQ(times.size(), 6u);
+    EXPECT_NEAR(summary["median_ms"].get<double>(), 0.5 * (times[2] + times[3]), 2e-3);
+    EXPECT_NEAR(summary["max_ms"].get<double>(), times.back(), 2e-3);
     // A cold start draws the root alone for a frame at least (its children are asked
     // for at that frame's end), and the root's voxels are several pixels here.
     EXPECT_GT(over, 0);
