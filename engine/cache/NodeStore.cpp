@@ -1,5 +1,7 @@
 #include <fv/cache/NodeStore.h>
 
+#include <algorithm>
+
 namespace fv {
 
 NodeStore::NodeStore(const NodeStoreOptions& o, Log log)
@@ -7,6 +9,7 @@ NodeStore::NodeStore(const NodeStoreOptions& o, Log log)
 
 NodeStoreFrameStats NodeStore::collect() {
   NodeStoreFrameStats s;
+  mRam.beginFrame();
   for (FetchResult& r : mFetch.drain()) {
     if (!r.data) {
       ++s.failed;
@@ -16,11 +19,21 @@ NodeStoreFrameStats NodeStore::collect() {
     ++s.arrived;
     s.bytesArrived += r.data->payload.size();
     const std::uint64_t bytes = r.data->bytes();
-    if (!mRam.put(r.key, std::move(r.data), bytes) && mTooLarge.emplace(r.key, bytes).second && mLog)
-      mLog("a node of " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB is larger than the RAM cache (" +
-           std::to_string(mRam.budget() >> 20) + " MB): its parent is drawn until the budget grows");
+    if (bytes > mRam.budget()) {
+      if (mTooLarge.emplace(r.key, bytes).second && mLog)
+        mLog("a node of " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB is larger than the RAM cache (" +
+             std::to_string(mRam.budget() >> 20) + " MB): its parent is drawn until the budget grows");
+    } else if (!mRam.put(r.key, std::move(r.data), bytes)) {
+      ++s.noRoom;  // the last two frames' nodes fill the cache: the cut stays as it is here
+    }
   }
   return s;
+}
+
+FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes) {
+  // No more in flight than the cache could keep: what arrives without room is
+  // thrown away (LruCache.h).
+  return mFetch.issue(std::min(budgetBytes, mRam.roomBytes()));
 }
 
 std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {

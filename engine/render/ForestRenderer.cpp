@@ -135,6 +135,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
     }
   }
   mGpu->setBudget(std::min(mOptions.gpuBudgetBytes, mArena->capacity()));
+  mGpu->beginFrame();
   mGpu->takeStats();
   mProjection = reversedZProjection(camera.view.fovYDeg, camera.view.aspect(), nearPlane);
 
@@ -243,12 +244,19 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
     ++mFrame.refusedUploads;
     return nullptr;
   }
+  // Room in the budget: only nodes neither this frame nor the last has used may go
+  // (LruCache.h), else the refiner draws its parent. A node the frame draws for sure
+  // (`force`) may push out any.
+  if (!mGpu->makeRoom(charged, force)) {
+    ++mFrame.refusedUploads;
+    return nullptr;
+  }
   auto g = std::make_shared<GpuNode>();
   // Room in the arena: evict least recently used nodes until a block fits. A node
   // the frame draws for sure (`force`) may wait for a new page; any other waits for a
   // later frame while the page is being made (the refiner draws its parent).
   while (!mArena->allocate(bytes, &g->block, force))
-    if (mArena->growing() || !mGpu->evictOldest()) {
+    if (mArena->growing() || !mGpu->evictOldest(force)) {
       ++mFrame.refusedUploads;
       return nullptr;  // everything left is still queued for drawing, or the node is too big
     }

@@ -619,6 +619,45 @@ TEST(Render, UnevenAndTinyBudgetsStillDrawAndKeepTheCache) {
   EXPECT_GT(fv::compareImages(tinyUpload.image, reference.image).psnr, 40.0) << "the tree was never drawn";
 }
 
+// Caches far smaller than the view wants: the cut settles coarser where it must and
+// stays. Before the last two frames' nodes were protected from eviction (LruCache.h),
+// bursts of arrivals pushed out the roots the refinement starts from, and 6-18 of
+// these 31 frames came out empty.
+TEST(Render, CachesSmallerThanTheViewKeepACutAndNeverDrawNothing) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "100000"});  // 3.4 MB of nodes
+  const auto r = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--fps", "3", "--ram-cache", "1",
+                                       "--gpu-cache", "2", "--width", "256", "--height", "192", "--out", (d / "run").string(), "-q"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream lines(fv::test::readFile(d / "run" / "stats.csv"));
+  std::string line;
+  std::getline(lines, line);
+  std::vector<std::string> names;
+  for (std::istringstream h(line); std::getline(h, names.emplace_back(), ',');) {}
+  const auto column = [&](const std::string& n) { return std::size_t(std::find(names.begin(), names.end(), n) - names.begin()); };
+  const std::size_t drawn = column("nodes_drawn"), ram = column("ram_bytes"), gpu = column("gpu_bytes"),
+                    noRoom = column("ram_no_room"), refused = column("uploads_refused");
+  ASSERT_LT(refused, names.size());
+  bool drew = false;
+  int frames = 0, empty = 0;
+  std::uint64_t turnedAway = 0;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> v;
+    for (std::istringstream cells(line); std::getline(cells, v.emplace_back(), ',');) {}
+    ++frames;
+    if (std::stoull(v[drawn]) > 0) drew = true;
+    else if (drew) ++empty;  // before the root first arrives a frame has nothing to draw
+    EXPECT_LE(std::stoull(v[ram]), 1ull << 20) << line;
+    EXPECT_LE(std::stoull(v[gpu]), 2ull << 20) << line;
+    turnedAway += std::stoull(v[noRoom]) + std::stoull(v[refused]);
+  }
+  EXPECT_EQ(frames, 31);
+  EXPECT_TRUE(drew);
+  EXPECT_EQ(empty, 0) << "frames that drew nothing once the root had arrived";
+  EXPECT_GT(turnedAway, 0u) << "the caches were not too small: the test tests nothing";
+}
+
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

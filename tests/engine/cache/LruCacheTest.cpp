@@ -41,6 +41,39 @@ TEST(LruCache, EvictedValuesStayAliveWhileInUse) {
   EXPECT_EQ(*held, 42);
 }
 
+TEST(LruCache, WhatTheLastTwoFramesUsedIsNeverEvictedToMakeRoom) {
+  std::vector<std::uint64_t> evicted;
+  fv::LruCache<int> c(100, [&](std::uint64_t k, int&) { evicted.push_back(k); });
+  c.beginFrame();  // frame 1
+  for (std::uint64_t k = 1; k <= 3; ++k) EXPECT_TRUE(c.put(k, std::make_shared<int>(0), 30));
+  // Full of this frame's entries: an insert that needs one of them is refused.
+  EXPECT_FALSE(c.put(4, std::make_shared<int>(0), 30));
+  EXPECT_EQ(c.stats().noRoom, 1u);
+  EXPECT_FALSE(c.makeRoom(30));
+  EXPECT_FALSE(c.evictOldest());
+  EXPECT_EQ(c.roomBytes(), 10u);
+  EXPECT_TRUE(evicted.empty());
+  c.beginFrame();  // frame 2: frame 1's entries are still protected, and key 2 is used now
+  EXPECT_NE(c.get(2), nullptr);
+  EXPECT_FALSE(c.put(4, std::make_shared<int>(0), 30));
+  c.beginFrame();  // frame 3: keys 1 and 3 were last used two frames ago, key 2 one
+  EXPECT_EQ(c.roomBytes(), 70u);
+  EXPECT_TRUE(c.put(4, std::make_shared<int>(0), 30));  // evicts 1, the least recently used
+  EXPECT_EQ(evicted, std::vector<std::uint64_t>{1});
+  EXPECT_TRUE(c.put(5, std::make_shared<int>(0), 30));  // then 3
+  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3}));
+  EXPECT_FALSE(c.put(6, std::make_shared<int>(0), 30));  // 2, 4 and 5 are protected
+  // A node a frame has promised to draw may push out any; the budget still holds.
+  EXPECT_TRUE(c.makeRoom(30, true));
+  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3, 2}));
+  EXPECT_TRUE(c.put(6, std::make_shared<int>(0), 30));
+  EXPECT_LE(c.bytes(), 100u);
+  // Lowering the budget is a hard limit: protection does not hold it off.
+  c.setBudget(40);
+  EXPECT_LE(c.bytes(), 40u);
+  EXPECT_TRUE(c.contains(6));
+}
+
 TEST(LruCache, BudgetHoldsUnderRandomMultiThreadedAccess) {
   fv::LruCache<std::vector<char>> c(64 * 1024);
   std::atomic<bool> overBudget{false};
@@ -63,6 +96,8 @@ TEST(LruCache, BudgetHoldsUnderRandomMultiThreadedAccess) {
             break;
           default:
             if (r.below(50) == 0) c.setBudget(16 * 1024 + r.below(64 * 1024));
+            else if (r.below(20) == 0) c.beginFrame();
+            else if (r.below(20) == 0) c.makeRoom(r.below(8192), r.below(2) == 0);
             else c.erase(key);
         }
         const auto [bytes, budget] = c.usage();

@@ -5,7 +5,18 @@
 // the whole budget is refused. Values are shared_ptr so an entry evicted while a
 // frame still uses it stays alive until that use ends. The budget can change while
 // running; lowering it evicts at once.
+//
+// Frames: once beginFrame() has been called, an entry used (got or put) in the
+// current frame or the one before is protected: it is never evicted to make room,
+// and an insert that would need it is refused instead. Without that, a cache smaller
+// than what the view wants thrashed: a burst of arrivals pushed out the cut being
+// drawn, first its least recently touched nodes, the roots the refinement starts
+// from, and the next frame drew nothing at all (an isosurface 10M with a 64 MB RAM
+// cache: 3 blank frames in 60). Refused, an arrival leaves the cut where it is, one
+// level coarser there, and roomBytes() lets the fetches stop asking for what cannot
+// be kept.
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <list>
@@ -18,7 +29,8 @@
 namespace fv {
 
 struct CacheStats {
-  std::uint64_t hits = 0, misses = 0, evictions = 0, refused = 0;
+  // refused: larger than the whole budget; noRoom: only protected entries to evict.
+  std::uint64_t hits = 0, misses = 0, evictions = 0, refused = 0, noRoom = 0;
   double hitRate() const { return hits + misses ? double(hits) / double(hits + misses) : 1.0; }
 };
 
@@ -42,7 +54,14 @@ class LruCache {
     }
     ++mStats.hits;
     mOrder.splice(mOrder.begin(), mOrder, it->second);
+    it->second->used = mFrame;
     return it->second->value;
+  }
+
+  // Starts a frame: what the last two frames used is protected (above).
+  void beginFrame() {
+    std::lock_guard<std::mutex> lock(mMutex);
+    ++mFrame;
   }
 
   // Presence only: no statistics, no reordering.
@@ -51,9 +70,12 @@ class LruCache {
     return mMap.count(key) != 0;
   }
 
-  // Inserts or replaces; false when `bytes` exceeds the whole budget.
+  // Inserts or replaces; false when `bytes` exceeds the whole budget (stats'
+  // `refused`) or only protected entries could make room (`noRoom`; a replaced
+  // value is gone then too).
   bool put(std::uint64_t key, std::shared_ptr<V> value, std::uint64_t bytes) {
     std::vector<Entry> evicted;
+    bool fits = false;
     {
       std::lock_guard<std::mutex> lock(mMutex);
       if (bytes > mBudget) {
@@ -67,13 +89,42 @@ class LruCache {
         mOrder.erase(it->second);
         mMap.erase(it);
       }
-      shrinkLocked(mBudget - bytes, evicted);
-      mOrder.push_front(Entry{key, std::move(value), bytes});
-      mMap.emplace(key, mOrder.begin());
-      mBytes += bytes;
+      fits = shrinkUnprotectedLocked(mBudget - bytes, false, evicted);
+      if (fits) {
+        mOrder.push_front(Entry{key, std::move(value), bytes, mFrame});
+        mMap.emplace(key, mOrder.begin());
+        mBytes += bytes;
+      } else {
+        ++mStats.noRoom;
+      }
     }
     release(evicted);
-    return true;
+    return fits;
+  }
+
+  // Evicts least recently used entries until `bytes` more would fit; false when
+  // they cannot: larger than the budget, or the rest is protected (unless
+  // `evenProtected`: for a node a frame has promised to draw, whose older
+  // neighbours stay alive through their shared_ptr until the frame ends).
+  bool makeRoom(std::uint64_t bytes, bool evenProtected = false) {
+    std::vector<Entry> evicted;
+    bool fits = false;
+    {
+      std::lock_guard<std::mutex> lock(mMutex);
+      fits = bytes <= mBudget && shrinkUnprotectedLocked(mBudget - bytes, evenProtected, evicted);
+      if (!fits && bytes <= mBudget) ++mStats.noRoom;
+    }
+    release(evicted);
+    return fits;
+  }
+
+  // Bytes an insert could have now: the free budget and the unprotected entries.
+  std::uint64_t roomBytes() const {
+    std::lock_guard<std::mutex> lock(mMutex);
+    std::uint64_t room = mBudget > mBytes ? mBudget - mBytes : 0;
+    // Most recently used first, so the unprotected entries are the list's tail.
+    for (auto it = mOrder.rbegin(); it != mOrder.rend() && !protectedLocked(*it); ++it) room += it->bytes;
+    return std::min(room, mBudget);
   }
 
   void erase(std::uint64_t key) {
@@ -90,12 +141,13 @@ class LruCache {
     release(evicted);
   }
 
-  // Evicts the least recently used entry; false when empty.
-  bool evictOldest() {
+  // Evicts the least recently used entry; false when empty or when it is
+  // protected (unless `evenProtected`, as for makeRoom).
+  bool evictOldest(bool evenProtected = false) {
     std::vector<Entry> evicted;
     {
       std::lock_guard<std::mutex> lock(mMutex);
-      if (mOrder.empty()) return false;
+      if (mOrder.empty() || (!evenProtected && protectedLocked(mOrder.back()))) return false;
       evictBackLocked(evicted);
     }
     release(evicted);
@@ -156,7 +208,10 @@ class LruCache {
     std::uint64_t key;
     std::shared_ptr<V> value;
     std::uint64_t bytes;
+    std::uint64_t used = 0;  // the frame of its last get or put
   };
+
+  bool protectedLocked(const Entry& e) const { return mFrame != 0 && e.used + 1 >= mFrame; }
 
   // Moves the least recently used entry out; the caller holds the lock.
   void evictBackLocked(std::vector<Entry>& evicted) {
@@ -171,6 +226,13 @@ class LruCache {
   void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) {
     while (mBytes > target && !mOrder.empty()) evictBackLocked(evicted);
   }
+  // To make room: stops at the first protected entry (the list's order is the
+  // entries' order of use, so every entry before it is protected too).
+  bool shrinkUnprotectedLocked(std::uint64_t target, bool evenProtected, std::vector<Entry>& evicted) {
+    while (mBytes > target && !mOrder.empty() && (evenProtected || !protectedLocked(mOrder.back())))
+      evictBackLocked(evicted);
+    return mBytes <= target;
+  }
   // Eviction callbacks run outside the lock (they may call back into the cache).
   void release(std::vector<Entry>& evicted) {
     if (mOnEvict)
@@ -181,6 +243,7 @@ class LruCache {
   mutable std::mutex mMutex;
   std::uint64_t mBudget;
   std::uint64_t mBytes = 0;
+  std::uint64_t mFrame = 0;  // beginFrame() calls; 0: nothing is protected
   std::list<Entry> mOrder;  // most recently used first
   std::unordered_map<std::uint64_t, typename std::list<Entry>::iterator> mMap;
   CacheStats mStats;

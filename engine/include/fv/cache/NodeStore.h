@@ -22,7 +22,9 @@ struct NodeStoreOptions {
 };
 
 struct NodeStoreFrameStats {
-  std::uint64_t arrived = 0, failed = 0, bytesArrived = 0;
+  // noRoom: arrivals thrown away because the nodes of the last two frames filled the
+  // RAM cache (LruCache.h: they are protected).
+  std::uint64_t arrived = 0, failed = 0, bytesArrived = 0, noRoom = 0;
   FetchIssueStats issued;
 };
 
@@ -31,15 +33,17 @@ class NodeStore {
   using Log = std::function<void(const std::string&)>;
   explicit NodeStore(const NodeStoreOptions& options = {}, Log log = {});
 
-  // Start of frame: moves completed fetches into the RAM cache.
+  // Start of frame: starts the RAM cache's frame (LruCache::beginFrame) and moves
+  // completed fetches into it.
   NodeStoreFrameStats collect();
   // The node's data if in RAM (counts a hit or a miss).
   std::shared_ptr<NodeData> get(const Forest& forest, std::uint32_t tree, std::uint32_t node);
   bool contains(const Forest& forest, std::uint32_t tree, std::uint32_t node) const;
   bool bad(const Forest& forest, std::uint32_t tree, std::uint32_t node) const;
   void request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority);
-  // End of frame: issues this frame's requests within `budgetBytes` of in-flight data.
-  FetchIssueStats issue(std::uint64_t budgetBytes) { return mFetch.issue(budgetBytes); }
+  // End of frame: issues this frame's requests within `budgetBytes` of in-flight
+  // data, and within what the RAM cache has room for.
+  FetchIssueStats issue(std::uint64_t budgetBytes);
 
   LruCache<NodeData>& ram() { return mRam; }
   FetchQueue& fetch() { return mFetch; }
