@@ -63,15 +63,18 @@ TEST(LruCache, WhatTheLastTwoFramesUsedIsNeverEvictedToMakeRoom) {
   EXPECT_TRUE(c.put(5, std::make_shared<int>(0), 30));  // then 3
   EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3}));
   EXPECT_FALSE(c.put(6, std::make_shared<int>(0), 30));  // 2, 4 and 5 are protected
-  // A node a frame has promised to draw may push out any; the budget still holds.
+  // A node a frame has promised to draw may push out any, the most recently used
+  // first (within a frame the roots are touched first: they stay); the budget holds.
   EXPECT_TRUE(c.makeRoom(30, true));
-  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3, 2}));
+  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3, 5}));
   EXPECT_TRUE(c.put(6, std::make_shared<int>(0), 30));
   EXPECT_LE(c.bytes(), 100u);
-  // Lowering the budget is a hard limit: protection does not hold it off.
+  // Lowering the budget is a hard limit: protection does not hold it off, and the
+  // least recently touched protected entry, key 2, is the one kept.
   c.setBudget(40);
   EXPECT_LE(c.bytes(), 40u);
-  EXPECT_TRUE(c.contains(6));
+  EXPECT_TRUE(c.contains(2));
+  EXPECT_FALSE(c.contains(6));
 }
 
 TEST(LruCache, BudgetHoldsUnderRandomMultiThreadedAccess) {

@@ -4,7 +4,7 @@
 // evicts least-recently-used entries until the new one fits, and one larger than
 // the whole budget is refused. Values are shared_ptr so an entry evicted while a
 // frame still uses it stays alive until that use ends. The budget can change while
-// running; lowering it evicts at once.
+// running; lowering it evicts at once, protected entries too (below).
 //
 // Frames: once beginFrame() has been called, an entry used (got or put) in the
 // current frame or the one before is protected: it is never evicted to make room,
@@ -104,8 +104,9 @@ class LruCache {
 
   // Evicts least recently used entries until `bytes` more would fit; false when
   // they cannot: larger than the budget, or the rest is protected (unless
-  // `evenProtected`: for a node a frame has promised to draw, whose older
-  // neighbours stay alive through their shared_ptr until the frame ends).
+  // `evenProtected`: for a node a frame has promised to draw; the protected go most
+  // recently used first, and stay alive through their shared_ptr while the frame
+  // still draws them).
   bool makeRoom(std::uint64_t bytes, bool evenProtected = false) {
     std::vector<Entry> evicted;
     bool fits = false;
@@ -142,13 +143,16 @@ class LruCache {
   }
 
   // Evicts the least recently used entry; false when empty or when it is
-  // protected (unless `evenProtected`, as for makeRoom).
+  // protected, unless `evenProtected`: then the most recently used protected one
+  // goes (as in makeRoom).
   bool evictOldest(bool evenProtected = false) {
     std::vector<Entry> evicted;
     {
       std::lock_guard<std::mutex> lock(mMutex);
-      if (mOrder.empty() || (!evenProtected && protectedLocked(mOrder.back()))) return false;
-      evictBackLocked(evicted);
+      if (mOrder.empty()) return false;
+      if (!protectedLocked(mOrder.back())) evictBackLocked(evicted);
+      else if (evenProtected) evictFrontLocked(evicted);
+      else return false;
     }
     release(evicted);
     return true;
@@ -223,14 +227,31 @@ class LruCache {
     ++mStats.evictions;
   }
 
+  void evictFrontLocked(std::vector<Entry>& evicted) {
+    Entry& e = mOrder.front();
+    mBytes -= e.bytes;
+    mMap.erase(e.key);
+    evicted.push_back(std::move(e));
+    mOrder.pop_front();
+    ++mStats.evictions;
+  }
+
+  // Down to `target` whatever it takes: the unprotected entries least recently used
+  // first, then the protected ones most recently used first. Within a frame the
+  // refinement touches the roots first and the finest nodes last, so a budget cut
+  // under the cut itself takes its finest nodes and keeps the coarse ones every
+  // frame starts from (least recently used first would take the roots first).
   void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) {
-    while (mBytes > target && !mOrder.empty()) evictBackLocked(evicted);
+    shrinkUnprotectedLocked(target, false, evicted);
+    while (mBytes > target && !mOrder.empty()) evictFrontLocked(evicted);
   }
   // To make room: stops at the first protected entry (the list's order is the
-  // entries' order of use, so every entry before it is protected too).
+  // entries' order of use, so every entry before it is protected too), unless
+  // `evenProtected`, when the protected go as in shrinkLocked.
   bool shrinkUnprotectedLocked(std::uint64_t target, bool evenProtected, std::vector<Entry>& evicted) {
-    while (mBytes > target && !mOrder.empty() && (evenProtected || !protectedLocked(mOrder.back())))
-      evictBackLocked(evicted);
+    while (mBytes > target && !mOrder.empty() && !protectedLocked(mOrder.back())) evictBackLocked(evicted);
+    if (evenProtected)
+      while (mBytes > target && !mOrder.empty()) evictFrontLocked(evicted);
     return mBytes <= target;
   }
   // Eviction callbacks run outside the lock (they may call back into the cache).
