@@ -275,6 +275,11 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
 }
 
 bool ForestRenderer::resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+  // A root's RAM copy is kept in use every frame, whether or not the GPU holds it:
+  // it is what a frame falls back to when the GPU cache starts afresh (a budget
+  // changed while running makes a new arena), and the RAM cache never evicts what
+  // the last two frames used to make room (LruCache.h).
+  if (node == 0) mStore.ram().touch(nodeKey(inst.forest->id(), tree, node));
   return upload(inst, tree, node, false) != nullptr;
 }
 

@@ -656,6 +656,29 @@ TEST(Render, CachesSmallerThanTheViewKeepACutAndNeverDrawNothing) {
   EXPECT_TRUE(drew);
   EXPECT_EQ(empty, 0) << "frames that drew nothing once the root had arrived";
   EXPECT_GT(turnedAway, 0u) << "the caches were not too small: the test tests nothing";
+
+  // The same budgets set while running, on a settled view (the window's [ and ]):
+  // the GPU cache starts afresh in a smaller arena, the RAM cache keeps what it can,
+  // and every frame still draws; raised again, the picture comes back.
+  fv::RenderTarget target(256, 192);
+  fv::FrameDriver driver(options(1.0));
+  glm::dvec3 lo, hi;
+  openForest(driver, forest, &lo, &hi);
+  const fv::View v = fv::framingView(lo, hi, 30, 20, target.width(), target.height());
+  settle(driver, v, target);
+  const fv::Image settled = target.readColor();
+  driver.options().ramBudgetBytes = 1ull << 20;
+  driver.options().renderer.gpuBudgetBytes = 2ull << 20;
+  for (int i = 0; i < 20; ++i) {
+    const fv::FrameStats s = driver.frame(v, target);
+    EXPECT_GT(s.refine.drawn, 0u) << "frame " << i << " after the budgets were lowered";
+    EXPECT_LE(s.ramBytes, 1ull << 20);
+    EXPECT_LE(s.gpuBytes, 2ull << 20);
+  }
+  driver.options().ramBudgetBytes = 256ull << 20;
+  driver.options().renderer.gpuBudgetBytes = 256ull << 20;
+  settle(driver, v, target);
+  EXPECT_GT(fv::compareImages(target.readColor(), settled).psnr, 50.0);
 }
 
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {

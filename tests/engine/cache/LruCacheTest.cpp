@@ -54,7 +54,10 @@ TEST(LruCache, WhatTheLastTwoFramesUsedIsNeverEvictedToMakeRoom) {
   EXPECT_EQ(c.roomBytes(), 10u);
   EXPECT_TRUE(evicted.empty());
   c.beginFrame();  // frame 2: frame 1's entries are still protected, and key 2 is used now
-  EXPECT_NE(c.get(2), nullptr);
+  const auto hits = c.stats().hits;
+  EXPECT_TRUE(c.touch(2));  // used, without counting a hit
+  EXPECT_EQ(c.stats().hits, hits);
+  EXPECT_FALSE(c.touch(99));
   EXPECT_FALSE(c.put(4, std::make_shared<int>(0), 30));
   c.beginFrame();  // frame 3: keys 1 and 3 were last used two frames ago, key 2 one
   EXPECT_EQ(c.roomBytes(), 70u);

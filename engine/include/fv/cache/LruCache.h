@@ -64,6 +64,16 @@ class LruCache {
     ++mFrame;
   }
 
+  // Marks the entry used now, without counting a hit; false when absent.
+  bool touch(std::uint64_t key) {
+    std::lock_guard<std::mutex> lock(mMutex);
+    const auto it = mMap.find(key);
+    if (it == mMap.end()) return false;
+    mOrder.splice(mOrder.begin(), mOrder, it->second);
+    it->second->used = mFrame;
+    return true;
+  }
+
   // Presence only: no statistics, no reordering.
   bool contains(std::uint64_t key) const {
     std::lock_guard<std::mutex> lock(mMutex);
