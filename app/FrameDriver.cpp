@@ -14,15 +14,15 @@ std::string statsCsvHeader() {
          "avg_proj_px,max_proj_px,ram_bytes,gpu_bytes,ram_hit_rate,gpu_hit_rate,bytes_fetched,pending_fetches,rss_bytes,"
          "uploads,uploaded_bytes,splat_flushes,box_queries,draw_queries,fetch_requests,fetch_issued,fetch_dropped,bad_nodes,gpu_allocated_bytes,tolerance_px,point_nodes,"
          "tri_culled_clusters,late_clusters,tested_clusters,vox_culled_clusters,cluster_miss_rate,cluster_test_ms,"
-         "lod_leaves,tri_lod_skipped,query_flushes,whole_nodes,prims_whole,predicted_nodes,ram_no_room,uploads_refused";
+         "lod_leaves,tri_lod_skipped,query_flushes,whole_nodes,prims_whole,predicted_nodes,ram_no_room,uploads_refused,prefetch_requests";
 }
 
 std::string statsCsvRow(const FrameStats& s) {
-  char b[2048];  // 45 columns of at most 20 digits and a comma each
+  char b[2048];  // 46 columns of at most 20 digits and a comma each
   const RefineStats& r = s.refine;
   std::snprintf(b, sizeof b,
                 "%llu,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.4f,%llu,%llu,%.4f,%.4f,%llu,%llu,%llu,%llu,%llu,"
-                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%llu,%llu,%llu,%llu,%llu,%.4f,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu",
+                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%llu,%llu,%llu,%llu,%llu,%.4f,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu",
                 (unsigned long long)s.frame, s.ms, (unsigned long long)r.visited, (unsigned long long)r.drawn,
                 (unsigned long long)r.culledFrustum, (unsigned long long)r.culledOcclusion, (unsigned long long)s.voxelsDrawn(0),
                 (unsigned long long)s.voxelsDrawn(1), (unsigned long long)s.voxelsDrawn(2), (unsigned long long)s.trianglesDrawn(),
@@ -39,7 +39,8 @@ std::string statsCsvRow(const FrameStats& s) {
                 s.render.clusterMissRate, s.render.clusterTestMs, (unsigned long long)s.render.lodLeaves,
                 (unsigned long long)s.render.lodSkippedTriangles, (unsigned long long)s.render.queryFlushes,
                 (unsigned long long)s.render.wholeNodes, (unsigned long long)s.render.wholePrimitives, (unsigned long long)s.render.predictedNodes,
-                (unsigned long long)s.store.noRoom, (unsigned long long)s.render.refusedUploads);
+                (unsigned long long)s.store.noRoom, (unsigned long long)s.render.refusedUploads,
+                (unsigned long long)r.prefetchRequests);
   return b;
 }
 
@@ -92,6 +93,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     RefineOptions ro;
     ro.tolerancePx = s.tolerancePx;
     ro.occlusionCulling = mOptions.occlusionCulling;
+    ro.prefetchLevels = mOptions.prefetchLevels;
     ro.lookahead = mOptions.frameBudgetMs > 0.0;
     s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
     mFrozen = mRefiner.lastDrawn();

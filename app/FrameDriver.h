@@ -26,6 +26,7 @@ struct DriverOptions {
   double frameBudgetMs = 0.0;
   double maxTolerancePx = GovernorOptions{}.ceilingPx;
   bool occlusionCulling = true;
+  int prefetchLevels = RefineOptions{}.prefetchLevels;  // Refiner::prefetchBelow; 0: off
   bool frozen = false;               // keep the last cut, draw it from the new camera
   std::uint64_t ramBudgetBytes = 1024ull << 20;
   double targetFps = 30.0;           // the shortest frame the I/O budget plans for

@@ -226,6 +226,9 @@ int main(int argc, char** argv) {
                "draw every triangle and voxel of the cut's nodes, also the clusters of them the depth buffer hides");
   app.add_option("--leaf-lod-error", leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
   app.add_option("--query-batch", queryBatch, "ask about an occlusion query the driver has not flushed only once this many primitives were drawn since the last flush; 0: after every node");
+  int prefetchLevels = fv::RefineOptions{}.prefetchLevels;
+  app.add_option("--prefetch-levels", prefetchLevels, "levels below a missing child to fetch ahead as well; 0: only the missing children (the paper)")
+      ->check(CLI::Range(0, 16));
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
@@ -247,6 +250,7 @@ int main(int argc, char** argv) {
     o.frameBudgetMs = frameBudget;
     o.maxTolerancePx = maxTolerance;
     o.occlusionCulling = !noOcclusion;
+    o.prefetchLevels = prefetchLevels;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.targetFps = fps;
     o.ioWorkers = ioWorkers;

@@ -76,6 +76,31 @@ void Refiner::worldBox(const RenderInstance& inst, std::uint32_t tree, const Nod
   }
 }
 
+void Refiner::prefetchBelow(std::uint32_t instance, const RenderInstance& inst, std::uint32_t tree, std::uint32_t node,
+                            int levels, double tolerance, const FrameCamera& cam, RefineBackend& backend, RefineStats& st) {
+  const std::vector<NodeRecord>& nodes = inst.forest->trees()[tree].nodes;
+  mPrefetch.clear();
+  mPrefetch.emplace_back(node, 0);
+  while (!mPrefetch.empty()) {
+    const auto [n, depth] = mPrefetch.back();
+    mPrefetch.pop_back();
+    const NodeRecord& r = nodes[n];
+    if ((r.flags & kNodeLeaf) || depth >= levels) continue;
+    glm::dvec3 lo, hi;
+    worldBox(inst, tree, r, &lo, &hi);
+    const double px = cam.projectedSize(double(r.voxelSize) * mScale[instance], lo, hi);
+    if (tolerance > 0.0 && px <= tolerance) continue;  // it will be drawn itself
+    for (std::uint32_t c : r.child) {
+      if (c == kNoNode) continue;
+      worldBox(inst, tree, nodes[c], &lo, &hi);
+      if (cam.outside(lo, hi)) continue;
+      backend.request(inst, tree, c, static_cast<float>(std::min(px, 1e30)));
+      ++st.prefetchRequests;
+      mPrefetch.emplace_back(c, depth + 1);
+    }
+  }
+}
+
 RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const FrameCamera& cam, const RefineOptions& opt,
                             RefineBackend& backend) {
   ++mFrame;
@@ -211,11 +236,16 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     bool stop = leaf || (tolerance > 0.0 && px <= tolerance);  // 0: every leaf
     if (!stop) {
       bool ready = true;
+      // Not below a node found hidden last frame: most of what is behind the front
+      // stays hidden, and its reads would wait in line before what shows.
+      const std::uint32_t hiddenAt = visibility(inst, p.tree).hidden[p.node];  // 0: never
+      const bool speculate = opt.prefetchLevels > 0 && !(hiddenAt != 0 && hiddenAt + 1 == mFrame);
       for (std::uint32_t c : r.child) {
         if (c == kNoNode || backend.resident(inst, p.tree, c)) continue;
         ready = false;
         backend.request(inst, p.tree, c, static_cast<float>(std::min(px, 1e30)));
         ++st.fetchRequests;
+        if (speculate) prefetchBelow(p.instance, inst, p.tree, c, opt.prefetchLevels, tolerance, cam, backend, st);
       }
       stop = !ready;
     }

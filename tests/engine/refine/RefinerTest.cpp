@@ -151,13 +151,72 @@ TEST(Refiner, MissingChildrenAreRequestedWithTheParentsProjectedSize) {
   std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
   const auto cam = fv::FrameCamera::from(overview(*forest, 1.0));
   fv::Refiner r;
-  r.refine(inst, cam, {}, b);
+  fv::RefineOptions paper;
+  paper.prefetchLevels = 0;  // only the missing children, as in §5
+  r.refine(inst, cam, paper, b);
   ASSERT_EQ(b.draws.size(), 1u);  // only the root can be drawn
   EXPECT_EQ(b.draws[0].node, 0u);
   ASSERT_EQ(b.requests.size(), 2u);
   for (const auto& [node, priority] : b.requests) {
     EXPECT_EQ(forest->trees()[0].nodes[node].parent, 0u);
     EXPECT_FLOAT_EQ(priority, b.draws[0].projectedVoxelPx);
+  }
+}
+
+TEST(Refiner, BelowAMissingChildTheNodesTheRefinementWillNeedAreAskedForToo) {
+  auto forest = smallForest();
+  const auto& nodes = forest->trees()[0].nodes;
+  const glm::dvec3 origin(forest->trees()[0].header.origin[0], forest->trees()[0].header.origin[1],
+                          forest->trees()[0].header.origin[2]);
+  std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, glm::dmat4(1.0), {}}};
+  const auto cam = fv::FrameCamera::from(overview(*forest, 1.0));
+  const auto box = [&](std::uint32_t n, glm::dvec3* lo, glm::dvec3* hi) {
+    *lo = origin + glm::dvec3(nodes[n].boundsMin[0], nodes[n].boundsMin[1], nodes[n].boundsMin[2]);
+    *hi = origin + glm::dvec3(nodes[n].boundsMax[0], nodes[n].boundsMax[1], nodes[n].boundsMax[2]);
+  };
+  const auto px = [&](std::uint32_t n) {
+    glm::dvec3 lo, hi;
+    box(n, &lo, &hi);
+    return cam.projectedSize(nodes[n].voxelSize, lo, hi);
+  };
+  for (int levels : {1, 3}) {
+    RecordingBackend b;
+    b.residentNodes = {0};
+    fv::Refiner r;
+    fv::RefineOptions o;
+    o.prefetchLevels = levels;
+    const fv::RefineStats s = r.refine(inst, cam, o, b);
+    ASSERT_EQ(b.draws.size(), 1u);
+    // What should be asked: the root's two children, and below each, `levels` deep,
+    // every child in the frustum of a node projecting over the tolerance.
+    std::map<std::uint32_t, float> expected;
+    std::vector<std::pair<std::uint32_t, int>> stack;
+    for (std::uint32_t c : nodes[0].child) {
+      expected[c] = float(px(0));
+      stack.emplace_back(c, 0);
+    }
+    while (!stack.empty()) {
+      const auto [n, depth] = stack.back();
+      stack.pop_back();
+      if ((nodes[n].flags & fv::kNodeLeaf) || depth >= levels || px(n) <= 1.0) continue;
+      for (std::uint32_t c : nodes[n].child) {
+        glm::dvec3 lo, hi;
+        box(c, &lo, &hi);
+        if (c == fv::kNoNode || cam.outside(lo, hi)) continue;
+        expected[c] = float(px(n));
+        stack.emplace_back(c, depth + 1);
+      }
+    }
+    std::map<std::uint32_t, float> asked(b.requests.begin(), b.requests.end());
+    EXPECT_EQ(asked.size(), b.requests.size()) << "a node asked for twice";
+    ASSERT_EQ(asked.size(), expected.size()) << levels;
+    for (const auto& [n, priority] : expected) {
+      ASSERT_TRUE(asked.count(n)) << n;
+      EXPECT_NEAR(asked[n], priority, 1e-4 * priority) << n;
+    }
+    EXPECT_EQ(s.fetchRequests, 2u);
+    EXPECT_EQ(s.prefetchRequests, expected.size() - 2);
+    EXPECT_GT(expected.size(), levels == 1 ? 2u : 6u) << "the view asks for nothing below the root's children";
   }
 }
 

@@ -5,7 +5,8 @@
 // popped node is culled if outside the frustum; it stops refinement — and is drawn,
 // wrapped in a query — when it is a leaf, when its projected voxel size is within
 // the tolerance, or when its children are not resident (then they are requested,
-// with the node's projected voxel size as priority). Otherwise, if it was visible
+// with the node's projected voxel size as priority; and, beyond the paper, the
+// nodes below them the refinement will need next: prefetchBelow()). Otherwise, if it was visible
 // last frame its children are pushed at once, else its box is queried and the
 // children follow only if the query sees pixels. A node to draw that was found
 // hidden last frame has its box queried first, too. Query results are taken when
@@ -79,12 +80,16 @@ struct RefineOptions {
   double tolerancePx = 1.0;  // projected voxel size to stop at; 0: every leaf
   bool occlusionCulling = true;
   bool lookahead = false;    // fill lastCoarser() (the frame budget needs it)
+  // Levels below a missing child to ask for as well (prefetchBelow()); 0: only the
+  // missing children, as in the paper.
+  int prefetchLevels = 3;
 };
 
 struct RefineStats {
   std::uint64_t visited = 0, drawn = 0, culledFrustum = 0, culledOcclusion = 0;
   std::uint64_t prims[4] = {0, 0, 0, 0};  // K1a, K1b, K2 voxels; triangles
   std::uint64_t boxQueries = 0, drawQueries = 0, fetchRequests = 0;
+  std::uint64_t prefetchRequests = 0;  // of the fetch requests, those below a missing child
   double voxelPxSum = 0.0;  // sum over drawn voxels of their node's projected voxel size
   double maxVoxelPx = 0.0;
   double averageVoxelPx() const {
@@ -142,6 +147,17 @@ class Refiner {
   void markVisible(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node);
   void markHidden(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node);
   void worldBox(const RenderInstance& inst, std::uint32_t tree, const NodeRecord& r, glm::dvec3* lo, glm::dvec3* hi) const;
+  // Speculative prefetch. Refinement goes down one level a frame where data is
+  // missing (a node's children are asked for when it is reached, and drawn the frame
+  // after they arrive), so a cold start or a jump of the camera takes as many frames
+  // as levels to reach the tolerance — a 10M-triangle tree has 12 — while the I/O
+  // workers wait for the next frame's requests. The tree's index already knows the
+  // box and voxel size of every node, so below a missing child this asks for every
+  // node in the frustum whose parent projects over the tolerance (the ones the
+  // refinement will want once the child is there), `levels` deep, each at its
+  // parent's projected voxel size: after what coarser parts of the view need.
+  void prefetchBelow(std::uint32_t instance, const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, int levels,
+                     double tolerance, const FrameCamera& cam, RefineBackend& backend, RefineStats& st);
 
   std::uint32_t mFrame = 0;
   // Per (instance entity, forest, tree).
@@ -155,6 +171,7 @@ class Refiner {
   std::deque<Query> mQueries;
   std::vector<Query> mDeferred, mDeferredBatch, mHeld;
   std::vector<double> mScale;
+  std::vector<std::pair<std::uint32_t, int>> mPrefetch;  // prefetchBelow()'s stack: node, depth
 };
 
 }  // namespace fv
