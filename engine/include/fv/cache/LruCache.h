@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <iterator>
 #include <list>
 #include <memory>
 #include <mutex>
@@ -99,7 +100,7 @@ class LruCache {
         mOrder.erase(it->second);
         mMap.erase(it);
       }
-      fits = shrinkUnprotectedLocked(mBudget - bytes, false, evicted);
+      fits = makeRoomLocked(mBudget - bytes, false, evicted);
       if (fits) {
         mOrder.push_front(Entry{key, std::move(value), bytes, mFrame});
         mMap.emplace(key, mOrder.begin());
@@ -122,7 +123,7 @@ class LruCache {
     bool fits = false;
     {
       std::lock_guard<std::mutex> lock(mMutex);
-      fits = bytes <= mBudget && shrinkUnprotectedLocked(mBudget - bytes, evenProtected, evicted);
+      fits = bytes <= mBudget && makeRoomLocked(mBudget - bytes, evenProtected, evicted);
       if (!fits && bytes <= mBudget) ++mStats.noRoom;
     }
     release(evicted);
@@ -227,24 +228,16 @@ class LruCache {
 
   bool protectedLocked(const Entry& e) const { return mFrame != 0 && e.used + 1 >= mFrame; }
 
-  // Moves the least recently used entry out; the caller holds the lock.
-  void evictBackLocked(std::vector<Entry>& evicted) {
-    Entry& e = mOrder.back();
-    mBytes -= e.bytes;
-    mMap.erase(e.key);
-    evicted.push_back(std::move(e));
-    mOrder.pop_back();
+  // Moves an entry out; the caller holds the lock.
+  void evictLocked(typename std::list<Entry>::iterator it, std::vector<Entry>& evicted) {
+    mBytes -= it->bytes;
+    mMap.erase(it->key);
+    evicted.push_back(std::move(*it));
+    mOrder.erase(it);
     ++mStats.evictions;
   }
-
-  void evictFrontLocked(std::vector<Entry>& evicted) {
-    Entry& e = mOrder.front();
-    mBytes -= e.bytes;
-    mMap.erase(e.key);
-    evicted.push_back(std::move(e));
-    mOrder.pop_front();
-    ++mStats.evictions;
-  }
+  void evictBackLocked(std::vector<Entry>& evicted) { evictLocked(std::prev(mOrder.end()), evicted); }  // least recently used
+  void evictFrontLocked(std::vector<Entry>& evicted) { evictLocked(mOrder.begin(), evicted); }         // most recently used
 
   // Down to `target` whatever it takes: the unprotected entries least recently used
   // first, then the protected ones most recently used first. Within a frame the
@@ -252,13 +245,13 @@ class LruCache {
   // under the cut itself takes its finest nodes and keeps the coarse ones every
   // frame starts from (least recently used first would take the roots first).
   void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) {
-    shrinkUnprotectedLocked(target, false, evicted);
+    makeRoomLocked(target, false, evicted);
     while (mBytes > target && !mOrder.empty()) evictFrontLocked(evicted);
   }
-  // To make room: stops at the first protected entry (the list's order is the
+  // Room for an insert: stops at the first protected entry (the list's order is the
   // entries' order of use, so every entry before it is protected too), unless
   // `evenProtected`, when the protected go as in shrinkLocked.
-  bool shrinkUnprotectedLocked(std::uint64_t target, bool evenProtected, std::vector<Entry>& evicted) {
+  bool makeRoomLocked(std::uint64_t target, bool evenProtected, std::vector<Entry>& evicted) {
     while (mBytes > target && !mOrder.empty() && !protectedLocked(mOrder.back())) evictBackLocked(evicted);
     if (evenProtected)
       while (mBytes > target && !mOrder.empty()) evictFrontLocked(evicted);
