@@ -83,8 +83,11 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   const bool refined = !(mOptions.frozen && !mFrozen.empty());
   s.tolerancePx = refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;
   if (!refined) {
-    mRenderer->drawItems(mFrozen);
-    s.refine.drawn = mFrozen.size();
+    // A frozen cut the caches no longer hold (budgets cut under it) is made again
+    // from this camera at the next frame, rather than drawn with holes, or not at all.
+    const std::size_t missing = mRenderer->drawItems(mFrozen);
+    s.refine.drawn = mFrozen.size() - missing;
+    if (missing > 0) mFrozen.clear();
     // What drawItems drew, as refined (its voxels' projected sizes then).
     std::copy(std::begin(mFrozenCut.prims), std::end(mFrozenCut.prims), s.refine.prims);
     s.refine.voxelPxSum = mFrozenCut.voxelPxSum;
@@ -93,7 +96,10 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     RefineOptions ro;
     ro.tolerancePx = s.tolerancePx;
     ro.occlusionCulling = mOptions.occlusionCulling;
-    ro.prefetchLevels = mOptions.prefetchLevels;
+    // No speculation while a cache is full: a speculative read would be thrown away,
+    // or push out one made earlier, and be made again a few frames later (a still
+    // view with an 8 MB GPU cache read 7 MB a frame for nothing).
+    ro.prefetchLevels = s.frame < mPrefetchPausedUntil ? 0 : mOptions.prefetchLevels;
     ro.lookahead = mOptions.frameBudgetMs > 0.0;
     s.refine = mRefiner.refine(mInstances, camera, ro, *mRenderer);
     mFrozen = mRefiner.lastDrawn();
@@ -101,6 +107,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
     mFrozenCut = s.refine;
   }
   s.render = mRenderer->endFrame();
+  if (s.store.noRoom > 0 || s.render.noRoomUploads > 0) mPrefetchPausedUntil = s.frame + kPrefetchPause;
   target.resolve();
   glFinish();
 

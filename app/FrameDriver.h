@@ -96,6 +96,9 @@ class FrameDriver {
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
   double mLastIssueSeconds = 0.0;  // wallSeconds() of the last fetch issue
+  // Speculative prefetch pauses this many frames after one where a cache was full.
+  static constexpr std::uint64_t kPrefetchPause = 30;
+  std::uint64_t mPrefetchPausedUntil = 0;
 };
 
 }  // namespace fv

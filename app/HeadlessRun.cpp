@@ -68,8 +68,17 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   else gStop = false;
   const auto count = static_cast<std::uint64_t>(std::floor(path.duration() * o.fps + 1e-9)) + 1;
   const std::uint64_t frames = o.maxFrames >= 0 ? std::min<std::uint64_t>(count, std::uint64_t(o.maxFrames)) : count;
-  for (int w = 0; w < o.warmup; ++w) driver.frame(path.at(path.keys.front().t, o.width, o.height), target);
-  if (o.settle) driver.settle(path.at(path.keys.front().t, o.width, o.height), target);
+  const View first = path.at(path.keys.front().t, o.width, o.height);
+  for (int w = 0; w < o.warmup; ++w) driver.frame(first, target);
+  if (o.settle) driver.settle(first, target);
+  // The path starts once the first view draws something: every tree's root is asked
+  // for at the first frame, and until one arrives a frame has nothing to draw (a cold
+  // run's first 4-14 frames were empty, 0.2 ms each, and pulled a short run's median
+  // down). Not if nothing is coming (an empty model), nor past 5 s.
+  for (const double t0 = wallSeconds(); !gStop && wallSeconds() - t0 < 5.0;) {
+    const FrameStats f = driver.frame(first, target);
+    if (f.refine.drawn > 0 || (f.pendingFetches == 0 && f.store.arrived == 0 && f.store.issued.issued == 0)) break;
+  }
 
   std::string csv = statsCsvHeader() + "\n";
   std::vector<double> ms;

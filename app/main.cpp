@@ -201,8 +201,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)");
   app.add_option("--frames", frames, "headless: also write every frame")->check(CLI::IsMember({"png", "exr"}));
   app.add_option("--fps", fps, "headless: frames per second of path time")->check(CLI::Range(1.0, 1000.0));
-  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames");
-  app.add_option("--warmup", warmup, "headless: render the first view this often before recording");
+  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(CLI::NonNegativeNumber);
+  app.add_option("--warmup", warmup, "headless: render the first view this often before recording")->check(CLI::NonNegativeNumber);
   app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)");
   app.add_option("--width", width)->check(CLI::Range(16, 16384));
   app.add_option("--height", height)->check(CLI::Range(16, 16384));
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
   app.add_option("--query-batch", queryBatch, "ask about an occlusion query the driver has not flushed only once this many primitives were drawn since the last flush; 0: after every node");
   int prefetchLevels = fv::RefineOptions{}.prefetchLevels;
   app.add_option("--prefetch-levels", prefetchLevels, "levels below a missing child to fetch ahead as well; 0: only the missing children (the paper)")
-      ->check(CLI::Range(0, 16));
+      ->check(CLI::Range(0, 8));
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");

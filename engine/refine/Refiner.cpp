@@ -8,6 +8,10 @@
 
 namespace fv {
 
+namespace {
+constexpr double kLargestVoxelPx = 16384.0;  // for the statistics: a voxel that fills any screen
+}  // namespace
+
 FrameCamera FrameCamera::from(const View& v) {
   FrameCamera c;
   c.view = v;
@@ -94,6 +98,8 @@ void Refiner::prefetchBelow(std::uint32_t instance, const RenderInstance& inst, 
       if (c == kNoNode) continue;
       worldBox(inst, tree, nodes[c], &lo, &hi);
       if (cam.outside(lo, hi)) continue;
+      if (mPrefetchLeft == 0) return;
+      --mPrefetchLeft;
       backend.request(inst, tree, c, static_cast<float>(std::min(px, 1e30)));
       ++st.prefetchRequests;
       mPrefetch.emplace_back(c, depth + 1);
@@ -104,6 +110,7 @@ void Refiner::prefetchBelow(std::uint32_t instance, const RenderInstance& inst, 
 RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const FrameCamera& cam, const RefineOptions& opt,
                             RefineBackend& backend) {
   ++mFrame;
+  mPrefetchLeft = kPrefetchPerFrame;
   RefineStats st;
   mDrawn.clear();
   mCoarser.clear();
@@ -165,8 +172,11 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     }
     if (!(r.flags & kNodeLeaf)) {
       const std::uint64_t vox = std::uint64_t(r.count[0]) + r.count[1] + r.count[2];
-      st.voxelPxSum += px * double(vox);
-      if (vox) st.maxVoxelPx = std::max(st.maxVoxelPx, px);
+      // The eye inside the node's box makes its size infinite: counted as a voxel
+      // the size of a large screen, so the frame's average and maximum stay numbers.
+      const double statPx = std::min(px, kLargestVoxelPx);
+      st.voxelPxSum += statPx * double(vox);
+      if (vox) st.maxVoxelPx = std::max(st.maxVoxelPx, statPx);
     }
     if (!q) {
       markVisible(inst, p.tree, p.node);
@@ -234,15 +244,26 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     const double px = leaf ? 0.0 : cam.projectedSize(double(r.voxelSize) * mScale[p.instance], p.lo, p.hi);
     const double tolerance = toleranceOf(inst);
     bool stop = leaf || (tolerance > 0.0 && px <= tolerance);  // 0: every leaf
+    const std::uint32_t hiddenAt = visibility(inst, p.tree).hidden[p.node];  // 0: never
+    const bool hiddenLastFrame = hiddenAt != 0 && hiddenAt + 1 == mFrame;
     if (!stop) {
-      bool ready = true;
+      // The children are used only when every one is at hand: resident() marks a
+      // child used, and the caches keep what was used (LruCache.h), so children kept
+      // for a sibling still missing would hold the room that sibling needs, and with
+      // full caches the node would never refine.
+      bool all = true;
+      for (std::uint32_t c : r.child) all &= c == kNoNode || backend.available(inst, p.tree, c);
+      bool ready = all;
       // Not below a node found hidden last frame: most of what is behind the front
       // stays hidden, and its reads would wait in line before what shows.
-      const std::uint32_t hiddenAt = visibility(inst, p.tree).hidden[p.node];  // 0: never
-      const bool speculate = opt.prefetchLevels > 0 && !(hiddenAt != 0 && hiddenAt + 1 == mFrame);
+      const bool speculate = opt.prefetchLevels > 0 && !hiddenLastFrame;
       for (std::uint32_t c : r.child) {
-        if (c == kNoNode || backend.resident(inst, p.tree, c)) continue;
-        ready = false;
+        if (c == kNoNode) continue;
+        if (all) {
+          ready &= backend.resident(inst, p.tree, c);  // an upload may still be refused
+          continue;
+        }
+        if (backend.available(inst, p.tree, c)) continue;
         backend.request(inst, p.tree, c, static_cast<float>(std::min(px, 1e30)));
         ++st.fetchRequests;
         if (speculate) prefetchBelow(p.instance, inst, p.tree, c, opt.prefetchLevels, tolerance, cam, backend, st);
@@ -252,8 +273,7 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
     if (stop) {
       // Found hidden last frame: ask its box before paying for its primitives (a
       // box query costs a few microseconds, a node thousands of splats or triangles).
-      const std::uint32_t hidden = visibility(inst, p.tree).hidden[p.node];  // 0: never
-      if (opt.occlusionCulling && hidden != 0 && hidden + 1 == mFrame) queryBox(p, Wait::Draw, px, true);
+      if (opt.occlusionCulling && hiddenLastFrame) queryBox(p, Wait::Draw, px, true);
       else drawNode(p, px);
       continue;
     }

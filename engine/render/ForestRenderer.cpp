@@ -246,9 +246,10 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   }
   // Room in the budget: only nodes neither this frame nor the last has used may go
   // (LruCache.h), else the refiner draws its parent. A node the frame draws for sure
-  // (`force`) may push out any.
+  // (`force`) may push out used ones too, but not one still queued for drawing.
   if (!mGpu->makeRoom(charged, force)) {
     ++mFrame.refusedUploads;
+    ++mFrame.noRoomUploads;
     return nullptr;
   }
   auto g = std::make_shared<GpuNode>();
@@ -279,8 +280,12 @@ bool ForestRenderer::resident(const RenderInstance& inst, std::uint32_t tree, st
   // it is what a frame falls back to when the GPU cache starts afresh (a budget
   // changed while running makes a new arena), and the RAM cache never evicts what
   // the last two frames used to make room (LruCache.h).
-  if (node == 0) mStore.ram().touch(nodeKey(inst.forest->id(), tree, node));
+  if (node == 0) mStore.ram().touch(nodeKey(inst.forest->id(), tree, node), true);
   return upload(inst, tree, node, false) != nullptr;
+}
+
+bool ForestRenderer::available(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+  return mGpu->contains(nodeKey(inst.forest->id(), tree, node)) || mStore.contains(*inst.forest, tree, node);
 }
 
 void ForestRenderer::request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) {
@@ -608,13 +613,21 @@ std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& i
   return q;
 }
 
-void ForestRenderer::drawItems(const std::vector<DrawItem>& items) {
+std::size_t ForestRenderer::drawItems(const std::vector<DrawItem>& items) {
+  std::size_t missing = 0;
   for (const DrawItem& item : items) {
     if (item.instance >= mInstances->size()) continue;
     const RenderInstance& inst = (*mInstances)[item.instance];
     if (item.tree >= inst.forest->trees().size() || item.node >= inst.forest->trees()[item.tree].nodes.size()) continue;
+    // Gone from both caches (budgets cut under the frozen cut): asked for again.
+    if (!upload(inst, item.tree, item.node, true)) {
+      ++missing;
+      mStore.request(inst.forest, item.tree, item.node, INFINITY);
+      continue;
+    }
     draw(inst, item, false);
   }
+  return missing;
 }
 
 std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {

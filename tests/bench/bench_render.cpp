@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   app.add_option("--leaf-lod-error", s.options.renderer.leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
   app.add_option("--query-batch", s.options.renderer.queryBatch, "primitives drawn between flushing asks about occlusion queries; 0: after every node");
   app.add_option("--prefetch-levels", s.options.prefetchLevels, "levels below a missing child to fetch ahead; 0: only the missing children")
-      ->check(CLI::Range(0, 16));
+      ->check(CLI::Range(0, 8));
   bool renderThreadPages = false;
   app.add_flag("--render-thread-pages", renderThreadPages,
                "make GPU cache pages on the render thread when needed (stalling that frame), not ahead on a worker");

@@ -679,6 +679,27 @@ TEST(Render, CachesSmallerThanTheViewKeepACutAndNeverDrawNothing) {
   driver.options().renderer.gpuBudgetBytes = 256ull << 20;
   settle(driver, v, target);
   EXPECT_GT(fv::compareImages(target.readColor(), settled).psnr, 50.0);
+
+  // The same under a frozen cut: once the caches no longer hold it, it is made again
+  // from the camera (one frame may miss it), never left undrawn.
+  driver.options().frozen = true;
+  driver.frame(v, target);
+  driver.options().ramBudgetBytes = 1ull << 20;
+  driver.options().renderer.gpuBudgetBytes = 2ull << 20;
+  // The share of the picture that is not the background (its corner's colour).
+  const auto covered = [](const fv::Image& im) {
+    std::size_t n = 0;
+    for (const glm::vec4& p : im.pixels) n += p != im.pixels.front();
+    return double(n) / double(im.pixels.size());
+  };
+  const double full = covered(settled);
+  ASSERT_GT(full, 0.1);
+  int emptyFrozen = 0;
+  for (int i = 0; i < 10; ++i) {
+    driver.frame(v, target);
+    emptyFrozen += covered(target.readColor()) < 0.5 * full;
+  }
+  EXPECT_LE(emptyFrozen, 1) << "frozen frames drawn with most of the picture missing";
 }
 
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {

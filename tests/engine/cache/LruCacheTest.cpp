@@ -66,18 +66,48 @@ TEST(LruCache, WhatTheLastTwoFramesUsedIsNeverEvictedToMakeRoom) {
   EXPECT_TRUE(c.put(5, std::make_shared<int>(0), 30));  // then 3
   EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3}));
   EXPECT_FALSE(c.put(6, std::make_shared<int>(0), 30));  // 2, 4 and 5 are protected
-  // A node a frame has promised to draw may push out any, the most recently used
-  // first (within a frame the roots are touched first: they stay); the budget holds.
+  // Room forced for a node a frame has promised to draw: protected entries go, least
+  // recently used first, but not one held elsewhere (evicting it frees nothing).
+  const std::shared_ptr<int> held = c.get(2);
   EXPECT_TRUE(c.makeRoom(30, true));
-  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3, 5}));
+  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3, 4}));
   EXPECT_TRUE(c.put(6, std::make_shared<int>(0), 30));
-  EXPECT_LE(c.bytes(), 100u);
-  // Lowering the budget is a hard limit: protection does not hold it off, and the
-  // least recently touched protected entry, key 2, is the one kept.
-  c.setBudget(40);
-  EXPECT_LE(c.bytes(), 40u);
+  EXPECT_TRUE(c.makeRoom(60, true));  // 5, then 6: 2 is held
+  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{1, 3, 4, 5, 6}));
   EXPECT_TRUE(c.contains(2));
-  EXPECT_FALSE(c.contains(6));
+  EXPECT_FALSE(c.makeRoom(80, true));  // only the held entry is left
+  EXPECT_FALSE(c.evictOldest(true));
+}
+
+TEST(LruCache, ARefusedInsertEvictsNothingAndKeptEntriesGoLast) {
+  std::vector<std::uint64_t> evicted;
+  fv::LruCache<int> c(100, [&](std::uint64_t k, int&) { evicted.push_back(k); });
+  c.beginFrame();
+  c.put(1, std::make_shared<int>(0), 30);
+  c.put(2, std::make_shared<int>(0), 30);
+  c.beginFrame();
+  c.beginFrame();  // 1 and 2 are no longer protected
+  c.put(3, std::make_shared<int>(0), 30);
+  // 80 bytes would need 3 to go as well: refused, and 1 and 2 stay.
+  EXPECT_FALSE(c.put(4, std::make_shared<int>(0), 80));
+  EXPECT_TRUE(evicted.empty());
+  EXPECT_TRUE(c.contains(1) && c.contains(2) && c.contains(3));
+  EXPECT_EQ(c.roomBytes(), 70u);
+  // Replacing an entry frees its own bytes first (the old value is reported evicted).
+  EXPECT_TRUE(c.put(3, std::make_shared<int>(1), 40));
+  EXPECT_EQ(c.bytes(), 100u);
+  EXPECT_EQ(evicted, std::vector<std::uint64_t>{3});
+  // A budget lowered under the protected entries takes them least recently used
+  // first, and the kept one (a tree's root) last.
+  c.put(5, std::make_shared<int>(0), 10);  // evicts 1: 2 and 3 and 5 left
+  EXPECT_TRUE(c.touch(2, true));
+  evicted.clear();
+  c.setBudget(35);
+  EXPECT_EQ(evicted, (std::vector<std::uint64_t>{3, 5}));
+  EXPECT_TRUE(c.contains(2));
+  EXPECT_EQ(c.bytes(), 30u);
+  c.setBudget(20);  // hard: the kept entry goes too when nothing else is left
+  EXPECT_EQ(c.bytes(), 0u);
 }
 
 TEST(LruCache, BudgetHoldsUnderRandomMultiThreadedAccess) {

@@ -6,15 +6,21 @@
 // frame still uses it stays alive until that use ends. The budget can change while
 // running; lowering it evicts at once, protected entries too (below).
 //
-// Frames: once beginFrame() has been called, an entry used (got or put) in the
-// current frame or the one before is protected: it is never evicted to make room,
-// and an insert that would need it is refused instead. Without that, a cache smaller
-// than what the view wants thrashed: a burst of arrivals pushed out the cut being
-// drawn, first its least recently touched nodes, the roots the refinement starts
-// from, and the next frame drew nothing at all (an isosurface 10M with a 64 MB RAM
-// cache: 3 blank frames in 60). Refused, an arrival leaves the cut where it is, one
-// level coarser there, and roomBytes() lets the fetches stop asking for what cannot
-// be kept.
+// Frames: once beginFrame() has been called, an entry used (got, put or touched) in
+// the current frame or the one before is protected: it is never evicted to make
+// room, and an insert that would need it is refused instead, before anything is
+// evicted. Without that, a cache smaller than what the view wants thrashed: a burst
+// of arrivals pushed out the cut being drawn, first its least recently touched
+// nodes, the roots the refinement starts from, and the next frame drew nothing at
+// all (an isosurface 10M with a 64 MB RAM cache: 3 blank frames in 60). Refused, an
+// arrival leaves the cut where it is, one level coarser there, and roomBytes() lets
+// the fetches stop asking for what cannot be kept.
+//
+// When protected entries must go after all — a budget lowered under them (hard),
+// or room forced for a node a frame has promised to draw — they go least recently
+// used first, but never an entry marked `keep` (a tree's root: touch(key, true))
+// before every other, and for forced room never one whose value is held elsewhere
+// (a node queued for drawing: evicting it would free nothing until the frame ends).
 
 #include <algorithm>
 #include <cstdint>
@@ -65,13 +71,15 @@ class LruCache {
     ++mFrame;
   }
 
-  // Marks the entry used now, without counting a hit; false when absent.
-  bool touch(std::uint64_t key) {
+  // Marks the entry used now, without counting a hit; with `keep` it is also the
+  // last to go when protected entries must (above). False when absent.
+  bool touch(std::uint64_t key, bool keep = false) {
     std::lock_guard<std::mutex> lock(mMutex);
     const auto it = mMap.find(key);
     if (it == mMap.end()) return false;
     mOrder.splice(mOrder.begin(), mOrder, it->second);
     it->second->used = mFrame;
+    it->second->keep |= keep;
     return true;
   }
 
@@ -100,7 +108,7 @@ class LruCache {
         mOrder.erase(it->second);
         mMap.erase(it);
       }
-      fits = makeRoomLocked(mBudget - bytes, false, evicted);
+      fits = evictDownToLocked(mBudget - bytes, Reach::Unprotected, evicted);
       if (fits) {
         mOrder.push_front(Entry{key, std::move(value), bytes, mFrame});
         mMap.emplace(key, mOrder.begin());
@@ -113,17 +121,17 @@ class LruCache {
     return fits;
   }
 
-  // Evicts least recently used entries until `bytes` more would fit; false when
-  // they cannot: larger than the budget, or the rest is protected (unless
-  // `evenProtected`: for a node a frame has promised to draw; the protected go most
-  // recently used first, and stay alive through their shared_ptr while the frame
-  // still draws them).
+  // Evicts least recently used entries until `bytes` more would fit; false, having
+  // evicted nothing, when they cannot: larger than the budget, or only protected
+  // entries could make room (with `evenProtected`, for a node a frame has promised
+  // to draw: only kept ones or ones held elsewhere).
   bool makeRoom(std::uint64_t bytes, bool evenProtected = false) {
     std::vector<Entry> evicted;
     bool fits = false;
     {
       std::lock_guard<std::mutex> lock(mMutex);
-      fits = bytes <= mBudget && makeRoomLocked(mBudget - bytes, evenProtected, evicted);
+      fits = bytes <= mBudget &&
+             evictDownToLocked(mBudget - bytes, evenProtected ? Reach::Idle : Reach::Unprotected, evicted);
       if (!fits && bytes <= mBudget) ++mStats.noRoom;
     }
     release(evicted);
@@ -153,17 +161,16 @@ class LruCache {
     release(evicted);
   }
 
-  // Evicts the least recently used entry; false when empty or when it is
-  // protected, unless `evenProtected`: then the most recently used protected one
-  // goes (as in makeRoom).
+  // Evicts the least recently used entry that may go (as for makeRoom); false when
+  // there is none.
   bool evictOldest(bool evenProtected = false) {
     std::vector<Entry> evicted;
     {
       std::lock_guard<std::mutex> lock(mMutex);
-      if (mOrder.empty()) return false;
-      if (!protectedLocked(mOrder.back())) evictBackLocked(evicted);
-      else if (evenProtected) evictFrontLocked(evicted);
-      else return false;
+      const Reach reach = evenProtected ? Reach::Idle : Reach::Unprotected;
+      const auto it = std::find_if(mOrder.rbegin(), mOrder.rend(), [&](const Entry& e) { return mayEvict(e, reach); });
+      if (it == mOrder.rend()) return false;
+      evictLocked(std::next(it).base(), evicted);
     }
     release(evicted);
     return true;
@@ -223,10 +230,20 @@ class LruCache {
     std::uint64_t key;
     std::shared_ptr<V> value;
     std::uint64_t bytes;
-    std::uint64_t used = 0;  // the frame of its last get or put
+    std::uint64_t used = 0;  // the frame of its last get, put or touch
+    bool keep = false;       // the last to go when protected entries must (touch)
   };
 
   bool protectedLocked(const Entry& e) const { return mFrame != 0 && e.used + 1 >= mFrame; }
+
+  // What may be evicted: unprotected entries only (room for an insert); also
+  // protected ones neither kept nor held elsewhere (forced room); anything (a hard
+  // budget), kept entries last.
+  enum class Reach { Unprotected, Idle, All };
+  bool mayEvict(const Entry& e, Reach reach) const {
+    if (!protectedLocked(e)) return true;
+    return reach == Reach::All || (reach == Reach::Idle && !e.keep && e.value.use_count() <= 1);
+  }
 
   // Moves an entry out; the caller holds the lock.
   void evictLocked(typename std::list<Entry>::iterator it, std::vector<Entry>& evicted) {
@@ -236,27 +253,32 @@ class LruCache {
     mOrder.erase(it);
     ++mStats.evictions;
   }
-  void evictBackLocked(std::vector<Entry>& evicted) { evictLocked(std::prev(mOrder.end()), evicted); }  // least recently used
-  void evictFrontLocked(std::vector<Entry>& evicted) { evictLocked(mOrder.begin(), evicted); }         // most recently used
-
-  // Down to `target` whatever it takes: the unprotected entries least recently used
-  // first, then the protected ones most recently used first. Within a frame the
-  // refinement touches the roots first and the finest nodes last, so a budget cut
-  // under the cut itself takes its finest nodes and keeps the coarse ones every
-  // frame starts from (least recently used first would take the roots first).
-  void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) {
-    makeRoomLocked(target, false, evicted);
-    while (mBytes > target && !mOrder.empty()) evictFrontLocked(evicted);
-  }
-  // Room for an insert: stops at the first protected entry (the list's order is the
-  // entries' order of use, so every entry before it is protected too), unless
-  // `evenProtected`, when the protected go as in shrinkLocked.
-  bool makeRoomLocked(std::uint64_t target, bool evenProtected, std::vector<Entry>& evicted) {
-    while (mBytes > target && !mOrder.empty() && !protectedLocked(mOrder.back())) evictBackLocked(evicted);
-    if (evenProtected)
-      while (mBytes > target && !mOrder.empty()) evictFrontLocked(evicted);
+  // Evicts what `reach` allows, least recently used first, until at most `target`
+  // bytes are left; with Reach::All kept entries go last. False, having evicted
+  // nothing, when `target` cannot be reached.
+  bool evictDownToLocked(std::uint64_t target, Reach reach, std::vector<Entry>& evicted) {
+    if (mBytes <= target) return true;
+    if (reach != Reach::All) {  // first see whether it can be done (entries held elsewhere stay)
+      std::uint64_t freed = 0;
+      for (auto it = mOrder.rbegin(); it != mOrder.rend() && mBytes - freed > target; ++it) {
+        if (mayEvict(*it, reach)) freed += it->bytes;
+        else if (reach == Reach::Unprotected) break;  // the unprotected entries are the list's tail
+      }
+      if (mBytes - freed > target) return false;
+    }
+    for (const bool kept : {false, true}) {
+      if (kept && reach != Reach::All) break;
+      for (auto it = mOrder.end(); it != mOrder.begin() && mBytes > target;) {
+        --it;
+        const bool go = (reach == Reach::All && it->keep == kept) || (reach != Reach::All && mayEvict(*it, reach));
+        if (!go) continue;
+        const auto victim = it++;
+        evictLocked(victim, evicted);
+      }
+    }
     return mBytes <= target;
   }
+  void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) { evictDownToLocked(target, Reach::All, evicted); }
   // Eviction callbacks run outside the lock (they may call back into the cache).
   void release(std::vector<Entry>& evicted) {
     if (mOnEvict)

@@ -44,8 +44,13 @@ struct DrawItem {
 class RefineBackend {
  public:
   virtual ~RefineBackend() = default;
-  // The node's data can be drawn now (it may upload it to the GPU to say yes).
+  // The node's data can be drawn now (it may upload it to the GPU to say yes, and
+  // marks it used).
   virtual bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) = 0;
+  // The node's data is at hand (in a cache), without marking it used or moving it.
+  virtual bool available(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) {
+    return resident(inst, tree, node);
+  }
   // Asks for the node's data; larger priorities first.
   virtual void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) = 0;
   // Draws a node now; with `query`, returns an occlusion query around the drawing, or
@@ -147,15 +152,17 @@ class Refiner {
   void markVisible(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node);
   void markHidden(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node);
   void worldBox(const RenderInstance& inst, std::uint32_t tree, const NodeRecord& r, glm::dvec3* lo, glm::dvec3* hi) const;
-  // Speculative prefetch. Refinement goes down one level a frame where data is
-  // missing (a node's children are asked for when it is reached, and drawn the frame
-  // after they arrive), so a cold start or a jump of the camera takes as many frames
-  // as levels to reach the tolerance — a 10M-triangle tree has 12 — while the I/O
-  // workers wait for the next frame's requests. The tree's index already knows the
+  // Speculative prefetch. Refinement goes down one level every two frames where
+  // data is missing (a node's children are asked for at the end of the frame that
+  // reaches it, arrive during the next, and are drawn in the one after), so a cold
+  // start or a jump of the camera takes twice as many frames as levels to reach the
+  // tolerance — a 10M-triangle tree has 12 — while the I/O workers wait for the
+  // next frame's requests. The tree's index already knows the
   // box and voxel size of every node, so below a missing child this asks for every
   // node in the frustum whose parent projects over the tolerance (the ones the
   // refinement will want once the child is there), `levels` deep, each at its
-  // parent's projected voxel size: after what coarser parts of the view need.
+  // parent's projected voxel size, at most kPrefetchPerFrame a frame.
+  static constexpr std::uint32_t kPrefetchPerFrame = 4096;
   void prefetchBelow(std::uint32_t instance, const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, int levels,
                      double tolerance, const FrameCamera& cam, RefineBackend& backend, RefineStats& st);
 
@@ -172,6 +179,7 @@ class Refiner {
   std::vector<Query> mDeferred, mDeferredBatch, mHeld;
   std::vector<double> mScale;
   std::vector<std::pair<std::uint32_t, int>> mPrefetch;  // prefetchBelow()'s stack: node, depth
+  std::uint32_t mPrefetchLeft = 0;                       // this frame's requests left
 };
 
 }  // namespace fv

@@ -125,6 +125,7 @@ struct GpuNode {
 
 struct RendererFrameStats {
   std::uint64_t uploads = 0, uploadedBytes = 0, refusedUploads = 0;
+  std::uint64_t noRoomUploads = 0;  // of the refused, those the GPU cache had no room for (LruCache.h)
   std::uint64_t splatFlushes = 0;
   std::uint64_t pointNodes = 0;  // voxel nodes drawn as GL_POINTS (over computeSplatMaxPx, or the points path)
   // Cluster culling: leaf triangles and voxels (K1a, K1b, K2) of the cut not drawn at
@@ -168,9 +169,12 @@ class ForestRenderer final : public RefineBackend {
   // Resolves pending splats, draws overlays; returns this frame's figures.
   RendererFrameStats endFrame();
   // Draws a list of nodes without refining or querying (freeze mode).
-  void drawItems(const std::vector<DrawItem>& items);
+  // Draws a frozen cut; returns how many of its nodes are no longer in the caches
+  // (asked for again, and not drawn).
+  std::size_t drawItems(const std::vector<DrawItem>& items);
 
   bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
+  bool available(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
   void request(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node, float priority) override;
   std::uint32_t draw(const RenderInstance& inst, const DrawItem& item, bool query) override;
   std::uint32_t queryBox(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
