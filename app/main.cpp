@@ -107,10 +107,11 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
       // caches shrink to a new budget at the next frame.
       std::uint64_t& budget = shifted ? o.renderer.gpuBudgetBytes : o.ramBudgetBytes;
       switch (k.key) {  // the keys that step a value, held down too
+        // Finer past 1/8 px is full resolution (0), and coarser from there 1/8 px again.
         case GLFW_KEY_EQUAL:
-        case GLFW_KEY_KP_ADD: o.tolerancePx = std::max(0.125, o.tolerancePx / 1.25); break;
+        case GLFW_KEY_KP_ADD: o.tolerancePx = o.tolerancePx / 1.25 < 0.125 ? 0.0 : o.tolerancePx / 1.25; break;
         case GLFW_KEY_MINUS:
-        case GLFW_KEY_KP_SUBTRACT: o.tolerancePx = std::clamp(o.tolerancePx * 1.25, 0.125, 64.0); break;
+        case GLFW_KEY_KP_SUBTRACT: o.tolerancePx = o.tolerancePx > 0.0 ? std::min(o.tolerancePx * 1.25, 64.0) : 0.125; break;
         case GLFW_KEY_LEFT_BRACKET: budget = std::max<std::uint64_t>(budget / 2, 8ull << 20); break;
         case GLFW_KEY_RIGHT_BRACKET: budget = std::min<std::uint64_t>(budget * 2, 1ull << 40); break;
         default: break;
