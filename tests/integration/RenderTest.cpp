@@ -694,12 +694,21 @@ TEST(Render, CachesSmallerThanTheViewKeepACutAndNeverDrawNothing) {
   };
   const double full = covered(settled);
   ASSERT_GT(full, 0.1);
+  std::string coverage;
   int emptyFrozen = 0;
   for (int i = 0; i < 10; ++i) {
     driver.frame(v, target);
-    emptyFrozen += covered(target.readColor()) < 0.5 * full;
+    const double c = covered(target.readColor());
+    coverage += ' ';
+    coverage += std::to_string(c / full);
+    // The frame the budgets drop in, and the one that makes the cut again while
+    // the new GPU arena fills, may miss much of it; after that it is whole.
+    if (i >= 3) {
+      EXPECT_GT(c, 0.5 * full) << "frozen frame " << i << ", coverage against the settled frame:" << coverage;
+    }
+    emptyFrozen += c < 0.5 * full;
   }
-  EXPECT_LE(emptyFrozen, 1) << "frozen frames drawn with most of the picture missing";
+  EXPECT_LE(emptyFrozen, 2) << coverage;
 }
 
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
