@@ -163,12 +163,14 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
         std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms, floor %.2f)", o.frameBudgetMs, o.tolerancePx);
       else if (o.frameBudgetMs > 0)
         std::snprintf(budgetText, sizeof budgetText, " (no budget at full resolution)");
+      char toleranceText[48] = "full resolution";
+      if (s.tolerancePx > 0) std::snprintf(toleranceText, sizeof toleranceText, "tolerance %.2f px", s.tolerancePx);
       char title[448];
       std::snprintf(title, sizeof title,
-                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, tolerance %.2f px%s, RAM %.0f/%.0f MB, GPU "
+                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, %s%s, RAM %.0f/%.0f MB, GPU "
                     "%.0f/%.0f MB%s%s%s%s%s%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
-                    s.tolerancePx, budgetText, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
+                    toleranceText, budgetText, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
                     o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
                     o.renderer.classColors ? ", classes" : "", o.renderer.showBoxes ? ", node boxes" : "", o.renderer.fillHoles ? "" : ", holes unfilled", o.renderer.cullBackFaces ? ", back faces culled" : "",
                     o.renderer.clusterCulling ? "" : ", no cluster culling", o.renderer.leafLodError > 0 ? "" : ", no leaf levels",
