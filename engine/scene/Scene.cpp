@@ -3,6 +3,7 @@
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
+#include <fv/io/FetchQueue.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
@@ -141,6 +142,16 @@ std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
   if (auto it = mOpen.find(key); it != mOpen.end())
     if (auto f = it->second.lock()) return f;
   std::shared_ptr<Forest> f = Forest::openLocal(location);
+  // Every tree's root read and checked now: a bad node is skipped and its parent
+  // drawn, but a root has none, so its whole tree would never show, without a word
+  // past one log line.
+  for (std::uint32_t t = 0; t < f->trees().size(); ++t) {
+    if (f->trees()[t].nodes.empty()) continue;
+    const FetchResult root = fetchNode(*f, t, 0);
+    if (!root.data)
+      throw errorInFile(location, "the root of tree " + std::to_string(t) + " is damaged (" + root.error +
+                                      "): fv-info --verify lists what else is");
+  }
   mOpen[key] = f;
   return f;
 }

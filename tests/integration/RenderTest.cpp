@@ -736,6 +736,18 @@ TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   double covered = 0;
   for (const auto& p : img.pixels) covered += p.a;
   EXPECT_GT(covered / double(img.pixels.size()), 0.05);  // the statue is there, its parent fills the hole
+
+  // A damaged root has no parent to stand in: the forest is refused when opened,
+  // in one line naming it, rather than its tree never drawn.
+  dat = fv::test::readFile(forest / "tree-0.dat");
+  dat[idx.nodes[0].payloadOffset + 20] ^= 0x7F;
+  fv::test::writeFile(forest / "tree-0.dat", dat);
+  const auto r = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "64", "--height",
+                                       "48", "--out", (d / "run").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("the root of tree 0 is damaged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(forest.filename().string()), std::string::npos) << r.err;
 }
 
 TEST(Render, ModelAt1e7LooksTheSameAsAtTheOrigin) {
