@@ -227,7 +227,8 @@ void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file,
   const glm::dvec3 translate = vec3Field(inst, "translate", glm::dvec3(0.0));
   const glm::dvec3 rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
   const double scale = typedField<double>(inst, "scale", 1.0);
-  if (!(scale > 0.0) || !std::isfinite(scale)) throw Error("scale must be positive");
+  // Negative mirrors the instance through its origin (the renderer flips its winding).
+  if (scale == 0.0 || !std::isfinite(scale)) throw Error("scale must be a non-zero number");
   ForestInstance fi{nullptr, src, {}};
   fi.settings.visible = typedField<bool>(inst, "visible", true);
   fi.settings.toleranceScale = typedField<float>(inst, "tolerance_scale", 1.0f);

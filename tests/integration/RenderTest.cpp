@@ -769,6 +769,46 @@ TEST(Render, ModelAt1e7LooksTheSameAsAtTheOrigin) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+// A negative scale mirrors an instance through its origin. Seen from a camera, the
+// mirrored model is the plain one seen from the mirrored camera, flipped left to
+// right (the eye, target and up all negated keep the camera's right vector). With
+// the sun off the shading depends on the view alone, so the two pictures agree in
+// colour too: a wrong winding would light the back of every face (two-sided), or
+// cull the front ones.
+TEST(Render, AMirroredInstanceIsTheMirrorImage) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "a", {"assembly", "--triangles", "30000"});
+  fv::test::writeFile(d / "mirror.json", R"({"instances": [{"forest": "a.fvf", "scale": -1}]})");
+  fv::RenderTarget target(160, 120);
+  for (bool cull : {false, true}) {
+    fv::DriverOptions o = options(1.0);
+    o.renderer.cullBackFaces = cull;
+    o.renderer.lighting.sun = 0.0f;
+    fv::FrameDriver mirrored(o), plain(o);
+    fv::loadScene(d / "mirror.json", mirrored.scene(), mirrored.library());
+    glm::dvec3 lo, hi;
+    openForest(plain, forest, &lo, &hi);
+    fv::View v = fv::framingView(-hi, -lo, 30, 20, target.width(), target.height());  // the mirrored model's box
+    settle(mirrored, v, target);
+    const fv::Image a = target.readColor();
+    v.eye = -v.eye;
+    v.target = -v.target;
+    v.up = -v.up;
+    settle(plain, v, target);
+    const fv::Image b = target.readColor();
+    fv::Image flipped(b.width, b.height);
+    std::size_t covered = 0;
+    for (int y = 0; y < b.height; ++y)
+      for (int x = 0; x < b.width; ++x) {
+        flipped.at(b.width - 1 - x, y) = b.at(x, y);
+        covered += a.at(x, y) != a.pixels.front();
+      }
+    EXPECT_GT(covered, a.pixels.size() / 20) << cull;
+    EXPECT_GT(fv::compareImages(a, flipped).psnr, 35.0) << "back faces culled: " << cull;
+  }
+}
+
 TEST(Render, TwoInstancesShareOneForest) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
