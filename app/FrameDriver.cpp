@@ -80,14 +80,20 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // Reversed-Z float depth is precise at any distance; the near plane only has to
   // stay ahead of the eye.
   mRenderer->beginFrame(target, camera, mInstances, std::max(radius * 1e-6, 1e-9));
-  const bool refined = !(mOptions.frozen && !mFrozen.empty());
+  if (!mOptions.frozen) mRemakeFrames = 0;
+  const bool refined = !(mOptions.frozen && !mFrozen.empty()) || mRemakeFrames > 0;
   s.tolerancePx = refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;
   if (!refined) {
     // A frozen cut the caches no longer hold (budgets cut under it) is made again
-    // from this camera at the next frame, rather than drawn with holes, or not at all.
+    // from this camera, rather than drawn with holes or not at all: refined until the
+    // cut settles (at most kRemakeFrames), then frozen (frozen at once it would be
+    // whatever the emptied caches held: the roots).
     const std::size_t missing = mRenderer->drawItems(mFrozen);
     s.refine.drawn = mFrozen.size() - missing;
-    if (missing > 0) mFrozen.clear();
+    if (missing > 0) {
+      mFrozen.clear();
+      mRemakeFrames = kRemakeFrames;
+    }
     // What drawItems drew, as refined (its voxels' projected sizes then).
     std::copy(std::begin(mFrozenCut.prims), std::end(mFrozenCut.prims), s.refine.prims);
     s.refine.voxelPxSum = mFrozenCut.voxelPxSum;
@@ -138,6 +144,10 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // tolerance, so the model counts a coarsening's saving on a leaf drawn at a coarser
   // level in its full triangles, more than the frame saves: where that is short, the
   // next frames take another step.
+  if (mRemakeFrames > 0 && refined) {
+    const bool settled = s.pendingFetches == 0 && s.store.arrived == 0 && s.store.issued.issued == 0;
+    mRemakeFrames = settled ? 0 : mRemakeFrames - 1;
+  }
   if (refined) mGovernor.update(governorOptions(), s.ms, double(s.cutPrimitives()), &mRefiner.lastCoarser());
   else mGovernor.forget();  // the camera moved on while the cut stood still
   return s;

@@ -96,6 +96,10 @@ class FrameDriver {
   std::vector<RenderInstance> mInstances;
   std::uint64_t mFrame = 0;
   double mLastIssueSeconds = 0.0;  // wallSeconds() of the last fetch issue
+  // A frozen cut the caches lost is refined again for up to this many frames, until
+  // its cut settles, then frozen again.
+  static constexpr int kRemakeFrames = 60;
+  int mRemakeFrames = 0;
   // Speculative prefetch pauses this many frames after one where a cache was full.
   static constexpr std::uint64_t kPrefetchPause = 30;
   std::uint64_t mPrefetchPausedUntil = 0;

@@ -84,6 +84,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   std::vector<double> ms;
   HeadlessSummary s;
   double prims = 0, seconds = 0, projSum = 0, tolSum = 0;
+  std::uint64_t voxelFrames = 0;  // frames that drew voxels: a leaf-only frame has no voxel size
   std::uint64_t done = 0;
   for (std::uint64_t i = 0; i < frames && !gStop; ++i, ++done) {
     const double t = path.keys.front().t + double(i) / o.fps;
@@ -93,7 +94,10 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     ms.push_back(f.ms);
     prims += double(f.primitives());
     seconds += f.ms / 1000.0;
-    projSum += f.refine.averageVoxelPx();
+    if (f.refine.prims[0] + f.refine.prims[1] + f.refine.prims[2] > 0) {
+      projSum += f.refine.averageVoxelPx();
+      ++voxelFrames;
+    }
     tolSum += f.tolerancePx;
     if (f.tolerancePx > 0.0 && f.refine.averageVoxelPx() > f.tolerancePx) ++s.framesOverTolerance;
     s.maxTolerancePx = std::max(s.maxTolerancePx, f.tolerancePx);
@@ -126,7 +130,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     s.maxMs = sorted.back();
     s.meanMs = seconds * 1000.0 / double(ms.size());
     s.meanPrimitives = prims / double(ms.size());
-    s.meanAvgProjPx = projSum / double(ms.size());
+    s.meanAvgProjPx = voxelFrames ? projSum / double(voxelFrames) : 0.0;
     s.meanTolerancePx = tolSum / double(ms.size());
   }
   s.primitivesPerSecond = seconds > 0 ? prims / seconds : 0.0;

@@ -20,9 +20,7 @@ NodeStoreFrameStats NodeStore::collect() {
     s.bytesArrived += r.data->payload.size();
     const std::uint64_t bytes = r.data->bytes();
     if (bytes > mRam.budget()) {
-      if (mTooLarge.emplace(r.key, bytes).second && mLog)
-        mLog("a node of " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB is larger than the RAM cache (" +
-             std::to_string(mRam.budget() >> 20) + " MB): its parent is drawn until the budget grows");
+      tooLarge(r.key, bytes);
     } else if (!mRam.put(r.key, std::move(r.data), bytes)) {
       ++s.noRoom;  // the last two frames' nodes fill the cache: the cut stays as it is here
     }
@@ -32,8 +30,10 @@ NodeStoreFrameStats NodeStore::collect() {
 
 FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes) {
   // No more in flight than the cache could keep: what arrives without room is
-  // thrown away (LruCache.h).
-  return mFetch.issue(std::min(budgetBytes, mRam.roomBytes()));
+  // thrown away (LruCache.h). Where the room is what limits, strictly: the one
+  // request let through whatever its size was read and thrown away every frame.
+  const std::uint64_t room = mRam.roomBytes();
+  return room < budgetBytes ? mFetch.issue(room, true) : mFetch.issue(budgetBytes);
 }
 
 std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
@@ -51,11 +51,24 @@ bool NodeStore::bad(const Forest& forest, std::uint32_t tree, std::uint32_t node
 void NodeStore::request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority) {
   // In RAM already (only the upload budget held it back this frame), or known bad.
   if (bad(*forest, tree, node) || contains(*forest, tree, node)) return;
-  if (const auto it = mTooLarge.find(nodeKey(forest->id(), tree, node)); it != mTooLarge.end()) {
+  const std::uint64_t key = nodeKey(forest->id(), tree, node);
+  if (const auto it = mTooLarge.find(key); it != mTooLarge.end()) {
     if (it->second > mRam.budget()) return;
     mTooLarge.erase(it);
   }
+  // Known from the index before any read (the fetch budget, capped at the room the
+  // cache has, would never let it through to be found out).
+  if (const std::uint64_t payload = forest->trees()[tree].nodes[node].payloadBytes; payload > mRam.budget()) {
+    tooLarge(key, payload);
+    return;
+  }
   mFetch.request(forest, tree, node, priority);
+}
+
+void NodeStore::tooLarge(std::uint64_t key, std::uint64_t bytes) {
+  if (mTooLarge.emplace(key, bytes).second && mLog)
+    mLog("a node of " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB is larger than the RAM cache (" +
+         std::to_string(mRam.budget() >> 20) + " MB): its parent is drawn until the budget grows");
 }
 
 }  // namespace fv

@@ -97,7 +97,7 @@ void FetchQueue::request(const std::shared_ptr<Forest>& forest, std::uint32_t tr
   }
 }
 
-FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes) {
+FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes, bool strict) {
   FetchIssueStats s;
   s.requested = mRequests.size();
   std::vector<Job>& jobs = mIssuing;
@@ -113,7 +113,7 @@ FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes) {
     std::lock_guard<std::mutex> lock(mMutex);
     for (Job& j : jobs) {
       // Always let one request through, however large, so progress never stops.
-      if (flying + j.bytes > budgetBytes && flying > 0) {
+      if (flying + j.bytes > budgetBytes && (flying > 0 || strict)) {
         ++s.dropped;
         continue;
       }

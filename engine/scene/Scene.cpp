@@ -150,7 +150,7 @@ std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
     const FetchResult root = fetchNode(*f, t, 0);
     if (!root.data)
       throw errorInFile(location, "the root of tree " + std::to_string(t) + " is damaged (" + root.error +
-                                      "): fv-info --verify lists what else is");
+                                      "); fv-info --verify checks the whole forest");
   }
   mOpen[key] = f;
   return f;

@@ -133,17 +133,15 @@ TEST(NodeStore, ANodeLargerThanTheRamBudgetIsNotFetchedAgainUntilTheBudgetGrows)
   fv::NodeStoreOptions o;
   o.ramBudgetBytes = 64;  // smaller than any node
   fv::NodeStore store(o, [&](const std::string& m) { log.push_back(m); });
+  // The index says how large the node is: it is not read at all, and said once.
   store.request(forest, 0, 0, 1.0f);
-  ASSERT_EQ(store.issue(1ull << 30).issued, 1u);
-  for (int i = 0; i < 1000 && log.empty(); ++i) {
-    store.collect();
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  EXPECT_EQ(store.issue(1ull << 30).issued, 0u);
   ASSERT_EQ(log.size(), 1u);
   EXPECT_NE(log[0].find("larger than the RAM cache"), std::string::npos) << log[0];
   EXPECT_FALSE(store.contains(*forest, 0, 0));
   store.request(forest, 0, 0, 1.0f);
   EXPECT_EQ(store.issue(1ull << 30).issued, 0u);
+  EXPECT_EQ(log.size(), 1u);
   store.ram().setBudget(1ull << 30);
   store.request(forest, 0, 0, 1.0f);
   EXPECT_EQ(store.issue(1ull << 30).issued, 1u);

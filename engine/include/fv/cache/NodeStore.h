@@ -57,6 +57,7 @@ class NodeStore {
   // until the budget grows past it (each arrival would be thrown away).
   std::unordered_map<std::uint64_t, std::uint64_t> mTooLarge;
   Log mLog;
+  void tooLarge(std::uint64_t key, std::uint64_t bytes);  // remembered, and logged once
 };
 
 }  // namespace fv

@@ -64,8 +64,9 @@ class FetchQueue {
   // priority. Nodes already in flight are ignored.
   void request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority);
   // Render thread, end of frame: issues requests in priority order until about
-  // budgetBytes of payload are in flight, and forgets the others.
-  FetchIssueStats issue(std::uint64_t budgetBytes);
+  // budgetBytes of payload are in flight, and forgets the others. With nothing in
+  // flight the first goes whatever its size (progress never stops), unless `strict`.
+  FetchIssueStats issue(std::uint64_t budgetBytes, bool strict = false);
   // Render thread: everything completed since the last call.
   std::vector<FetchResult> drain();
 
