@@ -144,10 +144,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // tolerance, so the model counts a coarsening's saving on a leaf drawn at a coarser
   // level in its full triangles, more than the frame saves: where that is short, the
   // next frames take another step.
-  if (mRemakeFrames > 0 && refined) {
-    const bool settled = s.pendingFetches == 0 && s.store.arrived == 0 && s.store.issued.issued == 0;
-    mRemakeFrames = settled ? 0 : mRemakeFrames - 1;
-  }
+  if (mRemakeFrames > 0 && refined) mRemakeFrames = s.streaming() ? mRemakeFrames - 1 : 0;
   if (refined) mGovernor.update(governorOptions(), s.ms, double(s.cutPrimitives()), &mRefiner.lastCoarser());
   else mGovernor.forget();  // the camera moved on while the cut stood still
   return s;
@@ -158,8 +155,7 @@ FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFr
   int quiet = 0;
   for (int i = 0; i < maxFrames && quiet < 3; ++i) {
     s = frame(view, target);
-    const bool still = s.pendingFetches == 0 && s.store.arrived == 0 && s.store.issued.issued == 0 &&
-                       s.render.refusedUploads == 0 && s.store.failed == 0;
+    const bool still = !s.streaming() && s.render.refusedUploads == 0 && s.store.failed == 0;
     quiet = still ? quiet + 1 : 0;
   }
   return s;

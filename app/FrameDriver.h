@@ -54,6 +54,8 @@ struct FrameStats {
   std::uint64_t voxelsDrawn() const { return voxelsDrawn(0) + voxelsDrawn(1) + voxelsDrawn(2); }
   // Primitives drawn (what stats.csv's prims_* columns add up to).
   std::uint64_t primitives() const { return voxelsDrawn() + trianglesDrawn(); }
+  // Nodes in flight, arriving or just asked for: the cut may still change.
+  bool streaming() const { return pendingFetches > 0 || store.arrived > 0 || store.issued.issued > 0; }
 };
 
 // The stats.csv header and one row (the headless mode's contract; more columns

@@ -77,7 +77,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   // down). Not if nothing is coming (an empty model), nor past 5 s.
   for (const double t0 = wallSeconds(); !gStop && wallSeconds() - t0 < 5.0;) {
     const FrameStats f = driver.frame(first, target);
-    if (f.refine.drawn > 0 || (f.pendingFetches == 0 && f.store.arrived == 0 && f.store.issued.issued == 0)) break;
+    if (f.refine.drawn > 0 || !f.streaming()) break;
   }
 
   std::string csv = statsCsvHeader() + "\n";
@@ -94,7 +94,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     ms.push_back(f.ms);
     prims += double(f.primitives());
     seconds += f.ms / 1000.0;
-    if (f.refine.prims[0] + f.refine.prims[1] + f.refine.prims[2] > 0) {
+    if (f.refine.voxels() > 0) {
       projSum += f.refine.averageVoxelPx();
       ++voxelFrames;
     }

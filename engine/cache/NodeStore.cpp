@@ -32,7 +32,7 @@ FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes) {
   // No more in flight than the cache could keep: what arrives without room is
   // thrown away (LruCache.h). Where the room is what limits, strictly: the one
   // request let through whatever its size was read and thrown away every frame.
-  const std::uint64_t room = mRam.roomBytes();
+  const std::uint64_t room = mRam.roomBytes(budgetBytes);
   return room < budgetBytes ? mFetch.issue(room, true) : mFetch.issue(budgetBytes);
 }
 

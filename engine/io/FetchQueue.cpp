@@ -39,33 +39,38 @@ void findLeafClusters(NodeData& d) {
   }
 }
 
+// The payload read into `d` and checked (size, CRC, layout, index range): "" or what
+// is wrong, naming the file, tree and node.
+std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t node, NodeData& d) {
+  if (tree >= forest.trees().size() || node >= forest.trees()[tree].nodes.size()) return "no such node";
+  const NodeRecord& rec = forest.trees()[tree].nodes[node];
+  d.key = nodeKey(forest.id(), tree, node);
+  d.tree = tree;
+  d.node = node;
+  const std::string& file = forest.manifest().trees[tree].datFile;
+  std::string error;
+  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d.payload, &error)) return error;
+  const std::string why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d.payload.data(), d.payload.size(), &d.leaf)
+                                                  : validateInnerPayload(rec, d.payload.data(), d.payload.size(), &d.inner);
+  if (why.empty()) return "";
+  return forest.source().location() + "/" + file + ": tree " + std::to_string(tree) + " node " + std::to_string(node) +
+         ": " + why;
+}
+
 }  // namespace
+
+std::string checkNode(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
+  NodeData d;
+  return readChecked(forest, tree, node, d);
+}
 
 FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
   FetchResult r;
   r.key = nodeKey(forest.id(), tree, node);
-  if (tree >= forest.trees().size() || node >= forest.trees()[tree].nodes.size()) {
-    r.error = "no such node";
-    return r;
-  }
-  const NodeRecord& rec = forest.trees()[tree].nodes[node];
   auto d = std::make_shared<NodeData>();
-  d->key = r.key;
-  d->tree = tree;
-  d->node = node;
-  const std::string& file = forest.manifest().trees[tree].datFile;
-  std::string error;
-  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d->payload, &error)) {
-    r.error = error;
-    return r;
-  }
-  const std::string why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d->payload.data(), d->payload.size(), &d->leaf)
-                                                  : validateInnerPayload(rec, d->payload.data(), d->payload.size(), &d->inner);
-  if (!why.empty()) {
-    r.error = forest.source().location() + "/" + file + ": tree " + std::to_string(tree) + " node " +
-              std::to_string(node) + ": " + why;
-    return r;
-  }
+  r.error = readChecked(forest, tree, node, *d);
+  if (!r.error.empty()) return r;
+  const NodeRecord& rec = forest.trees()[tree].nodes[node];
   if (rec.flags & kNodeLeaf) findLeafClusters(*d);
   else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));
   r.data = std::move(d);

@@ -580,11 +580,15 @@ GLuint ForestRenderer::takeQuery() {
 }
 
 std::uint32_t ForestRenderer::draw(const RenderInstance& inst, const DrawItem& item, bool query) {
-  const std::uint32_t instance = instanceIndex(inst);
-  const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
   // Drawing this frame is a promise resident() made: upload if it was evicted since.
   const std::shared_ptr<GpuNode> g = upload(inst, item.tree, item.node, true);
-  if (!g) return 0;
+  return g ? drawUploaded(inst, item, g, query) : 0;
+}
+
+std::uint32_t ForestRenderer::drawUploaded(const RenderInstance& inst, const DrawItem& item, const std::shared_ptr<GpuNode>& g,
+                                           bool query) {
+  const std::uint32_t instance = instanceIndex(inst);
+  const NodeRecord& r = inst.forest->trees()[item.tree].nodes[item.node];
   const TreeFrame& f = treeFrame(instance, inst, item.tree);
   if (mOptions.showBoxes) mBoxesToShow.push_back({instance, item});
   if (!g->leaf && mOptions.splats == SplatPath::Compute && item.projectedVoxelPx <= mOptions.computeSplatMaxPx) {
@@ -619,13 +623,10 @@ std::size_t ForestRenderer::drawItems(const std::vector<DrawItem>& items) {
     if (item.instance >= mInstances->size()) continue;
     const RenderInstance& inst = (*mInstances)[item.instance];
     if (item.tree >= inst.forest->trees().size() || item.node >= inst.forest->trees()[item.tree].nodes.size()) continue;
-    // Gone from both caches (budgets cut under the frozen cut): asked for again.
-    if (!upload(inst, item.tree, item.node, true)) {
-      ++missing;
-      mStore.request(inst.forest, item.tree, item.node, INFINITY);
-      continue;
-    }
-    draw(inst, item, false);
+    // Gone from both caches (budgets cut under the frozen cut): the driver refines
+    // again, which asks for what it needs.
+    if (const std::shared_ptr<GpuNode> g = upload(inst, item.tree, item.node, true)) drawUploaded(inst, item, g, false);
+    else ++missing;
   }
   return missing;
 }

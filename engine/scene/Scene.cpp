@@ -147,9 +147,8 @@ std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
   // past one log line.
   for (std::uint32_t t = 0; t < f->trees().size(); ++t) {
     if (f->trees()[t].nodes.empty()) continue;
-    const FetchResult root = fetchNode(*f, t, 0);
-    if (!root.data)
-      throw errorInFile(location, "the root of tree " + std::to_string(t) + " is damaged (" + root.error +
+    if (const std::string why = checkNode(*f, t, 0); !why.empty())
+      throw errorInFile(location, "the root of tree " + std::to_string(t) + " is damaged (" + why +
                                       "); fv-info --verify checks the whole forest");
   }
   mOpen[key] = f;

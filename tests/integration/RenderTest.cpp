@@ -41,6 +41,28 @@ fs::path buildForest(const fv::test::ScratchDir& d, const std::string& name, con
   return out;
 }
 
+// stats.csv as a table: its header's column names and each row's cells.
+struct StatsTable {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t column(const std::string& n) const { return std::size_t(std::find(names.begin(), names.end(), n) - names.begin()); }
+};
+
+StatsTable parseStats(const std::string& csv) {
+  const auto cells = [](const std::string& line) {
+    std::vector<std::string> v;
+    for (std::istringstream in(line); std::getline(in, v.emplace_back(), ',');) {}
+    v.pop_back();  // the failed read after the last cell
+    return v;
+  };
+  StatsTable t;
+  std::istringstream lines(csv);
+  std::string line;
+  if (std::getline(lines, line)) t.names = cells(line);
+  while (std::getline(lines, line)) t.rows.push_back(cells(line));
+  return t;
+}
+
 fv::FrameStats settle(fv::FrameDriver& driver, const fv::View& view, fv::RenderTarget& target) {
   return driver.settle(view, target);
 }
@@ -630,26 +652,19 @@ TEST(Render, CachesSmallerThanTheViewKeepACutAndNeverDrawNothing) {
   const auto r = runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--fps", "3", "--ram-cache", "1",
                                        "--gpu-cache", "2", "--width", "256", "--height", "192", "--out", (d / "run").string(), "-q"});
   ASSERT_EQ(r.status, 0) << r.err;
-  std::istringstream lines(fv::test::readFile(d / "run" / "stats.csv"));
-  std::string line;
-  std::getline(lines, line);
-  std::vector<std::string> names;
-  for (std::istringstream h(line); std::getline(h, names.emplace_back(), ',');) {}
-  const auto column = [&](const std::string& n) { return std::size_t(std::find(names.begin(), names.end(), n) - names.begin()); };
-  const std::size_t drawn = column("nodes_drawn"), ram = column("ram_bytes"), gpu = column("gpu_bytes"),
-                    noRoom = column("ram_no_room"), refused = column("uploads_refused");
-  ASSERT_LT(refused, names.size());
+  const StatsTable stats = parseStats(fv::test::readFile(d / "run" / "stats.csv"));
+  const std::size_t drawn = stats.column("nodes_drawn"), ram = stats.column("ram_bytes"), gpu = stats.column("gpu_bytes"),
+                    noRoom = stats.column("ram_no_room"), refused = stats.column("uploads_refused");
+  ASSERT_LT(refused, stats.names.size());
   bool drew = false;
   int frames = 0, empty = 0;
   std::uint64_t turnedAway = 0;
-  while (std::getline(lines, line)) {
-    std::vector<std::string> v;
-    for (std::istringstream cells(line); std::getline(cells, v.emplace_back(), ',');) {}
+  for (const std::vector<std::string>& v : stats.rows) {
     ++frames;
     if (std::stoull(v[drawn]) > 0) drew = true;
     else if (drew) ++empty;  // before the root first arrives a frame has nothing to draw
-    EXPECT_LE(std::stoull(v[ram]), 1ull << 20) << line;
-    EXPECT_LE(std::stoull(v[gpu]), 2ull << 20) << line;
+    EXPECT_LE(std::stoull(v[ram]), 1ull << 20) << "frame " << frames;
+    EXPECT_LE(std::stoull(v[gpu]), 2ull << 20) << "frame " << frames;
     turnedAway += std::stoull(v[noRoom]) + std::stoull(v[refused]);
   }
   EXPECT_EQ(frames, 31);
@@ -878,19 +893,12 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
     fs::remove_all(d / "run2frames");
   }
   {  // frames_over_tolerance counts the rows whose avg_proj_px is over tolerance_px
-    std::istringstream lines(csv);
-    std::string line;
-    std::getline(lines, line);
-    std::vector<std::string> names;
-    for (std::istringstream h(line); std::getline(h, names.emplace_back(), ',');) {}
-    const auto column = [&](const std::string& n) { return std::size_t(std::find(names.begin(), names.end(), n) - names.begin()); };
-    const std::size_t avg = column("avg_proj_px"), tol = column("tolerance_px"), ms = column("ms");
-    ASSERT_LT(tol, names.size());
+    const StatsTable stats = parseStats(csv);
+    const std::size_t avg = stats.column("avg_proj_px"), tol = stats.column("tolerance_px"), ms = stats.column("ms");
+    ASSERT_LT(tol, stats.names.size());
     int over = 0;
     std::vector<double> times;
-    while (std::getline(lines, line)) {
-      std::vector<std::string> v;
-      for (std::istringstream cells(line); std::getline(cells, v.emplace_back(), ',');) {}
+    for (const std::vector<std::string>& v : stats.rows) {
       if (std::stod(v[avg]) > std::stod(v[tol])) ++over;
       times.push_back(std::stod(v[ms]));
     }

@@ -138,12 +138,14 @@ class LruCache {
     return fits;
   }
 
-  // Bytes an insert could have now: the free budget and the unprotected entries.
-  std::uint64_t roomBytes() const {
+  // Bytes an insert could have now: the free budget and the unprotected entries,
+  // counted only up to `enough` (a full cache is mostly unprotected entries: the
+  // fetches ask once a frame how much of their budget fits, not the whole tail).
+  std::uint64_t roomBytes(std::uint64_t enough = UINT64_MAX) const {
     std::lock_guard<std::mutex> lock(mMutex);
     std::uint64_t room = mBudget > mBytes ? mBudget - mBytes : 0;
     // Most recently used first, so the unprotected entries are the list's tail.
-    for (auto it = mOrder.rbegin(); it != mOrder.rend() && !protectedLocked(*it); ++it) room += it->bytes;
+    for (auto it = mOrder.rbegin(); it != mOrder.rend() && room < enough && !protectedLocked(*it); ++it) room += it->bytes;
     return std::min(room, mBudget);
   }
 

@@ -106,5 +106,8 @@ class FetchQueue {
 
 // Reads and checks one payload now (the workers' job, also for tools and tests).
 FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t node);
+// The same read and checks without what the renderer derives from the payload (its
+// clusters): "" or what is wrong.
+std::string checkNode(const Forest& forest, std::uint32_t tree, std::uint32_t node);
 
 }  // namespace fv

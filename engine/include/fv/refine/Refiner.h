@@ -97,10 +97,8 @@ struct RefineStats {
   std::uint64_t prefetchRequests = 0;  // of the fetch requests, those below a missing child
   double voxelPxSum = 0.0;  // sum over drawn voxels of their node's projected voxel size
   double maxVoxelPx = 0.0;
-  double averageVoxelPx() const {
-    const std::uint64_t v = prims[0] + prims[1] + prims[2];
-    return v ? voxelPxSum / double(v) : 0.0;
-  }
+  std::uint64_t voxels() const { return prims[0] + prims[1] + prims[2]; }
+  double averageVoxelPx() const { return voxels() ? voxelPxSum / double(voxels()) : 0.0; }
 };
 
 // The camera of one frame, derived from a View.

@@ -170,7 +170,7 @@ class ForestRenderer final : public RefineBackend {
   RendererFrameStats endFrame();
   // Draws a list of nodes without refining or querying (freeze mode).
   // Draws a frozen cut; returns how many of its nodes are no longer in the caches
-  // (asked for again, and not drawn).
+  // (not drawn).
   std::size_t drawItems(const std::vector<DrawItem>& items);
 
   bool resident(const RenderInstance& inst, std::uint32_t tree, std::uint32_t node) override;
@@ -185,6 +185,8 @@ class ForestRenderer final : public RefineBackend {
   void flush() override;
 
  private:
+  // draw() once the node is on the GPU.
+  std::uint32_t drawUploaded(const RenderInstance& inst, const DrawItem& item, const std::shared_ptr<GpuNode>& g, bool query);
   struct TreeFrame {
     std::uint32_t splatTransform;  // index in the splat pass's transform table
     glm::mat4 mvp, modelView;
