@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
   app.add_option("--compute-splat-max", computeMax, "compute splats for voxels up to this projected size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
-  app.add_flag("--no-hole-fill", noHoleFill, "compute splats: leave one-pixel holes between splats unfilled");
+  app.add_flag("--no-hole-fill", noHoleFill, "compute splats: leave one-pixel holes and specks between splats unfilled");
   app.add_flag("--cull-backfaces", cullBackFaces,
                "do not draw leaf triangles facing away (closed models seen from outside only: open sheets lose their back)");
   app.add_flag("--no-cluster-culling", noClusterCulling,

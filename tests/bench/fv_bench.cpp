@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
   app.add_option("--msaa", msaa, "GL samples per pixel (farvoxels and the GL peers)")->check(CLI::Range(1, 16));
   app.add_option("--name", name, "model name in the results (default: the model's file name)");
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
-  app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes between splats unfilled");
+  app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes and specks between splats unfilled");
   app.add_flag("--cull-backfaces", cullBackFaces, "farvoxels and the GL peers: do not draw triangles facing away (closed models)");
   app.add_flag("--no-cluster-culling", noClusterCulling, "farvoxels: draw every triangle and voxel of the cut's nodes");
   float leafLodError = fv::RendererOptions{}.leafLodError;

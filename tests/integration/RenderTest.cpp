@@ -199,6 +199,47 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   EXPECT_LT(e.coverageError, 0.002);
 }
 
+// A splat pixel farther than all 8 of its neighbours is a surface behind seen
+// through a pinhole of the front one's splats (in the same batch, so the hole fill
+// never saw the pixel empty): the resolve gives it the front surface, as a hole.
+// Counted in the frame's depth (reversed: window depth is near / eye depth).
+TEST(Render, SpecksOfASurfaceBehindTakeTheFrontSurface) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "scan", {"scan", "--triangles", "200000"});
+  fv::RenderTarget target(512, 384);
+  const auto specks = [&] {
+    std::vector<float> z;
+    EXPECT_TRUE(target.readDepth(z));
+    std::size_t n = 0;
+    const int w = target.width(), h = target.height();
+    for (int y = 1; y + 1 < h; ++y)
+      for (int x = 1; x + 1 < w; ++x) {
+        const float c = z[std::size_t(y) * w + x];
+        bool speck = c > 0.0f;
+        for (int k = 0; k < 9 && speck; ++k)
+          if (k != 4) speck = z[std::size_t(y + k / 3 - 1) * w + x + k % 3 - 1] > c * 1.02f;
+        n += speck;
+      }
+    return n;
+  };
+  for (double tolerance : {2.0, 4.0}) {
+    std::size_t count[2];
+    fv::Image images[2];
+    for (int fill = 0; fill < 2; ++fill) {
+      fv::DriverOptions o = options(tolerance);
+      o.renderer.fillHoles = fill == 1;
+      images[fill] = settledFrame(forest, o, target, 30, 20, 1.0).image;
+      count[fill] = specks();
+    }
+    const fv::ImageError e = fv::compareImages(images[0], images[1]);
+    std::printf("tolerance %.0f px: %zu specks unfilled, %zu filled; PSNR between them %.2f dB\n", tolerance, count[0],
+                count[1], e.psnr);
+    EXPECT_GT(count[0], 20u) << "the view must have specks to fill";
+    EXPECT_LE(count[1] * 10, count[0]);
+  }
+}
+
 // Asking whether an occlusion query has its answer makes the driver flush what was
 // drawn when it has not been given the query yet (llvmpipe ends its scene: binning
 // and rasterizing stop overlapping). Asked only after a batch of primitives (here:
