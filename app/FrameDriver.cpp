@@ -150,10 +150,10 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   return s;
 }
 
-FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFrames) {
+FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFrames, const std::atomic<bool>* stop) {
   FrameStats s;
   int quiet = 0;
-  for (int i = 0; i < maxFrames && quiet < 3; ++i) {
+  for (int i = 0; i < maxFrames && quiet < 3 && !(stop && stop->load()); ++i) {
     s = frame(view, target);
     const bool still = !s.streaming() && s.render.refusedUploads == 0 && s.store.failed == 0;
     quiet = still ? quiet + 1 : 0;

@@ -12,6 +12,7 @@
 #include <fv/scene/Scene.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -79,8 +80,10 @@ class FrameDriver {
   // the whole frame's).
   FrameStats frame(const View& view, RenderTarget& target);
   // Renders `view` until the cut stops changing: nothing in flight, arriving,
-  // issued or held back by the upload budget for three frames in a row.
-  FrameStats settle(const View& view, RenderTarget& target, int maxFrames = 400);
+  // issued or held back by the upload budget for three frames in a row; or until
+  // `stop` is set (Ctrl-C).
+  FrameStats settle(const View& view, RenderTarget& target, int maxFrames = 400,
+                    const std::atomic<bool>* stop = nullptr);
 
  private:
   GovernorOptions governorOptions() const;

@@ -3,6 +3,7 @@
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/image/Image.h>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +13,10 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <optional>
 #include <regex>
 
@@ -22,37 +27,61 @@ namespace {
 std::atomic<bool> gStop{false};
 extern "C" void onStopSignal(int) { gStop = true; }
 
-// While alive, Ctrl-C or a TERM ends the path at the next frame instead of the
-// process: the frames rendered so far still get their stats.csv and summary.json.
+// While alive, Ctrl-C, a TERM or a HUP (the terminal closed) ends the path at the
+// next frame instead of the process: the frames rendered so far still get their
+// stats.csv and summary.json.
 class StopOnSignal {
  public:
   StopOnSignal() {
     gStop = false;
-    mInt = std::signal(SIGINT, onStopSignal);
-    mTerm = std::signal(SIGTERM, onStopSignal);
+    for (int k = 0; k < 3; ++k) mOld[k] = std::signal(kSignals[k], onStopSignal);
   }
   ~StopOnSignal() {
-    std::signal(SIGINT, mInt);
-    std::signal(SIGTERM, mTerm);
+    for (int k = 0; k < 3; ++k) std::signal(kSignals[k], mOld[k]);
   }
   StopOnSignal(const StopOnSignal&) = delete;
   StopOnSignal& operator=(const StopOnSignal&) = delete;
 
  private:
-  void (*mInt)(int) = SIG_DFL;
-  void (*mTerm)(int) = SIG_DFL;
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  void (*mOld[3])(int) = {SIG_DFL, SIG_DFL, SIG_DFL};
 };
 
-// Frames of an earlier run into the same directory (frame-NNNNN.png or .exr, as
-// this writes them): stats.csv is replaced, so its frames go too, or a shorter run
-// would leave the longer run's frames after its own.
-void removeEarlierFrames(const std::filesystem::path& dir) {
+// The output directory, held for one run: a second run into it at the same time
+// would interleave its frames with this one's (an advisory lock on the directory,
+// gone with the process however it ends).
+class OutputLock {
+ public:
+  explicit OutputLock(const std::filesystem::path& dir) {
+    mFd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (mFd < 0) throw errorInFile(dir.string(), "cannot open: " + lastSystemError());
+    if (::flock(mFd, LOCK_EX | LOCK_NB) != 0) {
+      ::close(mFd);
+      throw errorInFile(dir.string(), "another farvoxels run is writing here");
+    }
+  }
+  ~OutputLock() { ::close(mFd); }
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+
+ private:
+  int mFd = -1;
+};
+
+// What an earlier run wrote into the same directory (frame-NNNNN.png or .exr,
+// stats.csv, summary.json): all of it goes before this run writes anything, or a
+// shorter or failed run would leave the other's frames or figures beside its own.
+void removeEarlierRun(const std::filesystem::path& dir) {
   static const std::regex kFrame(R"(frame-[0-9]{5,}\.(png|exr))");
   std::error_code ec;
   std::vector<std::filesystem::path> old;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
-    if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), kFrame)) old.push_back(e.path());
-  for (const auto& p : old) std::filesystem::remove(p, ec);
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file(ec) && (std::regex_match(name, kFrame) || name == "stats.csv" || name == "summary.json"))
+      old.push_back(e.path());
+  }
+  for (const auto& p : old)
+    if (!std::filesystem::remove(p, ec) && ec) throw errorInFile(p.string(), "cannot remove: " + ec.message());
 }
 
 }  // namespace
@@ -60,17 +89,21 @@ void removeEarlierFrames(const std::filesystem::path& dir) {
 HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const CameraPath& path,
                               const HeadlessOptions& o) {
   std::error_code ec;
+  // A forest is rebuilt by replacing its directory: what was written into it would go.
+  if (std::filesystem::exists(o.out / kManifestName, ec))
+    throw errorInFile(o.out.string(), "is a forest; write the run's output elsewhere");
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw errorInFile(o.out.string(), "cannot create: " + ec.message());
-  removeEarlierFrames(o.out);
+  const OutputLock lock(o.out);
+  removeEarlierRun(o.out);
   std::optional<StopOnSignal> stop;
   if (o.stopOnSignal) stop.emplace();
   else gStop = false;
   const auto count = static_cast<std::uint64_t>(std::floor(path.duration() * o.fps + 1e-9)) + 1;
   const std::uint64_t frames = o.maxFrames >= 0 ? std::min<std::uint64_t>(count, std::uint64_t(o.maxFrames)) : count;
   const View first = path.at(path.keys.front().t, o.width, o.height);
-  for (int w = 0; w < o.warmup; ++w) driver.frame(first, target);
-  if (o.settle) driver.settle(first, target);
+  for (int w = 0; w < o.warmup && !gStop; ++w) driver.frame(first, target);
+  if (o.settle && !gStop) driver.settle(first, target, 400, &gStop);
   // The path starts once the first view draws something: every tree's root is asked
   // for at the first frame, and until one arrives a frame has nothing to draw (a cold
   // run's first 4-14 frames were empty, 0.2 ms each, and pulled a short run's median

@@ -204,8 +204,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)");
   app.add_option("--frames", frames, "headless: also write every frame")->check(CLI::IsMember({"png", "exr"}));
   app.add_option("--fps", fps, "headless: frames per second of path time")->check(CLI::Range(1.0, 1000.0));
-  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(CLI::NonNegativeNumber);
-  app.add_option("--warmup", warmup, "headless: render the first view this often before recording")->check(CLI::NonNegativeNumber);
+  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(fv::cli::nonNegative());
+  app.add_option("--warmup", warmup, "headless: render the first view this often before recording")->check(fv::cli::nonNegative());
   app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)");
   app.add_option("--width", width)->check(CLI::Range(16, 16384));
   app.add_option("--height", height)->check(CLI::Range(16, 16384));

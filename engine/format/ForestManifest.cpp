@@ -1,6 +1,7 @@
 #include <fv/format/ForestManifest.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/ReadFile.h>
 #include <fv/format/Checksum.h>
 
 #include <nlohmann/json.hpp>
@@ -73,6 +74,8 @@ std::string manifestToJson(const ForestManifest& m) {
 }
 
 ForestManifest manifestFromJson(const std::string& text, const std::string& name) {
+  // JSON text holds no NUL byte: a manifest padded with them is damaged.
+  if (text.find('\0') != std::string::npos) throw errorInFile(name, "not a farvoxels forest manifest (binary data)");
   Json j;
   try {
     j = Json::parse(text);
@@ -147,11 +150,9 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
 
 ForestManifest readManifest(const std::filesystem::path& forestDir) {
   const std::filesystem::path p = forestDir / kManifestName;
-  std::ifstream f(p, std::ios::binary);
-  if (!f) throw errorInFile(p.string(), "cannot open (not a complete forest?)");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return manifestFromJson(ss.str(), p.string());
+  std::error_code ec;
+  if (!std::filesystem::exists(p, ec)) throw errorInFile(p.string(), "cannot open (not a complete forest?)");
+  return manifestFromJson(readSmallFile(p), p.string());
 }
 
 }  // namespace fv

@@ -1,6 +1,7 @@
 #include <fv/io/Forest.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/ReadFile.h>
 #include <fv/format/Checksum.h>
 
 #include <atomic>
@@ -13,7 +14,7 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
   f->mId = nextId++;
   std::vector<std::uint8_t> bytes;
   std::string error;
-  if (!source->readAll(kManifestName, bytes, &error)) throw Error(error + " (not a complete forest?)");
+  if (!source->readAll(kManifestName, bytes, &error, kMaxTextInputBytes)) throw Error(error + " (not a complete forest?)");
   f->mManifest = manifestFromJson(std::string(bytes.begin(), bytes.end()), source->location() + "/" + kManifestName);
   for (const TreeInfo& t : f->mManifest.trees) {
     if (!source->readAll(t.idxFile, bytes, &error)) throw Error(error);

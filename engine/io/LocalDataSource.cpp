@@ -6,6 +6,7 @@
 #include <fv/core/Error.h>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <mutex>
@@ -42,12 +43,17 @@ class LocalDataSource final : public DataSource {
     return true;
   }
 
-  bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error) override {
+  bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error,
+               std::uint64_t maxBytes) override {
     const int fd = descriptor(file, error);
     if (fd < 0) return false;
     const off_t size = ::lseek(fd, 0, SEEK_END);
     if (size < 0) {
       if (error) *error = mDir + "/" + file + ": " + lastSystemError();
+      return false;
+    }
+    if (static_cast<std::uint64_t>(size) > maxBytes) {
+      if (error) *error = mDir + "/" + file + ": " + std::to_string(size) + " bytes, more than such a file can be";
       return false;
     }
     return read(file, 0, static_cast<std::size_t>(size), out, error);
@@ -58,9 +64,17 @@ class LocalDataSource final : public DataSource {
     std::lock_guard<std::mutex> lock(mMutex);
     const auto it = mFds.find(file);
     if (it != mFds.end()) return it->second;
-    const int fd = ::open((mDir + "/" + file).c_str(), O_RDONLY | O_CLOEXEC);
+    // Non-blocking, so that a FIFO in a forest's place does not wait for a writer for
+    // ever; only regular files are read (a device such as /dev/zero never ends).
+    const int fd = ::open((mDir + "/" + file).c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) {
       if (error) *error = mDir + "/" + file + ": cannot open: " + lastSystemError();
+      return -1;
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      if (error) *error = mDir + "/" + file + ": not a regular file";
       return -1;
     }
     mFds.emplace(file, fd);

@@ -18,6 +18,7 @@
 #include <tbb/info.h>
 
 #include <fstream>
+#include <regex>
 #include <memory>
 #include <thread>
 
@@ -74,7 +75,8 @@ class WorkDir {
   }
   ~WorkDir() {
     std::error_code ec;
-    if (!mPath.empty()) fs::remove_all(mPath, ec);
+    if (!mPath.empty() && fs::remove_all(mPath, ec) == static_cast<std::uintmax_t>(-1))
+      std::fprintf(stderr, "fv-build: warning: %s: could not be removed (%s)\n", mPath.c_str(), ec.message().c_str());
   }
   const fs::path& path() const { return mPath; }
   // The forest is complete: put it at `output`, replacing (atomically) what was there.
@@ -96,20 +98,46 @@ class WorkDir {
 
 nlohmann::json vec(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
+// The files a forest is made of; anything else in its directory is the user's.
+bool isForestFile(const std::string& name) {
+  static const std::regex kTree(R"(tree-[0-9]+\.(idx|dat))");
+  return name == kManifestName || name == "build.json" || std::regex_match(name, kTree);
+}
+
 void checkOutput(const fs::path& output) {
   std::error_code ec;
   if (output.empty()) throw Error("the output path is empty");
+  // Inside a forest the new one would go when that forest is rebuilt.
+  for (fs::path p = fs::absolute(output, ec).parent_path(); !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p / kManifestName, ec)) throw errorInFile(output.string(), "is inside the forest " + p.string());
+    if (p == p.root_path()) break;
+  }
   if (!fs::exists(output, ec)) return;
   if (!fs::is_directory(output, ec)) throw errorInFile(output.string(), "exists and is not a forest directory");
   // Never replace a directory that is not a forest: it may hold the user's data.
-  if (!fs::exists(output / kManifestName, ec) && !fs::is_empty(output, ec))
-    throw errorInFile(output.string(), "exists and is not a farvoxels forest; refusing to replace it");
+  if (!fs::exists(output / kManifestName, ec)) {
+    if (!fs::is_empty(output, ec))
+      throw errorInFile(output.string(), "exists and is not a farvoxels forest; refusing to replace it");
+    return;
+  }
+  // Nor a forest that holds more than its own files: the rebuild would delete them.
+  for (const auto& e : fs::directory_iterator(output, ec))
+    if (!isForestFile(e.path().filename().string()))
+      throw errorInFile(output.string(), "holds " + e.path().filename().string() +
+                                             ", which is not part of the forest; move it out before rebuilding");
+  // The old forest is deleted once the new one is in place: found out first, not after the build.
+  if (::access(output.c_str(), W_OK | X_OK) != 0)
+    throw errorInFile(output.string(), "cannot replace: " + lastSystemError() + " (its files could not be removed)");
 }
 
 }  // namespace
 
-nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& output, const ForestBuildOptions& opt) {
+nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& outputArg, const ForestBuildOptions& opt) {
   const double t0 = wallSeconds();
+  // "NAME.fvf/" or "NAME.fvf/." (a shell's completion) is NAME.fvf: its work
+  // directory and the final rename need the name itself.
+  fs::path output = outputArg.lexically_normal();
+  while (!output.empty() && !output.has_filename() && output != output.root_path()) output = output.parent_path();
   if (inputs.empty()) throw Error("no input files");
   for (const auto& in : inputs) {
     std::error_code ec;

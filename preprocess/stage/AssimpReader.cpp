@@ -15,7 +15,10 @@
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 
+#include <pthread.h>
+
 #include <cctype>
+#include <exception>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -195,6 +198,37 @@ void checkOff(const std::filesystem::path& path, std::uintmax_t size) {
   }
 }
 
+// Assimp walks a file's node hierarchy recursively, and so does emitScene: a glTF
+// 20,000 nodes deep overflowed the 8 MB main stack (SIGSEGV). Imports run on a
+// thread with a 1 GiB stack, whose pages the kernel gives only as they are used.
+template <typename F>
+void onLargeStack(F&& f) {
+  struct Job {
+    F* f;
+    std::exception_ptr error;
+  } job{&f, nullptr};
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, std::size_t(1) << 30);
+  pthread_t thread;
+  const int made = pthread_create(
+      &thread, &attr,
+      [](void* p) -> void* {
+        auto* j = static_cast<Job*>(p);
+        try {
+          (*j->f)();
+        } catch (...) {
+          j->error = std::current_exception();
+        }
+        return nullptr;
+      },
+      &job);
+  pthread_attr_destroy(&attr);
+  if (made != 0) return f();  // no such thread to be had: on this one, as before
+  pthread_join(thread, nullptr);
+  if (job.error) std::rethrow_exception(job.error);
+}
+
 }  // namespace
 
 void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
@@ -204,17 +238,21 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
   const std::string format = detectInputFormat(path);
   if (format == "off") checkOff(path, size);
-  Assimp::Importer importer;
-  importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
-  emitScene(importer.ReadFile(path.string(), importFlags(format)), path.string(), importer, sink);
+  onLargeStack([&] {
+    Assimp::Importer importer;
+    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
+    emitScene(importer.ReadFile(path.string(), importFlags(format)), path.string(), importer, sink);
+  });
 }
 
 void readWithAssimpMemory(const void* data, std::size_t size, const std::string& formatHint, const std::string& name,
                           TriangleSink& sink) {
   if (size == 0) throw errorAtByte(name, 0, "empty file");
-  Assimp::Importer importer;
-  importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
-  emitScene(importer.ReadFileFromMemory(data, size, importFlags(formatHint), formatHint.c_str()), name, importer, sink);
+  onLargeStack([&] {
+    Assimp::Importer importer;
+    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
+    emitScene(importer.ReadFileFromMemory(data, size, importFlags(formatHint), formatHint.c_str()), name, importer, sink);
+  });
 }
 
 }  // namespace fv

@@ -78,9 +78,15 @@ void Stager::addRejectedFace(DropReason reason) {
   ++c.dropped[static_cast<int>(reason)];
 }
 
-void Stager::addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) {
+void Stager::addTriangle(const StageVertex& va, const StageVertex& vb, const StageVertex& vc) {
   StageCounts& counts = mInputs.back().counts;
   ++counts.read;
+  // Subnormal coordinates (under 1.2e-38) are 0: a model scaled into them (1e-42)
+  // was built into a forest whose bounds no longer matched its index on reading.
+  StageVertex a = va, b = vb, c = vc;
+  for (StageVertex* v : {&a, &b, &c})
+    for (float& x : v->p)
+      if (std::fpclassify(x) == FP_SUBNORMAL) x = 0.0f;
   bool keep = false;
   const DropReason why = classifyTriangle(a.p, b.p, c.p, &keep);
   if (!keep) {

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_option("kind", kind, "isosurface | assembly | scan")->required()->check(CLI::IsMember(fv::generatorKinds()));
   app.add_option("-n,--triangles", triangles, "number of triangles in the file (within 1%)")->check(CLI::Range(1ull, 4000000000ull));
-  app.add_option("-s,--seed", seed, "random seed; the same seed gives the same bytes");
+  app.add_option("-s,--seed", seed, "random seed; the same seed gives the same bytes")->check(fv::cli::unsigned64());
   app.add_option("-o,--output", output, "output .ply path")->required();
   app.add_option("--offset", offset, "translate the model by X Y Z (written in double precision)")->expected(3);
   app.add_option("--degenerate", degenerate, "fraction of zero-area, collinear and duplicate triangles")->check(CLI::Range(0.0, 0.9));

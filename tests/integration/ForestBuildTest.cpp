@@ -19,6 +19,7 @@
 
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -333,6 +334,57 @@ TEST(ForestBuild, ReplacesAForestAtomicallyButNeverOtherData) {
   fv::test::writeFile(d / "mine" / "thesis.tex", "precious");
   EXPECT_THROW(fv::buildForest({a}, d / "mine", o), fv::Error);
   EXPECT_EQ(fv::test::readFile(d / "mine" / "thesis.tex"), "precious");
+  // Nor what the user put into a forest: the rebuild would have deleted it.
+  fv::test::writeFile(d / "x.fvf" / "notes.txt", "mine");
+  EXPECT_THROW(fv::buildForest({a}, d / "x.fvf", o), fv::Error);
+  EXPECT_EQ(fv::test::readFile(d / "x.fvf" / "notes.txt"), "mine");
+  fs::remove(d / "x.fvf" / "notes.txt");
+  // A forest inside a forest would go with it.
+  EXPECT_THROW(fv::buildForest({a}, d / "x.fvf" / "inner.fvf", o), fv::Error);
+  EXPECT_FALSE(fs::exists(d / "x.fvf" / "inner.fvf"));
+  // "x.fvf/" (a shell's completion) is x.fvf: it used to fail after the whole build.
+  fv::buildForest({a}, (d / "x.fvf").string() + "/", o);
+  EXPECT_NE(fv::readManifest(d / "x.fvf").sources[0].path.find("scan"), std::string::npos);
+  fv::buildForest({b}, d / "y.fvf" / "", o);
+  EXPECT_EQ(verifyError(d / "y.fvf"), "");
+}
+
+// Coordinates under the smallest normal float are 0: a model scaled into them built
+// a forest whose bounds disagreed with its own index, which nothing could open.
+TEST(ForestBuild, SubnormalCoordinatesAreZero) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "tiny.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                       "property float z\nelement face 2\nproperty list uchar int vertex_indices\n"
+                                       "end_header\n0 0 0\n1e-42 0 0\n0 1e-42 0\n1 0 0\n3 0 1 2\n3 0 3 2\n");
+  fv::buildForest({d / "tiny.ply"}, d / "tiny.fvf", smallOptions());
+  EXPECT_EQ(verifyError(d / "tiny.fvf"), "");
+  EXPECT_EQ(runTool("fv-info", {(d / "tiny.fvf").string()}).status, 0);
+  EXPECT_EQ(fv::readManifest(d / "tiny.fvf").inputTriangles, 0u) << "both triangles are degenerate once flushed";
+}
+
+// A forest.json that is a FIFO, a device or huge is refused at once: it hung, or
+// grew without end.
+TEST(ForestBuild, AManifestThatIsNoSmallRegularFileIsRefused) {
+  fv::test::ScratchDir d;
+  fv::buildForest({generate(d, "scan", 5000)}, d / "x.fvf", smallOptions());
+  const fs::path manifest = d / "x.fvf" / "forest.json";
+  const auto refused = [&](const char* what) {
+    SCOPED_TRACE(what);
+    EXPECT_THROW(fv::readManifest(d / "x.fvf"), fv::Error);
+    const auto r = runTool("farvoxels", {"--headless", (d / "x.fvf").string(), "--camera-path", "orbit", "--out",
+                                         (d / "out").string(), "--width", "64", "--height", "48", "-q"});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("forest.json"), std::string::npos) << r.err;
+  };
+  fs::remove(manifest);
+  ASSERT_EQ(::mkfifo(manifest.c_str(), 0600), 0);
+  refused("a FIFO");
+  fs::remove(manifest);
+  fs::create_symlink("/dev/zero", manifest);
+  refused("/dev/zero");
+  fs::remove(manifest);
+  fv::test::writeFile(manifest, std::string(65u << 20, ' '));
+  refused("65 MB");
 }
 
 TEST(ForestBuild, EmptyModelBuildsAnEmptyForest) {

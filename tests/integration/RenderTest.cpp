@@ -14,9 +14,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <set>
 #include <sstream>
 #include <memory>
@@ -981,6 +990,75 @@ TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {
 
 // fv-bench end to end on a small model: the CSV, and the report's two instruments
 // for where the error comes from (the resolution limit, the error by class).
+// A headless run's output directory is one run's alone: never a forest (its rebuild
+// would delete the run), never one a run still writes (their frames interleaved),
+// and an earlier run's figures go before anything is written (a killed run left the
+// old stats.csv beside its own frames). Ctrl-C is honoured while warming up too.
+TEST(Render, HeadlessOutputIsOneRunsAlone) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "s", {"scan", "--triangles", "20000"});
+  const auto args = [&](const fs::path& out, std::vector<std::string> extra) {
+    std::vector<std::string> a = {"--headless", forest.string(), "--camera-path", "orbit", "--width", "64",
+                                  "--height", "48", "--out", out.string(), "-q"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  auto r = runTool("farvoxels", args(forest, {"--max-frames", "1"}));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("is a forest"), std::string::npos) << r.err;
+  EXPECT_EQ(runTool("fv-info", {"--verify", forest.string()}).status, 0);
+
+  const fs::path out = d / "out";
+  fs::create_directories(out);
+  {
+    const int fd = ::open(out.c_str(), O_RDONLY | O_DIRECTORY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX), 0);  // as a run writing there holds it
+    r = runTool("farvoxels", args(out, {"--max-frames", "1"}));
+    ::close(fd);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("another farvoxels run is writing here"), std::string::npos) << r.err;
+  }
+
+  // Started in the background: killed once it wrote a frame, or stopped by Ctrl-C.
+  const auto spawn = [&](const std::vector<std::string>& a) {
+    std::vector<std::string> all = {(fv::test::binDir() / "farvoxels").string()};
+    all.insert(all.end(), a.begin(), a.end());
+    std::vector<char*> argv;
+    for (auto& x : all) argv.push_back(x.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+    return pid;
+  };
+  const auto exitStatus = [](pid_t pid) {  // within 30 s, or -1
+    int status = 0;
+    for (int i = 0; i < 3000; ++i, std::this_thread::sleep_for(std::chrono::milliseconds(10)))
+      if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    return -1;
+  };
+  fv::test::writeFile(out / "stats.csv", "old\n");
+  fv::test::writeFile(out / "summary.json", "{}\n");
+  pid_t pid = spawn(args(out, {"--fps", "100", "--frames", "png"}));
+  for (int i = 0; i < 3000 && !fs::exists(out / "frame-00002.png"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(exitStatus(pid), 128 + SIGKILL);
+  EXPECT_TRUE(fs::exists(out / "frame-00002.png"));
+  EXPECT_FALSE(fs::exists(out / "stats.csv")) << "the earlier run's figures beside this run's frames";
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+
+  pid = spawn(args(out, {"--warmup", "1000000", "--max-frames", "1"}));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(exitStatus(pid), 130) << "Ctrl-C during --warmup";
+  const auto summary = nlohmann::json::parse(fv::test::readFile(out / "summary.json"));
+  EXPECT_EQ(summary["frames"].get<int>(), 0);
+  EXPECT_TRUE(summary.value("interrupted", false));
+}
+
 TEST(Render, FvBenchReportsTheResolutionLimitAndTheErrorByClass) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

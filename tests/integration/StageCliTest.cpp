@@ -127,6 +127,12 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
       {{"bench_render", "--forest", "a.fvf", "--distances", "1,0"}, "--distances: '0' is not a number above 0"},
       {{"fv-bench", "--model", ply, "--forest", "a.fvf", "--camera-path", "orbit", "--tolerances", "-1"}, "--tolerances"},
       {{"fv-reference", ply, "-o", (d / "r.png").string(), "--fov", "0"}, "--fov: '0' is not a number from 0.5 to 179"},
+      // CLI11 read a seed of -1 as 2^64 - 1, and one past it as 2^64 - 1 too.
+      {{"fv-build", ply, "-o", out, "--seed", "-1"}, "--seed: '-1' is not an integer from 0 to 18446744073709551615"},
+      {{"fv-build", ply, "-o", out, "--seed", "18446744073709551616"}, "is not an integer"},
+      {{"fv-gen", "scan", "--seed", "1e3", "-o", ply}, "is not an integer"},
+      {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--max-frames", "-1"},
+       "--max-frames: '-1' is not a number of at least 0"},
       // Outputs are checked before the work, not after it.
       {{"fv-gen", "scan", "-o", d.path().string()}, "is a directory"},
       {{"farvoxels", "a.fvf", "--screenshot", (d / "shot.jpg").string()}, "must be a .png"},

@@ -106,6 +106,26 @@ TEST(AssimpReader, GltfNodeTransformMirroringAndBaseColour) {
   EXPECT_GT(fv::octDecode(t.n[0]).z, 0.99f);
 }
 
+// Assimp and the scene walk recurse over the node hierarchy: 20,000 nested nodes
+// overflowed the main thread's 8 MB stack (SIGSEGV); imports run on a larger one.
+TEST(AssimpReader, ADeeplyNestedGltfImports) {
+  fv::test::ScratchDir d;
+  constexpr int kDepth = 20000;
+  std::string nodes;
+  for (int i = 0; i < kDepth; ++i) nodes += "{\"children\": [" + std::to_string(i + 1) + "]},";
+  nodes += "{\"mesh\": 0}";
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::string gltf =
+      R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,)" +
+      base64(std::string(reinterpret_cast<const char*>(xyz), sizeof xyz)) +
+      R"("}], "bufferViews": [{"buffer": 0, "byteLength": 36}], "accessors": [{"bufferView": 0, "componentType": 5126,
+      "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}], "meshes": [{"primitives": [{"attributes":
+      {"POSITION": 0}}]}], "nodes": [)" + nodes + R"(], "scenes": [{"nodes": [0]}], "scene": 0})";
+  fv::test::writeFile(d / "deep.gltf", gltf);
+  const Staged s = stage(d / "deep.gltf");
+  EXPECT_EQ(s.soup.triangles.size(), 1u);
+}
+
 TEST(AssimpReader, MalformedFilesFailWithOneLine) {
   fv::test::ScratchDir d;
   const std::vector<std::pair<std::string, std::string>> bad = {

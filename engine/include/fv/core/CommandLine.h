@@ -11,7 +11,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -66,6 +68,20 @@ inline CLI::Validator positive() { return detail::bounded(0.0, true, kNoBound); 
 inline CLI::Validator nonNegative() { return detail::bounded(0.0, false, kNoBound); }
 // Any finite number.
 inline CLI::Validator finite() { return detail::bounded(-kNoBound, false, kNoBound); }
+
+// An integer from 0 to 2^64 - 1 in decimal digits (a seed): CLI11 read "-1" as
+// 2^64 - 1 and saturated anything larger to it, silently.
+inline CLI::Validator unsigned64() {
+  const std::string want = "an integer from 0 to 18446744073709551615";
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        std::uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (s.empty() || ec != std::errc() || end != s.data() + s.size()) return "'" + s + "' is not " + want;
+        return {};
+      },
+      want);
+}
 
 // Parses argv. --help prints and gives 0; an argument error is one line on stderr,
 // "TOOL: error: what" as every other error of the tools, and exit status 1 (CLI11's

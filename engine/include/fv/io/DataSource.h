@@ -19,8 +19,9 @@ class DataSource {
   // Returns false and sets `error` on any failure, including a short read.
   virtual bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
                     std::string* error) = 0;
-  // Reads a whole (small) file.
-  virtual bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error) = 0;
+  // Reads a whole (small) file; false with an error when it is larger than `maxBytes`.
+  virtual bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error,
+                       std::uint64_t maxBytes = UINT64_MAX) = 0;
 };
 
 // Local files through pread; file descriptors stay open, one per file.
