@@ -242,6 +242,7 @@ int main(int argc, char** argv) {
   try {
     if (forests.empty() && scenePath.empty()) throw fv::Error("nothing to show: give forests or --scene");
     if (headless && (pathArg.empty() || out.empty())) throw fv::Error("--headless needs --camera-path and --out");
+    if (headless && !screenshot.empty()) throw fv::Error("--screenshot renders one frame and exits: not with --headless");
     if (frameBudget > 0 && tolerance <= 0) throw fv::Error("--frame-budget needs a --tolerance above 0: full resolution has nothing to coarsen");
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
     if (!screenshot.empty()) {

@@ -15,7 +15,7 @@ AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
   mTempPath = mPath;
   mTempPath += ".tmp-" + std::to_string(::getpid());
   mFd = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (mFd < 0) throw errorInFile(mTempPath.string(), "cannot create: " + lastSystemError());
+  if (mFd < 0) throw errorInFile(mPath.string(), "cannot create: " + lastSystemError());
   mBuffer.reserve(mBufferCapacity);
 }
 
@@ -32,7 +32,7 @@ void AtomicFile::write(const void* data, std::size_t bytes) {
     std::size_t done = 0;
     while (done < bytes) {
       const ssize_t n = ::write(mFd, p + done, bytes - done);
-      if (n < 0) throw errorInFile(mTempPath.string(), "write failed: " + lastSystemError());
+      if (n < 0) throw errorInFile(mPath.string(), "write failed: " + lastSystemError());
       done += static_cast<std::size_t>(n);
     }
   } else {
@@ -45,7 +45,7 @@ void AtomicFile::flush() {
   std::size_t done = 0;
   while (done < mBuffer.size()) {
     const ssize_t n = ::write(mFd, mBuffer.data() + done, mBuffer.size() - done);
-    if (n < 0) throw errorInFile(mTempPath.string(), "write failed: " + lastSystemError());
+    if (n < 0) throw errorInFile(mPath.string(), "write failed: " + lastSystemError());
     done += static_cast<std::size_t>(n);
   }
   mBuffer.clear();
@@ -57,14 +57,14 @@ void AtomicFile::writeAt(std::uint64_t offset, const void* data, std::size_t byt
   std::size_t done = 0;
   while (done < bytes) {
     const ssize_t n = ::pwrite(mFd, p + done, bytes - done, static_cast<off_t>(offset + done));
-    if (n < 0) throw errorInFile(mTempPath.string(), "write failed: " + lastSystemError());
+    if (n < 0) throw errorInFile(mPath.string(), "write failed: " + lastSystemError());
     done += static_cast<std::size_t>(n);
   }
 }
 
 void AtomicFile::commit() {
   flush();
-  if (::fsync(mFd) != 0) throw errorInFile(mTempPath.string(), "fsync failed: " + lastSystemError());
+  if (::fsync(mFd) != 0) throw errorInFile(mPath.string(), "fsync failed: " + lastSystemError());
   ::close(mFd);
   mFd = -1;
   if (std::rename(mTempPath.c_str(), mPath.c_str()) != 0)

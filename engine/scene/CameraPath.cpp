@@ -83,6 +83,9 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
   }
   try {
     CameraPath p;
+    if (!j.is_object()) throw Error("must be a JSON object");
+    if (j.contains("fov_y_deg") && !j["fov_y_deg"].is_number()) throw Error("fov_y_deg must be a number");
+    if (j.contains("space") && !j["space"].is_string()) throw Error("space must be \"world\" or \"bounds\"");
     p.fovYDeg = j.value("fov_y_deg", 50.0);
     const std::string space = j.value("space", "world");
     if (space != "world" && space != "bounds") throw Error("space must be \"world\" or \"bounds\"");

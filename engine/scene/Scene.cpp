@@ -148,7 +148,7 @@ std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
   for (std::uint32_t t = 0; t < f->trees().size(); ++t) {
     if (f->trees()[t].nodes.empty()) continue;
     if (const std::string why = checkNode(*f, t, 0); !why.empty())
-      throw errorInFile(location, "the root of tree " + std::to_string(t) + " is damaged (" + why +
+      throw errorInFile(location, "the root of tree " + std::to_string(t) + " cannot be read or is damaged (" + why +
                                       "); fv-info --verify checks the whole forest");
   }
   mOpen[key] = f;
@@ -220,6 +220,7 @@ void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file,
     if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields))
       throw Error("unknown field '" + key + "'");
   const std::string src = typedField<std::string>(inst, "forest", "");
+  if (src.empty()) throw Error("\"forest\" is empty");
   std::filesystem::path p = src;
   if (p.is_relative()) p = file.parent_path() / p;
   const std::string name = typedField<std::string>(inst, "name", std::filesystem::path(src).filename().string());
@@ -230,10 +231,12 @@ void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file,
   if (scale == 0.0 || !std::isfinite(scale)) throw Error("scale must be a non-zero number");
   ForestInstance fi{nullptr, src, {}};
   fi.settings.visible = typedField<bool>(inst, "visible", true);
-  fi.settings.toleranceScale = typedField<float>(inst, "tolerance_scale", 1.0f);
-  // The refiner multiplies the tolerance by it: 0 or less would draw nothing.
-  if (!(fi.settings.toleranceScale > 0.0f) || !std::isfinite(fi.settings.toleranceScale))
-    throw Error("tolerance_scale must be positive");
+  const double toleranceScale = typedField<double>(inst, "tolerance_scale", 1.0);
+  // The refiner multiplies the tolerance by it: 0 or less would draw nothing, and
+  // beyond a float's range it is 0 or infinite.
+  if (!(toleranceScale >= 1e-6 && toleranceScale <= 1e6))
+    throw Error("tolerance_scale must be a number from 1e-06 to 1e+06");
+  fi.settings.toleranceScale = static_cast<float>(toleranceScale);
   fi.settings.cullBackFaces = typedField<bool>(inst, "cull_backfaces", false);
   fi.forest = library.open(p.string());  // last: a bad field fails without reading a forest
   const Entity e = scene.create(name);

@@ -283,7 +283,8 @@ void PlyParser::parseHeader() {
   long double need = 0;
   for (const auto& e : mElements) need += static_cast<long double>(e.count) * e.minBytes(ascii);
   if (need > static_cast<long double>(mIn.remaining()) + (ascii ? 1 : 0))
-    fail("element counts need at least " + std::to_string(static_cast<unsigned long long>(need)) +
+    fail("element counts need at least " +
+         (need < 1e19L ? std::to_string(static_cast<unsigned long long>(need)) : std::string("10^19")) +
          " bytes of data, the file has " + std::to_string(mIn.remaining()));
 }
 

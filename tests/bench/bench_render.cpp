@@ -164,7 +164,15 @@ int main(int argc, char** argv) {
     s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
     s.options.renderer.clusterCulling = !noClusterCulling;
     if (!jsonOut.empty()) fv::checkOutputFile(jsonOut);  // before minutes of benchmark, not after
-    fs::create_directories(s.out);
+    {
+      std::error_code ec;
+      fs::create_directories(s.out, ec);
+      if (ec) throw fv::errorInFile(s.out, "cannot create: " + ec.message());
+    }
+    // Inputs before minutes of benchmark, not after.
+    for (const std::string& f : {forest, small})
+      if (!f.empty() && !fs::exists(fs::path(f) / "forest.json")) throw fv::errorInFile(f, "is not a forest (no forest.json)");
+    if (!flyin.empty()) fv::CameraPath::load(flyin);
     fv::GlWindow window(s.width, s.height, "bench_render", false);
     if (!renderThreadPages) s.options.renderer.pageContext = window.sharedContext();
     nlohmann::json j = {{"gl", window.glDescription()},

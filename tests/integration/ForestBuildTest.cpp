@@ -387,6 +387,32 @@ TEST(ForestBuild, AManifestThatIsNoSmallRegularFileIsRefused) {
   refused("65 MB");
 }
 
+// A data file one byte short, or with a damaged header, was opened by farvoxels,
+// which then skipped node after node: now refused at open, as fv-info refuses it.
+TEST(ForestBuild, ADataFileCutShortOrWithABadHeaderIsRefusedAtOpen) {
+  fv::test::ScratchDir d;
+  fv::buildForest({generate(d, "scan", 5000)}, d / "x.fvf", smallOptions());
+  const fs::path dat = d / "x.fvf" / "tree-0.dat";
+  const std::string good = fv::test::readFile(dat);
+  const auto refused = [&](const char* what, const std::string& mention) {
+    SCOPED_TRACE(what);
+    const auto r = runTool("farvoxels", {"--headless", (d / "x.fvf").string(), "--camera-path", "orbit", "--out",
+                                         (d / "out").string(), "--width", "64", "--height", "48", "-q"});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+    EXPECT_NE(runTool("fv-info", {"--verify", (d / "x.fvf").string()}).status, 0);
+  };
+  fv::test::writeFile(dat, good.substr(0, good.size() - 1));
+  refused("one byte short", "tree-0.dat");
+  std::string bad = good;
+  bad[9] ^= 1;  // the version
+  fv::test::writeFile(dat, bad);
+  refused("bad header", "bad data header");
+  fv::test::writeFile(dat, good);
+  EXPECT_EQ(runTool("farvoxels", {"--headless", (d / "x.fvf").string(), "--camera-path", "orbit", "--out",
+                                  (d / "out").string(), "--width", "64", "--height", "48", "--max-frames", "1", "-q"}).status, 0);
+}
+
 TEST(ForestBuild, EmptyModelBuildsAnEmptyForest) {
   fv::test::ScratchDir d;
   fv::test::writeFile(d / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"

@@ -811,7 +811,7 @@ TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
                                        "48", "--out", (d / "run").string(), "-q"});
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find("the root of tree 0 is damaged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the root of tree 0 cannot be read or is damaged"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(forest.filename().string()), std::string::npos) << r.err;
 }
 

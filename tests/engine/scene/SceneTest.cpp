@@ -70,8 +70,10 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
   EXPECT_THROW(fv::CameraPath::load("/dev/zero"), fv::Error);
   EXPECT_THROW(fv::CameraPath::load(d.path()), fv::Error);
   for (const auto& [json, mention] : std::vector<std::pair<std::string, std::string>>{
-           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": 0}]})", "instance 0: tolerance_scale must be positive"},
-           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": -1}]})", "tolerance_scale must be positive"},
+           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": 0}]})", "instance 0: tolerance_scale must be a number from 1e-06 to 1e+06"},
+           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": -1}]})", "tolerance_scale must be a number from"},
+           {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": 1e300}]})", "tolerance_scale must be a number from"},
+           {R"({"instances": [{"forest": ""}]})", "instance 0: \"forest\" is empty"},
            {R"({"instances": [{"forest": "a.fvf", "scale": "big"}]})", "instance 0: 'scale' must be a number"},
            {R"({"instances": [{"forest": 3}]})", "instance 0: 'forest' must be a string"},
            {R"({"instances": [{"forest": "a.fvf", "visible": 1}]})", "'visible' must be true or false"},
@@ -118,6 +120,12 @@ TEST(CameraPath, PassesThroughKeyframesAndRejectsBadFiles) {
                           R"({"keyframes": [{"t": 0, "eye": [0,0,5], "target": [0,0,0]}]})",
                           R"({"keyframes": [{"t": 0, "eye": [0,-1,0], "target": [0,0,0], "up": [0,2,0]}]})", "nope"})
     EXPECT_THROW(fv::CameraPath::parse(bad, "bad.json"), fv::Error) << bad;
+  try {  // the field is named ("type must be number" was all it said)
+    fv::CameraPath::parse(R"({"fov_y_deg": "50", "keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}]})", "p.json");
+    ADD_FAILURE();
+  } catch (const fv::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("p.json: fov_y_deg must be a number"), std::string::npos) << e.what();
+  }
   // Each keyframe has a frame, but halfway the blend of their ups is zero, or lies
   // along the line of sight: every view of the path still has one.
   for (const char* turning :
