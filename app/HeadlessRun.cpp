@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -34,7 +35,10 @@ class StopOnSignal {
  public:
   StopOnSignal() {
     gStop = false;
-    for (int k = 0; k < 3; ++k) mOld[k] = std::signal(kSignals[k], onStopSignal);
+    // A signal the process was started ignoring stays ignored: `nohup` ignores HUP
+    // (a background job in a script, INT), and such a run must go on.
+    for (int k = 0; k < 3; ++k)
+      if ((mOld[k] = std::signal(kSignals[k], onStopSignal)) == SIG_IGN) std::signal(kSignals[k], SIG_IGN);
   }
   ~StopOnSignal() {
     for (int k = 0; k < 3; ++k) std::signal(kSignals[k], mOld[k]);
@@ -49,18 +53,25 @@ class StopOnSignal {
 
 // The output directory, held for one run: a second run into it at the same time
 // would interleave its frames with this one's (an advisory lock on the directory,
-// gone with the process however it ends).
+// gone with the process however it ends; runs on one host only). Where no lock can
+// be had (a directory that cannot be listed, a file system without locks) the run
+// goes on without it.
 class OutputLock {
  public:
   explicit OutputLock(const std::filesystem::path& dir) {
     mFd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (mFd < 0) throw errorInFile(dir.string(), "cannot open: " + lastSystemError());
-    if (::flock(mFd, LOCK_EX | LOCK_NB) != 0) {
-      ::close(mFd);
-      throw errorInFile(dir.string(), "another farvoxels run is writing here");
-    }
+    if (mFd < 0) return;
+    int r;
+    while ((r = ::flock(mFd, LOCK_EX | LOCK_NB)) != 0 && errno == EINTR) {}
+    if (r == 0) return;
+    const bool held = errno == EWOULDBLOCK;
+    ::close(mFd);
+    mFd = -1;
+    if (held) throw errorInFile(dir.string(), "another farvoxels run is writing here");
   }
-  ~OutputLock() { ::close(mFd); }
+  ~OutputLock() {
+    if (mFd >= 0) ::close(mFd);
+  }
   OutputLock(const OutputLock&) = delete;
   OutputLock& operator=(const OutputLock&) = delete;
 
@@ -80,8 +91,12 @@ void removeEarlierRun(const std::filesystem::path& dir) {
     if (e.is_regular_file(ec) && (std::regex_match(name, kFrame) || name == "stats.csv" || name == "summary.json"))
       old.push_back(e.path());
   }
-  for (const auto& p : old)
-    if (!std::filesystem::remove(p, ec) && ec) throw errorInFile(p.string(), "cannot remove: " + ec.message());
+  // The figures must go (they would pass for this run's); a frame that cannot be
+  // removed is overwritten if this run writes one of its name, and fails then.
+  for (const auto& p : old) {
+    const bool figures = p.filename() == "stats.csv" || p.filename() == "summary.json";
+    if (!std::filesystem::remove(p, ec) && ec && figures) throw errorInFile(p.string(), "cannot remove: " + ec.message());
+  }
 }
 
 }  // namespace
@@ -90,8 +105,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
                               const HeadlessOptions& o) {
   std::error_code ec;
   // A forest is rebuilt by replacing its directory: what was written into it would go.
-  if (std::filesystem::exists(o.out / kManifestName, ec))
-    throw errorInFile(o.out.string(), "is a forest; write the run's output elsewhere");
+  if (isForestDirectory(o.out)) throw errorInFile(o.out.string(), "is a forest; write the run's output elsewhere");
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw errorInFile(o.out.string(), "cannot create: " + ec.message());
   const OutputLock lock(o.out);
@@ -153,7 +167,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   writeFileAtomically(o.out / "stats.csv", csv);
 
   s.frames = done;
-  s.interrupted = done < frames;
+  s.interrupted = gStop || done < frames;
   if (!ms.empty()) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());

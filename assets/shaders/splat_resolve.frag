@@ -12,7 +12,7 @@
 // Where a surface behind showed through such a pinhole in the same batch, the pixel
 // is covered but farther than all 8 neighbours (a speck): it is filled the same way.
 // Specks are worse than holes: a dot of another surface's colour, and a depth that
-// lets the box queries of nodes behind pass (fv-bench, 2-8 px: 5-20% fewer
+// lets the box queries of nodes behind pass (fv-bench, 2-8 px: 1-20% fewer
 // primitives filled, and a slightly better picture).
 layout(std430, binding = 0) buffer Depth { uint depthBits[]; };
 layout(std430, binding = 1) buffer Accum { uvec2 accum[]; };  // R | G << 16, B | count << 16

@@ -155,4 +155,15 @@ ForestManifest readManifest(const std::filesystem::path& forestDir) {
   return manifestFromJson(readSmallFile(p), p.string());
 }
 
+bool isForestDirectory(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(dir / kManifestName, ec)) return false;
+  try {
+    const Json j = Json::parse(readSmallFile(dir / kManifestName), nullptr, false);
+    return j.is_object() && j.value("format", "") == kManifestFormat;
+  } catch (const std::exception&) {
+    return false;  // unreadable or over 64 MB: no manifest of ours
+  }
+}
+
 }  // namespace fv

@@ -77,6 +77,7 @@ class LocalDataSource final : public DataSource {
       if (error) *error = mDir + "/" + file + ": not a regular file";
       return -1;
     }
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // a regular file reads as ever
     mFds.emplace(file, fd);
     return fd;
   }

@@ -108,8 +108,9 @@ void checkOutput(const fs::path& output) {
   std::error_code ec;
   if (output.empty()) throw Error("the output path is empty");
   // Inside a forest the new one would go when that forest is rebuilt.
-  for (fs::path p = fs::absolute(output, ec).parent_path(); !p.empty(); p = p.parent_path()) {
-    if (fs::exists(p / kManifestName, ec)) throw errorInFile(output.string(), "is inside the forest " + p.string());
+  // (Resolved: "../x.fvf" from inside a forest is beside it, not in it.)
+  for (fs::path p = fs::weakly_canonical(fs::absolute(output, ec), ec).parent_path(); !p.empty(); p = p.parent_path()) {
+    if (isForestDirectory(p)) throw errorInFile(output.string(), "is inside the forest " + p.string());
     if (p == p.root_path()) break;
   }
   if (!fs::exists(output, ec)) return;
@@ -135,9 +136,11 @@ void checkOutput(const fs::path& output) {
 nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& outputArg, const ForestBuildOptions& opt) {
   const double t0 = wallSeconds();
   // "NAME.fvf/" or "NAME.fvf/." (a shell's completion) is NAME.fvf: its work
-  // directory and the final rename need the name itself.
-  fs::path output = outputArg.lexically_normal();
-  while (!output.empty() && !output.has_filename() && output != output.root_path()) output = output.parent_path();
+  // directory and the final rename need the name itself. (Only trailing parts: a
+  // "link/.." inside the path means what the kernel makes of it.)
+  fs::path output = outputArg;
+  while (output.has_parent_path() && output != output.root_path() && (!output.has_filename() || output.filename() == "."))
+    output = output.parent_path();
   if (inputs.empty()) throw Error("no input files");
   for (const auto& in : inputs) {
     std::error_code ec;

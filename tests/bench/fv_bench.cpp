@@ -230,8 +230,10 @@ int main(int argc, char** argv) {
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
     // An earlier run's pictures (other tolerances or methods) would sit beside this
     // run's results as if they were its own.
+    std::vector<fs::path> old;
     for (const auto& e : fs::directory_iterator(fs::path(out) / "images", ec))
-      if (e.path().extension() == ".png") fs::remove(e.path(), ec);
+      if (e.path().extension() == ".png") old.push_back(e.path());
+    for (const fs::path& p : old) fs::remove(p, ec);
 
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
     Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);

@@ -342,6 +342,13 @@ TEST(ForestBuild, ReplacesAForestAtomicallyButNeverOtherData) {
   // A forest inside a forest would go with it.
   EXPECT_THROW(fv::buildForest({a}, d / "x.fvf" / "inner.fvf", o), fv::Error);
   EXPECT_FALSE(fs::exists(d / "x.fvf" / "inner.fvf"));
+  // Beside it is fine, however it is written; so is below a forest.json of another kind.
+  fv::buildForest({a}, d / "x.fvf" / ".." / "z.fvf", o);
+  EXPECT_EQ(verifyError(d / "z.fvf"), "");
+  fs::create_directories(d / "web");
+  fv::test::writeFile(d / "web" / "forest.json", R"({"trees": "oak, ash"})");
+  fv::buildForest({a}, d / "web" / "w.fvf", o);
+  EXPECT_EQ(verifyError(d / "web" / "w.fvf"), "");
   // "x.fvf/" (a shell's completion) is x.fvf: it used to fail after the whole build.
   fv::buildForest({a}, (d / "x.fvf").string() + "/", o);
   EXPECT_NE(fv::readManifest(d / "x.fvf").sources[0].path.find("scan"), std::string::npos);

@@ -25,6 +25,7 @@
 #include <array>
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <thread>
 #include <set>
 #include <sstream>
@@ -1032,26 +1033,33 @@ TEST(Render, HeadlessOutputIsOneRunsAlone) {
     EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
     return pid;
   };
-  const auto exitStatus = [](pid_t pid) {  // within 30 s, or -1
+  // The exit status within 60 s; minus the signal for a death by one; or -1000.
+  const auto exitStatus = [](pid_t pid) {
     int status = 0;
-    for (int i = 0; i < 3000; ++i, std::this_thread::sleep_for(std::chrono::milliseconds(10)))
-      if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    for (int i = 0; i < 6000; ++i, std::this_thread::sleep_for(std::chrono::milliseconds(10)))
+      if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
     ::kill(pid, SIGKILL);
     ::waitpid(pid, &status, 0);
-    return -1;
+    return -1000;
+  };
+  const auto waitFor = [](const std::function<bool()>& done) {  // at most 60 s
+    for (int i = 0; i < 6000 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   };
   fv::test::writeFile(out / "stats.csv", "old\n");
   fv::test::writeFile(out / "summary.json", "{}\n");
   pid_t pid = spawn(args(out, {"--fps", "100", "--frames", "png"}));
-  for (int i = 0; i < 3000 && !fs::exists(out / "frame-00002.png"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  waitFor([&] { return fs::exists(out / "frame-00002.png"); });
   ::kill(pid, SIGKILL);
-  EXPECT_EQ(exitStatus(pid), 128 + SIGKILL);
+  EXPECT_EQ(exitStatus(pid), -SIGKILL);
   EXPECT_TRUE(fs::exists(out / "frame-00002.png"));
   EXPECT_FALSE(fs::exists(out / "stats.csv")) << "the earlier run's figures beside this run's frames";
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 
+  // The run removes this just before it starts catching Ctrl-C (and warms up).
+  fv::test::writeFile(out / "summary.json", "{}\n");
   pid = spawn(args(out, {"--warmup", "1000000", "--max-frames", "1"}));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  waitFor([&] { return !fs::exists(out / "summary.json"); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);
   EXPECT_EQ(exitStatus(pid), 130) << "Ctrl-C during --warmup";
   const auto summary = nlohmann::json::parse(fv::test::readFile(out / "summary.json"));

@@ -61,5 +61,8 @@ std::string manifestToJson(const ForestManifest& m);
 ForestManifest manifestFromJson(const std::string& text, const std::string& name);
 // Reads DIR/forest.json.
 ForestManifest readManifest(const std::filesystem::path& forestDir);
+// Whether `dir` holds a forest: a forest.json that says it is a farvoxels manifest
+// (damaged or not), not merely some file of that name.
+bool isForestDirectory(const std::filesystem::path& dir);
 
 }  // namespace fv
