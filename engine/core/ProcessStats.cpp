@@ -7,8 +7,8 @@
 namespace fv {
 namespace {
 
-std::uint64_t readStatusKb(const char* key) {
-  std::FILE* f = std::fopen("/proc/self/status", "r");
+std::uint64_t readStatusKb(const char* key, const char* file = "/proc/self/status") {
+  std::FILE* f = std::fopen(file, "r");
   if (!f) return 0;
   char line[256];
   std::uint64_t kb = 0;
@@ -28,6 +28,7 @@ std::uint64_t readStatusKb(const char* key) {
 
 std::uint64_t currentRssBytes() { return readStatusKb("VmRSS") * 1024; }
 std::uint64_t peakRssBytes() { return readStatusKb("VmHWM") * 1024; }
+std::uint64_t availableMemoryBytes() { return readStatusKb("MemAvailable", "/proc/meminfo") * 1024; }
 
 double wallSeconds() {
   using namespace std::chrono;
