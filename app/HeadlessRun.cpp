@@ -8,16 +8,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 #include <optional>
 #include <regex>
 
@@ -85,18 +85,16 @@ class OutputLock {
 void removeEarlierRun(const std::filesystem::path& dir) {
   static const std::regex kFrame(R"(frame-[0-9]{5,}\.(png|exr))");
   std::error_code ec;
-  std::vector<std::filesystem::path> old;
+  std::vector<std::pair<std::filesystem::path, bool>> old;  // and whether it is a figures file
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (e.is_regular_file(ec) && (std::regex_match(name, kFrame) || name == "stats.csv" || name == "summary.json"))
-      old.push_back(e.path());
+    const bool figures = name == "stats.csv" || name == "summary.json";
+    if (e.is_regular_file(ec) && (figures || std::regex_match(name, kFrame))) old.emplace_back(e.path(), figures);
   }
   // The figures must go (they would pass for this run's); a frame that cannot be
   // removed is overwritten if this run writes one of its name, and fails then.
-  for (const auto& p : old) {
-    const bool figures = p.filename() == "stats.csv" || p.filename() == "summary.json";
+  for (const auto& [p, figures] : old)
     if (!std::filesystem::remove(p, ec) && ec && figures) throw errorInFile(p.string(), "cannot remove: " + ec.message());
-  }
 }
 
 }  // namespace

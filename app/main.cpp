@@ -182,6 +182,19 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
   }
 }
 
+// A frame's buffers (colour, depth, the splat passes' depths and sums, their
+// read-backs, the depth pyramid) take about 28 bytes a pixel (7.6 GB measured at
+// 16384 x 16384), twice that while a frame is written out: past the memory there
+// is, the kernel would kill the run mid-way.
+void checkFrameMemory(int width, int height, bool writesFrames) {
+  const double need = double(width) * double(height) * 28.0 * (writesFrames ? 2.0 : 1.0);
+  const std::uint64_t available = fv::availableMemoryBytes();
+  if (available > 0 && need > double(available))
+    throw fv::Error(std::to_string(width) + "x" + std::to_string(height) + " frames need about " +
+                    std::to_string(static_cast<long long>(need / 1e9 + 0.5)) + " GB, more than the " +
+                    std::to_string(static_cast<long long>(double(available) / 1e9)) + " GB available");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -249,18 +262,7 @@ int main(int argc, char** argv) {
       fv::checkOutputFile(screenshot);
       if (std::filesystem::path(screenshot).extension() != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
     }
-    {
-      // A frame's buffers (colour, depth, the splat passes' depths and sums, their
-      // read-backs, the depth pyramid) take about 28 bytes a pixel (7.6 GB measured
-      // at 16384 x 16384), twice that while a frame is written out: past the memory
-      // there is, the kernel would kill the run mid-way.
-      const double need = double(width) * double(height) * 28.0 * (frames.empty() && screenshot.empty() ? 1.0 : 2.0);
-      const std::uint64_t available = fv::availableMemoryBytes();
-      if (available > 0 && need > double(available))
-        throw fv::Error(std::to_string(width) + "x" + std::to_string(height) + " frames need about " +
-                        std::to_string(static_cast<long long>(need / 1e9 + 0.5)) + " GB, more than the " +
-                        std::to_string(static_cast<long long>(double(available) / 1e9)) + " GB available");
-    }
+    checkFrameMemory(width, height, !frames.empty() || !screenshot.empty());
     fv::DriverOptions o;
     o.tolerancePx = tolerance;
     o.frameBudgetMs = frameBudget;

@@ -130,9 +130,7 @@ void verifyLocalForest(const std::filesystem::path& dir, const std::function<voi
     try {
       DataHeader h;
       preadAll(fd, &h, sizeof h, 0, path.string());
-      if (std::memcmp(h.magic, kDataMagic, sizeof h.magic) != 0 || h.version < kOldestFormatVersion || h.version > kFormatVersion || h.treeIndex != k ||
-          h.headerCrc != dataHeaderChecksum(h))
-        throw errorAtByte(path.string(), 0, "bad data header");
+      if (!validDataHeader(h, k)) throw errorAtByte(path.string(), 0, "bad data header");
       // Payloads in file order: one sequential pass.
       const TreeIndex& ti = f.trees[k];
       for (std::uint32_t n = 0; n < ti.nodes.size(); ++n) {

@@ -14,6 +14,11 @@ std::uint32_t recordChecksum(const NodeRecord& r) { return crc32c(&r, offsetof(N
 std::uint32_t indexHeaderChecksum(const IndexHeader& h) { return crc32c(&h, offsetof(IndexHeader, headerCrc)); }
 std::uint32_t dataHeaderChecksum(const DataHeader& h) { return crc32c(&h, offsetof(DataHeader, headerCrc)); }
 
+bool validDataHeader(const DataHeader& h, std::uint32_t tree) {
+  return std::memcmp(h.magic, kDataMagic, sizeof h.magic) == 0 && h.version >= kOldestFormatVersion &&
+         h.version <= kFormatVersion && h.treeIndex == tree && h.headerCrc == dataHeaderChecksum(h);
+}
+
 std::vector<std::uint8_t> serializeIndex(TreeIndex& index) {
   IndexHeader& h = index.header;
   std::memcpy(h.magic, kIndexMagic, sizeof h.magic);

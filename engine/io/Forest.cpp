@@ -27,19 +27,16 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
       throw errorInFile(name, "disagrees with forest.json (" + what + ")");
     // The data file's header, and its last byte where forest.json puts it: a file
     // cut short or of another tree is an error now, not a node skipped at a time.
-    const std::string dat = source->location() + "/" + t.datFile;
-    DataHeader h{};
-    if (ti.nodes.empty()) {
-      f->mTrees.push_back(std::move(ti));
-      continue;
+    if (!ti.nodes.empty()) {
+      const std::string dat = source->location() + "/" + t.datFile;
+      DataHeader h{};
+      if (t.datBytes < sizeof h) throw errorInFile(dat, "forest.json gives it no room for its header");
+      if (!source->read(t.datFile, 0, sizeof h, bytes, &error)) throw Error(error);
+      std::memcpy(&h, bytes.data(), sizeof h);
+      if (!validDataHeader(h, t.index)) throw errorAtByte(dat, 0, "bad data header");
+      if (!source->read(t.datFile, t.datBytes - 1, 1, bytes, &error))
+        throw Error(error + " (forest.json says " + std::to_string(t.datBytes) + " bytes)");
     }
-    if (t.datBytes < sizeof h || !source->read(t.datFile, 0, sizeof h, bytes, &error)) throw Error(error.empty() ? dat + ": too short" : error);
-    std::memcpy(&h, bytes.data(), sizeof h);
-    if (std::memcmp(h.magic, kDataMagic, sizeof h.magic) != 0 || h.version < kOldestFormatVersion ||
-        h.version > kFormatVersion || h.treeIndex != t.index || h.headerCrc != dataHeaderChecksum(h))
-      throw errorAtByte(dat, 0, "bad data header");
-    if (!source->read(t.datFile, t.datBytes - 1, 1, bytes, &error))
-      throw Error(error + " (forest.json says " + std::to_string(t.datBytes) + " bytes)");
     f->mTrees.push_back(std::move(ti));
   }
   f->mSource = std::move(source);

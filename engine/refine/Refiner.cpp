@@ -251,19 +251,21 @@ RefineStats Refiner::refine(const std::vector<RenderInstance>& instances, const 
       // child used, and the caches keep what was used (LruCache.h), so children kept
       // for a sibling still missing would hold the room that sibling needs, and with
       // full caches the node would never refine.
-      bool all = true;
-      for (std::uint32_t c : r.child) all &= c == kNoNode || backend.available(inst, p.tree, c);
+      bool have[2];
+      for (int k = 0; k < 2; ++k) have[k] = r.child[k] == kNoNode || backend.available(inst, p.tree, r.child[k]);
+      const bool all = have[0] && have[1];
       bool ready = all;
       // Not below a node found hidden last frame: most of what is behind the front
       // stays hidden, and its reads would wait in line before what shows.
       const bool speculate = opt.prefetchLevels > 0 && !hiddenLastFrame;
-      for (std::uint32_t c : r.child) {
+      for (int k = 0; k < 2; ++k) {
+        const std::uint32_t c = r.child[k];
         if (c == kNoNode) continue;
         if (all) {
           ready &= backend.resident(inst, p.tree, c);  // an upload may still be refused
           continue;
         }
-        if (backend.available(inst, p.tree, c)) continue;
+        if (have[k]) continue;
         backend.request(inst, p.tree, c, static_cast<float>(std::min(px, 1e30)));
         ++st.fetchRequests;
         if (speculate) prefetchBelow(p.instance, inst, p.tree, c, opt.prefetchLevels, tolerance, cam, backend, st);

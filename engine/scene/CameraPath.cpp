@@ -85,9 +85,8 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
     CameraPath p;
     if (!j.is_object()) throw Error("must be a JSON object");
     if (j.contains("fov_y_deg") && !j["fov_y_deg"].is_number()) throw Error("fov_y_deg must be a number");
-    if (j.contains("space") && !j["space"].is_string()) throw Error("space must be \"world\" or \"bounds\"");
     p.fovYDeg = j.value("fov_y_deg", 50.0);
-    const std::string space = j.value("space", "world");
+    const nlohmann::json space = j.value("space", nlohmann::json("world"));
     if (space != "world" && space != "bounds") throw Error("space must be \"world\" or \"bounds\"");
     p.boundsSpace = space == "bounds";
     if (!(p.fovYDeg > 0.5 && p.fovYDeg < 179.0)) throw Error("fov_y_deg must be between 0.5 and 179");

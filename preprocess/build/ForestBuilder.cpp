@@ -18,8 +18,8 @@
 #include <tbb/info.h>
 
 #include <fstream>
-#include <regex>
 #include <memory>
+#include <regex>
 #include <thread>
 
 namespace fs = std::filesystem;

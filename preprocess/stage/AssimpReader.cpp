@@ -18,8 +18,8 @@
 #include <pthread.h>
 
 #include <cctype>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -229,6 +229,16 @@ void onLargeStack(F&& f) {
   if (job.error) std::rethrow_exception(job.error);
 }
 
+// One import, on a large stack: `read` has the importer read the file.
+template <typename Read>
+void import(const std::string& name, TriangleSink& sink, Read&& read) {
+  onLargeStack([&] {
+    Assimp::Importer importer;
+    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
+    emitScene(read(importer), name, importer, sink);
+  });
+}
+
 }  // namespace
 
 void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
@@ -238,20 +248,14 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
   const std::string format = detectInputFormat(path);
   if (format == "off") checkOff(path, size);
-  onLargeStack([&] {
-    Assimp::Importer importer;
-    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
-    emitScene(importer.ReadFile(path.string(), importFlags(format)), path.string(), importer, sink);
-  });
+  import(path.string(), sink, [&](Assimp::Importer& im) { return im.ReadFile(path.string(), importFlags(format)); });
 }
 
 void readWithAssimpMemory(const void* data, std::size_t size, const std::string& formatHint, const std::string& name,
                           TriangleSink& sink) {
   if (size == 0) throw errorAtByte(name, 0, "empty file");
-  onLargeStack([&] {
-    Assimp::Importer importer;
-    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
-    emitScene(importer.ReadFileFromMemory(data, size, importFlags(formatHint), formatHint.c_str()), name, importer, sink);
+  import(name, sink, [&](Assimp::Importer& im) {
+    return im.ReadFileFromMemory(data, size, importFlags(formatHint), formatHint.c_str());
   });
 }
 

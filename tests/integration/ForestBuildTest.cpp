@@ -18,7 +18,6 @@
 #include <nlohmann/json.hpp>
 
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -27,7 +26,6 @@
 #include <functional>
 #include <thread>
 
-extern char** environ;
 
 using fv::test::runTool;
 namespace fs = std::filesystem;
@@ -458,13 +456,9 @@ TEST(ForestBuild, ChunksBecomeTreesOfOneForest) {
 TEST(ForestBuild, KillMinus9NeverLeavesALoadableForest) {
   fv::test::ScratchDir d;
   const auto ply = generate(d, "isosurface", 200000);
-  const std::string exe = (fv::test::binDir() / "fv-build").string(), out = (d / "k.fvf").string();
-  std::vector<std::string> args = {exe, ply.string(), "-o", out, "-q"};
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  const std::string out = (d / "k.fvf").string();
+  const pid_t pid = fv::test::startTool("fv-build", {ply.string(), "-o", out, "-q"});
+  ASSERT_NE(pid, 0);
   // Kill it in the middle: once tree data is being written.
   const fs::path work = d / ("k.fvf.work-" + std::to_string(pid));
   bool writing = false;

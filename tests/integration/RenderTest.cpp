@@ -16,7 +16,6 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -1024,13 +1023,8 @@ TEST(Render, HeadlessOutputIsOneRunsAlone) {
 
   // Started in the background: killed once it wrote a frame, or stopped by Ctrl-C.
   const auto spawn = [&](const std::vector<std::string>& a) {
-    std::vector<std::string> all = {(fv::test::binDir() / "farvoxels").string()};
-    all.insert(all.end(), a.begin(), a.end());
-    std::vector<char*> argv;
-    for (auto& x : all) argv.push_back(x.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+    const pid_t pid = fv::test::startTool("farvoxels", a);
+    EXPECT_NE(pid, 0);
     return pid;
   };
   // The exit status within 60 s; minus the signal for a death by one; or -1000.

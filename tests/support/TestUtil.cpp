@@ -49,27 +49,38 @@ std::filesystem::path binDir() {
 #endif
 }
 
-RunResult runTool(const std::string& tool, const std::vector<std::string>& args) {
-  ScratchDir io("fvrun");
-  const std::string outPath = (io / "out").string(), errPath = (io / "err").string();
+namespace {
+
+// The tool started with `args`; its pid, or 0 when it could not be.
+pid_t spawnTool(const std::string& tool, const std::vector<std::string>& args, const posix_spawn_file_actions_t* fa) {
   const std::string exe = (binDir() / tool).string();
   std::vector<std::string> storage = {exe};
   storage.insert(storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& s : storage) argv.push_back(s.data());
   argv.push_back(nullptr);
+  pid_t pid = 0;
+  return posix_spawn(&pid, exe.c_str(), fa, nullptr, argv.data(), environ) == 0 ? pid : 0;
+}
+
+}  // namespace
+
+pid_t startTool(const std::string& tool, const std::vector<std::string>& args) { return spawnTool(tool, args, nullptr); }
+
+RunResult runTool(const std::string& tool, const std::vector<std::string>& args) {
+  ScratchDir io("fvrun");
+  const std::string outPath = (io / "out").string(), errPath = (io / "err").string();
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, outPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 2, errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
   RunResult r;
-  if (posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ) != 0) {
-    posix_spawn_file_actions_destroy(&fa);
-    r.err = "cannot start " + exe;
+  const pid_t pid = spawnTool(tool, args, &fa);
+  posix_spawn_file_actions_destroy(&fa);
+  if (pid == 0) {
+    r.err = "cannot start " + (binDir() / tool).string();
     return r;
   }
-  posix_spawn_file_actions_destroy(&fa);
   int status = 0;
   waitpid(pid, &status, 0);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

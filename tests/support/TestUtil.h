@@ -2,6 +2,8 @@
 // Small helpers shared by the tests: scratch directories, files, running the
 // executables and capturing what they print.
 
+#include <sys/types.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -31,6 +33,9 @@ struct RunResult {
 };
 // Runs an executable from the build's bin directory with arguments (no shell).
 RunResult runTool(const std::string& tool, const std::vector<std::string>& args);
+// Starts one in the background (its output where this process's goes): its pid, or
+// 0 when it could not be started. The caller waits for it.
+pid_t startTool(const std::string& tool, const std::vector<std::string>& args);
 // Directory holding the built executables (from FV_BIN_DIR).
 std::filesystem::path binDir();
 

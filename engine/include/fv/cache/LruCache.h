@@ -183,7 +183,7 @@ class LruCache {
     {
       std::lock_guard<std::mutex> lock(mMutex);
       mBudget = bytes;
-      shrinkLocked(mBudget, evicted);
+      evictDownToLocked(mBudget, Reach::All, evicted);
     }
     release(evicted);
   }
@@ -193,7 +193,7 @@ class LruCache {
     std::vector<Entry> evicted;
     {
       std::lock_guard<std::mutex> lock(mMutex);
-      shrinkLocked(0, evicted);
+      evictDownToLocked(0, Reach::All, evicted);
     }
     release(evicted);
   }
@@ -270,17 +270,16 @@ class LruCache {
     }
     for (const bool kept : {false, true}) {
       if (kept && reach != Reach::All) break;
+      // Back to front; erasing the entry before `it` leaves `it` valid.
       for (auto it = mOrder.end(); it != mOrder.begin() && mBytes > target;) {
-        --it;
-        const bool go = (reach == Reach::All && it->keep == kept) || (reach != Reach::All && mayEvict(*it, reach));
-        if (!go) continue;
-        const auto victim = it++;
-        evictLocked(victim, evicted);
+        const auto e = std::prev(it);
+        const bool go = reach == Reach::All ? e->keep == kept : mayEvict(*e, reach);
+        if (go) evictLocked(e, evicted);
+        else it = e;
       }
     }
     return mBytes <= target;
   }
-  void shrinkLocked(std::uint64_t target, std::vector<Entry>& evicted) { evictDownToLocked(target, Reach::All, evicted); }
   // Eviction callbacks run outside the lock (they may call back into the cache).
   void release(std::vector<Entry>& evicted) {
     if (mOnEvict)

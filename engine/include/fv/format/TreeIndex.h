@@ -37,5 +37,7 @@ std::string manifestDisagreement(const TreeInfo& tree, const TreeIndex& index);
 std::uint32_t recordChecksum(const NodeRecord& r);
 std::uint32_t indexHeaderChecksum(const IndexHeader& h);
 std::uint32_t dataHeaderChecksum(const DataHeader& h);
+// A tree's data file header as tree `tree` of a forest of a readable format wrote it.
+bool validDataHeader(const DataHeader& h, std::uint32_t tree);
 
 }  // namespace fv
