@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
   std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
        settle = false, row = false, noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
-  float leafLodError = fv::RendererOptions{}.leafLodError;
+  float leafLodError = fv::RendererOptions{}.leafLodError, leafLodEdge = fv::RendererOptions{}.leafLodEdge;
   std::uint32_t queryBatch = fv::RendererOptions{}.queryBatch;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0, ioWorkers = fv::DriverOptions{}.ioWorkers;
   double tolerance = 1.0, frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale,
@@ -241,6 +241,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-cluster-culling", noClusterCulling,
                "draw every triangle and voxel of the cut's nodes, also the clusters of them the depth buffer hides");
   app.add_option("--leaf-lod-error", leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
+  app.add_option("--leaf-lod-edge", leafLodEdge, "a leaf's coarser level may have triangles of at most this mean edge on screen, in tolerances")->check(CLI::Range(0.0, 100.0));
   app.add_option("--query-batch", queryBatch, "ask about an occlusion query the driver has not flushed only once this many primitives were drawn since the last flush; 0: after every node");
   int prefetchLevels = fv::RefineOptions{}.prefetchLevels;
   app.add_option("--prefetch-levels", prefetchLevels, "levels below a missing child to fetch ahead as well; 0: only the missing children (the paper)")
@@ -281,6 +282,7 @@ int main(int argc, char** argv) {
     o.renderer.cullBackFaces = cullBackFaces;
     o.renderer.clusterCulling = !noClusterCulling;
     o.renderer.leafLodError = leafLodError;
+    o.renderer.leafLodEdge = leafLodEdge;
     o.renderer.queryBatch = queryBatch;
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;

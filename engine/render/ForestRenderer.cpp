@@ -341,19 +341,15 @@ std::uint64_t ForestRenderer::primitives(const NodeRecord& r, const GpuNode& g, 
 int ForestRenderer::leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const {
   const LeafView& v = g.leafView;
   if (mOptions.leafLodError <= 0.0f || item.tolerancePx <= 0.0f) return 0;
-  // In grid steps: the tolerance, and the share of it a level may deviate by. A
-  // level's triangles must also be no larger on screen than a voxel at the
-  // tolerance: a mean edge of 1.5 tolerances is an equilateral triangle of about a
-  // voxel face's area, so normals and colours interpolated across it are averaged
-  // over no more than a voxel averages them, and a flat patch, whose levels deviate
-  // by nothing, is still drawn whole close up. (At 1 tolerance the isosurface 10M's
-  // framing view drew 2.51M triangles, at 1.5 1.79M, without this bound 1.7M.)
+  // In grid steps: the tolerance, the share of it a level may deviate by, and the
+  // mean edge its triangles may have (RendererOptions::leafLodEdge says why). (At
+  // an edge of 1 tolerance the isosurface 10M's framing view drew 2.51M triangles,
+  // at 1.5 1.79M, without this bound 1.7M.)
   const float tolerance = item.tolerancePx / (f.quantStep * item.pxPerUnit);
-  const float allowed = mOptions.leafLodError * tolerance;
-  constexpr float kLevelEdge = 1.5f;
+  const float allowed = mOptions.leafLodError * tolerance, edge = mOptions.leafLodEdge * tolerance;
   int level = 0;
   for (std::uint32_t l = 0; l < v.lodCount; ++l)
-    if (v.lodError[l] <= allowed && v.lodEdge[l] <= kLevelEdge * tolerance) level = static_cast<int>(l) + 1;
+    if (v.lodError[l] <= allowed && v.lodEdge[l] <= edge) level = static_cast<int>(l) + 1;
   return level;
 }
 

@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
   bool noClusterCulling = false;
   app.add_flag("--no-cluster-culling", noClusterCulling, "draw every triangle and voxel of the cut's nodes (no cluster culling)");
   app.add_option("--leaf-lod-error", s.options.renderer.leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
+  app.add_option("--leaf-lod-edge", s.options.renderer.leafLodEdge, "a leaf's coarser level may have triangles of at most this mean edge on screen, in tolerances")->check(CLI::Range(0.0, 100.0));
   app.add_option("--query-batch", s.options.renderer.queryBatch, "primitives drawn between flushing asks about occlusion queries; 0: after every node");
   app.add_option("--prefetch-levels", s.options.prefetchLevels, "levels below a missing child to fetch ahead; 0: only the missing children")
       ->check(CLI::Range(0, 8));

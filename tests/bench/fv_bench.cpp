@@ -175,8 +175,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes and specks between splats unfilled");
   app.add_flag("--cull-backfaces", cullBackFaces, "farvoxels and the GL peers: do not draw triangles facing away (closed models)");
   app.add_flag("--no-cluster-culling", noClusterCulling, "farvoxels: draw every triangle and voxel of the cut's nodes");
-  float leafLodError = fv::RendererOptions{}.leafLodError;
+  float leafLodError = fv::RendererOptions{}.leafLodError, leafLodEdge = fv::RendererOptions{}.leafLodEdge;
   app.add_option("--leaf-lod-error", leafLodError, "farvoxels: a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
+  app.add_option("--leaf-lod-edge", leafLodEdge, "farvoxels: a leaf's coarser level may have triangles of at most this mean edge on screen, in tolerances")->check(CLI::Range(0.0, 100.0));
   app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
@@ -212,6 +213,7 @@ int main(int argc, char** argv) {
     o.renderer.cullBackFaces = cullBackFaces;
     o.renderer.clusterCulling = !noClusterCulling;
     o.renderer.leafLodError = leafLodError;
+    o.renderer.leafLodEdge = leafLodEdge;
     o.renderer.pageContext = window.sharedContext();
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);

@@ -506,11 +506,14 @@ TEST(Render, LeafLevelsDrawFewerTrianglesForNearlyThePicture) {
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 2048);
   fv::RenderTarget target(384, 288);
-  Frame f[3];
-  const float lodError[3] = {0.5f, 0.0f, 0.5f};
-  for (int k = 0; k < 3; ++k) {
-    fv::DriverOptions o = options(k < 2 ? 1.0 : 0.0);
+  // Levels within half the tolerance; leaves whole; full resolution; and levels
+  // whose triangles must be smaller on screen (leafLodEdge 1, not 1.5).
+  Frame f[4];
+  const float lodError[4] = {0.5f, 0.0f, 0.5f, 0.5f};
+  for (int k = 0; k < 4; ++k) {
+    fv::DriverOptions o = options(k == 2 ? 0.0 : 1.0);
     o.renderer.leafLodError = lodError[k];
+    if (k == 3) o.renderer.leafLodEdge = 1.0f;
     f[k] = settledFrame(forest, o, target, 30, 20, 3.0);
   }
   const fv::FrameStats& lod = f[0].stats;
@@ -534,6 +537,16 @@ TEST(Render, LeafLevelsDrawFewerTrianglesForNearlyThePicture) {
   // misplaced level would show as a block of error or as background.
   EXPECT_GT(e.psnr, 30.0);
   EXPECT_LT(e.coverageError, 0.003);
+  // Smaller triangles only: the edge bound holds back levels the error allowed.
+  // Measured 34.3K triangles, 44.3 dB against the leaves.
+  const fv::FrameStats& small = f[3].stats;
+  const fv::ImageError se = fv::compareImages(f[3].image, f[1].image);
+  std::printf("leaf levels with edges up to 1 tolerance: %llu leaves coarser, %llu triangles drawn; PSNR %.2f dB "
+              "against the leaves\n",
+              (unsigned long long)small.render.lodLeaves, (unsigned long long)small.trianglesDrawn(), se.psnr);
+  EXPECT_GT(small.trianglesDrawn(), lod.trianglesDrawn());
+  EXPECT_LT(small.trianglesDrawn(), leaves.trianglesDrawn());
+  EXPECT_GT(se.psnr, e.psnr);
 }
 
 TEST(Render, FrameBudgetCoarsensTheToleranceWithinItsBoundsAndGivesItBack) {

@@ -78,6 +78,15 @@ struct RendererOptions {
   // primitives, scan 36.93 / 36.82 / 35.95 dB with 2.26 / 0.98 / 0.85M. 0.1 keeps
   // within 0.2 dB of the leaves.
   float leafLodError = 0.1f;
+  // A level's triangles must also be no larger on screen than this many tolerances
+  // (mean edge): 1.5 is an equilateral triangle of about a voxel face's area, so
+  // normals and colours interpolated across it are averaged over no more than a
+  // voxel averages them, and a flat patch, whose levels deviate by nothing, is still
+  // drawn whole close up. Coarser pays in the shading of relief: fv-bench at 1 px on
+  // the 10M models, share / edge 0.1 / 1.5 (the defaults), 0.25 / 2, 1 / 3:
+  // isosurface 35.19 / 33.40 / 28.55 dB with 1.75 / 1.04 / 0.65M primitives, scan
+  // 36.82 / 35.48 / 35.29 dB with 0.98 / 0.70 / 0.59M (README, "Leaf levels").
+  float leafLodEdge = 1.5f;
   // The refiner asks whether the oldest occlusion query has its answer after every
   // node, but asking about a query the driver has not been given yet makes it flush
   // what was drawn so far (Mesa's llvmpipe does, as do most drivers on the first
@@ -204,7 +213,7 @@ class ForestRenderer final : public RefineBackend {
   void drawLeaf(const TreeFrame& f, const GpuNode& g, const std::uint8_t* select, int level);
   // A node's primitives: a voxel node's voxels, a leaf's triangles at `level`.
   static std::uint64_t primitives(const NodeRecord& r, const GpuNode& g, int level);
-  // The coarsest level of the leaf within RendererOptions::leafLodError.
+  // The coarsest level of the leaf within RendererOptions::leafLodError and leafLodEdge.
   int leafLevel(const TreeFrame& f, const DrawItem& item, const GpuNode& g) const;
   // Cluster culling (RendererOptions::clusterCulling): which clusters of a node drawn
   // now to draw (null: all), the node kept for the end-of-frame test against the
