@@ -5,8 +5,6 @@
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
 
-#include <cstdio>
-
 namespace fv {
 namespace {
 
@@ -26,11 +24,6 @@ class GlfwSharedContext final : public SharedGlContext {
 
   GLFWwindow* mWindow;
 };
-
-void GLAPIENTRY onGlMessage(GLenum, GLenum type, GLuint, GLenum severity, GLsizei, const GLchar* message, const void*) {
-  if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
-  std::fprintf(stderr, "GL %s: %s\n", type == GL_DEBUG_TYPE_ERROR ? "error" : "message", message);
-}
 
 }  // namespace
 
@@ -53,10 +46,7 @@ GlWindow::GlWindow(int width, int height, const std::string& title, bool visible
   }
   glfwMakeContextCurrent(mWindow);
   glfwSwapInterval(0);
-  if (debug && epoxy_has_gl_extension("GL_KHR_debug")) {
-    glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
-    glDebugMessageCallback(onGlMessage, nullptr);
-  }
+  if (debug) enableGlDebugOutput();
 }
 
 GlWindow::~GlWindow() {
@@ -78,10 +68,6 @@ SharedGlContext* GlWindow::sharedContext() {
   return mShared.get();
 }
 
-std::string GlWindow::glDescription() const {
-  const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-  const auto* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
-  return std::string(r ? r : "?") + ", OpenGL " + (v ? v : "?");
-}
+std::string GlWindow::glDescription() const { return currentGlDescription(); }
 
 }  // namespace fv

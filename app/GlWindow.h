@@ -1,8 +1,9 @@
 #pragma once
-// The GLFW window and its GL 4.5 core context. Headless runs use a hidden window:
-// GLFW needs a display either way (under Xvfb when there is no screen).
+// The GLFW window and its GL 4.5 core context. GLFW needs a display (Xvfb when
+// there is no screen); headless runs use a hidden one only where EGL gives no
+// context (makeHeadlessGl).
 
-#include <fv/render/SharedGlContext.h>
+#include "GlContext.h"
 
 #include <memory>
 #include <string>
@@ -11,11 +12,11 @@ struct GLFWwindow;
 
 namespace fv {
 
-class GlWindow {
+class GlWindow final : public GlContext {
  public:
   // Throws fv::Error when there is no display or no GL 4.5 core context.
   GlWindow(int width, int height, const std::string& title, bool visible, bool debug = false);
-  ~GlWindow();
+  ~GlWindow() override;
   GlWindow(const GlWindow&) = delete;
   GlWindow& operator=(const GlWindow&) = delete;
 
@@ -23,11 +24,9 @@ class GlWindow {
   bool shouldClose() const;
   void swap();
   void framebufferSize(int* w, int* h) const;
-  // "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6"
-  std::string glDescription() const;
-  // A hidden context sharing this one's objects, for a worker thread (made on first
-  // call; this window owns it). Null when the GL cannot make one.
-  SharedGlContext* sharedContext();
+  std::string glDescription() const override;
+  // A hidden window's context (GlContext::sharedContext).
+  SharedGlContext* sharedContext() override;
 
  private:
   GLFWwindow* mWindow = nullptr;

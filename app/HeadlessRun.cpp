@@ -188,6 +188,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   j["max_tolerance_px"] = driver.options().maxTolerancePx;
   j["splats"] = driver.options().renderer.splats == SplatPath::Compute ? "compute" : "points";
   j["cull_backfaces"] = driver.options().renderer.cullBackFaces;
+  if (!o.gl.empty()) j["gl"] = o.gl;
   if (s.interrupted) j["interrupted"] = true;
   writeFileAtomically(o.out / "summary.json", j.dump(2) + "\n");
   return s;

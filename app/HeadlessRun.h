@@ -29,6 +29,7 @@ struct HeadlessOptions {
   // (farvoxels --headless); off, the signals do what they did (a bench of many paths
   // must stop at once, not go on to the next).
   bool stopOnSignal = false;
+  std::string gl;  // the GL the frames were drawn with, for summary.json (GlContext::glDescription)
 };
 
 struct HeadlessSummary {

@@ -292,9 +292,13 @@ int main(int argc, char** argv) {
     if (!scenePath.empty()) fv::loadScene(scenePath, probe, probeLib);
     for (const auto& f : forests) fv::addForest(probe, probeLib, f);
 
-    const bool visible = !headless && screenshot.empty();
-    fv::GlWindow window(width, height, "farvoxels", visible, glDebug);
-    o.renderer.pageContext = window.sharedContext();
+    // A window to show frames in; headless runs and screenshots need only a context.
+    std::unique_ptr<fv::GlWindow> shown;
+    std::unique_ptr<fv::GlContext> hidden;
+    if (headless || !screenshot.empty()) hidden = fv::makeHeadlessGl(width, height, "farvoxels", glDebug);
+    else shown = std::make_unique<fv::GlWindow>(width, height, "farvoxels", true, glDebug);
+    fv::GlContext& gl = shown ? static_cast<fv::GlContext&>(*shown) : *hidden;
+    o.renderer.pageContext = gl.sharedContext();
     fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
     if (!scenePath.empty()) fv::loadScene(scenePath, driver.scene(), driver.library());
     std::vector<fv::Entity> added;
@@ -313,7 +317,7 @@ int main(int argc, char** argv) {
       const fv::FrameStats s = driver.settle(v, target);
       fv::writePng(screenshot, target.readColor());
       std::printf("farvoxels: screenshot %s (%s; %llu primitives, %.1f ms)\n", screenshot.c_str(),
-                  window.glDescription().c_str(), static_cast<unsigned long long>(s.primitives()), s.ms);
+                  gl.glDescription().c_str(), static_cast<unsigned long long>(s.primitives()), s.ms);
       return 0;
     }
     if (headless) {
@@ -331,6 +335,7 @@ int main(int argc, char** argv) {
       ho.settle = settle;
       ho.quiet = quiet;
       ho.stopOnSignal = true;
+      ho.gl = gl.glDescription();
       const fv::HeadlessSummary s = fv::runCameraPath(driver, target, path, ho);
       if (s.interrupted) {
         std::fprintf(stderr, "farvoxels: interrupted after %llu frames; %s/stats.csv and summary.json hold them\n",
@@ -341,10 +346,10 @@ int main(int argc, char** argv) {
         std::printf("farvoxels: %llu frames, median %.1f ms, p99 %.1f ms, %.1fM primitives/s, avg voxel %.2f px, "
                     "tolerance %.2f px on average, %.2f at most (%s)\n",
                     static_cast<unsigned long long>(s.frames), s.medianMs, s.p99Ms, s.primitivesPerSecond / 1e6,
-                    s.meanAvgProjPx, s.meanTolerancePx, s.maxTolerancePx, window.glDescription().c_str());
+                    s.meanAvgProjPx, s.meanTolerancePx, s.maxTolerancePx, gl.glDescription().c_str());
       return 0;
     }
-    runInteractive(window, driver, std::filesystem::current_path().string());
+    runInteractive(*shown, driver, std::filesystem::current_path().string());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "farvoxels: error: %s\n", e.what());

@@ -17,7 +17,7 @@
 //   bench_render --forest iso10M.fvf --small iso1M.fvf --flyin assets/paths/isosurface-flyin.json
 
 #include "FrameDriver.h"
-#include "GlWindow.h"
+#include "GlContext.h"
 #include "HeadlessRun.h"
 
 #include <fv/core/CommandLine.h>
@@ -174,9 +174,9 @@ int main(int argc, char** argv) {
     for (const std::string& f : {forest, small})
       if (!f.empty() && !fs::exists(fs::path(f) / "forest.json")) throw fv::errorInFile(f, "is not a forest (no forest.json)");
     if (!flyin.empty()) fv::CameraPath::load(flyin);
-    fv::GlWindow window(s.width, s.height, "bench_render", false);
-    if (!renderThreadPages) s.options.renderer.pageContext = window.sharedContext();
-    nlohmann::json j = {{"gl", window.glDescription()},
+    const std::unique_ptr<fv::GlContext> gl = fv::makeHeadlessGl(s.width, s.height, "bench_render");
+    if (!renderThreadPages) s.options.renderer.pageContext = gl->sharedContext();
+    nlohmann::json j = {{"gl", gl->glDescription()},
                         {"forest", forest},
                         {"small", small},
                         {"width", s.width},
@@ -189,7 +189,7 @@ int main(int argc, char** argv) {
                         {"cluster_culling", s.options.renderer.clusterCulling},
                         {"page_worker", s.options.renderer.pageContext != nullptr}};
     std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats%s%s\n",
-                window.glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str(),
+                gl->glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str(),
                 s.options.renderer.cullBackFaces ? ", back faces culled" : "",
                 s.options.renderer.clusterCulling ? "" : ", no cluster culling");
 

@@ -17,7 +17,7 @@
 #include "../support/RayCastReference.h"
 
 #include "FrameDriver.h"
-#include "GlWindow.h"
+#include "GlContext.h"
 
 #include <fv/core/CommandLine.h>
 #include <fv/core/AtomicFile.h>
@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
     fv::RayCastReference reference(soup.triangles, soup.origin());
     const fv::MeshModel mesh = noMeshopt ? fv::MeshModel{} : fv::weldSoup(soup.triangles, soup.origin());
 
-    fv::GlWindow window(width, height, "fv-bench", false);
+    const std::unique_ptr<fv::GlContext> gl = fv::makeHeadlessGl(width, height, "fv-bench");
     fv::DriverOptions o;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
     o.renderer.clusterCulling = !noClusterCulling;
     o.renderer.leafLodError = leafLodError;
     o.renderer.leafLodEdge = leafLodEdge;
-    o.renderer.pageContext = window.sharedContext();
+    o.renderer.pageContext = gl->sharedContext();
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);
     fv::propagateTransforms(driver.scene());
@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
     md << "# fv-bench: " << name << "\n\n"
        << "Model `" << model << "` (" << soup.triangles.size() << " triangles), forest `" << forest << "`, " << width << "x"
        << height << ", " << S << " frames sampled per path, reference: Embree " << supersample << "x" << supersample
-       << " rays per pixel. Renderer: " << window.glDescription() << "; farvoxels with " << splats
+       << " rays per pixel. Renderer: " << gl->glDescription() << "; farvoxels with " << splats
        << " splats" << (std::isinf(computeMax) ? std::string() : " (compute up to " + fmt(computeMax, 1) + " px voxels)")
        << ", splat scale "
        << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on")

@@ -1102,6 +1102,36 @@ TEST(Render, FvBenchReportsTheResolutionLimitAndTheErrorByClass) {
   }
 }
 
+// A headless run needs no display: EGL gives it a context (here Mesa's software
+// device; on a GPU server the GPU), and summary.json says which. Told to use a
+// window where there is no display, it fails with one line.
+TEST(Render, HeadlessRunsNeedNoDisplay) {
+  FV_REQUIRE_GL();
+  const std::string gl = fv::test::glTestWindow()->glDescription();
+  if (gl.find("(EGL)") == std::string::npos) GTEST_SKIP() << "no EGL context on this machine: " << gl;
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "a", {"assembly", "--triangles", "20000"});
+  const char* display = std::getenv("DISPLAY");
+  const std::string saved = display ? display : "";
+  unsetenv("DISPLAY");
+  const auto run = [&](const char* name) {
+    return runTool("farvoxels", {"--headless", forest.string(), "--camera-path", "orbit", "--width", "96", "--height", "72",
+                                 "--out", (d / name).string(), "--max-frames", "2", "-q"});
+  };
+  const auto r = run("egl");
+  setenv("FARVOXELS_GL", "window", 1);
+  const auto w = run("window");
+  unsetenv("FARVOXELS_GL");
+  if (display) setenv("DISPLAY", saved.c_str(), 1);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto summary = nlohmann::json::parse(fv::test::readFile(d / "egl" / "summary.json"));
+  EXPECT_NE(summary["gl"].get<std::string>().find("(EGL)"), std::string::npos) << summary["gl"];
+  EXPECT_EQ(summary["frames"].get<int>(), 2);
+  EXPECT_EQ(w.status, 1);
+  EXPECT_EQ(w.err.find('\n'), w.err.size() - 1) << w.err;
+  EXPECT_NE(w.err.find("window"), std::string::npos) << w.err;
+}
+
 TEST(Render, BadInputFailsWithOneLine) {
   fv::test::ScratchDir d;
   auto r = runTool("farvoxels", {"--headless", (d / "none.fvf").string(), "--camera-path", "orbit", "--out", (d / "o").string()});

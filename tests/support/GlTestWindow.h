@@ -1,25 +1,37 @@
 #pragma once
-// One hidden GL 4.5 window for a whole test program (GL tests run under xvfb-run;
-// without a DISPLAY they skip rather than fail).
+// One headless GL 4.5 context for a whole test program (makeHeadlessGl: EGL, else a
+// hidden window under xvfb-run). Where neither can be had the GL tests skip,
+// saying why, rather than fail.
 
-#include <GlWindow.h>
+#include <GlContext.h>
 
-#include <cstdlib>
+#include <fv/core/Error.h>
+
 #include <memory>
+#include <string>
 
 namespace fv::test {
 
-inline GlWindow* glTestWindow() {
-  static std::unique_ptr<GlWindow> w;
+inline std::string& glTestWhy() {
+  static std::string why;
+  return why;
+}
+
+inline GlContext* glTestWindow() {
+  static std::unique_ptr<GlContext> gl;
   static bool tried = false;
   if (!tried) {
     tried = true;
-    if (std::getenv("DISPLAY")) w = std::make_unique<GlWindow>(64, 64, "test", false);
+    try {
+      gl = makeHeadlessGl(64, 64, "test");
+    } catch (const Error& e) {
+      glTestWhy() = e.what();
+    }
   }
-  return w.get();
+  return gl.get();
 }
 
 }  // namespace fv::test
 
 #define FV_REQUIRE_GL() \
-  if (!fv::test::glTestWindow()) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)"
+  if (!fv::test::glTestWindow()) GTEST_SKIP() << fv::test::glTestWhy()
