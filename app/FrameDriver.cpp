@@ -22,7 +22,7 @@ std::string statsCsvRow(const FrameStats& s) {
   const RefineStats& r = s.refine;
   std::snprintf(b, sizeof b,
                 "%llu,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%.4f,%llu,%llu,%.4f,%.4f,%llu,%llu,%llu,%llu,%llu,"
-                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.4f,%llu,%llu,%llu,%llu,%llu,%.4f,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu",
+                "%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%.6g,%llu,%llu,%llu,%llu,%llu,%.4f,%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu,%llu",
                 (unsigned long long)s.frame, s.ms, (unsigned long long)r.visited, (unsigned long long)r.drawn,
                 (unsigned long long)r.culledFrustum, (unsigned long long)r.culledOcclusion, (unsigned long long)s.voxelsDrawn(0),
                 (unsigned long long)s.voxelsDrawn(1), (unsigned long long)s.voxelsDrawn(2), (unsigned long long)s.trianglesDrawn(),

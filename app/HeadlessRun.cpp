@@ -1,5 +1,7 @@
 #include "HeadlessRun.h"
 
+#include "StopOnSignal.h"
+
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
@@ -24,32 +26,6 @@
 namespace fv {
 
 namespace {
-
-std::atomic<bool> gStop{false};
-extern "C" void onStopSignal(int) { gStop = true; }
-
-// While alive, Ctrl-C, a TERM or a HUP (the terminal closed) ends the path at the
-// next frame instead of the process: the frames rendered so far still get their
-// stats.csv and summary.json.
-class StopOnSignal {
- public:
-  StopOnSignal() {
-    gStop = false;
-    // A signal the process was started ignoring stays ignored: `nohup` ignores HUP
-    // (a background job in a script, INT), and such a run must go on.
-    for (int k = 0; k < 3; ++k)
-      if ((mOld[k] = std::signal(kSignals[k], onStopSignal)) == SIG_IGN) std::signal(kSignals[k], SIG_IGN);
-  }
-  ~StopOnSignal() {
-    for (int k = 0; k < 3; ++k) std::signal(kSignals[k], mOld[k]);
-  }
-  StopOnSignal(const StopOnSignal&) = delete;
-  StopOnSignal& operator=(const StopOnSignal&) = delete;
-
- private:
-  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
-  void (*mOld[3])(int) = {SIG_DFL, SIG_DFL, SIG_DFL};
-};
 
 // The output directory, held for one run: a second run into it at the same time
 // would interleave its frames with this one's (an advisory lock on the directory,
@@ -110,17 +86,18 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   removeEarlierRun(o.out);
   std::optional<StopOnSignal> stop;
   if (o.stopOnSignal) stop.emplace();
-  else gStop = false;
-  const auto count = static_cast<std::uint64_t>(std::floor(path.duration() * o.fps + 1e-9)) + 1;
-  const std::uint64_t frames = o.maxFrames >= 0 ? std::min<std::uint64_t>(count, std::uint64_t(o.maxFrames)) : count;
+  else stopSignalled() = false;
+  // In doubles first: a path of 1e18 s (or an infinite one) overflows the count.
+  const double count = std::min(std::floor(path.duration() * o.fps + 1e-9) + 1.0, 9e18);
+  const std::uint64_t frames = static_cast<std::uint64_t>(o.maxFrames >= 0 ? std::min(count, double(o.maxFrames)) : count);
   const View first = path.at(path.keys.front().t, o.width, o.height);
-  for (int w = 0; w < o.warmup && !gStop; ++w) driver.frame(first, target);
-  if (o.settle && !gStop) driver.settle(first, target, 400, &gStop);
+  for (int w = 0; w < o.warmup && !stopSignalled(); ++w) driver.frame(first, target);
+  if (o.settle && !stopSignalled()) driver.settle(first, target, 400, &stopSignalled());
   // The path starts once the first view draws something: every tree's root is asked
   // for at the first frame, and until one arrives a frame has nothing to draw (a cold
   // run's first 4-14 frames were empty, 0.2 ms each, and pulled a short run's median
   // down). Not if nothing is coming (an empty model), nor past 5 s.
-  for (const double t0 = wallSeconds(); !gStop && wallSeconds() - t0 < 5.0;) {
+  for (const double t0 = wallSeconds(); !stopSignalled() && wallSeconds() - t0 < 5.0;) {
     const FrameStats f = driver.frame(first, target);
     if (f.refine.drawn > 0 || !f.streaming()) break;
   }
@@ -131,7 +108,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   double prims = 0, seconds = 0, projSum = 0, tolSum = 0;
   std::uint64_t voxelFrames = 0;  // frames that drew voxels: a leaf-only frame has no voxel size
   std::uint64_t done = 0;
-  for (std::uint64_t i = 0; i < frames && !gStop; ++i, ++done) {
+  for (std::uint64_t i = 0; i < frames && !stopSignalled(); ++i, ++done) {
     const double t = path.keys.front().t + double(i) / o.fps;
     FrameStats f = driver.frame(path.at(t, o.width, o.height), target);
     f.frame = i;
@@ -144,7 +121,8 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
       ++voxelFrames;
     }
     tolSum += f.tolerancePx;
-    if (f.tolerancePx > 0.0 && f.refine.averageVoxelPx() > f.tolerancePx) ++s.framesOverTolerance;
+    // At full resolution (tolerance 0) any voxel is over it: the leaves were not all in.
+    if (f.tolerancePx > 0.0 ? f.refine.averageVoxelPx() > f.tolerancePx : f.refine.voxels() > 0) ++s.framesOverTolerance;
     s.maxTolerancePx = std::max(s.maxTolerancePx, f.tolerancePx);
     s.maxProjPx = std::max(s.maxProjPx, f.refine.maxVoxelPx);
     s.maxRamBytes = std::max(s.maxRamBytes, f.ramBytes);
@@ -165,7 +143,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   writeFileAtomically(o.out / "stats.csv", csv);
 
   s.frames = done;
-  s.interrupted = gStop || done < frames;
+  s.interrupted = stopSignalled() || done < frames;
   if (!ms.empty()) {
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());

@@ -6,6 +6,7 @@
 #include "GlWindow.h"
 #include "HeadlessRun.h"
 #include "OrbitController.h"
+#include "StopOnSignal.h"
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
@@ -18,6 +19,8 @@
 #include <CLI/CLI.hpp>
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -52,7 +55,9 @@ std::string nextScreenshotPath(const std::string& dir, int& counter) {
   }
 }
 
-void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::string& screenshotDir) {
+// The window's loop until Esc, the window closed (0), or Ctrl-C, TERM, HUP (130).
+int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::string& screenshotDir) {
+  const fv::StopOnSignal stop;
   fv::OrbitController orbit;
   glm::dvec3 lo, hi;
   fv::sceneBounds(driver.scene(), &lo, &hi);
@@ -76,7 +81,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
                                                                   : fv::RendererOptions{}.leafLodError;
   double fpsTime = fv::wallSeconds();
   int fpsFrames = 0;
-  while (!window.shouldClose()) {
+  while (!window.shouldClose() && !fv::stopSignalled()) {
     glfwPollEvents();
     double x, y;
     glfwGetCursorPos(w, &x, &y);
@@ -159,7 +164,10 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
     ++fpsFrames;
     if (fv::wallSeconds() - fpsTime > 0.5) {
       char budgetText[64] = "";
-      if (o.frameBudgetMs > 0 && o.tolerancePx > 0)
+      if (o.frameBudgetMs > 0 && o.tolerancePx > 0 && o.maxTolerancePx <= o.tolerancePx)
+        std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms: nothing to coarsen, max %.2f)", o.frameBudgetMs,
+                      o.maxTolerancePx);
+      else if (o.frameBudgetMs > 0 && o.tolerancePx > 0)
         std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms, floor %.2f)", o.frameBudgetMs, o.tolerancePx);
       else if (o.frameBudgetMs > 0)
         std::snprintf(budgetText, sizeof budgetText, " (no budget at full resolution)");
@@ -180,6 +188,7 @@ void runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::st
       fpsFrames = 0;
     }
   }
+  return fv::stopSignalled() ? 130 : 0;
 }
 
 // A frame's buffers (colour, depth, the splat passes' depths and sums, their
@@ -249,7 +258,7 @@ int main(int argc, char** argv) {
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
-  app.add_option("--screenshot", screenshot, "render one frame of the framing view to this PNG and exit");
+  app.add_option("--screenshot", screenshot, "render the framing view until its cut is complete, write it to this PNG and exit");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--gl-debug", glDebug, "print GL debug messages");
   if (const auto status = fv::cli::parse(app, argc, argv, "farvoxels")) return *status;
@@ -261,7 +270,9 @@ int main(int argc, char** argv) {
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
     if (!screenshot.empty()) {
       fv::checkOutputFile(screenshot);
-      if (std::filesystem::path(screenshot).extension() != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
+      std::string ext = std::filesystem::path(screenshot).extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+      if (ext != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
     }
     checkFrameMemory(width, height, !frames.empty() || !screenshot.empty());
     fv::DriverOptions o;
@@ -291,6 +302,7 @@ int main(int argc, char** argv) {
     fv::ForestLibrary probeLib;
     if (!scenePath.empty()) fv::loadScene(scenePath, probe, probeLib);
     for (const auto& f : forests) fv::addForest(probe, probeLib, f);
+    if (probe.forests.size() == 0) throw fv::errorInFile(scenePath, "nothing to show: the scene has no instances");
 
     // A window to show frames in; headless runs and screenshots need only a context.
     std::unique_ptr<fv::GlWindow> shown;
@@ -349,8 +361,7 @@ int main(int argc, char** argv) {
                     s.meanAvgProjPx, s.meanTolerancePx, s.maxTolerancePx, gl.glDescription().c_str());
       return 0;
     }
-    runInteractive(*shown, driver, std::filesystem::current_path().string());
-    return 0;
+    return runInteractive(*shown, driver, std::filesystem::current_path().string());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "farvoxels: error: %s\n", e.what());
     return 1;

@@ -58,6 +58,16 @@ View CameraPath::at(double t, int width, int height) const {
   const double u = (t - a.t) / (b.t - a.t);
   v.eye = catmullRom(a0.eye, a.eye, b.eye, b1.eye, u);
   v.target = catmullRom(a0.target, a.target, b.target, b1.target, u);
+  // Keyframes each look somewhere, but the splines between them may cross (an eye
+  // flying through its target): there the line of sight is the keyframes' blended,
+  // at their blended distance, or the nearer keyframe's where the two are opposed.
+  const glm::dvec3 da = a.target - a.eye, db = b.target - b.eye;
+  const double reach = std::max(safeLength(da), safeLength(db));
+  if (reach > 0.0 && !(safeLength(v.target - v.eye) > 1e-6 * reach)) {
+    glm::dvec3 dir = glm::mix(safeNormalize(da), safeNormalize(db), u);
+    if (!(safeLength(dir) > 1e-3)) dir = safeNormalize(u < 0.5 ? da : db);
+    v.target = v.eye + safeNormalize(dir) * glm::mix(safeLength(da), safeLength(db), u);
+  }
   // Keyframes' ups each make a frame with their own line of sight, but their blend
   // may be zero (up turned over) or lie along the blended line of sight: then the
   // nearer keyframe's up, or the farther's, or any normal to the line of sight.
@@ -66,11 +76,11 @@ View CameraPath::at(double t, int width, int height) const {
     if (cameraFrameProblem(v.eye, v.target, v.up).empty()) break;
     v.up = up;
   }
-  if (!cameraFrameProblem(v.eye, v.target, v.up).empty() && glm::length(v.target - v.eye) > 0.0) {
-    const glm::dvec3 f = glm::normalize(v.target - v.eye);
+  if (!cameraFrameProblem(v.eye, v.target, v.up).empty() && safeLength(v.target - v.eye) > 0.0) {
+    const glm::dvec3 f = safeNormalize(v.target - v.eye);
     v.up = std::fabs(f.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(0, 1, 0);
   }
-  v.up = glm::normalize(v.up);
+  v.up = safeNormalize(v.up);
   return v;
 }
 
@@ -84,12 +94,20 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
   try {
     CameraPath p;
     if (!j.is_object()) throw Error("must be a JSON object");
+    // A misspelt field ("fov", "upp") would be ignored and its default used without a
+    // word: every field is one of these (toJson writes no other).
+    const auto onlyFields = [](const nlohmann::json& o, std::initializer_list<const char*> fields) {
+      for (const auto& [key, value] : o.items())
+        if (std::none_of(fields.begin(), fields.end(), [&](const char* f) { return key == f; }))
+          throw Error("unknown field '" + key + "'");
+    };
+    onlyFields(j, {"fov_y_deg", "space", "keyframes"});
     if (j.contains("fov_y_deg") && !j["fov_y_deg"].is_number()) throw Error("fov_y_deg must be a number");
     p.fovYDeg = j.value("fov_y_deg", 50.0);
     const nlohmann::json space = j.value("space", nlohmann::json("world"));
     if (space != "world" && space != "bounds") throw Error("space must be \"world\" or \"bounds\"");
     p.boundsSpace = space == "bounds";
-    if (!(p.fovYDeg > 0.5 && p.fovYDeg < 179.0)) throw Error("fov_y_deg must be between 0.5 and 179");
+    if (!(p.fovYDeg > 0.5 && p.fovYDeg < 179.0)) throw Error("fov_y_deg must be over 0.5 and under 179 (degrees)");
     if (!j.contains("keyframes") || !j["keyframes"].is_array() || j["keyframes"].empty())
       throw Error("needs a non-empty \"keyframes\" array");
     for (const auto& k : j["keyframes"]) {
@@ -97,6 +115,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
       const std::string where = "keyframe " + std::to_string(p.keys.size());
       try {
         if (!k.is_object() || !k.contains("t") || !k["t"].is_number()) throw Error("needs a number \"t\"");
+        onlyFields(k, {"t", "eye", "target", "up"});
         c.t = k["t"].get<double>();
         c.eye = vec(k, "eye");
         c.target = vec(k, "target");
@@ -106,7 +125,9 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
       }
       const std::string bad = cameraFrameProblem(c.eye, c.target, c.up);
       if (!bad.empty()) throw Error(where + ": " + bad);
-      if (!p.keys.empty() && !(c.t > p.keys.back().t)) throw Error("keyframe times must increase");
+      if (!std::isfinite(c.t)) throw Error(where + ": t is not finite");
+      if (!p.keys.empty() && !(c.t > p.keys.back().t))
+        throw Error(where + ": t must be later than keyframe " + std::to_string(p.keys.size() - 1) + "'s (times must increase)");
       p.keys.push_back(c);
     }
     return p;
@@ -135,10 +156,18 @@ CameraPath CameraPath::resolve(const glm::dvec3& lo, const glm::dvec3& hi) const
   if (!boundsSpace) return *this;
   CameraPath p = *this;
   p.boundsSpace = false;
-  const glm::dvec3 e = glm::max(hi - lo, glm::dvec3(1e-12));
-  for (auto& k : p.keys) {
+  // A flat box (a plane, a line) keeps a thousandth of its largest side along its
+  // flat axes, and any box some room at its distance from the origin, so that a
+  // keyframe off the box along a flat axis still lies off it.
+  const glm::dvec3 d = hi - lo;
+  const double far = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)});
+  const glm::dvec3 e = glm::max(d, glm::dvec3(std::max(std::max({d.x, d.y, d.z}) * 1e-3, 1e-12 * std::max(1.0, far))));
+  for (std::size_t i = 0; i < p.keys.size(); ++i) {
+    CameraKey& k = p.keys[i];
     k.eye = lo + k.eye * e;
     k.target = lo + k.target * e;
+    if (const std::string bad = cameraFrameProblem(k.eye, k.target, k.up); !bad.empty())
+      throw Error("camera path: keyframe " + std::to_string(i) + ", mapped into the scene's bounds (\"space\": \"bounds\"): " + bad);
   }
   return p;
 }
@@ -148,7 +177,10 @@ CameraPath CameraPath::orbit(const glm::dvec3& lo, const glm::dvec3& hi, double 
   CameraPath p;
   p.fovYDeg = fovYDeg;
   const glm::dvec3 c = 0.5 * (lo + hi);
-  const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
+  // A box of no size (one point) still needs a distance: a billionth of its own from
+  // the origin, or of a unit. (A fixed floor made a model of 1e-12 a speck.)
+  const double half = 0.5 * safeLength(hi - lo);
+  const double radius = half > 0.0 ? half : 1e-9 * std::max(1.0, safeLength(c));
   const double dist = radius / std::sin(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) * 1.05 * distanceScale;
   const int n = 24;
   for (int k = 0; k <= n; ++k) {

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <type_traits>
@@ -211,7 +212,15 @@ T typedField(const nlohmann::json& j, const char* key, T fallback) {
 
 // One entry of "instances": every field is read and checked before the forest is
 // opened and the entity made, so a bad one adds nothing.
-void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
+// An instance as its fields say, its forest not opened yet.
+struct ParsedInstance {
+  ForestInstance fi;
+  std::filesystem::path path;
+  std::string name;
+  Transform transform;
+};
+
+ParsedInstance parseInstance(const nlohmann::json& inst, const std::filesystem::path& file) {
   // A misspelt field ("tolerence_scale") would be ignored, and its instance drawn as
   // if it were not there: every field is one of these (saveScene writes no other).
   static const char* const kFields[] = {"forest", "name", "translate", "rotate_deg", "scale", "visible", "tolerance_scale",
@@ -221,30 +230,62 @@ void loadInstance(const nlohmann::json& inst, const std::filesystem::path& file,
       throw Error("unknown field '" + key + "'");
   const std::string src = typedField<std::string>(inst, "forest", "");
   if (src.empty()) throw Error("\"forest\" is empty");
-  std::filesystem::path p = src;
-  if (p.is_relative()) p = file.parent_path() / p;
-  const std::string name = typedField<std::string>(inst, "name", std::filesystem::path(src).filename().string());
-  const glm::dvec3 translate = vec3Field(inst, "translate", glm::dvec3(0.0));
-  const glm::dvec3 rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
-  const double scale = typedField<double>(inst, "scale", 1.0);
+  // A path is a C string to the system: what follows a NUL would be dropped.
+  if (src.find('\0') != std::string::npos) throw Error("\"forest\" holds a NUL character");
+  ParsedInstance p;
+  p.path = src;
+  if (p.path.is_relative()) p.path = file.parent_path() / p.path;
+  p.name = typedField<std::string>(inst, "name", std::filesystem::path(src).filename().string());
+  p.transform.translate = vec3Field(inst, "translate", glm::dvec3(0.0));
+  p.transform.rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
+  p.transform.scale = typedField<double>(inst, "scale", 1.0);
   // Negative mirrors the instance through its origin (the renderer flips its winding).
-  if (scale == 0.0 || !std::isfinite(scale)) throw Error("scale must be a non-zero number");
-  ForestInstance fi{nullptr, src, {}};
-  fi.settings.visible = typedField<bool>(inst, "visible", true);
+  if (p.transform.scale == 0.0 || !std::isfinite(p.transform.scale)) throw Error("scale must be a non-zero number");
+  p.fi.source = src;
+  p.fi.settings.visible = typedField<bool>(inst, "visible", true);
   const double toleranceScale = typedField<double>(inst, "tolerance_scale", 1.0);
   // The refiner multiplies the tolerance by it: 0 or less would draw nothing, and
   // beyond a float's range it is 0 or infinite.
   if (!(toleranceScale >= 1e-6 && toleranceScale <= 1e6))
     throw Error("tolerance_scale must be a number from 1e-06 to 1e+06");
-  fi.settings.toleranceScale = static_cast<float>(toleranceScale);
-  fi.settings.cullBackFaces = typedField<bool>(inst, "cull_backfaces", false);
-  fi.forest = library.open(p.string());  // last: a bad field fails without reading a forest
-  const Entity e = scene.create(name);
-  Transform& t = *scene.transforms.get(e);
-  t.translate = translate;
-  t.rotateDeg = rotateDeg;
-  t.scale = scale;
-  scene.forests.add(e, std::move(fi));
+  p.fi.settings.toleranceScale = static_cast<float>(toleranceScale);
+  p.fi.settings.cullBackFaces = typedField<bool>(inst, "cull_backfaces", false);
+  return p;
+}
+
+// Where the transform puts the forest: "" when doubles can hold it there. A world
+// position over 1e15 times the instance's size leaves under 1/8 of its extent's
+// 53 bits for its detail (at 1e16 a 100-unit model moves in steps of 2), and a
+// transform can overflow outright, or put it where squares do (a scale of 1e300).
+std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
+  glm::dvec3 lo(INFINITY), hi(-INFINITY);
+  for (const TreeInfo& t : forest.manifest().trees)
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 c((k & 1) ? t.boundsMax.x : t.boundsMin.x, (k & 2) ? t.boundsMax.y : t.boundsMin.y,
+                         (k & 4) ? t.boundsMax.z : t.boundsMin.z);
+      const glm::dvec3 w = glm::dvec3(world * glm::dvec4(c, 1.0));
+      if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
+        return "its transform takes it beyond the range of double precision";
+      lo = glm::min(lo, w);
+      hi = glm::max(hi, w);
+    }
+  if (lo.x > hi.x) return {};  // no trees
+  const glm::dvec3 e = hi - lo;
+  const double size = std::max({e.x, e.y, e.z});
+  const double far = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)});
+  constexpr double kMostTimesItsSize = 1e15;
+  // Squared distances (the refiner's, the orbit's) overflow past ~1e154.
+  constexpr double kFarthest = 1e100;
+  if (far > kFarthest) return "its transform puts it beyond 1e100 from the origin";
+  if (size > 0.0 && far > kMostTimesItsSize * size) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "it lies %.3g times its own size from the origin, where double precision cannot hold its detail "
+                  "(at most %.0g times)",
+                  far / size, kMostTimesItsSize);
+    return buf;
+  }
+  return {};
 }
 }  // namespace
 
@@ -259,15 +300,34 @@ void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& l
   try {
     if (!j.is_object() || !j.contains("instances") || !j["instances"].is_array())
       throw Error("expected {\"instances\": [...]}");
-    std::size_t index = 0;
+    for (const auto& [key, value] : j.items())
+      if (key != "instances") throw Error("unknown field '" + key + "' (a scene holds \"instances\")");
+    // Every instance's fields first, so that a bad one is reported before any
+    // forest is read; then the forests.
+    std::vector<ParsedInstance> parsed;
+    const auto where = [](std::size_t i) { return "instance " + std::to_string(i) + ": "; };
     for (const auto& inst : j["instances"]) {
-      const std::string where = "instance " + std::to_string(index++);
-      if (!inst.is_object() || !inst.contains("forest")) throw Error(where + ": no \"forest\"");
+      if (!inst.is_object() || !inst.contains("forest")) throw Error(where(parsed.size()) + "no \"forest\"");
       try {
-        loadInstance(inst, file, scene, library);
+        parsed.push_back(parseInstance(inst, file));
       } catch (const Error& e) {
-        throw Error(where + ": " + e.what());
+        throw Error(where(parsed.size()) + e.what());
       }
+    }
+    for (std::size_t i = 0; i < parsed.size(); ++i) {
+      ParsedInstance& p = parsed[i];
+      try {
+        p.fi.forest = library.open(p.path.string());
+      } catch (const Error& e) {
+        throw Error(where(i) + e.what());
+      }
+      if (const std::string bad = placementProblem(p.transform.matrix(), *p.fi.forest); !bad.empty())
+        throw Error(where(i) + bad);
+    }
+    for (ParsedInstance& p : parsed) {
+      const Entity e = scene.create(p.name);
+      *scene.transforms.get(e) = p.transform;
+      scene.forests.add(e, std::move(p.fi));
     }
   } catch (const Error& e) {
     throw errorInFile(file.string(), e.what());

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   app.add_option("inputs", inputs, "input models (.ply .obj .stl .off .gltf .glb)")->required();
   app.add_option("-o,--output", output, "output forest NAME.fvf (a directory with --stage-only)")->required();
-  app.add_option("--leaf-tris", p.leafTris, "triangles per leaf at most")->check(CLI::Range(16u, 1u << 20))->capture_default_str();
+  app.add_option("--leaf-tris", p.leafTris, "triangles per leaf, about (a node of more than 1.41x this is split; clipping adds some)")->check(CLI::Range(16u, 1u << 20))->capture_default_str();
   app.add_option("--voxels", p.voxels, "voxels per inner node (about)")->check(CLI::Range(8u, 1u << 22))->capture_default_str();
   app.add_option("--rays", p.rays, "sampling rays per inner node")->check(CLI::Range(256u, 1u << 28))->capture_default_str();
   app.add_option("--theta-max", p.thetaMaxDeg, "largest angle a voxel may subtend, degrees")->check(CLI::Range(0.001, 45.0))->capture_default_str();

@@ -19,16 +19,18 @@
 #include <cstdio>
 #include <sstream>
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"bench_build: forest construction throughput"};
   std::uint64_t triangles = 2000000;
   std::string kinds = "assembly,isosurface";
   int threads = 0;
   bool comparison = false;
-  app.add_option("--triangles", triangles);
-  app.add_option("--kinds", kinds);
-  app.add_option("--threads", threads);
-  app.add_flag("--occlusion-comparison", comparison);
+  app.add_option("--triangles", triangles, "triangles per model")->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 32));
+  app.add_option("--kinds", kinds, "model classes, comma-separated (fv-gen's)");
+  app.add_option("--threads", threads, "build threads; 0: all cores")->check(CLI::Range(0, 1024));
+  app.add_flag("--occlusion-comparison", comparison, "also build without environment occlusion and compare");
   if (const auto status = fv::cli::parse(app, argc, argv, "bench_build")) return *status;
   fv::test::ScratchDir dir("fvbench");
   std::printf("%-11s %9s %8s %12s %7s %8s %6s %9s %8s %7s %8s %9s\n", "model", "triangles", "seconds", "tris/s/core",
@@ -65,4 +67,15 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_build: error: %s\n", e.what());
+    return 1;
+  }
 }

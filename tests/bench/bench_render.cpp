@@ -124,10 +124,10 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
   std::string forest, small, flyin, jsonOut, splats = "compute";
   double frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx;
-  std::vector<double> distances{1.0, 2.0};
+  std::vector<double> distances{1.0, 2.5};
   Setup s;
   double tolerance = 1.0, ramMb = 256, gpuMb = 512, fullresGpuMb = 4096;
-  int views = 4;
+  int views = 3;
   app.add_option("--forest", forest, "the large forest (e.g. 10M triangles)")->required();
   app.add_option("--small", small, "the same class at a tenth of the triangles (output sensitivity)");
   app.add_option("--flyin", flyin, "fly-in camera path for the cold-cache run (JSON; bounds space allowed)");
@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
     s.options.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
     s.options.renderer.clusterCulling = !noClusterCulling;
+    if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
     if (!jsonOut.empty()) fv::checkOutputFile(jsonOut);  // before minutes of benchmark, not after
     {
       std::error_code ec;

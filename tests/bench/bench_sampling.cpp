@@ -13,16 +13,18 @@
 #include <algorithm>
 #include <cstdio>
 
-int main(int argc, char** argv) {
-  CLI::App app{"bench_sampling"};
+namespace {
+
+int run(int argc, char** argv) {
+  CLI::App app{"bench_sampling: Embree ray-casting throughput of node sampling"};
   std::string model;
   std::uint32_t rays = 262144;
   int levelsDown = 4;
   double cut = 256;
   app.add_option("model", model)->required();
-  app.add_option("--rays", rays);
-  app.add_option("--level", levelsDown, "BSP level of the deeper boxes");
-  app.add_option("--cut", cut, "cut triangles longer than extent / CUT for the BVH (0: never)");
+  app.add_option("--rays", rays, "rays per node")->check(CLI::Range(1u, 1u << 30));
+  app.add_option("--level", levelsDown, "BSP level of the deeper boxes")->check(CLI::Range(0, 64));
+  app.add_option("--cut", cut, "cut triangles longer than extent / CUT for the BVH (0: never)")->check(CLI::Range(0.0, 1e9));
   if (const auto status = fv::cli::parse(app, argc, argv, "bench_sampling")) return *status;
   fv::MemorySoup soup;
   fv::Stager stager(soup);
@@ -79,4 +81,16 @@ int main(int argc, char** argv) {
                   100.0 * samples / rs, 100.0 * occluded / rs);
     }
   rtcReleaseDevice(dev);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_sampling: error: %s\n", e.what());
+    return 1;
+  }
 }

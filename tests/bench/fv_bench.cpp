@@ -24,6 +24,7 @@
 #include <fv/core/Error.h>
 #include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/image/Image.h>
 #include <fv/image/ImageMetrics.h>
 #include <fv/scene/CameraPath.h>
@@ -170,7 +171,7 @@ int main(int argc, char** argv) {
   app.add_option("--height", height)->check(CLI::Range(16, 8192));
   app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
   app.add_option("--msaa", msaa, "GL samples per pixel (farvoxels and the GL peers)")->check(CLI::Range(1, 16));
-  app.add_option("--name", name, "model name in the results (default: the model's file name)");
+  app.add_option("--name", name, "model name in the results (default: the model's file name without its extension)");
   app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes and specks between splats unfilled");
   app.add_flag("--cull-backfaces", cullBackFaces, "farvoxels and the GL peers: do not draw triangles facing away (closed models)");
@@ -181,8 +182,8 @@ int main(int argc, char** argv) {
   app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
-  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB");
-  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB");
+  app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(CLI::Range(1.0, 1e7));
+  app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_flag("--no-meshopt", noMeshopt, "skip the meshoptimizer peers");
   app.add_flag("-q,--quiet", quiet, "no progress bar");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-bench")) return *status;
@@ -191,8 +192,15 @@ int main(int argc, char** argv) {
 
   try {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
-    for (const auto& p : paths)
-      if (p != "orbit" && !fs::is_regular_file(p)) throw fv::errorInFile(p, "no such camera path");
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      if (paths[i] != "orbit" && !fs::is_regular_file(paths[i])) throw fv::errorInFile(paths[i], "no such camera path");
+      // Its rows would come twice under one name, its images and plots over each other.
+      for (std::size_t k = 0; k < i; ++k)
+        if (paths[k] == paths[i]) throw fv::errorInFile(paths[i], "is given twice as --camera-path");
+    }
+    // Its directory would be replaced by the next fv-build, results and all, or
+    // refused for holding them.
+    if (fv::isForestDirectory(out)) throw fv::errorInFile(out, "is a forest; write the results elsewhere");
 
     // The model, for the reference and the peers.
     if (!quiet) std::fprintf(stderr, "fv-bench: loading %s\n", model.c_str());
@@ -222,8 +230,10 @@ int main(int argc, char** argv) {
     fv::sceneBounds(driver.scene(), &lo, &hi);
     // A forest of another model would make every figure meaningless.
     const glm::dvec3 mlo = stager.boundsMin(), mhi = stager.boundsMax();
+    // The forest's bounds are the staged triangles', on a 21-bit grid (a step is
+    // 5e-7 of the extent): another model of the same class and seed differs by 0.35%.
     const double extent = std::max(1e-12, glm::length(hi - lo));
-    if (glm::length(mlo - lo) > 0.01 * extent || glm::length(mhi - hi) > 0.01 * extent)
+    if (glm::length(mlo - lo) > 1e-4 * extent || glm::length(mhi - hi) > 1e-4 * extent)
       throw fv::Error("the forest " + forest + " was not built from " + model + " (their bounds differ)");
     fv::RenderTarget target(width, height, msaa);
     // Only once the inputs are known good: a failed run leaves no empty output behind.

@@ -887,6 +887,31 @@ TEST(Render, AMirroredInstanceIsTheMirrorImage) {
   }
 }
 
+// Doubles hold a model's detail to about 1e15 times its size from the origin, and
+// squared distances overflow past ~1e154: a transform beyond either is refused, with
+// the instance named, instead of drawing an empty or collapsed picture.
+TEST(Scene, InstancesBeyondWhatDoublesHoldAreRefused) {
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "a", {"assembly", "--triangles", "5000"});
+  const auto load = [&](const std::string& fields) {
+    fv::test::writeFile(d / "s.json", R"({"instances": [{"forest": ")" + forest.string() + "\"" + fields + "}]}");
+    fv::Scene scene;
+    fv::ForestLibrary lib;
+    fv::loadScene(d / "s.json", scene, lib);
+    return scene.forests.size();
+  };
+  EXPECT_EQ(load(R"(, "translate": [1e12, 0, 0])"), 1u);
+  EXPECT_EQ(load(R"(, "scale": 1e-200)"), 1u);  // tiny, but at the origin: its detail is kept
+  for (const char* bad : {R"(, "translate": [1e18, 0, 0])", R"(, "scale": 1e300)", R"(, "translate": [1.7e308, 0, 0], "scale": 10)"}) {
+    try {
+      load(bad);
+      ADD_FAILURE() << bad;
+    } catch (const fv::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("s.json: instance 0: "), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Render, TwoInstancesShareOneForest) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;

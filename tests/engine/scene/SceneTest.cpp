@@ -78,7 +78,11 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
            {R"({"instances": [{"forest": 3}]})", "instance 0: 'forest' must be a string"},
            {R"({"instances": [{"forest": "a.fvf", "visible": 1}]})", "'visible' must be true or false"},
            {R"({"instances": [{"forest": "a.fvf", "translate": [1, "x", 2]}]})", "'translate' must be [x, y, z]"},
-           {R"({"instances": [{"forest": "a.fvf", "tolerence_scale": 2}]})", "instance 0: unknown field 'tolerence_scale'"}}) {
+           {R"({"instances": [{"forest": "a.fvf", "tolerence_scale": 2}]})", "instance 0: unknown field 'tolerence_scale'"},
+           // Every instance's fields are checked before any forest is read.
+           {R"({"instances": [{"forest": "nope.fvf"}, {"forest": "a.fvf", "scale": "x"}]})", "instance 1: 'scale' must be a number"},
+           {R"({"instances": [{"forest": "a.fvf"}], "camera": 1})", "unknown field 'camera'"},
+           {std::string(R"({"instances": [{"forest": "a.fvf\u0000junk"}]})"), "instance 0: \"forest\" holds a NUL character"}}) {
     fv::test::writeFile(d / "s.json", json);
     fv::Scene s;
     try {
@@ -137,4 +141,51 @@ TEST(CameraPath, PassesThroughKeyframesAndRejectsBadFiles) {
   const auto orbit = fv::CameraPath::orbit(glm::dvec3(-1), glm::dvec3(1));
   EXPECT_DOUBLE_EQ(orbit.duration(), 10.0);
   for (double t = 0; t <= 10; t += 0.7) EXPECT_GT(glm::length(orbit.at(t, 10, 10).eye), std::sqrt(3.0));
+  // A tiny model's orbit is as far from it, in its own sizes, as a unit model's.
+  const auto tiny = fv::CameraPath::orbit(glm::dvec3(-1e-12), glm::dvec3(1e-12));
+  EXPECT_NEAR(glm::length(tiny.at(0, 10, 10).eye) * 1e12, glm::length(orbit.at(0, 10, 10).eye), 1e-6);
+}
+
+// Misspelt fields would be ignored and their defaults used without a word; a
+// keyframe-time error names the keyframe.
+TEST(CameraPath, UnknownFieldsAndTimesOutOfOrderAreNamed) {
+  for (const auto& [json, mention] : std::vector<std::pair<const char*, const char*>>{
+           {R"({"keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0], "upp": [1,0,0]}]})", "keyframe 0: unknown field 'upp'"},
+           {R"({"fov": 3, "keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}]})", "unknown field 'fov'"},
+           {R"({"keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}, {"t": 0, "eye": [0,-2,1], "target": [0,0,0]}]})",
+            "keyframe 1: t must be later than keyframe 0's"},
+           {R"({"fov_y_deg": 179, "keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}]})", "over 0.5 and under 179"},
+           // Squares of these overflow and underflow: the message is still the right one.
+           {R"({"keyframes": [{"t": 0, "eye": [0,0,0], "target": [0,0,0]}]})", "eye and target coincide"}}) {
+    try {
+      fv::CameraPath::parse(json, "p.json");
+      ADD_FAILURE() << json;
+    } catch (const fv::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(mention), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(fv::CameraPath::parse(R"({"keyframes": [{"t": 0, "eye": [1e155,0,0], "target": [0,0,0]}]})", "far.json"));
+  EXPECT_NO_THROW(fv::CameraPath::parse(R"({"keyframes": [{"t": 0, "eye": [0,-1,0], "target": [0,0,0], "up": [0,0,1e-300]}]})", "tiny.json"));
+}
+
+// Keyframes each have a camera frame, but the eye's spline may pass through the
+// target's between them (here exactly, halfway): every view still has one, looking
+// the keyframes' way (ahead, then back at the target), not a NaN matrix and a blank
+// frame.
+TEST(CameraPath, AnEyeFlyingThroughItsTargetKeepsLooking) {
+  const auto p = fv::CameraPath::parse(
+      R"({"keyframes": [{"t": 0, "eye": [50,-100,50], "target": [50,50,50]}, {"t": 1, "eye": [50,200,50], "target": [50,50,50]}]})",
+      "cross.json");
+  for (double t = 0.0; t <= 1.0; t += 1.0 / 30.0) {
+    const fv::View v = p.at(t, 64, 48);
+    EXPECT_EQ(v.problem(), "") << "at " << t;
+    EXPECT_GT(std::fabs(v.forward().y), 0.99) << "at " << t;
+  }
+  // Bounds space on a flat box: the keyframes stay off the model along its flat
+  // axis (a thousandth of its size), or the path is refused; never eye == target.
+  const auto flat = fv::CameraPath::parse(
+      R"({"space": "bounds", "keyframes": [{"t": 0, "eye": [3,0.5,0.5], "target": [0.5,0.5,0.5]}]})", "flat.json");
+  const fv::CameraPath r = flat.resolve(glm::dvec3(1e7, 0, 0), glm::dvec3(1e7, 100, 100));
+  EXPECT_EQ(r.at(0, 64, 48).problem(), "");
+  EXPECT_GT(r.keys[0].eye.x - r.keys[0].target.x, 0.2);
 }

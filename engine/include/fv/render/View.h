@@ -7,19 +7,29 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace fv {
+
+// The length of v without overflow or underflow in its squares (1e155 or 1e-300).
+inline double safeLength(const glm::dvec3& v) {
+  const double m = std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)});
+  return m > 0.0 && std::isfinite(m) ? m * glm::length(v / m) : m;
+}
+inline glm::dvec3 safeNormalize(const glm::dvec3& v) { return v / safeLength(v); }
 
 // Why an eye, a target and an up give no camera frame ("" when they give one): the
 // eye on the target, or up along the line of sight (the frame's right is then
 // cross(forward, up) = 0, and every ray and matrix NaN: a blank frame or an Embree
 // assertion).
 inline std::string cameraFrameProblem(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up) {
+  for (const glm::dvec3& v : {eye, target, up})
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return "eye, target and up must be finite";
   const glm::dvec3 d = target - eye;
-  const double ld = glm::length(d), lu = glm::length(up);
-  if (!std::isfinite(ld) || !std::isfinite(lu)) return "eye, target and up must be finite";
+  const double ld = safeLength(d), lu = safeLength(up);
+  if (!std::isfinite(ld)) return "eye and target are too far apart for double precision";
   if (!(ld > 0.0)) return "eye and target coincide";
   if (!(lu > 0.0)) return "up is zero";
   if (!(glm::length(glm::cross(d / ld, up / lu)) > 1e-6)) return "up is along the line of sight";
@@ -42,8 +52,8 @@ struct View {
   }
   double aspect() const { return static_cast<double>(width) / static_cast<double>(height); }
   // Orthonormal camera frame: forward, right, true up.
-  glm::dvec3 forward() const { return glm::normalize(target - eye); }
-  glm::dvec3 right() const { return glm::normalize(glm::cross(forward(), up)); }
+  glm::dvec3 forward() const { return safeNormalize(target - eye); }
+  glm::dvec3 right() const { return safeNormalize(glm::cross(forward(), safeNormalize(up))); }
   glm::dvec3 trueUp() const { return glm::cross(right(), forward()); }
   // World-space size of one pixel at distance d along the view axis.
   double pixelSizeAt(double d) const { return 2.0 * d * std::tan(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) / height; }

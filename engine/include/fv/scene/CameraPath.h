@@ -26,7 +26,8 @@ class CameraPath {
   bool boundsSpace = false;  // keys are fractions of the scene bounds until resolve()
   std::vector<CameraKey> keys;
 
-  // Maps bounds-space keys into the world box [lo, hi]; a world-space path is unchanged.
+  // Maps bounds-space keys into the world box [lo, hi]; a world-space path is
+  // unchanged. Throws fv::Error when a keyframe's eye lands on its target there.
   CameraPath resolve(const glm::dvec3& lo, const glm::dvec3& hi) const;
 
   double duration() const { return keys.empty() ? 0.0 : keys.back().t - keys.front().t; }
