@@ -72,10 +72,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_build: error: %s\n", e.what());
-    return 1;
-  }
+  return fv::cli::guarded("bench_build", [&] { return run(argc, argv); });
 }

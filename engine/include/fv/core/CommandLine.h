@@ -108,4 +108,16 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
   return std::nullopt;
 }
 
+// Runs a tool's body: an exception that escapes it is one line on stderr, "TOOL:
+// error: what", and status 1 (not std::terminate's two lines and an abort).
+template <class Body>
+int guarded(const char* tool, Body&& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", tool, e.what());
+    return 1;
+  }
+}
+
 }  // namespace fv::cli
