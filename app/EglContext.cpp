@@ -4,9 +4,13 @@
 
 #include <epoxy/gl.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace fv {
@@ -36,9 +40,16 @@ class EglSharedContext final : public SharedGlContext {
   // worker too.
   void makeCurrent() override {
     eglBindAPI(EGL_OPENGL_API);
-    eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, mContext);
+    // Without a context the worker's GL calls make no buffer, and its arena says so;
+    // this says why.
+    if (!eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, mContext))
+      std::fprintf(stderr, "EGL: the worker's shared context cannot be made current (%s)\n", eglErrorText().c_str());
   }
-  void release() override { eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT); }
+  // The thread's EGL state goes with its context: the worker may end after this.
+  void release() override {
+    eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglReleaseThread();
+  }
 
   EGLDisplay mDisplay;
   EGLContext mContext;
@@ -56,9 +67,12 @@ EGLContext EglContext::createContext(EGLContext share) const {
 }
 
 EglContext::EglContext(bool debug) : mDebug(debug) {
+  // libepoxy aborts the process when its first EGL call finds no libEGL: ask first,
+  // so that a machine without one falls back to a window.
+  if (!dlopen("libEGL.so.1", RTLD_LAZY | RTLD_LOCAL)) throw Error("no libEGL.so.1");
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   if (!client) throw Error("no EGL with client extensions (libEGL missing or too old)");
-  std::vector<EGLDisplay> candidates;
+  std::vector<std::pair<EGLDisplay, std::string>> candidates;  // and what to call it in an error
   if (hasExtension(client, "EGL_EXT_device_enumeration") && hasExtension(client, "EGL_EXT_platform_device")) {
     EGLint n = 0;
     if (eglQueryDevicesEXT(0, nullptr, &n) && n > 0) {
@@ -67,17 +81,20 @@ EglContext::EglContext(bool debug) : mDebug(debug) {
       devices.resize(static_cast<std::size_t>(std::max<EGLint>(n, 0)));
       // A GPU before Mesa's software device, which every Mesa lists too.
       for (int software = 0; software < 2; ++software)
-        for (EGLDeviceEXT d : devices)
-          if (hasExtension(eglQueryDeviceStringEXT(d, EGL_EXTENSIONS), "EGL_MESA_device_software") == (software == 1))
-            candidates.push_back(eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, d, nullptr));
+        for (std::size_t i = 0; i < devices.size(); ++i)
+          if (hasExtension(eglQueryDeviceStringEXT(devices[i], EGL_EXTENSIONS), "EGL_MESA_device_software") == (software == 1))
+            candidates.emplace_back(eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr),
+                                    "device " + std::to_string(i) + (software ? " (software)" : ""));
     }
   }
   if (hasExtension(client, "EGL_MESA_platform_surfaceless"))
-    candidates.push_back(eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr));
-  std::string why = "no EGL device or surfaceless platform";
-  for (EGLDisplay d : candidates) {
+    candidates.emplace_back(eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), "surfaceless");
+  if (candidates.empty()) throw Error("no EGL device or surfaceless platform");
+  std::string whys;  // every candidate's reason, not only the last one's
+  for (const auto& [d, name] : candidates) {
+    std::string why;
     if (d == EGL_NO_DISPLAY || !eglInitialize(d, nullptr, nullptr)) {
-      why = "no EGL display could be initialised (" + eglErrorText() + ")";
+      whys += (whys.empty() ? "" : "; ") + name + ": cannot be initialised (" + eglErrorText() + ")";
       continue;
     }
     mDisplay = d;
@@ -89,30 +106,31 @@ EglContext::EglContext(bool debug) : mDebug(debug) {
       if (!eglChooseConfig(d, want, &mConfig, 1, &count) || count < 1) mConfig = nullptr;
     }
     if (!hasExtension(ext, "EGL_KHR_surfaceless_context") || !hasExtension(ext, "EGL_KHR_create_context")) {
-      why = "its EGL display draws on no surface-less GL 4.5 context";
+      why = "no EGL_KHR_surfaceless_context or EGL_KHR_create_context";
     } else if (!eglBindAPI(EGL_OPENGL_API)) {
-      why = "its EGL has no OpenGL (" + eglErrorText() + ")";
+      why = "no OpenGL API (" + eglErrorText() + ")";
     } else if ((mContext = createContext(EGL_NO_CONTEXT)) == EGL_NO_CONTEXT) {
-      why = "no OpenGL 4.5 core context through EGL (" + eglErrorText() + ")";
+      why = "no OpenGL 4.5 core context (" + eglErrorText() + ")";
     } else if (!eglMakeCurrent(d, EGL_NO_SURFACE, EGL_NO_SURFACE, mContext)) {
-      why = "the EGL context cannot be made current (" + eglErrorText() + ")";
+      why = "its context cannot be made current (" + eglErrorText() + ")";
       eglDestroyContext(d, mContext);
       mContext = EGL_NO_CONTEXT;
     } else {
       if (debug) enableGlDebugOutput();
       return;
     }
-    eglTerminate(d);
+    whys += (whys.empty() ? "" : "; ") + name + ": " + why;
     mDisplay = EGL_NO_DISPLAY;
   }
-  throw Error(why);
+  throw Error(whys);
 }
 
+// The display stays initialised: EGL hands out one display per device, and
+// terminating it would take every other context on it along.
 EglContext::~EglContext() {
   mShared.reset();
   eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(mDisplay, mContext);
-  eglTerminate(mDisplay);
 }
 
 std::string EglContext::glDescription() const { return currentGlDescription() + " (EGL)"; }

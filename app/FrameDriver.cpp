@@ -75,11 +75,11 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   mInstances = gatherInstances(mScene);
   glm::dvec3 lo, hi;
   sceneBounds(mScene, &lo, &hi);
-  const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
+  const double radius = boxRadius(lo, hi);
   const FrameCamera camera = FrameCamera::from(view);
   // Reversed-Z float depth is precise at any distance; the near plane only has to
   // stay ahead of the eye.
-  mRenderer->beginFrame(target, camera, mInstances, std::max(radius * 1e-6, 1e-9));
+  mRenderer->beginFrame(target, camera, mInstances, radius * 1e-6);
   if (!mOptions.frozen) mRemakeFrames = 0;
   const bool refined = !(mOptions.frozen && !mFrozen.empty()) || mRemakeFrames > 0;
   s.tolerancePx = refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;

@@ -334,7 +334,7 @@ int main(int argc, char** argv) {
     }
     if (headless) {
       const fv::CameraPath path =
-          pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
+          pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi);
       fv::RenderTarget target(width, height);
       fv::HeadlessOptions ho;
       ho.out = out;

@@ -26,6 +26,9 @@ glm::dvec3 vec(const nlohmann::json& j, const char* key) {
     throw Error(std::string("'") + key + "' must be [x, y, z]");
   glm::dvec3 v(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
   if (!std::isfinite(v.x + v.y + v.z)) throw Error(std::string("'") + key + "' is not finite");
+  // The renderer's squares overflow past ~1e154 (a scene's instances stop at 1e100 too).
+  if (std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}) > 1e100)
+    throw Error(std::string("'") + key + "' is beyond 1e100 from the origin");
   return v;
 }
 
@@ -40,13 +43,13 @@ View CameraPath::at(double t, int width, int height) const {
   if (keys.size() == 1 || t <= keys.front().t) {
     v.eye = keys.front().eye;
     v.target = keys.front().target;
-    v.up = keys.front().up;
+    v.up = safeNormalize(keys.front().up);
     return v;
   }
   if (t >= keys.back().t) {
     v.eye = keys.back().eye;
     v.target = keys.back().target;
-    v.up = keys.back().up;
+    v.up = safeNormalize(keys.back().up);
     return v;
   }
   std::size_t i = 0;
@@ -142,6 +145,15 @@ CameraPath CameraPath::load(const std::filesystem::path& file) {
   return parse(readSmallFile(file), file.string());
 }
 
+CameraPath CameraPath::load(const std::filesystem::path& file, const glm::dvec3& lo, const glm::dvec3& hi) {
+  const CameraPath p = load(file);
+  try {
+    return p.resolve(lo, hi);
+  } catch (const Error& e) {
+    throw errorInFile(file.string(), e.what());
+  }
+}
+
 std::string CameraPath::toJson() const {
   nlohmann::json k = nlohmann::json::array();
   for (const auto& c : keys)
@@ -156,18 +168,19 @@ CameraPath CameraPath::resolve(const glm::dvec3& lo, const glm::dvec3& hi) const
   if (!boundsSpace) return *this;
   CameraPath p = *this;
   p.boundsSpace = false;
-  // A flat box (a plane, a line) keeps a thousandth of its largest side along its
-  // flat axes, and any box some room at its distance from the origin, so that a
-  // keyframe off the box along a flat axis still lies off it.
+  // A flat box (a plane, a line: thinner than a millionth of its largest side) keeps
+  // that millionth along its flat axes, and any box some room at its distance from
+  // the origin, so that a keyframe off the box along a flat axis still lies off it.
+  // (Thin boxes, a terrain's, map as they always did.)
   const glm::dvec3 d = hi - lo;
   const double far = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)});
-  const glm::dvec3 e = glm::max(d, glm::dvec3(std::max(std::max({d.x, d.y, d.z}) * 1e-3, 1e-12 * std::max(1.0, far))));
+  const glm::dvec3 e = glm::max(d, glm::dvec3(std::max(std::max({d.x, d.y, d.z}) * 1e-6, 1e-12 * std::max(1.0, far))));
   for (std::size_t i = 0; i < p.keys.size(); ++i) {
     CameraKey& k = p.keys[i];
     k.eye = lo + k.eye * e;
     k.target = lo + k.target * e;
     if (const std::string bad = cameraFrameProblem(k.eye, k.target, k.up); !bad.empty())
-      throw Error("camera path: keyframe " + std::to_string(i) + ", mapped into the scene's bounds (\"space\": \"bounds\"): " + bad);
+      throw Error("keyframe " + std::to_string(i) + ", mapped into the scene's bounds (\"space\": \"bounds\"): " + bad);
   }
   return p;
 }
@@ -177,10 +190,7 @@ CameraPath CameraPath::orbit(const glm::dvec3& lo, const glm::dvec3& hi, double 
   CameraPath p;
   p.fovYDeg = fovYDeg;
   const glm::dvec3 c = 0.5 * (lo + hi);
-  // A box of no size (one point) still needs a distance: a billionth of its own from
-  // the origin, or of a unit. (A fixed floor made a model of 1e-12 a speck.)
-  const double half = 0.5 * safeLength(hi - lo);
-  const double radius = half > 0.0 ? half : 1e-9 * std::max(1.0, safeLength(c));
+  const double radius = boxRadius(lo, hi);
   const double dist = radius / std::sin(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) * 1.05 * distanceScale;
   const int n = 24;
   for (int k = 0; k <= n; ++k) {

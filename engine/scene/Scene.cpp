@@ -277,6 +277,10 @@ std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
   // Squared distances (the refiner's, the orbit's) overflow past ~1e154.
   constexpr double kFarthest = 1e100;
   if (far > kFarthest) return "its transform puts it beyond 1e100 from the origin";
+  // The GPU draws in floats relative to the eye: under ~1e-38 they are zero, and its
+  // projection's products need room below the model's size.
+  constexpr double kSmallest = 1e-20;
+  if (size > 0.0 && size < kSmallest) return "its transform makes it smaller than 1e-20 (floats cannot draw it)";
   if (size > 0.0 && far > kMostTimesItsSize * size) {
     char buf[160];
     std::snprintf(buf, sizeof buf,

@@ -79,7 +79,7 @@ std::unique_ptr<fv::FrameDriver> openDriver(const Setup& s, const std::string& f
 fv::CameraPath flyinOf(fv::FrameDriver& d, const std::string& file) {
   glm::dvec3 lo, hi;
   fv::sceneBounds(d.scene(), &lo, &hi);
-  return fv::CameraPath::load(file).resolve(lo, hi);
+  return fv::CameraPath::load(file, lo, hi);
 }
 
 fv::CameraPath orbitOf(fv::FrameDriver& d, double distance) {

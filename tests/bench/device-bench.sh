@@ -13,6 +13,9 @@ mkdir -p "$OUT"
 D=.device
 start=$(date +%s)
 left() { echo $(( ${BUDGET_S:-520} - ($(date +%s) - start) )); }
+# A step's limit, keeping `keep` seconds for what follows; 0 when none is left
+# (GNU timeout would read 0 as no limit at all).
+limit() { local t=$(( $(left) - $1 )); (( t >= 10 )) && echo "$t" || echo 0; }
 log() { echo "[$(date +%T) +$(( $(date +%s) - start ))s] $*" | tee -a "$OUT/device-bench.log"; }
 [[ -x $D/bin/bench_render && -f $D/lib.tar.xz ]] || { log "no .device/: run scripts/device-pack first and carry .device"; exit 1; }
 
@@ -46,13 +49,14 @@ for K in ${CLASSES:-scan assembly isosurface}; do
   ok=1
   for N in "$N10" "$N1"; do
     [[ -d $W/$K-$N.fvf ]] && continue
-    timeout $(( $(left) - 60 )) $B/fv-gen "$K" --triangles "$N" --seed 1 -o "$W/$K-$N.ply" -q &&
-      timeout $(( $(left) - 60 )) $B/fv-build "$W/$K-$N.ply" -o "$W/$K-$N.fvf" -q || { ok=0; break; }
+    t=$(limit 60); (( t > 0 )) && timeout "$t" $B/fv-gen "$K" --triangles "$N" --seed 1 -o "$W/$K-$N.ply" -q &&
+      t=$(limit 60) && (( t > 0 )) && timeout "$t" $B/fv-build "$W/$K-$N.ply" -o "$W/$K-$N.fvf" -q || { ok=0; break; }
     rm -f "$W/$K-$N.ply"
     log "$K $N: forest built"
   done
   (( ok )) || { log "$K: no forests in time"; continue; }
-  timeout $(( $(left) - 5 )) $B/bench_render --forest "$W/$K-$N10.fvf" --small "$W/$K-$N1.fvf" \
+  t=$(limit 5); (( t > 0 )) || { log "$K: no time left for bench_render"; continue; }
+  timeout "$t" $B/bench_render --forest "$W/$K-$N10.fvf" --small "$W/$K-$N1.fvf" \
     --flyin "assets/paths/$K-flyin.json" --distances 1,2.5 --fps 3 --fullres-views 3 \
     --out "$W/br-$K" --json "$OUT/$K.json" > "$OUT/$K.txt" 2>&1
   log "$K: bench_render exit $?"

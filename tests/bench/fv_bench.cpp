@@ -253,7 +253,7 @@ int main(int argc, char** argv) {
     std::map<std::pair<std::string, double>, ClassSplit> splits;  // (path, tolerance)
 
     for (const std::string& pathArg : paths) {
-      const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg).resolve(lo, hi);
+      const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi);
       const std::string pathName = pathArg == "orbit" ? "orbit" : fs::path(pathArg).stem().string();
       std::vector<fv::View> views;
       for (std::size_t i = 0; i < S; ++i) {

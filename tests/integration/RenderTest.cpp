@@ -901,14 +901,40 @@ TEST(Scene, InstancesBeyondWhatDoublesHoldAreRefused) {
     return scene.forests.size();
   };
   EXPECT_EQ(load(R"(, "translate": [1e12, 0, 0])"), 1u);
-  EXPECT_EQ(load(R"(, "scale": 1e-200)"), 1u);  // tiny, but at the origin: its detail is kept
-  for (const char* bad : {R"(, "translate": [1e18, 0, 0])", R"(, "scale": 1e300)", R"(, "translate": [1.7e308, 0, 0], "scale": 10)"}) {
+  for (const char* bad : {R"(, "translate": [1e18, 0, 0])", R"(, "scale": 1e300)", R"(, "scale": 1e-200)", R"(, "translate": [1.7e308, 0, 0], "scale": 10)"}) {
     try {
       load(bad);
       ADD_FAILURE() << bad;
     } catch (const fv::Error& e) {
       EXPECT_NE(std::string(e.what()).find("s.json: instance 0: "), std::string::npos) << e.what();
     }
+  }
+}
+
+// A tiny model (1e-12 of a unit) is drawn as a unit one is: its orbit, near plane
+// and framing scale with it. (A fixed near plane of 1e-9 clipped it all away.)
+TEST(Render, ATinyModelIsDrawnLikeAUnitOne) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "a", {"assembly", "--triangles", "5000"});
+  for (const char* scale : {"1", "1e-12"}) {
+    fv::test::writeFile(d / "s.json", R"({"instances": [{"forest": ")" + forest.string() + R"(", "scale": )" + scale + "}]}");
+    const auto r = runTool("farvoxels", {"--headless", "--scene", (d / "s.json").string(), "--camera-path", "orbit", "--width",
+                                         "96", "--height", "72", "--fps", "3", "--out", (d / scale).string(), "-q"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::istringstream lines(fv::test::readFile(d / scale / "stats.csv"));
+    std::string line;
+    std::getline(lines, line);
+    int frames = 0;
+    while (std::getline(lines, line)) {
+      ++frames;
+      // nodes_drawn is the fourth column
+      std::istringstream cells(line);
+      std::string cell;
+      for (int c = 0; c < 4; ++c) std::getline(cells, cell, ',');
+      EXPECT_GT(std::stoll(cell), 0) << "scale " << scale << ": " << line;
+    }
+    EXPECT_EQ(frames, 31) << scale;
   }
 }
 

@@ -164,7 +164,7 @@ TEST(CameraPath, UnknownFieldsAndTimesOutOfOrderAreNamed) {
       EXPECT_NE(std::string(e.what()).find(mention), std::string::npos) << e.what();
     }
   }
-  EXPECT_NO_THROW(fv::CameraPath::parse(R"({"keyframes": [{"t": 0, "eye": [1e155,0,0], "target": [0,0,0]}]})", "far.json"));
+  EXPECT_THROW(fv::CameraPath::parse(R"({"keyframes": [{"t": 0, "eye": [1e155,0,0], "target": [0,0,0]}]})", "far.json"), fv::Error);
   EXPECT_NO_THROW(fv::CameraPath::parse(R"({"keyframes": [{"t": 0, "eye": [0,-1,0], "target": [0,0,0], "up": [0,0,1e-300]}]})", "tiny.json"));
 }
 
@@ -176,16 +176,21 @@ TEST(CameraPath, AnEyeFlyingThroughItsTargetKeepsLooking) {
   const auto p = fv::CameraPath::parse(
       R"({"keyframes": [{"t": 0, "eye": [50,-100,50], "target": [50,50,50]}, {"t": 1, "eye": [50,200,50], "target": [50,50,50]}]})",
       "cross.json");
-  for (double t = 0.0; t <= 1.0; t += 1.0 / 30.0) {
+  // i / 30 as a headless run steps (it reaches 0.5 exactly, where the eye is on the
+  // target; a sum of 1/30s never does).
+  for (int i = 0; i <= 30; ++i) {
+    const double t = i / 30.0;
     const fv::View v = p.at(t, 64, 48);
     EXPECT_EQ(v.problem(), "") << "at " << t;
     EXPECT_GT(std::fabs(v.forward().y), 0.99) << "at " << t;
   }
+  const fv::View half = p.at(0.5, 64, 48);  // the eye on the keyframes' target
+  EXPECT_GT(glm::length(half.target - half.eye), 100.0);
   // Bounds space on a flat box: the keyframes stay off the model along its flat
-  // axis (a thousandth of its size), or the path is refused; never eye == target.
+  // axis (a millionth of its size), or the path is refused; never eye == target.
   const auto flat = fv::CameraPath::parse(
       R"({"space": "bounds", "keyframes": [{"t": 0, "eye": [3,0.5,0.5], "target": [0.5,0.5,0.5]}]})", "flat.json");
   const fv::CameraPath r = flat.resolve(glm::dvec3(1e7, 0, 0), glm::dvec3(1e7, 100, 100));
   EXPECT_EQ(r.at(0, 64, 48).problem(), "");
-  EXPECT_GT(r.keys[0].eye.x - r.keys[0].target.x, 0.2);
+  EXPECT_GT(r.keys[0].eye.x - r.keys[0].target.x, 2e-4);
 }

@@ -20,6 +20,14 @@ inline double safeLength(const glm::dvec3& v) {
 }
 inline glm::dvec3 safeNormalize(const glm::dvec3& v) { return v / safeLength(v); }
 
+// Half the box's diagonal; for a box of no size (one point), a billionth of its
+// distance from the origin, or of a unit. Relative, not a fixed floor: a fixed 1e-9
+// made a model of 1e-12 a speck, and a near plane of 1e-9 clipped it away.
+inline double boxRadius(const glm::dvec3& lo, const glm::dvec3& hi) {
+  const double half = 0.5 * safeLength(hi - lo);
+  return half > 0.0 ? half : 1e-9 * std::max(1.0, safeLength(0.5 * (lo + hi)));
+}
+
 // Why an eye, a target and an up give no camera frame ("" when they give one): the
 // eye on the target, or up along the line of sight (the frame's right is then
 // cross(forward, up) = 0, and every ray and matrix NaN: a blank frame or an Embree
@@ -80,7 +88,7 @@ inline View framingView(const glm::dvec3& lo, const glm::dvec3& hi, double azimu
   v.height = height;
   v.fovYDeg = fovYDeg;
   v.target = 0.5 * (lo + hi);
-  const double radius = std::fmax(1e-9, 0.5 * glm::length(hi - lo));
+  const double radius = boxRadius(lo, hi);
   const double fov = std::fmin(fovYDeg, fovYDeg * v.aspect()) * kDeg;
   const double dist = distanceScale * radius / std::sin(fov * 0.5);
   const double a = azimuthDeg * kDeg, e = elevationDeg * kDeg;

@@ -36,6 +36,8 @@ class CameraPath {
 
   // Throws fv::Error naming the file and the problem.
   static CameraPath load(const std::filesystem::path& file);
+  // load(), then resolve() into [lo, hi]; its errors name the file too.
+  static CameraPath load(const std::filesystem::path& file, const glm::dvec3& lo, const glm::dvec3& hi);
   static CameraPath parse(const std::string& json, const std::string& name);
   std::string toJson() const;
   // A 10-second overview orbit around the box (one lap, elevation swinging 15-35
