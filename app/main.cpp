@@ -297,12 +297,14 @@ int main(int argc, char** argv) {
     o.renderer.queryBatch = queryBatch;
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;
-    // Load what is to be shown before opening a window: bad input fails fast.
-    fv::Scene probe;
-    fv::ForestLibrary probeLib;
-    if (!scenePath.empty()) fv::loadScene(scenePath, probe, probeLib);
-    for (const auto& f : forests) fv::addForest(probe, probeLib, f);
-    if (probe.forests.size() == 0) throw fv::errorInFile(scenePath, "nothing to show: the scene has no instances");
+    // Load what is to be shown before opening a window: bad input fails fast. The
+    // driver then takes it over, so every forest is opened once.
+    fv::Scene scene;
+    fv::ForestLibrary library;
+    if (!scenePath.empty()) fv::loadScene(scenePath, scene, library);
+    std::vector<fv::Entity> added;
+    for (const auto& f : forests) added.push_back(fv::addForest(scene, library, f));
+    if (scene.forests.size() == 0) throw fv::errorInFile(scenePath, "nothing to show: the scene has no instances");
 
     // A window to show frames in; headless runs and screenshots need only a context.
     std::unique_ptr<fv::GlWindow> shown;
@@ -312,9 +314,8 @@ int main(int argc, char** argv) {
     fv::GlContext& gl = shown ? static_cast<fv::GlContext&>(*shown) : *hidden;
     o.renderer.pageContext = gl.sharedContext();
     fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
-    if (!scenePath.empty()) fv::loadScene(scenePath, driver.scene(), driver.library());
-    std::vector<fv::Entity> added;
-    for (const auto& f : forests) added.push_back(fv::addForest(driver.scene(), driver.library(), f));
+    driver.scene() = std::move(scene);
+    driver.library() = std::move(library);
     if (row) fv::layOutInRow(driver.scene(), added);
     fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;

@@ -26,9 +26,7 @@ glm::dvec3 vec(const nlohmann::json& j, const char* key) {
     throw Error(std::string("'") + key + "' must be [x, y, z]");
   glm::dvec3 v(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
   if (!std::isfinite(v.x + v.y + v.z)) throw Error(std::string("'") + key + "' is not finite");
-  // The renderer's squares overflow past ~1e154 (a scene's instances stop at 1e100 too).
-  if (std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}) > 1e100)
-    throw Error(std::string("'") + key + "' is beyond 1e100 from the origin");
+  if (maxAbs(v) > kFarthestCoordinate) throw Error(std::string("'") + key + "' is beyond 1e100 from the origin");
   return v;
 }
 
@@ -173,7 +171,7 @@ CameraPath CameraPath::resolve(const glm::dvec3& lo, const glm::dvec3& hi) const
   // the origin, so that a keyframe off the box along a flat axis still lies off it.
   // (Thin boxes, a terrain's, map as they always did.)
   const glm::dvec3 d = hi - lo;
-  const double far = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)});
+  const double far = std::max(maxAbs(lo), maxAbs(hi));
   const glm::dvec3 e = glm::max(d, glm::dvec3(std::max(std::max({d.x, d.y, d.z}) * 1e-6, 1e-12 * std::max(1.0, far))));
   for (std::size_t i = 0; i < p.keys.size(); ++i) {
     CameraKey& k = p.keys[i];

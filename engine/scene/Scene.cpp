@@ -4,6 +4,7 @@
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
 #include <fv/io/FetchQueue.h>
+#include <fv/render/View.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
@@ -123,18 +124,28 @@ std::vector<RenderInstance> gatherInstances(const Scene& scene) {
   return out;
 }
 
+namespace {
+// Grows [lo, hi] by the world box of every tree of the forest under `world`; false
+// when a corner is not finite (min and max would drop a NaN).
+bool growByForest(const glm::dmat4& world, const Forest& forest, glm::dvec3* lo, glm::dvec3* hi) {
+  bool finite = true;
+  for (const TreeInfo& t : forest.manifest().trees)
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 c((k & 1) ? t.boundsMax.x : t.boundsMin.x, (k & 2) ? t.boundsMax.y : t.boundsMin.y,
+                         (k & 4) ? t.boundsMax.z : t.boundsMin.z);
+      const glm::dvec3 w = glm::dvec3(world * glm::dvec4(c, 1.0));
+      finite &= std::isfinite(w.x) && std::isfinite(w.y) && std::isfinite(w.z);
+      *lo = glm::min(*lo, w);
+      *hi = glm::max(*hi, w);
+    }
+  return finite;
+}
+}  // namespace
+
 void sceneBounds(const Scene& scene, glm::dvec3* lo, glm::dvec3* hi) {
   *lo = glm::dvec3(INFINITY);
   *hi = glm::dvec3(-INFINITY);
-  for (const RenderInstance& ri : gatherInstances(scene))
-    for (const TreeInfo& t : ri.forest->manifest().trees)
-      for (int k = 0; k < 8; ++k) {
-        const glm::dvec3 c((k & 1) ? t.boundsMax.x : t.boundsMin.x, (k & 2) ? t.boundsMax.y : t.boundsMin.y,
-                           (k & 4) ? t.boundsMax.z : t.boundsMin.z);
-        const glm::dvec3 w = glm::dvec3(ri.world * glm::dvec4(c, 1.0));
-        *lo = glm::min(*lo, w);
-        *hi = glm::max(*hi, w);
-      }
+  for (const RenderInstance& ri : gatherInstances(scene)) growByForest(ri.world, *ri.forest, lo, hi);
   if (lo->x > hi->x) *lo = *hi = glm::dvec3(0.0);
 }
 
@@ -210,9 +221,8 @@ T typedField(const nlohmann::json& j, const char* key, T fallback) {
   return v.get<T>();
 }
 
-// One entry of "instances": every field is read and checked before the forest is
-// opened and the entity made, so a bad one adds nothing.
-// An instance as its fields say, its forest not opened yet.
+// One entry of "instances" as its fields say, every one read and checked, its forest
+// not opened yet: loadScene opens the forests once every instance has passed.
 struct ParsedInstance {
   ForestInstance fi;
   std::filesystem::path path;
@@ -259,24 +269,12 @@ ParsedInstance parseInstance(const nlohmann::json& inst, const std::filesystem::
 // transform can overflow outright, or put it where squares do (a scale of 1e300).
 std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
   glm::dvec3 lo(INFINITY), hi(-INFINITY);
-  for (const TreeInfo& t : forest.manifest().trees)
-    for (int k = 0; k < 8; ++k) {
-      const glm::dvec3 c((k & 1) ? t.boundsMax.x : t.boundsMin.x, (k & 2) ? t.boundsMax.y : t.boundsMin.y,
-                         (k & 4) ? t.boundsMax.z : t.boundsMin.z);
-      const glm::dvec3 w = glm::dvec3(world * glm::dvec4(c, 1.0));
-      if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
-        return "its transform takes it beyond the range of double precision";
-      lo = glm::min(lo, w);
-      hi = glm::max(hi, w);
-    }
+  if (!growByForest(world, forest, &lo, &hi)) return "its transform takes it beyond the range of double precision";
   if (lo.x > hi.x) return {};  // no trees
-  const glm::dvec3 e = hi - lo;
-  const double size = std::max({e.x, e.y, e.z});
-  const double far = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)});
+  const double far = std::max(maxAbs(lo), maxAbs(hi));
+  if (far > kFarthestCoordinate) return "its transform puts it beyond 1e100 from the origin";
+  const double size = maxAbs(hi - lo);
   constexpr double kMostTimesItsSize = 1e15;
-  // Squared distances (the refiner's, the orbit's) overflow past ~1e154.
-  constexpr double kFarthest = 1e100;
-  if (far > kFarthest) return "its transform puts it beyond 1e100 from the origin";
   // The GPU draws in floats relative to the eye: under ~1e-38 they are zero, and its
   // projection's products need room below the model's size.
   constexpr double kSmallest = 1e-20;

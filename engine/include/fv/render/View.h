@@ -13,9 +13,16 @@
 
 namespace fv {
 
+// The largest coordinate's magnitude.
+inline double maxAbs(const glm::dvec3& v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
+
+// Positions (eyes, targets, instances) beyond this are refused: squared distances,
+// the refiner's and the projection's, overflow past ~1e154.
+constexpr double kFarthestCoordinate = 1e100;
+
 // The length of v without overflow or underflow in its squares (1e155 or 1e-300).
 inline double safeLength(const glm::dvec3& v) {
-  const double m = std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)});
+  const double m = maxAbs(v);
   return m > 0.0 && std::isfinite(m) ? m * glm::length(v / m) : m;
 }
 inline glm::dvec3 safeNormalize(const glm::dvec3& v) { return v / safeLength(v); }
