@@ -27,7 +27,7 @@ fv_library(fv_cache SOURCES cache/NodeStore.cpp PUBLIC_DEPS fv_io)
 
 # The scene: ECS, scene files, camera paths.
 fv_library(fv_scene
-  SOURCES scene/Entity.cpp scene/Scene.cpp scene/CameraPath.cpp
+  SOURCES scene/Entity.cpp scene/Scene.cpp scene/CameraPath.cpp scene/JsonInput.cpp
   PUBLIC_DEPS fv_io
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

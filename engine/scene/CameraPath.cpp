@@ -1,5 +1,7 @@
 #include <fv/scene/CameraPath.h>
 
+#include "JsonInput.h"
+
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
 
@@ -86,12 +88,7 @@ View CameraPath::at(double t, int width, int height) const {
 }
 
 CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    throw errorInFile(name, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = parseJsonInput(text, name);
   try {
     CameraPath p;
     if (!j.is_object()) throw Error("must be a JSON object");

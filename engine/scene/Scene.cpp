@@ -1,5 +1,7 @@
 #include <fv/scene/Scene.h>
 
+#include "JsonInput.h"
+
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
@@ -293,12 +295,7 @@ std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
 
 void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
   const std::string text = readSmallFile(file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    throw errorInFile(file.string(), std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = parseJsonInput(text, file.string());
   try {
     if (!j.is_object() || !j.contains("instances") || !j["instances"].is_array())
       throw Error("expected {\"instances\": [...]}");

@@ -36,6 +36,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -148,6 +149,16 @@ std::string fmt(double v, int decimals) {
   return b;
 }
 
+// A tolerance as the user gave it: `decimals` where they say it all (1.00, 0.50),
+// else six digits, so 0.125 and 0.0004 px keep their rows and image names apart.
+std::string tolText(double t, int decimals) {
+  const std::string fixed = fmt(t, decimals);
+  if (std::fabs(std::strtod(fixed.c_str(), nullptr) - t) <= 1e-9 * std::fabs(t)) return fixed;
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", t);
+  return b;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -188,6 +199,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress bar");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-bench")) return *status;
   std::sort(tolerances.begin(), tolerances.end());
+  tolerances.erase(std::unique(tolerances.begin(), tolerances.end()), tolerances.end());  // "1,1": one row
   if (name.empty()) name = fs::path(model).stem().string();
 
   try {
@@ -293,8 +305,8 @@ int main(int argc, char** argv) {
           driver.settle(views[i], target);
           split.add(img, target.readColor(), refs[i]);
           driver.options().renderer.classColors = false;
-          if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-farvoxels-" + fmt(tol, 2) + ".png"), img);
-          progress.step(pathName + ": farvoxels " + fmt(tol, 2) + " px " + std::to_string(i + 1) + "/" + std::to_string(S));
+          if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-farvoxels-" + tolText(tol, 2) + ".png"), img);
+          progress.step(pathName + ": farvoxels " + tolText(tol, 2) + " px " + std::to_string(i + 1) + "/" + std::to_string(S));
         }
         results.push_back(fvr);
         // What a perfect image at this tolerance's resolution scores (report only).
@@ -322,7 +334,7 @@ int main(int argc, char** argv) {
             for (int k = 0; k < 3; ++k) ms.push_back(peer.draw(views[i], target, {}, cullBackFaces));
             const fv::Image img = target.readColor();
             r.add(median3(ms), double(simple.triangles()), fv::compareImages(img, refs[i]));
-            if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-" + method + "-" + fmt(tol, 2) + ".png"), img);
+            if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-" + method + "-" + tolText(tol, 2) + ".png"), img);
             progress.step(pathName + ": " + method + " " + std::to_string(i + 1) + "/" + std::to_string(S));
           }
           results.push_back(r);
@@ -334,7 +346,7 @@ int main(int argc, char** argv) {
     // results.csv
     std::string csv = "model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n";
     for (const Result& r : results)
-      csv += name + "," + r.path + "," + fmt(r.tolerance, 3) + "," + r.method + "," + std::to_string(r.frames) + "," +
+      csv += name + "," + r.path + "," + tolText(r.tolerance, 3) + "," + r.method + "," + std::to_string(r.frames) + "," +
              fmt(r.mean(r.ms), 3) + "," + fmt(r.mean(r.primitives), 0) + "," + fmt(r.mean(r.psnr), 3) + "," +
              fmt(r.mean(r.ssim), 5) + "," + fmt(r.mean(r.coverage), 6) + "\n";
     fv::writeFileAtomically(fs::path(out) / "results.csv", csv);
@@ -386,7 +398,7 @@ int main(int argc, char** argv) {
         double rtMs = 0;
         for (const Result& q : results)
           if (q.path == pathName && q.method == "embree_rt") rtMs = q.mean(q.ms);
-        md << "| " << fmt(r.tolerance, 2) << " | " << r.method << " | " << fmt(r.mean(r.ms), 1) << " | "
+        md << "| " << tolText(r.tolerance, 2) << " | " << r.method << " | " << fmt(r.mean(r.ms), 1) << " | "
            << fmt(r.mean(r.primitives), 0) << " | " << fmt(r.mean(r.psnr), 2) << " | " << fmt(r.mean(r.ssim), 4) << " | "
            << fmt(r.mean(r.coverage), 5) << " | " << (rtMs > 0 ? fmt(r.mean(r.ms) / rtMs, 3) : "") << " |\n";
       }
@@ -397,7 +409,7 @@ int main(int argc, char** argv) {
         if (!any)
           md << "Resolution limit: the reference averaged over T x T pixel blocks (T the tolerance, rounded), what an "
              << "image of perfectly shaded T-pixel primitives on the pixel grid would score:";
-        md << (any ? "; " : " ") << fmt(r.tolerance, 2) << " px " << fmt(r.mean(r.psnr), 2) << " dB / " << fmt(r.mean(r.ssim), 4);
+        md << (any ? "; " : " ") << tolText(r.tolerance, 2) << " px " << fmt(r.mean(r.psnr), 2) << " dB / " << fmt(r.mean(r.ssim), 4);
         any = true;
       }
       if (any) md << ".\n\n";

@@ -1130,11 +1130,16 @@ TEST(Render, FvBenchReportsTheResolutionLimitAndTheErrorByClass) {
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "40000"});
   const auto r = runTool("fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--camera-path", "orbit",
-                                      "--tolerances", "1,2", "--samples", "1", "--width", "128", "--height", "96", "--no-meshopt",
+                                      "--tolerances", "1,2,0.125,1", "--samples", "1", "--width", "128", "--height", "96", "--no-meshopt",
                                       "-q", "--out", (d / "bench").string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string csv = fv::test::readFile(d / "bench" / "results.csv");
   EXPECT_EQ(csv.rfind("model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n", 0), 0u);
+  // A tolerance given twice is one row; one that two decimals cannot spell keeps its own.
+  EXPECT_NE(csv.find(",1.000,farvoxels,"), std::string::npos);
+  EXPECT_EQ(csv.find(",1.000,farvoxels,"), csv.rfind(",1.000,farvoxels,"));
+  EXPECT_NE(csv.find(",0.125,farvoxels,"), std::string::npos) << csv;
+  EXPECT_TRUE(fs::exists(d / "bench" / "images" / "orbit-0-farvoxels-0.125.png"));
   EXPECT_EQ(csv.find("block_average"), std::string::npos);  // the limit is the report's, not a method
   const std::string md = fv::test::readFile(d / "bench" / "report.md");
   EXPECT_NE(md.find("Resolution limit:"), std::string::npos);

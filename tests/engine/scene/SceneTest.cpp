@@ -82,6 +82,9 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
            // Every instance's fields are checked before any forest is read.
            {R"({"instances": [{"forest": "nope.fvf"}, {"forest": "a.fvf", "scale": "x"}]})", "instance 1: 'scale' must be a number"},
            {R"({"instances": [{"forest": "a.fvf"}], "camera": 1})", "unknown field 'camera'"},
+           // A key given twice: nlohmann keeps the last without a word; the line is named.
+           {"{\"instances\": [\n {\"forest\": \"a.fvf\",\n  \"scale\": 2,\n  \"scale\": 3}]}", "s.json: line 4: \"scale\" is given twice in one object"},
+           {R"({"instances": [{"forest": "a.fvf"}, {"forest": "b.fvf"}], "instances": []})", "\"instances\" is given twice"},
            {std::string(R"({"instances": [{"forest": "a.fvf\u0000junk"}]})"), "instance 0: \"forest\" holds a NUL character"}}) {
     fv::test::writeFile(d / "s.json", json);
     fv::Scene s;
@@ -152,6 +155,8 @@ TEST(CameraPath, UnknownFieldsAndTimesOutOfOrderAreNamed) {
   for (const auto& [json, mention] : std::vector<std::pair<const char*, const char*>>{
            {R"({"keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0], "upp": [1,0,0]}]})", "keyframe 0: unknown field 'upp'"},
            {R"({"fov": 3, "keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}]})", "unknown field 'fov'"},
+           {"{\"keyframes\": [{\"t\": 0, \"eye\": [0,-1,1], \"target\": [0,0,0]},\n  {\"t\": 1, \"eye\": [0,-2,1], \"t\": 2, \"target\": [0,0,0]}]}",
+            "p.json: line 2: \"t\" is given twice in one object"},
            {R"({"keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}, {"t": 0, "eye": [0,-2,1], "target": [0,0,0]}]})",
             "keyframe 1: t must be later than keyframe 0's"},
            {R"({"fov_y_deg": 179, "keyframes": [{"t": 0, "eye": [0,-1,1], "target": [0,0,0]}]})", "over 0.5 and under 179"},

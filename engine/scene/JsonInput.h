@@ -1,0 +1,16 @@
+#pragma once
+// What users write in JSON (scenes, camera paths), parsed strictly. nlohmann keeps
+// the last of a key given twice in one object, so the first, which may be the one the
+// user reads, would be ignored without a word ({"scale": 2, ..., "scale": 3}).
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace fv {
+
+// The document. fv::Error "FILE: not valid JSON: ..." for a syntax error, and
+// "FILE: line L: ..." naming the key for one given twice in an object.
+nlohmann::json parseJsonInput(const std::string& text, const std::string& file);
+
+}  // namespace fv
