@@ -5,14 +5,15 @@
 //      --frame-budget, the same fly-in again holding that frame time (the tolerance
 //      it took is the price), and every 10th frame of both runs compared with the
 //      same view settled at the fixed tolerance (what streaming and the budget cost
-//      in image error); and the fly-in warm, run again once caches as large as it
-//      needs hold it all, which leaves only the path's own spread of work;
+//      in image error);
 //   2. overview orbit of FOREST at each orbit distance: primitives/s, frame time,
 //      average and largest projected voxel size;
 //   3. the same orbit on SMALL (the same class with 10x fewer triangles): the output
 //      sensitivity ratio of frame times;
 //   4. sampled views of the orbit rendered at the tolerance and at full resolution
-//      (every leaf), both settled: the speed ratio and the image error between them.
+//      (every leaf), both settled: the speed ratio and the image error between them;
+//   5. the fly-in warm, run again once caches as large as it needs hold it all,
+//      which leaves only the path's own spread of work.
 // Prints a table and writes --json. Not a test: nothing here asserts a time.
 //
 //   bench_render --forest iso10M.fvf --small iso1M.fvf --flyin assets/paths/isosurface-flyin.json
@@ -229,26 +230,6 @@ int main(int argc, char** argv) {
                     r.maxRamBytes / 1048576.0, ramMb, r.maxGpuBytes / 1048576.0, r.maxRssOverCachesBytes / 1048576.0);
         if (budget == 0.0 && frameBudget == 0.0) break;
       }
-      {
-        // The same path warm: a first pass fills caches that hold all it needs, the
-        // second is timed. What it gives is the path's own spread of work (far views
-        // are a few voxel nodes, the mid-range leaves); the cold run's p99 / median
-        // beyond it is what streaming costs.
-        Setup warmSetup = s;
-        warmSetup.fps = 30.0;
-        warmSetup.frames.clear();
-        warmSetup.options.ramBudgetBytes = 8ull << 30;
-        warmSetup.options.renderer.gpuBudgetBytes = 8ull << 30;
-        auto d = openDriver(warmSetup, forest, tolerance);
-        const fv::CameraPath path = flyinOf(*d, flyin);
-        runPath(warmSetup, *d, path, "flyin-warm-first", false);
-        const fv::HeadlessSummary r = runPath(warmSetup, *d, path, "flyin-warm", false);
-        j["flyin_warm"] = fv::summaryJson(r);
-        std::printf("warm fly-in (the same path again, every node it needs cached): median %.1f ms, p99 %.1f ms, "
-                    "p99/median %.2f, %llu frames with the average voxel over the tolerance\n",
-                    r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
-                    (unsigned long long)r.framesOverTolerance);
-      }
       if (frameBudget > 0) {
         // Each sampled frame of both cold runs against the same view settled (warm,
         // every node resident) at the fixed tolerance.
@@ -361,6 +342,27 @@ int main(int argc, char** argv) {
                     primsFull / n / 1e6, psnr / n, ssim / n, cov / n);
       }
       j["fullres"] = cmp;
+    }
+    // 5. The fly-in warm: a first pass fills caches that hold all it needs, the
+    // second is timed. What it gives is the path's own spread of work (far views are
+    // a few voxel nodes, the mid-range leaves); the cold run's p99 / median beyond it
+    // is what streaming costs. Last, so that the RSS figures above are not of its
+    // whole-model caches' heap.
+    if (!flyin.empty()) {
+      Setup warmSetup = s;
+      warmSetup.fps = 30.0;
+      warmSetup.frames.clear();
+      warmSetup.options.ramBudgetBytes = 8ull << 30;
+      warmSetup.options.renderer.gpuBudgetBytes = 8ull << 30;
+      auto d = openDriver(warmSetup, forest, tolerance);
+      const fv::CameraPath path = flyinOf(*d, flyin);
+      runPath(warmSetup, *d, path, "flyin-warm-first", false);
+      const fv::HeadlessSummary r = runPath(warmSetup, *d, path, "flyin-warm", false);
+      j["flyin_warm"] = fv::summaryJson(r);
+      std::printf("warm fly-in (the same path again, every node it needs cached): median %.1f ms, p99 %.1f ms, "
+                  "p99/median %.2f, %llu frames with the average voxel over the tolerance\n",
+                  r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
+                  (unsigned long long)r.framesOverTolerance);
     }
     j["peak_rss_bytes"] = fv::peakRssBytes();
     if (!jsonOut.empty()) fv::writeFileAtomically(jsonOut, j.dump(2) + "\n");
