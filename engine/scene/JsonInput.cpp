@@ -11,6 +11,8 @@ namespace fv {
 
 namespace {
 
+constexpr int kMaxDepth = 64;
+
 // The keys of one open object: a short list searched in place (an instance has eight
 // at most), a hash set beside it once there are many, so a huge object stays linear.
 struct OpenObject {
@@ -48,8 +50,10 @@ nlohmann::json parseJsonInput(const std::string& text, const std::string& file) 
   std::unordered_map<std::string, std::size_t> seen;  // how often each key has come so far
   std::string repeated;
   std::size_t repeatedOrdinal = 0;
-  const auto callback = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+  const auto callback = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
     using Event = nlohmann::json::parse_event_t;
+    // Scenes and paths nest four deep; a 64 MB file of 10M nested objects held 3 GB.
+    if (depth > kMaxDepth) throw Error("nested more than " + std::to_string(kMaxDepth) + " deep");
     if (event == Event::object_start) {
       open.emplace_back();
     } else if (event == Event::object_end) {
@@ -67,6 +71,8 @@ nlohmann::json parseJsonInput(const std::string& text, const std::string& file) 
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text, callback);
+  } catch (const Error& e) {
+    throw errorInFile(file, e.what());
   } catch (const std::exception& e) {
     throw errorInFile(file, std::string("not valid JSON: ") + e.what());
   }

@@ -85,6 +85,7 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
            // A key given twice: nlohmann keeps the last without a word; the line is named.
            {"{\"instances\": [\n {\"forest\": \"a.fvf\",\n  \"scale\": 2,\n  \"scale\": 3}]}", "s.json: line 4: \"scale\" is given twice in one object"},
            {R"({"instances": [{"forest": "a.fvf"}, {"forest": "b.fvf"}], "instances": []})", "\"instances\" is given twice"},
+           {"{\"instances\": " + std::string(100, '[') + std::string(100, ']') + "}", "nested more than 64 deep"},
            {std::string(R"({"instances": [{"forest": "a.fvf\u0000junk"}]})"), "instance 0: \"forest\" holds a NUL character"}}) {
     fv::test::writeFile(d / "s.json", json);
     fv::Scene s;
