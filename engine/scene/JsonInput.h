@@ -10,8 +10,8 @@
 namespace fv {
 
 // The document. fv::Error "FILE: not valid JSON: ..." for a syntax error,
-// "FILE: line L: ..." naming the key for one given twice in an object, and an error
-// for nesting over 64 deep.
+// "FILE: line L: ..." naming the key for one given twice in an object (no line where
+// the text spells the key with escapes), and an error for nesting over 64 deep.
 nlohmann::json parseJsonInput(const std::string& text, const std::string& file);
 
 }  // namespace fv

@@ -347,11 +347,11 @@ int main(int argc, char** argv) {
     // second is timed. What it gives is the path's own spread of work (far views are
     // a few voxel nodes, the mid-range leaves); the cold run's p99 / median beyond it
     // is what streaming costs. Last, so that the RSS figures above are not of its
-    // whole-model caches' heap.
+    // whole-model caches' heap (the peak RSS is taken before it too).
+    j["peak_rss_bytes"] = fv::peakRssBytes();
     if (!flyin.empty()) {
       Setup warmSetup = s;
       warmSetup.fps = 30.0;
-      warmSetup.frames.clear();
       warmSetup.options.ramBudgetBytes = 8ull << 30;
       warmSetup.options.renderer.gpuBudgetBytes = 8ull << 30;
       auto d = openDriver(warmSetup, forest, tolerance);
@@ -364,7 +364,6 @@ int main(int argc, char** argv) {
                   r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
                   (unsigned long long)r.framesOverTolerance);
     }
-    j["peak_rss_bytes"] = fv::peakRssBytes();
     if (!jsonOut.empty()) fv::writeFileAtomically(jsonOut, j.dump(2) + "\n");
     return 0;
   } catch (const std::exception& e) {

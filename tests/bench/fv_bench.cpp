@@ -149,13 +149,17 @@ std::string fmt(double v, int decimals) {
   return b;
 }
 
-// A tolerance as the user gave it: `decimals` where they say it all (1.00, 0.50),
-// else six digits, so 0.125 and 0.0004 px keep their rows and image names apart.
+// A tolerance as the user gave it: `decimals` where they say it exactly (1.00, 0.50),
+// else the fewest digits that do, so that 0.125 and 0.12, or 0.0004 and 0.0003, keep
+// their rows and image names apart.
 std::string tolText(double t, int decimals) {
   const std::string fixed = fmt(t, decimals);
-  if (std::fabs(std::strtod(fixed.c_str(), nullptr) - t) <= 1e-9 * std::fabs(t)) return fixed;
+  if (std::strtod(fixed.c_str(), nullptr) == t) return fixed;
   char b[64];
-  std::snprintf(b, sizeof b, "%.6g", t);
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, t);
+    if (std::strtod(b, nullptr) == t) break;
+  }
   return b;
 }
 
@@ -424,7 +428,7 @@ int main(int argc, char** argv) {
         if (key.first != pathName) continue;
         double px = 0, se = 0;
         for (int k = 0; k < kClasses; ++k) px += sp.pixels[k], se += sp.se[k];
-        md << "| " << fmt(key.second, 2) << " |";
+        md << "| " << tolText(key.second, 2) << " |";
         for (int k = 0; k < kClasses; ++k)
           md << " " << fmt(100.0 * sp.pixels[k] / std::max(px, 1.0), 1) << "% / " << fmt(100.0 * sp.se[k] / std::max(se, 1e-30), 1) << "% ("
              << (sp.pixels[k] > 0 ? fmt(10.0 * std::log10(1.0 / std::max(sp.se[k] / sp.pixels[k], 1e-10)), 2) + " dB" : "-") << ") |";

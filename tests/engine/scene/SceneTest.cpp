@@ -86,6 +86,11 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
            {"{\"instances\": [\n {\"forest\": \"a.fvf\",\n  \"scale\": 2,\n  \"scale\": 3}]}", "s.json: line 4: \"scale\" is given twice in one object"},
            {R"({"instances": [{"forest": "a.fvf"}, {"forest": "b.fvf"}], "instances": []})", "\"instances\" is given twice"},
            {"{\"instances\": " + std::string(100, '[') + std::string(100, ']') + "}", "nested more than 64 deep"},
+           {"{\"instances\": " + std::string(64, '[') + std::string(64, ']') + "}", "nested more than 64 deep"},  // 65 with the root
+           // Spelt with an escape, the key's n-th occurrence in the text is not the
+           // parser's: the message comes without a line, not with a wrong one.
+           {"{\"instances\": [{\"forest\": \"a.fvf\",\n \"\\u0073cale\": 2,\n \"scale\": 3},\n {\"forest\": \"a.fvf\",\n \"scale\": 1}]}",
+            "s.json: \"scale\" is given twice in one object"},
            {std::string(R"({"instances": [{"forest": "a.fvf\u0000junk"}]})"), "instance 0: \"forest\" holds a NUL character"}}) {
     fv::test::writeFile(d / "s.json", json);
     fv::Scene s;
