@@ -11,7 +11,9 @@
 //   3. the same orbit on SMALL (the same class with 10x fewer triangles): the output
 //      sensitivity ratio of frame times;
 //   4. sampled views of the orbit rendered at the tolerance and at full resolution
-//      (every leaf), both settled: the speed ratio and the image error between them;
+//      (every leaf, less what occlusion and cluster culling find hidden), both
+//      settled: the speed ratio and the image error between them; and the ratio to
+//      every triangle drawn with no culling but the frustum's;
 //   5. the fly-in warm, run again once caches as large as it needs hold it all,
 //      which leaves only the path's own spread of work.
 // Prints a table and writes --json. Not a test: nothing here asserts a time.
@@ -303,10 +305,16 @@ int main(int argc, char** argv) {
         auto fvd = openDriver(s, forest, tolerance);
         auto full = openDriver(s, forest, 0.0, static_cast<std::uint64_t>(fullresGpuMb * 1048576.0));
         full->options().ramBudgetBytes = 8ull << 30;
+        // Every leaf's every triangle, nothing culled but by the frustum: the model
+        // drawn as a plain renderer would, beside full resolution with this one's culling.
+        auto brute = openDriver(s, forest, 0.0, static_cast<std::uint64_t>(fullresGpuMb * 1048576.0));
+        brute->options().ramBudgetBytes = 8ull << 30;
+        brute->options().occlusionCulling = false;
+        brute->options().renderer.clusterCulling = false;
         const fv::CameraPath path = orbitOf(*fvd, dist);
         fv::RenderTarget target(s.width, s.height);
-        double sumFv = 0, sumFull = 0, psnr = 0, ssim = 0, cov = 0;
-        std::uint64_t primsFv = 0, primsFull = 0;
+        double sumFv = 0, sumFull = 0, sumBrute = 0, psnr = 0, ssim = 0, cov = 0, brutePsnr = 0;
+        std::uint64_t primsFv = 0, primsFull = 0, primsBrute = 0;
         for (int v = 0; v < views; ++v) {
           const fv::View view = path.at(path.duration() * v / views, s.width, s.height);
           std::uint64_t p = 0;
@@ -316,6 +324,9 @@ int main(int argc, char** argv) {
           sumFull += settledMs(*full, view, target, &p);
           primsFull += p;
           const fv::Image b = target.readColor();
+          sumBrute += settledMs(*brute, view, target, &p);
+          primsBrute += p;
+          brutePsnr += fv::compareImages(target.readColor(), b).psnr;  // culling is exact: ~the 100 dB cap
           const fv::ImageError e = fv::compareImages(a, b);
           psnr += e.psnr;
           ssim += e.ssim;
@@ -335,11 +346,18 @@ int main(int argc, char** argv) {
                        {"fullres_primitives", primsFull / n},
                        {"psnr_vs_fullres", psnr / n},
                        {"ssim_vs_fullres", ssim / n},
-                       {"coverage_error_vs_fullres", cov / n}});
+                       {"coverage_error_vs_fullres", cov / n},
+                       {"all_triangles_ms", sumBrute / n},
+                       {"all_triangles_primitives", primsBrute / n},
+                       {"all_triangles_speedup", sumFv > 0 ? sumBrute / sumFv : 0.0},
+                       {"all_triangles_psnr_vs_fullres", brutePsnr / n}});
         std::printf("full resolution x%.1f (%d views): %.1f ms / %.1f ms = %.1fx faster; %.2fM vs %.2fM primitives; "
                     "vs full res PSNR %.1f dB, SSIM %.3f, coverage error %.4f\n",
                     dist, views, sumFull / n, sumFv / n, sumFv > 0 ? sumFull / sumFv : 0.0, primsFv / n / 1e6,
                     primsFull / n / 1e6, psnr / n, ssim / n, cov / n);
+        std::printf("  every triangle drawn, no culling but the frustum's: %.1f ms = %.1fx the tolerance's; %.2fM primitives; "
+                    "vs full res PSNR %.1f dB\n",
+                    sumBrute / n, sumFv > 0 ? sumBrute / sumFv : 0.0, primsBrute / n / 1e6, brutePsnr / n);
       }
       j["fullres"] = cmp;
     }
