@@ -311,6 +311,7 @@ int main(int argc, char** argv) {
         brute->options().ramBudgetBytes = 8ull << 30;
         brute->options().occlusionCulling = false;
         brute->options().renderer.clusterCulling = false;
+        brute->options().renderer.cullBackFaces = false;  // also under --cull-backfaces
         const fv::CameraPath path = orbitOf(*fvd, dist);
         fv::RenderTarget target(s.width, s.height);
         double sumFv = 0, sumFull = 0, sumBrute = 0, psnr = 0, ssim = 0, cov = 0, brutePsnr = 0;
