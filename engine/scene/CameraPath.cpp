@@ -92,14 +92,8 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
   try {
     CameraPath p;
     if (!j.is_object()) throw Error("must be a JSON object");
-    // A misspelt field ("fov", "upp") would be ignored and its default used without a
-    // word: every field is one of these (toJson writes no other).
-    const auto onlyFields = [](const nlohmann::json& o, std::initializer_list<const char*> fields) {
-      for (const auto& [key, value] : o.items())
-        if (std::none_of(fields.begin(), fields.end(), [&](const char* f) { return key == f; }))
-          throw Error("unknown field '" + key + "'");
-    };
-    onlyFields(j, {"fov_y_deg", "space", "keyframes"});
+    // Every field is one of these: toJson writes no other.
+    checkFields(j, {"fov_y_deg", "space", "keyframes"});
     if (j.contains("fov_y_deg") && !j["fov_y_deg"].is_number()) throw Error("fov_y_deg must be a number");
     p.fovYDeg = j.value("fov_y_deg", 50.0);
     const nlohmann::json space = j.value("space", nlohmann::json("world"));
@@ -113,7 +107,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
       const std::string where = "keyframe " + std::to_string(p.keys.size());
       try {
         if (!k.is_object() || !k.contains("t") || !k["t"].is_number()) throw Error("needs a number \"t\"");
-        onlyFields(k, {"t", "eye", "target", "up"});
+        checkFields(k, {"t", "eye", "target", "up"});
         c.t = k["t"].get<double>();
         c.eye = vec(k, "eye");
         c.target = vec(k, "target");

@@ -134,4 +134,10 @@ nlohmann::json parseJsonInput(const std::string& text, const std::string& file) 
   }
 }
 
+void checkFields(const nlohmann::json& object, std::initializer_list<const char*> known, const std::string& hint) {
+  for (const auto& [key, value] : object.items())
+    if (std::none_of(known.begin(), known.end(), [&](const char* f) { return key == f; }))
+      throw Error("unknown field '" + key + "'" + hint);
+}
+
 }  // namespace fv

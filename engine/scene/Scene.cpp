@@ -233,13 +233,8 @@ struct ParsedInstance {
 };
 
 ParsedInstance parseInstance(const nlohmann::json& inst, const std::filesystem::path& file) {
-  // A misspelt field ("tolerence_scale") would be ignored, and its instance drawn as
-  // if it were not there: every field is one of these (saveScene writes no other).
-  static const char* const kFields[] = {"forest", "name", "translate", "rotate_deg", "scale", "visible", "tolerance_scale",
-                                        "cull_backfaces"};
-  for (const auto& [key, value] : inst.items())
-    if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields))
-      throw Error("unknown field '" + key + "'");
+  // Every field is one of these: saveScene writes no other.
+  checkFields(inst, {"forest", "name", "translate", "rotate_deg", "scale", "visible", "tolerance_scale", "cull_backfaces"});
   const std::string src = typedField<std::string>(inst, "forest", "");
   if (src.empty()) throw Error("\"forest\" is empty");
   // A path is a C string to the system: what follows a NUL would be dropped.
@@ -299,8 +294,7 @@ void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& l
   try {
     if (!j.is_object() || !j.contains("instances") || !j["instances"].is_array())
       throw Error("expected {\"instances\": [...]}");
-    for (const auto& [key, value] : j.items())
-      if (key != "instances") throw Error("unknown field '" + key + "' (a scene holds \"instances\")");
+    checkFields(j, {"instances"}, " (a scene holds \"instances\")");
     // Every instance's fields first, so that a bad one is reported before any
     // forest is read; then the forests.
     std::vector<ParsedInstance> parsed;
