@@ -74,7 +74,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   propagateTransforms(mScene);
   mInstances = gatherInstances(mScene);
   glm::dvec3 lo, hi;
-  sceneBounds(mScene, &lo, &hi);
+  sceneBounds(mInstances, &lo, &hi);
   const double radius = boxRadius(lo, hi);
   const FrameCamera camera = FrameCamera::from(view);
   // Reversed-Z float depth is precise at any distance; the near plane only has to

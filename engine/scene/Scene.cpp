@@ -144,10 +144,12 @@ bool growByForest(const glm::dmat4& world, const Forest& forest, glm::dvec3* lo,
 }
 }  // namespace
 
-void sceneBounds(const Scene& scene, glm::dvec3* lo, glm::dvec3* hi) {
+void sceneBounds(const Scene& scene, glm::dvec3* lo, glm::dvec3* hi) { sceneBounds(gatherInstances(scene), lo, hi); }
+
+void sceneBounds(const std::vector<RenderInstance>& instances, glm::dvec3* lo, glm::dvec3* hi) {
   *lo = glm::dvec3(INFINITY);
   *hi = glm::dvec3(-INFINITY);
-  for (const RenderInstance& ri : gatherInstances(scene)) growByForest(ri.world, *ri.forest, lo, hi);
+  for (const RenderInstance& ri : instances) growByForest(ri.world, *ri.forest, lo, hi);
   if (lo->x > hi->x) *lo = *hi = glm::dvec3(0.0);
 }
 

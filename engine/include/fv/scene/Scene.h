@@ -100,6 +100,8 @@ std::vector<RenderInstance> gatherInstances(const Scene& scene);
 
 // World-space bounds of every forest instance (empty box when there is none).
 void sceneBounds(const Scene& scene, glm::dvec3* lo, glm::dvec3* hi);
+// The same for instances already gathered (the frame has them: no second gather).
+void sceneBounds(const std::vector<RenderInstance>& instances, glm::dvec3* lo, glm::dvec3* hi);
 
 // Opens each forest once and hands out shared handles.
 class ForestLibrary {
