@@ -5,7 +5,9 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <thread>
 
 namespace fv {
 
@@ -153,10 +155,19 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
 FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFrames, const std::atomic<bool>* stop) {
   FrameStats s;
   int quiet = 0;
-  for (int i = 0; i < maxFrames && quiet < 3 && !(stop && stop->load()); ++i) {
+  // A frame that only waited for reads in flight (a server's round trips) settled
+  // nothing: it counts against a time limit instead, or a forest over HTTP would run
+  // out of frames before its first nodes came.
+  const double waitUntil = wallSeconds() + kSettleWaitSeconds;
+  for (int i = 0; i < maxFrames && quiet < 3 && !(stop && stop->load());) {
     s = frame(view, target);
     const bool still = !s.streaming() && s.render.refusedUploads == 0 && s.store.failed == 0;
     quiet = still ? quiet + 1 : 0;
+    if (s.pendingFetches > 0 && s.store.arrived == 0 && s.store.issued.issued == 0 && wallSeconds() < waitUntil) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      continue;
+    }
+    ++i;
   }
   return s;
 }

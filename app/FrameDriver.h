@@ -81,7 +81,10 @@ class FrameDriver {
   FrameStats frame(const View& view, RenderTarget& target);
   // Renders `view` until the cut stops changing: nothing in flight, arriving,
   // issued or held back by the upload budget for three frames in a row; or until
-  // `stop` is set (Ctrl-C).
+  // `stop` is set (Ctrl-C). At most `maxFrames` frames, not counting those that
+  // only waited for reads in flight, of which there are at most
+  // kSettleWaitSeconds' worth.
+  static constexpr double kSettleWaitSeconds = 60.0;
   FrameStats settle(const View& view, RenderTarget& target, int maxFrames = 400,
                     const std::atomic<bool>* stop = nullptr);
 

@@ -17,10 +17,11 @@ fv_library(fv_image
   PUBLIC_DEPS fv_core glm::glm
   PRIVATE_DEPS OpenEXR::OpenEXR PkgConfig::STB)
 
-# Data access: DataSource (local files), the runtime Forest, the fetch queue.
+# Data access: DataSource (local files, HTTP), the runtime Forest, the fetch queue.
 fv_library(fv_io
-  SOURCES io/LocalDataSource.cpp io/Forest.cpp io/FetchQueue.cpp
-  PUBLIC_DEPS fv_format Threads::Threads)
+  SOURCES io/DataSource.cpp io/LocalDataSource.cpp io/HttpDataSource.cpp io/Forest.cpp io/FetchQueue.cpp
+  PUBLIC_DEPS fv_format Threads::Threads
+  PRIVATE_DEPS CURL::libcurl)
 
 # Caches: the byte-budgeted LRU (header) and the RAM node store.
 fv_library(fv_cache SOURCES cache/NodeStore.cpp PUBLIC_DEPS fv_io)

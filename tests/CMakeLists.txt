@@ -5,6 +5,7 @@ include(GoogleTest)
 # Test support: the independent ground truth (Embree) and small helpers.
 fv_library(fv_test_support
   SOURCES support/RayCastReference.cpp support/ForestRasterizer.cpp support/TestUtil.cpp support/PlyFixture.cpp
+          support/HttpTestServer.cpp
   PUBLIC_DEPS fv_stage fv_format fv_image embree TBB::tbb)
 target_compile_definitions(fv_test_support PUBLIC FV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 # The bench's peers and plots: one indexed mesh (meshoptimizer), drawn with GL.
@@ -44,7 +45,7 @@ fv_test(stage_tests
   DEPS fv_stage)
 fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
 fv_test(runtime_tests
-  SOURCES engine/cache/LruCacheTest.cpp engine/io/FetchQueueTest.cpp engine/scene/SceneTest.cpp
+  SOURCES engine/cache/LruCacheTest.cpp engine/io/FetchQueueTest.cpp engine/io/HttpDataSourceTest.cpp engine/scene/SceneTest.cpp
           engine/refine/RefinerTest.cpp engine/refine/ToleranceGovernorTest.cpp
   DEPS fv_refine fv_cache fv_build)
 add_dependencies(runtime_tests fv-gen)

@@ -1,6 +1,9 @@
 #include <fv/cache/NodeStore.h>
 
+#include <fv/core/ProcessStats.h>
+
 #include <algorithm>
+#include <cmath>
 
 namespace fv {
 
@@ -13,9 +16,18 @@ NodeStoreFrameStats NodeStore::collect() {
   for (FetchResult& r : mFetch.drain()) {
     if (!r.data) {
       ++s.failed;
-      if (mBad.insert(r.key).second && mLog) mLog("skipping a node: " + r.error);
+      if (r.retry) {
+        // Its parent is drawn meanwhile. Logged the first time only: a server gone
+        // fails every node the view asks for.
+        Retry& t = mRetry[r.key];
+        t.at = wallSeconds() + std::min(60.0, std::ldexp(1.0, t.failures));
+        if (t.failures++ == 0 && mLog) mLog("a node could not be read, asking again later: " + r.error);
+      } else if (mBad.insert(r.key).second && mLog) {
+        mLog("skipping a node: " + r.error);
+      }
       continue;
     }
+    mRetry.erase(r.key);
     ++s.arrived;
     s.bytesArrived += r.data->payload.size();
     const std::uint64_t bytes = r.data->bytes();
@@ -52,6 +64,7 @@ void NodeStore::request(const std::shared_ptr<Forest>& forest, std::uint32_t tre
   // In RAM already (only the upload budget held it back this frame), or known bad.
   if (bad(*forest, tree, node) || contains(*forest, tree, node)) return;
   const std::uint64_t key = nodeKey(forest->id(), tree, node);
+  if (const auto it = mRetry.find(key); it != mRetry.end() && wallSeconds() < it->second.at) return;
   if (const auto it = mTooLarge.find(key); it != mTooLarge.end()) {
     if (it->second > mRam.budget()) return;
     mTooLarge.erase(it);

@@ -41,7 +41,10 @@ void findLeafClusters(NodeData& d) {
 
 // The payload read into `d` and checked (size, CRC, layout, index range): "" or what
 // is wrong, naming the file, tree and node.
-std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t node, NodeData& d) {
+// `readFailed`: the source could not deliver the bytes (as opposed to bytes that
+// are wrong).
+std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t node, NodeData& d,
+                        bool* readFailed = nullptr) {
   if (tree >= forest.trees().size() || node >= forest.trees()[tree].nodes.size()) return "no such node";
   const NodeRecord& rec = forest.trees()[tree].nodes[node];
   d.key = nodeKey(forest.id(), tree, node);
@@ -49,7 +52,10 @@ std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t 
   d.node = node;
   const std::string& file = forest.manifest().trees[tree].datFile;
   std::string error;
-  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d.payload, &error)) return error;
+  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d.payload, &error)) {
+    if (readFailed) *readFailed = true;
+    return error + " (tree " + std::to_string(tree) + " node " + std::to_string(node) + ")";
+  }
   const std::string why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d.payload.data(), d.payload.size(), &d.leaf)
                                                   : validateInnerPayload(rec, d.payload.data(), d.payload.size(), &d.inner);
   if (why.empty()) return "";
@@ -68,8 +74,14 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
   FetchResult r;
   r.key = nodeKey(forest.id(), tree, node);
   auto d = std::make_shared<NodeData>();
-  r.error = readChecked(forest, tree, node, *d);
-  if (!r.error.empty()) return r;
+  bool readFailed = false;
+  r.error = readChecked(forest, tree, node, *d, &readFailed);
+  if (!r.error.empty()) {
+    // A server may answer again (a dropped connection, a restart); a local file that
+    // cannot be read stays so, like bytes that are wrong.
+    r.retry = readFailed && forest.source().remote();
+    return r;
+  }
   const NodeRecord& rec = forest.trees()[tree].nodes[node];
   if (rec.flags & kNodeLeaf) findLeafClusters(*d);
   else d->voxelClusters = std::make_shared<const std::vector<VoxelCluster>>(voxelClusters(d->payload.data(), d->inner));

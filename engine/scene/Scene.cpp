@@ -5,6 +5,7 @@
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
+#include <fv/io/DataSource.h>
 #include <fv/io/FetchQueue.h>
 #include <fv/render/View.h>
 
@@ -19,6 +20,15 @@
 #include <type_traits>
 
 namespace fv {
+
+namespace {
+// An instance's default name: the forest's own, the last part of its path or URL.
+std::string locationName(std::string location) {
+  while (location.size() > 1 && location.back() == '/') location.pop_back();
+  const std::size_t slash = location.rfind('/');
+  return slash == std::string::npos ? location : location.substr(slash + 1);
+}
+}  // namespace
 
 glm::dmat4 Transform::matrix() const {
   const double k = 3.14159265358979323846 / 180.0;
@@ -154,10 +164,12 @@ void sceneBounds(const std::vector<RenderInstance>& instances, glm::dvec3* lo, g
 }
 
 std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
-  const std::string key = std::filesystem::weakly_canonical(location).string();
+  const bool remote = isRemoteLocation(location);
+  std::string key = remote ? location : std::filesystem::weakly_canonical(location).string();
+  while (remote && key.size() > 1 && key.back() == '/') key.pop_back();
   if (auto it = mOpen.find(key); it != mOpen.end())
     if (auto f = it->second.lock()) return f;
-  std::shared_ptr<Forest> f = Forest::openLocal(location);
+  std::shared_ptr<Forest> f = Forest::open(openDataSource(location));
   // Every tree's root read and checked now: a bad node is skipped and its parent
   // drawn, but a root has none, so its whole tree would never show, without a word
   // past one log line.
@@ -172,7 +184,7 @@ std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
 }
 
 Entity addForest(Scene& scene, ForestLibrary& library, const std::string& location) {
-  const Entity e = scene.create(std::filesystem::path(location).filename().string());
+  const Entity e = scene.create(locationName(location));
   scene.forests.add(e, ForestInstance{library.open(location), location, {}});
   return e;
 }
@@ -243,8 +255,8 @@ ParsedInstance parseInstance(const nlohmann::json& inst, const std::filesystem::
   if (src.find('\0') != std::string::npos) throw Error("\"forest\" holds a NUL character");
   ParsedInstance p;
   p.path = src;
-  if (p.path.is_relative()) p.path = file.parent_path() / p.path;
-  p.name = typedField<std::string>(inst, "name", std::filesystem::path(src).filename().string());
+  if (p.path.is_relative() && !isRemoteLocation(src)) p.path = file.parent_path() / p.path;
+  p.name = typedField<std::string>(inst, "name", locationName(src));
   p.transform.translate = vec3Field(inst, "translate", glm::dvec3(0.0));
   p.transform.rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
   p.transform.scale = typedField<double>(inst, "scale", 1.0);

@@ -2,6 +2,7 @@
 // rendered by the same FrameDriver as the farvoxels executable, compared as images.
 
 #include "../support/GlTestWindow.h"
+#include "../support/HttpTestServer.h"
 #include "../support/PlyFixture.h"
 #include "../support/TestUtil.h"
 
@@ -961,6 +962,45 @@ TEST(Render, TwoInstancesShareOneForest) {
     for (int x = 0; x < img.width; ++x) (x < img.width / 2 ? left : right) += img.at(x, y).a;
   EXPECT_GT(left, 100.0);
   EXPECT_GT(right, 100.0);
+}
+
+// The same forest read from disk and from a web server (HTTP range requests, as
+// any static file server answers them) draws the same picture, to the bit; the
+// executable takes a URL where it takes a path, and so does a scene file.
+TEST(Render, AForestServedOverHttpDrawsWhatItDrawsFromDisk) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "30000"});
+  fv::test::HttpTestServer server(d.path());
+  const std::string url = server.url() + "/iso.fvf";
+  fv::RenderTarget target(320, 240);
+  const Frame local = settledFrame(forest, options(1.0), target, 30, 20);
+  const Frame remote = settledFrame(url, options(1.0), target, 30, 20);
+  EXPECT_GT(server.requests.load(), remote.stats.refine.drawn);
+  EXPECT_EQ(remote.stats.refine.drawn, local.stats.refine.drawn);
+  ASSERT_EQ(remote.image.pixels.size(), local.image.pixels.size());
+  EXPECT_TRUE(remote.image.pixels == local.image.pixels);
+
+  // A URL on the command line, and in a scene file elsewhere (not resolved against
+  // the scene's directory, as a relative path is).
+  auto r = runTool("farvoxels", {"--headless", url, "--camera-path", "orbit", "--max-frames", "3", "--width", "64", "--height",
+                                 "48", "--out", (d / "run").string(), "-q"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "run" / "stats.csv"));
+  fs::create_directories(d / "scenes");
+  fv::test::writeFile(d / "scenes" / "s.json", R"({"instances": [{"forest": ")" + url + R"("}]})");
+  fv::FrameDriver driver(options(1.0));
+  fv::loadScene(d / "scenes" / "s.json", driver.scene(), driver.library());
+  ASSERT_EQ(driver.scene().forests.size(), 1u);
+  EXPECT_EQ(driver.scene().names.get(driver.scene().forests.entity(0))->value, "iso.fvf");
+  // Gone: the one line says which server and file.
+  fv::test::writeFile(d / "scenes" / "gone.json", R"({"instances": [{"forest": ")" + server.url() + R"(/none.fvf"}]})");
+  r = runTool("farvoxels", {"--headless", "--scene", (d / "scenes" / "gone.json").string(), "--camera-path", "orbit",
+                            "--out", (d / "run2").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(server.url() + "/none.fvf/forest.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("HTTP 404"), std::string::npos) << r.err;
 }
 
 TEST(Render, HeadlessBenchModeWritesStatsAndFrames) {

@@ -48,11 +48,20 @@ class NodeStore {
   LruCache<NodeData>& ram() { return mRam; }
   FetchQueue& fetch() { return mFetch; }
   std::uint64_t badCount() const { return mBad.size(); }
+  // Nodes waiting to be asked for again after a server failed to deliver them.
+  std::uint64_t retryCount() const { return mRetry.size(); }
 
  private:
   LruCache<NodeData> mRam;
   FetchQueue mFetch;
   std::unordered_set<std::uint64_t> mBad;
+  // Nodes a server did not deliver (FetchResult::retry): not asked for again before
+  // `at` (seconds, wallSeconds), each failure doubling the wait up to a minute.
+  struct Retry {
+    double at = 0.0;
+    int failures = 0;
+  };
+  std::unordered_map<std::uint64_t, Retry> mRetry;
   // Nodes larger than the whole RAM budget, with their size: not asked for again
   // until the budget grows past it (each arrival would be thrown away).
   std::unordered_map<std::uint64_t, std::uint64_t> mTooLarge;

@@ -15,6 +15,9 @@ class DataSource {
   virtual ~DataSource() = default;
   // Where the forest lives ("/data/x.fvf", "http://host/x.fvf"), for messages.
   virtual std::string location() const = 0;
+  // Whether a failed read may succeed later (a server: a dropped connection, a
+  // restart), so that what failed is asked for again rather than given up.
+  virtual bool remote() const { return false; }
   // Reads `size` bytes of `file` (a name inside the forest) at `offset` into `out`.
   // Returns false and sets `error` on any failure, including a short read.
   virtual bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
@@ -26,5 +29,14 @@ class DataSource {
 
 // Local files through pread; file descriptors stay open, one per file.
 std::unique_ptr<DataSource> openLocalDataSource(const std::string& directory);
+// A forest on a web server, `url` its directory ("http://host/models/x.fvf"): every
+// read an HTTP Range request, connections kept alive and reused. Any server of
+// static files that answers range requests will do.
+std::unique_ptr<DataSource> openHttpDataSource(const std::string& url);
+
+// Whether `location` is a URL ("http://", "https://"), not a path.
+bool isRemoteLocation(const std::string& location);
+// The source `location` names: a URL's, else a local directory's.
+std::unique_ptr<DataSource> openDataSource(const std::string& location);
 
 }  // namespace fv

@@ -47,6 +47,7 @@ struct FetchResult {
   std::uint64_t key = 0;
   std::shared_ptr<NodeData> data;  // null when the read or the checks failed
   std::string error;
+  bool retry = false;  // failed, but worth asking for again later (a server's read failed)
 };
 
 struct FetchIssueStats {

@@ -1,0 +1,199 @@
+// DataSource over HTTP(S) with libcurl: a forest is static files, so any web server
+// that answers byte-range requests (RFC 9110 Range, status 206) serves one. Each read
+// is one ranged GET; handles are pooled, so an I/O worker reuses its connection
+// (keep-alive) instead of a TCP and TLS handshake per node.
+
+#include <fv/io/DataSource.h>
+
+#include <curl/curl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+namespace fv {
+namespace {
+
+// The URL for messages: a password in it ("http://user:secret@host/") is not repeated.
+std::string redacted(const std::string& url) {
+  const std::size_t scheme = url.find("://");
+  if (scheme == std::string::npos) return url;
+  const std::size_t hostEnd = url.find('/', scheme + 3);
+  const std::size_t at = url.rfind('@', hostEnd == std::string::npos ? std::string::npos : hostEnd);
+  if (at == std::string::npos || at < scheme) return url;
+  const std::size_t colon = url.find(':', scheme + 3);
+  if (colon == std::string::npos || colon > at) return url;
+  return url.substr(0, colon + 1) + "***" + url.substr(at);
+}
+
+// The names a forest's files have (forest.json, tree-K.idx, tree-K.dat): a name
+// from a damaged or hostile manifest cannot reach outside the forest's directory
+// or change the request.
+bool plainName(const std::string& name) {
+  if (name.empty() || name[0] == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](unsigned char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
+  });
+}
+
+// Where a response's body goes: at most `limit` bytes, the rest refused (which ends
+// the transfer), noting that there was more.
+struct Sink {
+  std::vector<std::uint8_t>* out;
+  std::uint64_t limit;
+  bool more = false;
+};
+
+std::size_t onData(char* data, std::size_t size, std::size_t count, void* user) {
+  auto* sink = static_cast<Sink*>(user);
+  const std::size_t bytes = size * count;
+  const std::uint64_t room = sink->limit - std::min<std::uint64_t>(sink->limit, sink->out->size());
+  if (bytes > room) {
+    sink->out->insert(sink->out->end(), data, data + room);
+    sink->more = true;
+    return 0;  // CURLE_WRITE_ERROR: we have what we asked for, or more than a file may be
+  }
+  sink->out->insert(sink->out->end(), data, data + bytes);
+  return bytes;
+}
+
+class HttpDataSource final : public DataSource {
+ public:
+  explicit HttpDataSource(std::string url) : mUrl(std::move(url)) {
+    while (mUrl.size() > 1 && mUrl.back() == '/') mUrl.pop_back();
+    mShown = redacted(mUrl);
+    static std::once_flag once;
+    std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+  }
+  ~HttpDataSource() override {
+    for (CURL* h : mIdle) curl_easy_cleanup(h);
+  }
+
+  std::string location() const override { return mShown; }
+  bool remote() const override { return true; }
+
+  bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
+            std::string* error) override {
+    out.clear();
+    if (size == 0) return true;
+    return fetch(file, offset, size, size, out, error);
+  }
+
+  bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error,
+               std::uint64_t maxBytes) override {
+    out.clear();
+    return fetch(file, 0, 0, maxBytes, out, error);
+  }
+
+ private:
+  // A GET of `file`: bytes [offset, offset + size) when size > 0, else the whole
+  // file of at most `limit` bytes. Transient failures (a dropped connection, a
+  // timeout, a server's 5xx) are tried again twice; a node is only given up on, and
+  // skipped for good, after that.
+  bool fetch(const std::string& file, std::uint64_t offset, std::size_t size, std::uint64_t limit,
+             std::vector<std::uint8_t>& out, std::string* error) {
+    const std::string name = mShown + "/" + file;
+    if (!plainName(file)) {
+      if (error) *error = name + ": not a file name a forest has";
+      return false;
+    }
+    for (int attempt = 1;; ++attempt) {
+      bool transient = false;
+      out.clear();
+      if (once(file, offset, size, limit, out, error, &transient)) return true;
+      if (!transient || attempt == 3) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt * attempt));
+    }
+  }
+
+  // One request; true on success. `transient`: a failure worth another try.
+  bool once(const std::string& file, std::uint64_t offset, std::size_t size, std::uint64_t limit,
+            std::vector<std::uint8_t>& out, std::string* error, bool* transient) {
+    const std::string name = mShown + "/" + file;
+    const auto fail = [&](const std::string& why, bool retry) {
+      if (error) *error = name + ": " + why;
+      *transient = retry;
+      return false;
+    };
+    CURL* h = take();
+    if (!h) return fail("cannot start an HTTP transfer (libcurl)", false);
+    const std::string url = mUrl + "/" + file;
+    Sink sink{&out, limit};
+    char curlError[CURL_ERROR_SIZE] = {0};
+    curl_easy_setopt(h, CURLOPT_URL, url.c_str());
+    curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+    curl_easy_setopt(h, CURLOPT_REDIR_PROTOCOLS_STR, "http,https");
+    curl_easy_setopt(h, CURLOPT_FOLLOWLOCATION, 1L);
+    curl_easy_setopt(h, CURLOPT_MAXREDIRS, 5L);
+    curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);  // several threads; no SIGALRM for DNS timeouts
+    curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT, 10L);
+    // A stalled transfer ends instead of holding an I/O worker: under 1 KB/s for 20 s.
+    curl_easy_setopt(h, CURLOPT_LOW_SPEED_LIMIT, 1024L);
+    curl_easy_setopt(h, CURLOPT_LOW_SPEED_TIME, 20L);
+    curl_easy_setopt(h, CURLOPT_USERAGENT, "farvoxels");
+    curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, onData);
+    curl_easy_setopt(h, CURLOPT_WRITEDATA, &sink);
+    curl_easy_setopt(h, CURLOPT_ERRORBUFFER, curlError);
+    std::string range;
+    if (size) {
+      range = std::to_string(offset) + "-" + std::to_string(offset + size - 1);
+      curl_easy_setopt(h, CURLOPT_RANGE, range.c_str());
+    }
+    const CURLcode rc = curl_easy_perform(h);
+    long status = 0;
+    curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
+    give(h);
+    const bool cutShort = rc == CURLE_WRITE_ERROR && sink.more;  // we ended it: enough bytes, or too many
+    if (rc != CURLE_OK && !cutShort) {
+      const bool retry = rc == CURLE_RECV_ERROR || rc == CURLE_SEND_ERROR || rc == CURLE_PARTIAL_FILE ||
+                         rc == CURLE_OPERATION_TIMEDOUT || rc == CURLE_GOT_NOTHING;
+      return fail(curlError[0] ? curlError : curl_easy_strerror(rc), retry);
+    }
+    if (status == 404 || status == 410) return fail("no such file on the server (HTTP " + std::to_string(status) + ")", false);
+    if (status == 416) return fail("byte " + std::to_string(offset) + ": unexpected end of file (HTTP 416)", false);
+    if (status >= 500) return fail("the server failed (HTTP " + std::to_string(status) + ")", true);
+    if (size) {
+      // A ranged read: 206 with exactly the bytes asked for. A server that ignores
+      // ranges answers 200 with the whole file, which serves a read from its start
+      // (the rest is not downloaded) but no other.
+      if (status == 200 && offset != 0)
+        return fail("the server does not answer byte-range requests (HTTP Range), which streaming needs", false);
+      if (status != 206 && status != 200) return fail("HTTP " + std::to_string(status), false);
+      if (out.size() != size)
+        return fail("byte " + std::to_string(offset + out.size()) + ": unexpected end of file", false);
+      return true;
+    }
+    if (status != 200) return fail("HTTP " + std::to_string(status), false);
+    if (sink.more) return fail("more than " + std::to_string(limit) + " bytes, more than such a file can be", false);
+    return true;
+  }
+
+  CURL* take() {
+    {
+      std::lock_guard<std::mutex> lock(mMutex);
+      if (!mIdle.empty()) {
+        CURL* h = mIdle.back();
+        mIdle.pop_back();
+        curl_easy_reset(h);  // options only: its live connection stays for reuse
+        return h;
+      }
+    }
+    return curl_easy_init();
+  }
+  void give(CURL* h) {
+    std::lock_guard<std::mutex> lock(mMutex);
+    mIdle.push_back(h);
+  }
+
+  std::string mUrl, mShown;
+  std::mutex mMutex;
+  std::vector<CURL*> mIdle;
+};
+
+}  // namespace
+
+std::unique_ptr<DataSource> openHttpDataSource(const std::string& url) { return std::make_unique<HttpDataSource>(url); }
+
+}  // namespace fv

@@ -1,0 +1,184 @@
+// Forests served over HTTP (HttpDataSource) against the same forest on disk, and
+// the ways a server fails, each a one-line error naming the URL, never a hang.
+#include "../../support/HttpTestServer.h"
+#include "../../support/TestUtil.h"
+
+#include <fv/build/ForestBuilder.h>
+#include <fv/cache/NodeStore.h>
+#include <fv/core/Error.h>
+#include <fv/io/FetchQueue.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small forest, built once for these tests.
+const fv::test::ScratchDir& forestDir() {
+  static fv::test::ScratchDir d("fvhttp");
+  static bool built = false;
+  if (!built) {
+    const auto ply = d / "s.ply";
+    EXPECT_EQ(fv::test::runTool("fv-gen", {"scan", "--triangles", "20000", "-o", ply.string(), "-q"}).status, 0);
+    fv::ForestBuildOptions o;
+    o.params.leafTris = 512;
+    o.params.voxels = 512;
+    o.params.rays = 4096;
+    fv::buildForest({ply}, d / "s.fvf", o);
+    built = true;
+  }
+  return d;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const fv::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(HttpDataSource, ReadsWhatTheLocalFilesHold) {
+  fv::test::HttpTestServer server(forestDir().path());
+  const std::string url = server.url() + "/s.fvf";
+  ASSERT_TRUE(fv::isRemoteLocation(url));
+  ASSERT_TRUE(fv::isRemoteLocation("HTTPS://example.org/x.fvf"));
+  ASSERT_FALSE(fv::isRemoteLocation((forestDir() / "s.fvf").string()));
+  ASSERT_FALSE(fv::isRemoteLocation("http:/x.fvf"));
+  auto local = fv::openLocalDataSource((forestDir() / "s.fvf").string());
+  auto http = fv::openDataSource(url + "/");  // a trailing slash names the same directory
+  EXPECT_EQ(http->location(), url);
+  EXPECT_TRUE(http->remote());
+  EXPECT_FALSE(local->remote());
+
+  std::vector<std::uint8_t> a, b;
+  std::string error;
+  ASSERT_TRUE(local->readAll("forest.json", a, &error)) << error;
+  ASSERT_TRUE(http->readAll("forest.json", b, &error)) << error;
+  EXPECT_EQ(a, b);
+  const std::uint64_t dat = fs::file_size(forestDir() / "s.fvf" / "tree-0.dat");
+  for (const auto& [offset, size] : std::vector<std::pair<std::uint64_t, std::size_t>>{{0, 48}, {1, 1}, {dat - 7, 7}, {dat / 2, 4096}}) {
+    ASSERT_TRUE(local->read("tree-0.dat", offset, size, a, &error)) << error;
+    ASSERT_TRUE(http->read("tree-0.dat", offset, size, b, &error)) << error;
+    EXPECT_EQ(a, b) << "bytes " << offset << " + " << size;
+  }
+  EXPECT_TRUE(http->read("tree-0.dat", 5, 0, b, &error));
+  EXPECT_TRUE(b.empty());
+
+  // The whole forest over HTTP: every node fetched, decoded and checked, byte for
+  // byte what the local forest holds.
+  auto remote = fv::Forest::open(fv::openDataSource(url));
+  auto onDisk = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  const auto& nodes = onDisk->trees()[0].nodes;
+  ASSERT_EQ(remote->trees()[0].nodes.size(), nodes.size());
+  fv::FetchQueue q(2);
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) q.request(remote, 0, n, float(n));
+  EXPECT_EQ(q.issue(1ull << 30).issued, nodes.size());
+  std::size_t done = 0;
+  for (int i = 0; i < 5000 && done < nodes.size(); ++i) {
+    for (const fv::FetchResult& r : q.drain()) {
+      ASSERT_TRUE(r.data) << r.error;
+      ASSERT_TRUE(local->read("tree-0.dat", nodes[r.data->node].payloadOffset, nodes[r.data->node].payloadBytes, a, &error));
+      EXPECT_EQ(r.data->payload, a) << "node " << r.data->node;
+      ++done;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_EQ(done, nodes.size());
+  // Connections are kept and reused: far fewer than one per read would be a
+  // guess, but every read did go to the server.
+  EXPECT_GE(server.requests.load(), nodes.size());
+}
+
+TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
+  fv::test::HttpTestServer server(forestDir().path());
+  const std::string url = server.url() + "/s.fvf";
+  std::string e = errorOf([&] { fv::Forest::open(fv::openDataSource(server.url() + "/nope.fvf")); });
+  EXPECT_NE(e.find(server.url() + "/nope.fvf/forest.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("HTTP 404"), std::string::npos) << e;
+
+  auto http = fv::openDataSource(url);
+  std::vector<std::uint8_t> b;
+  std::string error;
+  const std::uint64_t dat = fs::file_size(forestDir() / "s.fvf" / "tree-0.dat");
+  EXPECT_FALSE(http->read("tree-0.dat", dat + 10, 4, b, &error));
+  EXPECT_NE(error.find("end of file"), std::string::npos) << error;
+  EXPECT_FALSE(http->read("tree-0.dat", dat - 2, 4, b, &error));  // 2 of the 4 bytes are there
+  EXPECT_NE(error.find("end of file"), std::string::npos) << error;
+  EXPECT_FALSE(http->readAll("tree-0.dat", b, &error, 1000));
+  EXPECT_NE(error.find("more than 1000 bytes"), std::string::npos) << error;
+  // Names from a damaged manifest never leave the forest's directory.
+  for (const char* name : {"../s.ply", "a/b", ".hidden", "x?y=1", ""}) {
+    EXPECT_FALSE(http->read(name, 0, 4, b, &error)) << name;
+    EXPECT_NE(error.find("not a file name"), std::string::npos) << error;
+  }
+
+  // A server that ignores byte ranges serves a read from a file's start, no other.
+  server.honourRanges = false;
+  std::vector<std::uint8_t> head;
+  ASSERT_TRUE(http->read("tree-0.dat", 0, 48, head, &error)) << error;
+  EXPECT_EQ(head.size(), 48u);
+  EXPECT_FALSE(http->read("tree-0.dat", 100, 48, b, &error));
+  EXPECT_NE(error.find("byte-range requests"), std::string::npos) << error;
+  server.honourRanges = true;
+
+  // Nothing listening: the address named, at once (a refusal is not retried).
+  std::string gone;
+  {
+    fv::test::HttpTestServer other(forestDir().path());
+    gone = other.url();
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  e = errorOf([&] { fv::Forest::open(fv::openDataSource(gone + "/s.fvf")); });
+  EXPECT_NE(e.find(gone + "/s.fvf/forest.json"), std::string::npos) << e;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+
+  // A password in the URL is not repeated in messages.
+  auto withPassword = fv::openDataSource("http://user:secret@127.0.0.1:1/x.fvf");
+  EXPECT_EQ(withPassword->location(), "http://user:***@127.0.0.1:1/x.fvf");
+}
+
+// A server that stops answering: the nodes it fails are logged once, their parents
+// drawn meanwhile, and asked for again later instead of skipped for good (a local
+// file's bad bytes are: NodeStore.ACorruptPayloadIsLoggedOnceAndNeverAskedForAgain).
+TEST(HttpDataSource, NodesAServerFailsAreAskedForAgainLater) {
+  fv::test::HttpTestServer server(forestDir().path());
+  auto forest = fv::Forest::open(fv::openDataSource(server.url() + "/s.fvf"));
+  std::vector<std::string> log;
+  fv::NodeStore store({}, [&](const std::string& m) { log.push_back(m); });
+  server.failing = true;
+  store.request(forest, 0, 1, 1.0f);
+  store.issue(1ull << 30);
+  for (int i = 0; i < 2000 && store.retryCount() == 0; ++i) {
+    store.collect();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_EQ(store.retryCount(), 1u);
+  EXPECT_FALSE(store.bad(*forest, 0, 1));
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_NE(log[0].find("tree 0 node 1"), std::string::npos) << log[0];
+  EXPECT_NE(log[0].find("HTTP 503"), std::string::npos) << log[0];
+  EXPECT_NE(log[0].find(server.url()), std::string::npos) << log[0];
+  // Not asked for again at once (a second later the wait is over).
+  store.request(forest, 0, 1, 1.0f);
+  EXPECT_EQ(store.issue(1ull << 30).issued, 0u);
+  server.failing = false;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  store.request(forest, 0, 1, 1.0f);
+  EXPECT_EQ(store.issue(1ull << 30).issued, 1u);
+  for (int i = 0; i < 2000 && !store.contains(*forest, 0, 1); ++i) {
+    store.collect();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_TRUE(store.contains(*forest, 0, 1));
+  EXPECT_EQ(store.retryCount(), 0u);
+  EXPECT_EQ(log.size(), 1u);
+}

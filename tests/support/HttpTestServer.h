@@ -1,0 +1,44 @@
+#pragma once
+// A small HTTP/1.1 file server on 127.0.0.1 for the tests of forests served over
+// HTTP: GET of the files under a directory, with byte ranges (206) and keep-alive,
+// one thread per connection. Switches make it misbehave the ways real servers do.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fv::test {
+
+class HttpTestServer {
+ public:
+  explicit HttpTestServer(std::filesystem::path root);
+  ~HttpTestServer();
+  HttpTestServer(const HttpTestServer&) = delete;
+  HttpTestServer& operator=(const HttpTestServer&) = delete;
+
+  // "http://127.0.0.1:PORT"
+  std::string url() const;
+  int port() const { return mPort; }
+
+  std::atomic<bool> honourRanges{true};  // false: a range request gets the whole file (200)
+  std::atomic<bool> failing{false};      // true: every request gets 503
+  std::atomic<std::uint64_t> requests{0}, bodyBytes{0};
+
+ private:
+  void acceptLoop();
+  void serve(int fd);
+
+  std::filesystem::path mRoot;
+  int mListen = -1, mPort = 0;
+  std::atomic<bool> mStopping{false};
+  std::thread mAccept;
+  std::mutex mMutex;
+  std::vector<std::thread> mConnections;
+  std::vector<int> mOpen;
+};
+
+}  // namespace fv::test
