@@ -66,5 +66,5 @@ fv_executable(fv-reference SOURCES bench/fv_reference.cpp DEPS fv_test_support C
 fv_executable(fv-raster SOURCES bench/fv_raster.cpp DEPS fv_test_support CLI11::CLI11)
 fv_executable(bench_sampling SOURCES bench/bench_sampling.cpp DEPS fv_build CLI11::CLI11)
 fv_executable(fv-bench SOURCES bench/fv_bench.cpp DEPS fv_app fv_bench_support fv_test_support CLI11::CLI11)
-fv_executable(bench_render SOURCES bench/bench_render.cpp DEPS fv_app CLI11::CLI11 nlohmann_json::nlohmann_json)
+fv_executable(bench_render SOURCES bench/bench_render.cpp DEPS fv_app fv_test_support CLI11::CLI11 nlohmann_json::nlohmann_json)
 fv_executable(bench_build SOURCES bench/bench_build.cpp DEPS fv_build fv_gen fv_test_support CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -90,7 +90,8 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
 }
 
 FetchQueue::FetchQueue(int workers) {
-  for (int i = 0; i < std::max(1, workers); ++i) mWorkers.emplace_back([this] { work(); });
+  mActive.resize(static_cast<std::size_t>(std::max(1, workers)));
+  for (std::size_t i = 0; i < mActive.size(); ++i) mWorkers.emplace_back([this, i] { work(i); });
 }
 
 FetchQueue::~FetchQueue() {
@@ -98,6 +99,8 @@ FetchQueue::~FetchQueue() {
     std::lock_guard<std::mutex> lock(mMutex);
     mStop = true;
     mQueue.clear();
+    for (const auto& forest : mActive)
+      if (forest) forest->source().cancel();  // a server's reads end now, not at their timeouts
   }
   mWake.notify_all();
   for (auto& t : mWorkers) t.join();
@@ -169,7 +172,7 @@ std::uint64_t FetchQueue::budgetFor(double seconds, std::uint64_t unmeasured) co
   return static_cast<std::uint64_t>(std::max(0.0, bw * workers() * seconds));
 }
 
-void FetchQueue::work() {
+void FetchQueue::work(std::size_t slot) {
   pthread_setname_np(pthread_self(), "fv-io");  // so profilers and top tell the workers apart
   for (;;) {
     Job job;
@@ -179,6 +182,7 @@ void FetchQueue::work() {
       if (mStop) return;
       job = std::move(mQueue.front());
       mQueue.pop_front();
+      mActive[slot] = job.forest;
     }
     const double t0 = wallSeconds();
     FetchResult r;
@@ -197,6 +201,7 @@ void FetchQueue::work() {
       // A decaying sum: the estimate follows the current medium (page cache, disk).
       mBusySeconds = mBusySeconds * 0.98 + dt;
       mBusyBytes = static_cast<std::uint64_t>(double(mBusyBytes) * 0.98) + job.bytes;
+      mActive[slot].reset();
       mDone.push_back(std::move(r));
       mInFlightCount -= 1;
       mInFlightBytes -= job.bytes;

@@ -8,6 +8,7 @@
 #include <curl/curl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <mutex>
@@ -73,6 +74,7 @@ class HttpDataSource final : public DataSource {
 
   std::string location() const override { return mShown; }
   bool remote() const override { return true; }
+  void cancel() override { ++mEpoch; }
 
   bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
             std::string* error) override {
@@ -99,17 +101,22 @@ class HttpDataSource final : public DataSource {
       if (error) *error = name + ": not a file name a forest has";
       return false;
     }
+    const std::uint64_t epoch = mEpoch.load();  // cancel() from here on ends this read
     for (int attempt = 1;; ++attempt) {
       bool transient = false;
       out.clear();
-      if (once(file, offset, size, limit, out, error, &transient)) return true;
+      if (once(file, offset, size, limit, epoch, out, error, &transient)) return true;
       if (!transient || attempt == 3) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt * attempt));
+      if (mEpoch.load() != epoch) {
+        if (error) *error = name + ": cancelled";
+        return false;
+      }
     }
   }
 
   // One request; true on success. `transient`: a failure worth another try.
-  bool once(const std::string& file, std::uint64_t offset, std::size_t size, std::uint64_t limit,
+  bool once(const std::string& file, std::uint64_t offset, std::size_t size, std::uint64_t limit, std::uint64_t epoch,
             std::vector<std::uint8_t>& out, std::string* error, bool* transient) {
     const std::string name = mShown + "/" + file;
     const auto fail = [&](const std::string& why, bool retry) {
@@ -136,6 +143,10 @@ class HttpDataSource final : public DataSource {
     curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, onData);
     curl_easy_setopt(h, CURLOPT_WRITEDATA, &sink);
     curl_easy_setopt(h, CURLOPT_ERRORBUFFER, curlError);
+    Progress progress{&mEpoch, epoch};
+    curl_easy_setopt(h, CURLOPT_NOPROGRESS, 0L);
+    curl_easy_setopt(h, CURLOPT_XFERINFOFUNCTION, onProgress);
+    curl_easy_setopt(h, CURLOPT_XFERINFODATA, &progress);
     std::string range;
     if (size) {
       range = std::to_string(offset) + "-" + std::to_string(offset + size - 1);
@@ -146,6 +157,7 @@ class HttpDataSource final : public DataSource {
     curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
     give(h);
     const bool cutShort = rc == CURLE_WRITE_ERROR && sink.more;  // we ended it: enough bytes, or too many
+    if (rc == CURLE_ABORTED_BY_CALLBACK) return fail("cancelled", false);
     if (rc != CURLE_OK && !cutShort) {
       const bool retry = rc == CURLE_RECV_ERROR || rc == CURLE_SEND_ERROR || rc == CURLE_PARTIAL_FILE ||
                          rc == CURLE_OPERATION_TIMEDOUT || rc == CURLE_GOT_NOTHING;
@@ -185,6 +197,17 @@ class HttpDataSource final : public DataSource {
   void give(CURL* h) {
     std::lock_guard<std::mutex> lock(mMutex);
     mIdle.push_back(h);
+  }
+
+  // Each transfer aborts once this moves past the value it started with (cancel()).
+  std::atomic<std::uint64_t> mEpoch{0};
+  struct Progress {
+    const std::atomic<std::uint64_t>* epoch;
+    std::uint64_t started;
+  };
+  static int onProgress(void* user, curl_off_t, curl_off_t, curl_off_t, curl_off_t) {
+    const auto* p = static_cast<const Progress*>(user);
+    return p->epoch->load() != p->started ? 1 : 0;
   }
 
   std::string mUrl, mShown;

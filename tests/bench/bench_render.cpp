@@ -15,7 +15,11 @@
 //      settled: the speed ratio and the image error between them; and the ratio to
 //      every triangle drawn with no culling but the frustum's;
 //   5. the fly-in warm, run again once caches as large as it needs hold it all,
-//      which leaves only the path's own spread of work.
+//      which leaves only the path's own spread of work;
+//   6. with --http-latency, the cold fly-in again with the forest served over HTTP
+//      by a server in this process that waits that long before each response and
+//      sends at most --http-mbps: what a network costs (paper §5: the data access
+//      layer's remote side).
 // Prints a table and writes --json. Not a test: nothing here asserts a time.
 //
 //   bench_render --forest iso10M.fvf --small iso1M.fvf --flyin assets/paths/isosurface-flyin.json
@@ -23,6 +27,7 @@
 #include "FrameDriver.h"
 #include "GlContext.h"
 #include "HeadlessRun.h"
+#include "../support/HttpTestServer.h"
 
 #include <fv/core/CommandLine.h>
 #include <fv/core/AtomicFile.h>
@@ -156,6 +161,15 @@ int main(int argc, char** argv) {
   app.add_option("--query-batch", s.options.renderer.queryBatch, "primitives drawn between flushing asks about occlusion queries; 0: after every node");
   app.add_option("--prefetch-levels", s.options.prefetchLevels, "levels below a missing child to fetch ahead; 0: only the missing children")
       ->check(CLI::Range(0, 8));
+  double httpLatency = -1.0, httpMbps = 0.0;
+  int httpWorkers = 0;
+  app.add_option("--http-latency", httpLatency, "also fly in cold over HTTP from a server that waits this long before each response, ms")
+      ->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--http-mbps", httpMbps, "that server's link rate, Mbit/s shared by all responses; 0: unlimited")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--http-io-workers", httpWorkers, "I/O workers for the fly-in over HTTP (0: as for local files)")
+      ->check(CLI::Range(0, 64));
+  app.add_option("--io-workers", s.options.ioWorkers, "threads that read, decode and check nodes")->check(CLI::Range(1, 64));
   bool renderThreadPages = false;
   app.add_flag("--render-thread-pages", renderThreadPages,
                "make GPU cache pages on the render thread when needed (stalling that frame), not ahead on a worker");
@@ -382,6 +396,35 @@ int main(int argc, char** argv) {
                   "p99/median %.2f, %llu frames with the average voxel over the tolerance\n",
                   r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
                   (unsigned long long)r.framesOverTolerance);
+    }
+    // 6. The cold fly-in over HTTP: the same files through a server in this process,
+    // its latency and link rate a network's.
+    if (!flyin.empty() && httpLatency >= 0.0) {
+      dropPageCache(forest);
+      const fs::path dir = fs::weakly_canonical(forest);
+      fv::test::HttpTestServer server(dir.parent_path());
+      server.latencyMs = static_cast<int>(httpLatency);
+      server.bytesPerSecond = httpMbps * 1e6 / 8.0;
+      Setup cold = s;
+      cold.fps = 30.0;
+      if (httpWorkers > 0) cold.options.ioWorkers = httpWorkers;
+      auto d = openDriver(cold, server.url() + "/" + dir.filename().string(), tolerance);
+      const fv::CameraPath path = flyinOf(*d, flyin);
+      const fv::HeadlessSummary r = runPath(cold, *d, path, "flyin-http", false);
+      nlohmann::json h = fv::summaryJson(r);
+      h["latency_ms"] = httpLatency;
+      h["link_mbps"] = httpMbps;
+      h["io_workers"] = cold.options.ioWorkers;
+      h["requests"] = server.requests.load();
+      h["body_bytes"] = server.bodyBytes.load();
+      j["flyin_http"] = h;
+      char link[48] = "unlimited";
+      if (httpMbps > 0) std::snprintf(link, sizeof link, "%.0f Mbit/s", httpMbps);
+      std::printf("cold fly-in over HTTP (%.0f ms before each response, %s, %d I/O workers): median %.1f ms, p99 %.1f ms, "
+                  "p99/median %.2f, %llu frames with the average voxel over the tolerance, %.1f MB in %llu requests\n",
+                  httpLatency, link, cold.options.ioWorkers, r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
+                  (unsigned long long)r.framesOverTolerance, double(server.bodyBytes.load()) / 1048576.0,
+                  (unsigned long long)server.requests.load());
     }
     if (!jsonOut.empty()) fv::writeFileAtomically(jsonOut, j.dump(2) + "\n");
     return 0;

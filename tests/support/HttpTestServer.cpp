@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <fstream>
 #include <sstream>
@@ -52,7 +53,11 @@ HttpTestServer::HttpTestServer(std::filesystem::path root) : mRoot(std::move(roo
 }
 
 HttpTestServer::~HttpTestServer() {
-  mStopping = true;
+  {
+    std::lock_guard<std::mutex> lock(mMutex);
+    mStopping = true;
+  }
+  mStopped.notify_all();
   ::shutdown(mListen, SHUT_RDWR);
   mAccept.join();
   ::close(mListen);
@@ -61,6 +66,22 @@ HttpTestServer::~HttpTestServer() {
     for (int fd : mOpen) ::shutdown(fd, SHUT_RDWR);  // ends their reads
   }
   for (std::thread& t : mConnections) t.join();
+}
+
+void HttpTestServer::waitForLink(std::uint64_t bytes) {
+  const double rate = bytesPerSecond.load();
+  if (rate <= 0.0) return;
+  const auto now = [] { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+  double done;
+  {
+    // The responses queue for the one link: each takes its bytes' time after the
+    // ones before it.
+    std::lock_guard<std::mutex> lock(mLinkMutex);
+    mLinkFreeAt = std::max(mLinkFreeAt, now()) + double(bytes) / rate;
+    done = mLinkFreeAt;
+  }
+  const double wait = done - now();
+  if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
 }
 
 std::string HttpTestServer::url() const { return "http://127.0.0.1:" + std::to_string(mPort); }
@@ -114,6 +135,11 @@ void HttpTestServer::serve(int fd) {
       if (name == "connection" && lower(value) == "close") keepAlive = false;
     }
     const auto reply = [&](const std::string& status, const std::string& headers, const std::string& body) {
+      if (latencyMs > 0) {
+        std::unique_lock<std::mutex> lock(mMutex);
+        mStopped.wait_for(lock, std::chrono::milliseconds(latencyMs.load()), [this] { return mStopping.load(); });
+      }
+      waitForLink(body.size());
       // Head and body in one send: two would wait out the client's delayed ACK.
       const std::string r = "HTTP/1.1 " + status + "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n" +
                             headers + "\r\n" + body;

@@ -182,3 +182,27 @@ TEST(HttpDataSource, NodesAServerFailsAreAskedForAgainLater) {
   EXPECT_EQ(store.retryCount(), 0u);
   EXPECT_EQ(log.size(), 1u);
 }
+
+// A server that takes a request and answers nothing would hold a worker for the
+// transfer's timeouts, and with it the program's exit (Ctrl-C, a closed window):
+// the fetch queue cancels its workers' reads when it goes. Later reads still work.
+TEST(HttpDataSource, ASilentServerDoesNotHoldUpTheEnd) {
+  fv::test::HttpTestServer server(forestDir().path());
+  auto forest = fv::Forest::open(fv::openDataSource(server.url() + "/s.fvf"));
+  server.latencyMs = 60000;
+  const std::uint64_t opened = server.requests.load();
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    fv::FetchQueue q(2);
+    q.request(forest, 0, 1, 1.0f);
+    EXPECT_EQ(q.issue(1ull << 30).issued, 1u);
+    while (server.requests.load() == opened && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10))
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_EQ(server.requests.load(), opened + 1);  // the node's read waits on the server
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  server.latencyMs = 0;
+  std::vector<std::uint8_t> b;
+  std::string error;
+  EXPECT_TRUE(forest->source().read("tree-0.dat", 0, 48, b, &error)) << error;
+}

@@ -18,6 +18,10 @@ class DataSource {
   // Whether a failed read may succeed later (a server: a dropped connection, a
   // restart), so that what failed is asked for again rather than given up.
   virtual bool remote() const { return false; }
+  // Ends the reads in progress now, which then fail (a worker waiting on a silent
+  // server would hold up the program's exit for its timeouts); later reads are not
+  // affected. Any thread.
+  virtual void cancel() {}
   // Reads `size` bytes of `file` (a name inside the forest) at `offset` into `out`.
   // Returns false and sets `error` on any failure, including a short read.
   virtual bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,

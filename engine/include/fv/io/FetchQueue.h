@@ -89,7 +89,7 @@ class FetchQueue {
     float priority;
     std::uint64_t bytes;
   };
-  void work();
+  void work(std::size_t slot);
 
   std::unordered_map<std::uint64_t, Job> mRequests;  // this frame's asks (render thread only)
   std::vector<Job> mIssuing;                         // issue()'s sorted copy, kept for its memory
@@ -103,6 +103,9 @@ class FetchQueue {
   double mBusySeconds = 0.0;
   std::uint64_t mBusyBytes = 0;
   std::vector<std::thread> mWorkers;
+  // The forest each worker is reading from (slot by worker), for the destructor to
+  // cancel those reads.
+  std::vector<std::shared_ptr<Forest>> mActive;
 };
 
 // Reads and checks one payload now (the workers' job, also for tools and tests).
