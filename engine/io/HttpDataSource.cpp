@@ -5,6 +5,8 @@
 
 #include <fv/io/DataSource.h>
 
+#include <fv/core/Error.h>
+
 #include <curl/curl.h>
 
 #include <algorithm>
@@ -217,6 +219,11 @@ class HttpDataSource final : public DataSource {
 
 }  // namespace
 
-std::unique_ptr<DataSource> openHttpDataSource(const std::string& url) { return std::make_unique<HttpDataSource>(url); }
+std::unique_ptr<DataSource> openHttpDataSource(const std::string& url) {
+  // The forest's files are found by appending their names to the URL.
+  if (url.find_first_of("?#") != std::string::npos)
+    throw errorInFile(redacted(url), "a forest's URL names its directory: a query or fragment (? or #) cannot be carried to its files");
+  return std::make_unique<HttpDataSource>(url);
+}
 
 }  // namespace fv

@@ -141,6 +141,8 @@ TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
   EXPECT_NE(e.find(gone + "/s.fvf/forest.json"), std::string::npos) << e;
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
 
+  e = errorOf([&] { fv::openDataSource(url + "?token=1"); });
+  EXPECT_NE(e.find("query or fragment"), std::string::npos) << e;
   // A password in the URL is not repeated in messages.
   auto withPassword = fv::openDataSource("http://user:secret@127.0.0.1:1/x.fvf");
   EXPECT_EQ(withPassword->location(), "http://user:***@127.0.0.1:1/x.fvf");

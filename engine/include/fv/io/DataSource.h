@@ -35,7 +35,8 @@ class DataSource {
 std::unique_ptr<DataSource> openLocalDataSource(const std::string& directory);
 // A forest on a web server, `url` its directory ("http://host/models/x.fvf"): every
 // read an HTTP Range request, connections kept alive and reused. Any server of
-// static files that answers range requests will do.
+// static files that answers range requests will do. Throws fv::Error for a URL
+// with a query or fragment (file names are appended to it).
 std::unique_ptr<DataSource> openHttpDataSource(const std::string& url);
 
 // Whether `location` is a URL ("http://", "https://"), not a path.
