@@ -75,6 +75,12 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
 
   propagateTransforms(mScene);
   mInstances = gatherInstances(mScene);
+  if (mStore->fetch().workers() < mOptions.remoteIoWorkers)
+    for (const RenderInstance& i : mInstances)
+      if (i.forest->source().remote()) {
+        mStore->fetch().addWorkers(mOptions.remoteIoWorkers - mStore->fetch().workers());
+        break;
+      }
   glm::dvec3 lo, hi;
   sceneBounds(mInstances, &lo, &hi);
   const double radius = boxRadius(lo, hi);

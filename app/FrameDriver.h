@@ -32,6 +32,11 @@ struct DriverOptions {
   std::uint64_t ramBudgetBytes = 1024ull << 20;
   double targetFps = 30.0;           // the shortest frame the I/O budget plans for
   int ioWorkers = 2;
+  // With a forest over HTTP in the scene, at least this many: on a link with latency
+  // a worker mostly waits for its answer, and requests in flight are what brings
+  // nodes in (a 20 ms, 100 Mbit/s link: 195 of 301 fly-in frames over the tolerance
+  // with 2, 126 with 8; README, "Forests over HTTP").
+  int remoteIoWorkers = 8;
   RendererOptions renderer;
 };
 

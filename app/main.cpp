@@ -240,6 +240,9 @@ int main(int argc, char** argv) {
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--upload", uploadMb, "GPU upload budget per frame, MB")->check(CLI::Range(0.1, 1e6));
   app.add_option("--io-workers", ioWorkers, "threads that read, decode and check nodes")->check(CLI::Range(1, 64));
+  int remoteIoWorkers = fv::DriverOptions{}.remoteIoWorkers;
+  app.add_option("--remote-io-workers", remoteIoWorkers, "at least this many I/O workers when a forest is read over HTTP")
+      ->check(CLI::Range(1, 64));
   app.add_option("--splats", splats, "voxel splat path")->check(CLI::IsMember({"compute", "points"}));
   app.add_option("--compute-splat-max", computeMax, "compute splats for voxels up to this projected size, GL_POINTS above, px")
       ->check(CLI::Range(0.0, 1e6));
@@ -270,6 +273,8 @@ int main(int argc, char** argv) {
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
     if (!screenshot.empty()) {
       fv::checkOutputFile(screenshot);
+      if (const std::filesystem::path f = fv::enclosingForest(screenshot); !f.empty())
+        throw fv::errorInFile(screenshot, "is inside the forest " + f.string() + "; write it elsewhere");
       std::string ext = std::filesystem::path(screenshot).extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
       if (ext != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
@@ -284,6 +289,7 @@ int main(int argc, char** argv) {
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.targetFps = fps;
     o.ioWorkers = ioWorkers;
+    o.remoteIoWorkers = remoteIoWorkers;
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     o.renderer.uploadBytesPerFrame = static_cast<std::uint64_t>(uploadMb * 1048576.0);
     o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;

@@ -80,7 +80,7 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
   try {
     j = Json::parse(text);
   } catch (const std::exception& e) {
-    throw errorInFile(name, std::string("not valid JSON: ") + e.what());
+    throw errorInFile(name, "not valid JSON: " + plainJsonError(e.what()));
   }
   try {
     if (!j.is_object() || j.value("format", "") != kManifestFormat) throw Error("not a farvoxels forest manifest");
@@ -144,7 +144,7 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
   } catch (const Error& e) {
     throw errorInFile(name, e.what());
   } catch (const std::exception& e) {
-    throw errorInFile(name, std::string("bad manifest field: ") + e.what());
+    throw errorInFile(name, "bad manifest field: " + plainJsonError(e.what()));
   }
 }
 
@@ -164,6 +164,17 @@ bool isForestDirectory(const std::filesystem::path& dir) {
   } catch (const std::exception&) {
     return false;  // unreadable or over 64 MB: no manifest of ours
   }
+}
+
+std::filesystem::path enclosingForest(const std::filesystem::path& path) {
+  std::error_code ec;
+  // Resolved: "../x.png" from inside a forest is beside it, not in it.
+  for (std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec).parent_path();
+       !p.empty(); p = p.parent_path()) {
+    if (isForestDirectory(p)) return p;
+    if (p == p.root_path()) break;
+  }
+  return {};
 }
 
 }  // namespace fv

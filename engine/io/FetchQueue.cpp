@@ -89,9 +89,18 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
   return r;
 }
 
-FetchQueue::FetchQueue(int workers) {
-  mActive.resize(static_cast<std::size_t>(std::max(1, workers)));
-  for (std::size_t i = 0; i < mActive.size(); ++i) mWorkers.emplace_back([this, i] { work(i); });
+FetchQueue::FetchQueue(int workers) { addWorkers(std::max(1, workers)); }
+
+void FetchQueue::addWorkers(int n) {
+  for (int k = 0; k < n; ++k) {
+    std::size_t slot;
+    {
+      std::lock_guard<std::mutex> lock(mMutex);  // workers reach mActive under it
+      slot = mActive.size();
+      mActive.emplace_back();
+    }
+    mWorkers.emplace_back([this, slot] { work(slot); });
+  }
 }
 
 FetchQueue::~FetchQueue() {

@@ -126,7 +126,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
   } catch (const Error& e) {
     throw errorInFile(name, e.what());
   } catch (const std::exception& e) {
-    throw errorInFile(name, std::string("bad field: ") + e.what());
+    throw errorInFile(name, "bad field: " + plainJsonError(e.what()));
   }
 }
 

@@ -114,7 +114,7 @@ nlohmann::json parseJsonInput(const std::string& text, const std::string& file) 
   KeyCheck check;
   const bool parsed = nlohmann::json::sax_parse(text, &check);
   if (check.tooDeep) throw errorInFile(file, "nested more than " + std::to_string(kMaxDepth) + " deep");
-  if (!parsed) throw errorInFile(file, "not valid JSON: " + check.syntax);
+  if (!parsed) throw errorInFile(file, "not valid JSON: " + plainJsonError(check.syntax));
   if (!check.repeated.empty()) {
     const std::string what = "\"" + check.repeated + "\" is given twice in one object: give it once";
     // The n-th occurrence in the text is the parser's n-th only when the text spells
@@ -130,7 +130,7 @@ nlohmann::json parseJsonInput(const std::string& text, const std::string& file) 
   try {
     return nlohmann::json::parse(text);
   } catch (const std::exception& e) {  // the first pass found none; kept so no exception escapes unnamed
-    throw errorInFile(file, std::string("not valid JSON: ") + e.what());
+    throw errorInFile(file, "not valid JSON: " + plainJsonError(e.what()));
   }
 }
 

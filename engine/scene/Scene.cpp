@@ -339,7 +339,7 @@ void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& l
   } catch (const Error& e) {
     throw errorInFile(file.string(), e.what());
   } catch (const std::exception& e) {
-    throw errorInFile(file.string(), std::string("bad field: ") + e.what());
+    throw errorInFile(file.string(), "bad field: " + plainJsonError(e.what()));
   }
   propagateTransforms(scene);
 }

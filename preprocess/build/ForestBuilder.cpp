@@ -108,11 +108,7 @@ void checkOutput(const fs::path& output) {
   std::error_code ec;
   if (output.empty()) throw Error("the output path is empty");
   // Inside a forest the new one would go when that forest is rebuilt.
-  // (Resolved: "../x.fvf" from inside a forest is beside it, not in it.)
-  for (fs::path p = fs::weakly_canonical(fs::absolute(output, ec), ec).parent_path(); !p.empty(); p = p.parent_path()) {
-    if (isForestDirectory(p)) throw errorInFile(output.string(), "is inside the forest " + p.string());
-    if (p == p.root_path()) break;
-  }
+  if (const fs::path f = enclosingForest(output); !f.empty()) throw errorInFile(output.string(), "is inside the forest " + f.string());
   if (!fs::exists(output, ec)) return;
   if (!fs::is_directory(output, ec)) throw errorInFile(output.string(), "exists and is not a forest directory");
   // Never replace a directory that is not a forest: it may hold the user's data.
@@ -198,6 +194,15 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   progress.done();
   const double tStaged = wallSeconds();
   if (opt.cancel && opt.cancel->load()) throw BuildCancelled{};
+  // Nothing kept (an input all NaNs, say): a forest already at the output stays, an
+  // empty one in its place would only lose it. A new output is an empty forest.
+  if (counts.kept == 0 && counts.read > 0 && isForestDirectory(output)) {
+    std::string why;
+    for (const auto& [reason, n] : stageSummary["dropped"].items())
+      if (n.get<std::uint64_t>()) why += (why.empty() ? "" : ", ") + reason + " " + std::to_string(n.get<std::uint64_t>());
+    throw errorInFile(output.string(), "left as it was: no triangle of the " + std::to_string(counts.read) +
+                                           " read was kept (dropped: " + why + ")");
+  }
 
   // Chunks and trees.
   const std::vector<ChunkFile> chunks = splitIntoChunks(soupPath, opt.params.chunkTris, work.path());

@@ -144,6 +144,18 @@ int main(int argc, char** argv) {
     if (r["triangles_kept"].get<unsigned long long>() == 0)
       std::fprintf(stderr, "fv-build: warning: %s: no triangle was kept of %llu read (see %s/build.json)\n", output.c_str(),
                    r["triangles_read"].get<unsigned long long>(), output.c_str());
+    // Triangles are staged in float relative to their input's first vertex: one far
+    // from the rest (a stray point) leaves the model's coordinates too coarse, and
+    // its triangles are then dropped as collinear without anything else to say so.
+    for (const auto& input : r["inputs"]) {
+      const double read = input["triangles_read"].get<double>(), collinear = input["dropped"]["collinear"].get<double>();
+      if (read > 0 && collinear >= 0.01 * read)
+        std::fprintf(stderr,
+                     "fv-build: warning: %s: %.0f of %.0f triangles (%.1f%%) dropped as collinear; coordinates are kept in "
+                     "float relative to the first vertex, so a vertex far from the model (a stray first point?) costs them "
+                     "their precision\n",
+                     input["file"].get<std::string>().c_str(), collinear, read, 100.0 * collinear / read);
+    }
     return 0;
   } catch (const fv::BuildCancelled&) {
     std::fprintf(stderr, "fv-build: cancelled; nothing was written\n");

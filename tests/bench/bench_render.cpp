@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 10000.0));
   app.add_option("--http-mbps", httpMbps, "that server's link rate, Mbit/s shared by all responses; 0: unlimited")
       ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--http-io-workers", httpWorkers, "I/O workers for the fly-in over HTTP (0: as for local files)")
+  app.add_option("--http-io-workers", httpWorkers, "I/O workers for the fly-in over HTTP (0: the viewer's default for remote forests)")
       ->check(CLI::Range(0, 64));
   app.add_option("--io-workers", s.options.ioWorkers, "threads that read, decode and check nodes")->check(CLI::Range(1, 64));
   bool renderThreadPages = false;
@@ -407,14 +407,14 @@ int main(int argc, char** argv) {
       server.bytesPerSecond = httpMbps * 1e6 / 8.0;
       Setup cold = s;
       cold.fps = 30.0;
-      if (httpWorkers > 0) cold.options.ioWorkers = httpWorkers;
+      if (httpWorkers > 0) cold.options.ioWorkers = cold.options.remoteIoWorkers = httpWorkers;
       auto d = openDriver(cold, server.url() + "/" + dir.filename().string(), tolerance);
       const fv::CameraPath path = flyinOf(*d, flyin);
       const fv::HeadlessSummary r = runPath(cold, *d, path, "flyin-http", false);
       nlohmann::json h = fv::summaryJson(r);
       h["latency_ms"] = httpLatency;
       h["link_mbps"] = httpMbps;
-      h["io_workers"] = cold.options.ioWorkers;
+      h["io_workers"] = d->store().fetch().workers();
       h["requests"] = server.requests.load();
       h["body_bytes"] = server.bodyBytes.load();
       j["flyin_http"] = h;
@@ -422,7 +422,7 @@ int main(int argc, char** argv) {
       if (httpMbps > 0) std::snprintf(link, sizeof link, "%.0f Mbit/s", httpMbps);
       std::printf("cold fly-in over HTTP (%.0f ms before each response, %s, %d I/O workers): median %.1f ms, p99 %.1f ms, "
                   "p99/median %.2f, %llu frames with the average voxel over the tolerance, %.1f MB in %llu requests\n",
-                  httpLatency, link, cold.options.ioWorkers, r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
+                  httpLatency, link, d->store().fetch().workers(), r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
                   (unsigned long long)r.framesOverTolerance, double(server.bodyBytes.load()) / 1048576.0,
                   (unsigned long long)server.requests.load());
     }

@@ -40,6 +40,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <regex>
 #include <sstream>
 
 namespace {
@@ -163,6 +164,20 @@ std::string tolText(double t, int decimals) {
   return b;
 }
 
+// What a path's results are named by: its file's stem, or "orbit".
+std::string pathNameOf(const std::string& pathArg) {
+  return pathArg == "orbit" ? "orbit" : fs::path(pathArg).stem().string();
+}
+
+// A results.csv cell (RFC 4180): quoted where a comma, a quote or a line break in it
+// would split or end the row.
+std::string csvField(const std::string& v) {
+  if (v.find_first_of(",\"\r\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -210,13 +225,23 @@ int main(int argc, char** argv) {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
     for (std::size_t i = 0; i < paths.size(); ++i) {
       if (paths[i] != "orbit" && !fs::is_regular_file(paths[i])) throw fv::errorInFile(paths[i], "no such camera path");
-      // Its rows would come twice under one name, its images and plots over each other.
-      for (std::size_t k = 0; k < i; ++k)
-        if (paths[k] == paths[i]) throw fv::errorInFile(paths[i], "is given twice as --camera-path");
+      // Its rows would come twice under one name, its images and plots over each other:
+      // the same file however spelt, or two files of one name (a path's results are
+      // named by its file's stem).
+      for (std::size_t k = 0; k < i; ++k) {
+        std::error_code ec;
+        if (paths[k] == paths[i] || (paths[i] != "orbit" && paths[k] != "orbit" && fs::equivalent(paths[k], paths[i], ec)))
+          throw fv::errorInFile(paths[i], "is given twice as --camera-path");
+        if (pathNameOf(paths[k]) == pathNameOf(paths[i]))
+          throw fv::errorInFile(paths[i], "has the name of " + paths[k] + " (\"" + pathNameOf(paths[i]) +
+                                              "\"), which names a path's results: rename one");
+      }
     }
     // Its directory would be replaced by the next fv-build, results and all, or
     // refused for holding them.
     if (fv::isForestDirectory(out)) throw fv::errorInFile(out, "is a forest; write the results elsewhere");
+    if (const fs::path f = fv::enclosingForest(fs::path(out) / "results.csv"); !f.empty())
+      throw fv::errorInFile(out, "is inside the forest " + f.string() + "; write the results elsewhere");
 
     // The model, for the reference and the peers.
     if (!quiet) std::fprintf(stderr, "fv-bench: loading %s\n", model.c_str());
@@ -256,11 +281,17 @@ int main(int argc, char** argv) {
     std::error_code ec;
     fs::create_directories(fs::path(out) / "images", ec);
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
+    // Every camera path read and checked before anything is removed.
+    std::vector<fv::CameraPath> cameraPaths;
+    for (const std::string& pathArg : paths)
+      cameraPaths.push_back(pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi));
     // An earlier run's pictures (other tolerances or methods) would sit beside this
-    // run's results as if they were its own.
+    // run's results as if they were its own. Only pictures by the names this tool
+    // gives them (PATH-0-METHOD[-TOLERANCE].png); anything else there is the user's.
+    static const std::regex ours(R"(.+-0-(reference|fullres|[a-z_]+-[0-9.e+-]+)\.png)");
     std::vector<fs::path> old;
     for (const auto& e : fs::directory_iterator(fs::path(out) / "images", ec))
-      if (e.path().extension() == ".png") old.push_back(e.path());
+      if (std::regex_match(e.path().filename().string(), ours)) old.push_back(e.path());
     for (const fs::path& p : old) fs::remove(p, ec);
 
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
@@ -268,9 +299,9 @@ int main(int argc, char** argv) {
     std::vector<Result> results, limits;
     std::map<std::pair<std::string, double>, ClassSplit> splits;  // (path, tolerance)
 
-    for (const std::string& pathArg : paths) {
-      const fv::CameraPath path = pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi);
-      const std::string pathName = pathArg == "orbit" ? "orbit" : fs::path(pathArg).stem().string();
+    for (std::size_t pi = 0; pi < paths.size(); ++pi) {
+      const fv::CameraPath& path = cameraPaths[pi];
+      const std::string pathName = pathNameOf(paths[pi]);
       std::vector<fv::View> views;
       for (std::size_t i = 0; i < S; ++i) {
         const double f = S == 1 ? 0.5 : double(i) / double(S - 1);
@@ -350,7 +381,7 @@ int main(int argc, char** argv) {
     // results.csv
     std::string csv = "model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n";
     for (const Result& r : results)
-      csv += name + "," + r.path + "," + tolText(r.tolerance, 3) + "," + r.method + "," + std::to_string(r.frames) + "," +
+      csv += csvField(name) + "," + csvField(r.path) + "," + tolText(r.tolerance, 3) + "," + r.method + "," + std::to_string(r.frames) + "," +
              fmt(r.mean(r.ms), 3) + "," + fmt(r.mean(r.primitives), 0) + "," + fmt(r.mean(r.psnr), 3) + "," +
              fmt(r.mean(r.ssim), 5) + "," + fmt(r.mean(r.coverage), 6) + "\n";
     fv::writeFileAtomically(fs::path(out) / "results.csv", csv);

@@ -11,6 +11,7 @@
 #include <fv/stage/InputFormat.h>
 
 #include <fv/core/ProcessStats.h>
+#include <fv/format/ForestManifest.h>
 
 #include <CLI/CLI.hpp>
 
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   try {
     if (std::filesystem::path(output).extension() != ".png") throw fv::errorInFile(output, "the output must be a .png file");
     fv::checkOutputFile(output);
+    if (const std::filesystem::path f = fv::enclosingForest(output); !f.empty())
+      throw fv::errorInFile(output, "is inside the forest " + f.string() + "; write it elsewhere");
     const fv::LocalForest f = fv::openLocalForest(forest);
     fv::View v = fv::framingView(f.manifest.boundsMin, f.manifest.boundsMax, azimuth, elevation, width, height, fov, distance);
     if (!eye.empty()) v.eye = {eye[0], eye[1], eye[2]};
@@ -60,7 +63,11 @@ int main(int argc, char** argv) {
     fv::RasterStats st;
     const double t0 = fv::wallSeconds();
     const fv::Image img = fv::rasterizeForest(f, v, fv::Lighting{}, o, &st);
-    fv::writePng(output, img);
+    if (st.badNodes)
+      std::fprintf(stderr, "fv-raster: warning: %llu node%s of the cut skipped, damaged (first: %s); fv-info --verify checks the whole forest\n",
+                   static_cast<unsigned long long>(st.badNodes), st.badNodes == 1 ? "" : "s", st.firstBad.c_str());
+    if (!st.nodes && st.badNodes) throw fv::errorInFile(forest, "nothing of the cut could be read: " + st.firstBad);
+    // The comparison first: a model that does not load leaves an existing picture as it was.
     if (!model.empty()) {
       fv::MemorySoup soup;
       fv::Stager stager(soup);
@@ -70,6 +77,7 @@ int main(int argc, char** argv) {
       const fv::ImageError e = fv::compareImages(img, truth);
       std::printf("vs %s: PSNR %.2f dB, SSIM %.4f, coverage error %.4f\n", model.c_str(), e.psnr, e.ssim, e.coverageError);
     }
+    fv::writePng(output, img);
     std::printf("%s: %llu nodes, %llu voxels, %llu triangles, %.2f s\n", output.c_str(),
                 static_cast<unsigned long long>(st.nodes), static_cast<unsigned long long>(st.voxels),
                 static_cast<unsigned long long>(st.triangles), fv::wallSeconds() - t0);

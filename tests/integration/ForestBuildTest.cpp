@@ -418,6 +418,93 @@ TEST(ForestBuild, ADataFileCutShortOrWithABadHeaderIsRefusedAtOpen) {
                                   (d / "out").string(), "--width", "64", "--height", "48", "--max-frames", "1", "-q"}).status, 0);
 }
 
+// An index or data file that is a FIFO would make a reader wait for a writer for
+// ever, a directory has no bytes to read: every reader says which file, at once.
+TEST(ForestBuild, AnIndexOrDataFileThatIsNoRegularFileIsRefusedByEveryReader) {
+  fv::test::ScratchDir d;
+  fv::buildForest({generate(d, "scan", 5000)}, d / "x.fvf", smallOptions());
+  for (const char* name : {"tree-0.idx", "tree-0.dat"})
+    for (const bool fifo : {true, false}) {
+      SCOPED_TRACE(std::string(name) + (fifo ? " as a FIFO" : " as a directory"));
+      fs::remove_all(d / "y.fvf");
+      fs::copy(d / "x.fvf", d / "y.fvf");
+      const fs::path p = d / "y.fvf" / name;
+      fs::remove(p);
+      if (fifo) ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+      else fs::create_directory(p);
+      for (const std::vector<std::string>& cmd :
+           std::vector<std::vector<std::string>>{{"fv-info", (d / "y.fvf").string()},
+                                                 {"fv-info", "--verify", (d / "y.fvf").string()},
+                                                 {"fv-raster", (d / "y.fvf").string(), "-o", (d / "r.png").string(), "--width", "32",
+                                                  "--height", "24"},
+                                                 {"farvoxels", "--headless", (d / "y.fvf").string(), "--camera-path", "orbit",
+                                                  "--out", (d / "run").string(), "--width", "32", "--height", "24", "-q"}}) {
+        const auto r = runTool(cmd[0], std::vector<std::string>(cmd.begin() + 1, cmd.end()));
+        EXPECT_EQ(r.status, 1) << cmd[0];
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd[0] << ": " << r.err;
+        EXPECT_NE(r.err.find(name), std::string::npos) << cmd[0] << ": " << r.err;
+      }
+    }
+}
+
+// An input all of whose triangles are dropped (NaNs, say) builds an empty forest
+// where there was none, but never replaces one; a model whose coordinates a stray
+// far vertex made too coarse is warned of.
+TEST(ForestBuild, AnInputWithNothingKeptLeavesAnExistingForestAsItWas) {
+  fv::test::ScratchDir d;
+  fv::buildForest({generate(d, "scan", 5000)}, d / "x.fvf", smallOptions());
+  // The first vertex 1e9 away and unused: the rest, in float relative to it, collapse.
+  fv::test::writeFile(d / "stray.ply", "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
+                                       "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+                                       "1e9 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 1 2 3\n3 1 3 4\n");
+  auto r = runTool("fv-build", {(d / "stray.ply").string(), "-o", (d / "x.fvf").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("left as it was"), std::string::npos) << r.err;
+  EXPECT_EQ(verifyError(d / "x.fvf"), "");
+  EXPECT_GT(fv::readManifest(d / "x.fvf").trees.size(), 0u);
+  r = runTool("fv-build", {(d / "stray.ply").string(), "-o", (d / "new.fvf").string(), "-q"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("dropped as collinear"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no triangle was kept"), std::string::npos) << r.err;
+}
+
+// Outputs of the viewer and of fv-raster are refused inside a forest (its next
+// build would refuse the forest for holding them); a failed fv-raster run leaves
+// an existing picture as it was, and it says when nodes of the cut were damaged.
+TEST(ForestBuild, OutputsStayOutOfForestsAndFailedRunsKeepWhatWasThere) {
+  fv::test::ScratchDir d;
+  const fs::path ply = generate(d, "scan", 5000);
+  fv::buildForest({ply}, d / "x.fvf", smallOptions());
+  auto r = runTool("farvoxels", {"--headless", (d / "x.fvf").string(), "--camera-path", "orbit", "--out",
+                                 (d / "x.fvf" / "run").string(), "--width", "32", "--height", "24", "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
+  r = runTool("fv-raster", {(d / "x.fvf").string(), "-o", (d / "x.fvf" / "x.png").string(), "--width", "32", "--height", "24"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
+  EXPECT_EQ(verifyError(d / "x.fvf"), "");
+  fv::test::writeFile(d / "keep.png", "keep");
+  r = runTool("fv-raster", {(d / "x.fvf").string(), "-o", (d / "keep.png").string(), "--width", "32", "--height", "24",
+                            "--compare", (d / "missing.ply").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(fv::test::readFile(d / "keep.png"), "keep");
+  // A damaged root: nothing of the cut reads, an error; a damaged leaf, a warning.
+  const fv::LocalForest f = fv::openLocalForest(d / "x.fvf");
+  const std::string good = fv::test::readFile(d / "x.fvf" / "tree-0.dat");
+  std::uint32_t leaf = 0;
+  for (std::uint32_t i = 0; i < f.trees[0].nodes.size(); ++i)
+    if (f.trees[0].nodes[i].flags & fv::kNodeLeaf) leaf = i;
+  for (const std::uint32_t node : {0u, leaf}) {
+    std::string dat = good;
+    dat[f.trees[0].nodes[node].payloadOffset + 20] ^= 0x7F;
+    fv::test::writeFile(d / "x.fvf" / "tree-0.dat", dat);
+    r = runTool("fv-raster", {(d / "x.fvf").string(), "-o", (d / "r.png").string(), "--width", "32", "--height", "24",
+                              node ? "--tolerance" : "--level", "0"});
+    EXPECT_EQ(r.status, node ? 0 : 1) << r.err;
+    EXPECT_NE(r.err.find("node " + std::to_string(node)), std::string::npos) << r.err;
+  }
+}
+
 TEST(ForestBuild, EmptyModelBuildsAnEmptyForest) {
   fv::test::ScratchDir d;
   fv::test::writeFile(d / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"

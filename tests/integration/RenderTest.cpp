@@ -1198,6 +1198,57 @@ TEST(Render, FvBenchReportsTheResolutionLimitAndTheErrorByClass) {
   }
 }
 
+// A second run into the same directory never mixes with the first or takes the
+// user's files: a run refused for a bad camera path removes nothing, only pictures
+// by fv-bench's own names go, and two paths whose results would share a name are
+// refused. The model's name is a CSV cell however it is spelt.
+TEST(Render, FvBenchKeepsWhatIsNotItsOwn) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "20000"});
+  const auto bench = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--tolerances", "1",
+                                     "--samples", "1", "--width", "64", "--height", "48", "--no-meshopt", "-q",
+                                     "--out", (d / "bench").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return runTool("fv-bench", args);
+  };
+  auto r = bench({"--camera-path", "orbit", "--name", "x,\"y"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(fv::test::readFile(d / "bench" / "results.csv").find("\n\"x,\"\"y\",orbit,1.000,farvoxels,"), std::string::npos);
+  const fs::path mine = d / "bench" / "images" / "holiday.png", theirs = d / "bench" / "images" / "orbit-0-reference.png";
+  fv::test::writeFile(mine, "the user's");
+  ASSERT_TRUE(fs::exists(theirs));
+  fv::test::writeFile(d / "back.json", R"({"keyframes": [{"t": 0, "eye": [300, 0, 50], "target": [50, 50, 50], "up": [0, 0, 1]},
+      {"t": 2, "eye": [0, 300, 50], "target": [50, 50, 50], "up": [0, 0, 1]}, {"t": 1, "eye": [300, 300, 50], "target": [50, 50, 50], "up": [0, 0, 1]}]})");
+  r = bench({"--camera-path", (d / "back.json").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(fs::exists(theirs)) << "a refused run removed the last run's pictures";
+  fs::create_directories(d / "a");
+  fs::create_directories(d / "b");
+  const std::string path = R"({"keyframes": [{"t": 0, "eye": [300, 0, 50], "target": [50, 50, 50], "up": [0, 0, 1]},
+      {"t": 1, "eye": [0, 300, 50], "target": [50, 50, 50], "up": [0, 0, 1]}]})";
+  fv::test::writeFile(d / "a" / "p.json", path);
+  fv::test::writeFile(d / "b" / "p.json", path);
+  r = bench({"--camera-path", (d / "a" / "p.json").string(), "--camera-path", (d / "b" / "p.json").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("rename one"), std::string::npos) << r.err;
+  r = bench({"--camera-path", (d / "a" / "p.json").string(), "--camera-path", (d / "a" / ".." / "a" / "p.json").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("given twice"), std::string::npos) << r.err;
+  r = bench({"--camera-path", (d / "a" / "p.json").string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(fs::exists(theirs));  // the last run's picture of another path
+  EXPECT_EQ(fv::test::readFile(mine), "the user's");
+  // Not inside a forest: its next build would refuse it for holding them.
+  r = runTool("fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--camera-path", "orbit",
+                           "--samples", "1", "--width", "64", "--height", "48", "--no-meshopt", "-q", "--out",
+                           (forest / "bench").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(forest / "bench"));
+}
+
 // A headless run needs no display: EGL gives it a context (here Mesa's software
 // device; on a GPU server the GPU), and summary.json says which. Told to use a
 // window where there is no display, it fails with one line.

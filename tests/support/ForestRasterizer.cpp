@@ -219,7 +219,10 @@ Image rasterizeForest(const LocalForest& forest, const View& view, const Lightin
           if (c != kNoNode) stack.push_back(c);
         continue;
       }
-      if (!readLocalPayload(forest, t, id, buf).empty()) continue;
+      if (const std::string why = readLocalPayload(forest, t, id, buf); !why.empty()) {
+        if (!st.badNodes++) st.firstBad = "tree " + std::to_string(t) + " node " + std::to_string(id) + ": " + why;
+        continue;
+      }
       ++st.nodes;
       if (leaf) drawLeaf(f, r, buf.data(), origin, ti.header.quantStep, l, o, st);
       else drawVoxels(f, r, buf.data(), origin, l, o, st);

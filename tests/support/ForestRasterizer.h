@@ -1,4 +1,5 @@
 #pragma once
+#include <string>
 // A small CPU renderer of a forest, independent of GL: for looking at what fv-build
 // wrote and for tests of the builder. Inner nodes are drawn as square splats of
 // their projected voxel size, shaded with the voxel shaders; leaves as triangles
@@ -22,6 +23,8 @@ struct RasterOptions {
 
 struct RasterStats {
   std::uint64_t voxels = 0, triangles = 0, nodes = 0;
+  std::uint64_t badNodes = 0;  // of the cut, left out: their payload did not read or check
+  std::string firstBad;        // what was wrong with the first of them
 };
 
 Image rasterizeForest(const LocalForest& forest, const View& view, const Lighting& lighting, const RasterOptions& o,

@@ -23,4 +23,9 @@ class Error : public std::runtime_error {
 // strerror(errno) of the last failed system call, for messages.
 std::string lastSystemError();
 
+// A JSON library's message for a user: without its exception's tag
+// ("[json.exception.parse_error.101] parse error at ") and the parser's jargon, so
+// "line 1, column 1: unexpected end of input; expected '[', '{', or a literal".
+std::string plainJsonError(std::string what);
+
 }  // namespace fv

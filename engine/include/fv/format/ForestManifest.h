@@ -64,5 +64,9 @@ ForestManifest readManifest(const std::filesystem::path& forestDir);
 // Whether `dir` holds a forest: a forest.json that says it is a farvoxels manifest
 // (damaged or not), not merely some file of that name.
 bool isForestDirectory(const std::filesystem::path& dir);
+// The forest `path` would lie in: the nearest of its (resolved) parent directories
+// that is one, or empty. An output there goes when that forest is rebuilt, and a
+// rebuild refuses a forest holding files not its own.
+std::filesystem::path enclosingForest(const std::filesystem::path& path);
 
 }  // namespace fv

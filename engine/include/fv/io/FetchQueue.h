@@ -77,6 +77,8 @@ class FetchQueue {
   // checking), 0 until measured.
   double bandwidth() const;
   int workers() const { return static_cast<int>(mWorkers.size()); }
+  // Starts `n` more workers (the thread that owns the queue only).
+  void addWorkers(int n);
   // The payload bytes all workers get through in `seconds` at the measured rate
   // (`unmeasured` before anything was measured), for issue()'s budget.
   std::uint64_t budgetFor(double seconds, std::uint64_t unmeasured = 16ull << 20) const;
