@@ -1,6 +1,7 @@
 #include <fv/format/ForestFiles.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/ReadFile.h>
 #include <fv/format/Checksum.h>
 #include <fv/format/PayloadCodec.h>
 
@@ -83,23 +84,12 @@ LocalForest openLocalForest(const std::filesystem::path& dir) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) throw errorInFile(dir.string(), "not a forest directory");
   f.manifest = readManifest(dir);
-  // Only regular files are read: a FIFO in a file's place would wait for a writer
-  // for ever, and a directory or a device has no size to check.
-  const auto sizeOf = [](const std::filesystem::path& p) {
-    std::error_code e;
-    const auto st = std::filesystem::status(p, e);
-    if (e || !std::filesystem::exists(st)) throw errorInFile(p.string(), "missing");
-    if (!std::filesystem::is_regular_file(st)) throw errorInFile(p.string(), "not a regular file");
-    const std::uint64_t n = std::filesystem::file_size(p, e);
-    if (e) throw errorInFile(p.string(), "cannot open: " + e.message());
-    return n;
-  };
   for (const TreeInfo& t : f.manifest.trees) {
     const auto idxPath = dir / t.idxFile, datPath = dir / t.datFile;
-    const std::uint64_t datSize = sizeOf(datPath);
+    const std::uint64_t datSize = regularFileSize(datPath);
     if (datSize != t.datBytes)
       throw errorInFile(datPath.string(), std::to_string(datSize) + " bytes, forest.json says " + std::to_string(t.datBytes));
-    const std::uint64_t idxSize = sizeOf(idxPath);
+    const std::uint64_t idxSize = regularFileSize(idxPath);
     if (idxSize != t.idxBytes)
       throw errorInFile(idxPath.string(), std::to_string(idxSize) + " bytes, forest.json says " + std::to_string(t.idxBytes));
     const std::vector<std::uint8_t> idx = readWhole(idxPath);

@@ -94,8 +94,8 @@ class HttpDataSource final : public DataSource {
  private:
   // A GET of `file`: bytes [offset, offset + size) when size > 0, else the whole
   // file of at most `limit` bytes. Transient failures (a dropped connection, a
-  // timeout, a server's 5xx) are tried again twice; a node is only given up on, and
-  // skipped for good, after that.
+  // timeout, a server's 5xx) are tried again twice before the read fails (and the
+  // node store asks for the node again later: remote()).
   bool fetch(const std::string& file, std::uint64_t offset, std::size_t size, std::uint64_t limit,
              std::vector<std::uint8_t>& out, std::string* error) {
     const std::string name = mShown + "/" + file;

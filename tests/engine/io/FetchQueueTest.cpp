@@ -1,4 +1,4 @@
-#include "../../support/TestUtil.h"
+#include "SmallForest.h"
 
 #include <fv/build/ForestBuilder.h>
 #include <fv/cache/NodeStore.h>
@@ -13,22 +13,7 @@
 
 namespace {
 
-// A small forest, built once for these tests.
-const fv::test::ScratchDir& forestDir() {
-  static fv::test::ScratchDir d("fvfetch");
-  static bool built = false;
-  if (!built) {
-    const auto ply = d / "s.ply";
-    EXPECT_EQ(fv::test::runTool("fv-gen", {"scan", "--triangles", "20000", "-o", ply.string(), "-q"}).status, 0);
-    fv::ForestBuildOptions o;
-    o.params.leafTris = 512;
-    o.params.voxels = 512;
-    o.params.rays = 4096;
-    fv::buildForest({ply}, d / "s.fvf", o);
-    built = true;
-  }
-  return d;
-}
+const fv::test::ScratchDir& forestDir() { return fv::test::smallForestDir(); }
 
 std::vector<fv::FetchResult> waitFor(fv::FetchQueue& q, std::size_t n) {
   std::vector<fv::FetchResult> all;

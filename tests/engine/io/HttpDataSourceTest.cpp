@@ -1,7 +1,7 @@
 // Forests served over HTTP (HttpDataSource) against the same forest on disk, and
 // the ways a server fails, each a one-line error naming the URL, never a hang.
 #include "../../support/HttpTestServer.h"
-#include "../../support/TestUtil.h"
+#include "SmallForest.h"
 
 #include <fv/build/ForestBuilder.h>
 #include <fv/cache/NodeStore.h>
@@ -18,22 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A small forest, built once for these tests.
-const fv::test::ScratchDir& forestDir() {
-  static fv::test::ScratchDir d("fvhttp");
-  static bool built = false;
-  if (!built) {
-    const auto ply = d / "s.ply";
-    EXPECT_EQ(fv::test::runTool("fv-gen", {"scan", "--triangles", "20000", "-o", ply.string(), "-q"}).status, 0);
-    fv::ForestBuildOptions o;
-    o.params.leafTris = 512;
-    o.params.voxels = 512;
-    o.params.rays = 4096;
-    fv::buildForest({ply}, d / "s.fvf", o);
-    built = true;
-  }
-  return d;
-}
+const fv::test::ScratchDir& forestDir() { return fv::test::smallForestDir(); }
 
 std::string errorOf(const std::function<void()>& f) {
   try {
