@@ -25,7 +25,7 @@ find_package(meshoptimizer REQUIRED)
 find_package(assimp REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(glfw3 REQUIRED)
-find_package(CURL REQUIRED)
+find_package(CURL 7.85 REQUIRED)  # CURLOPT_PROTOCOLS_STR
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)

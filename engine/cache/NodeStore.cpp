@@ -17,17 +17,19 @@ NodeStoreFrameStats NodeStore::collect() {
     if (!r.data) {
       ++s.failed;
       if (r.retry) {
-        // Its parent is drawn meanwhile. Logged the first time only: a server gone
-        // fails every node the view asks for.
+        // Its parent is drawn meanwhile. Logged once per forest until one of its
+        // reads succeeds again: a server gone fails every node the view asks for.
         Retry& t = mRetry[r.key];
-        t.at = wallSeconds() + std::min(60.0, std::ldexp(1.0, t.failures));
-        if (t.failures++ == 0 && mLog) mLog("a node could not be read, asking again later: " + r.error);
+        t.at = wallSeconds() + std::min(60.0, std::ldexp(1.0, t.failures++));
+        if (mFailingForests.insert(r.key >> 48).second && mLog)
+          mLog("a node could not be read, asking again later (and for this forest's others, not said again): " + r.error);
       } else if (mBad.insert(r.key).second && mLog) {
         mLog("skipping a node: " + r.error);
       }
       continue;
     }
     mRetry.erase(r.key);
+    mFailingForests.erase(r.key >> 48);
     ++s.arrived;
     s.bytesArrived += r.data->payload.size();
     const std::uint64_t bytes = r.data->bytes();

@@ -8,6 +8,8 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 
 #include <pthread.h>
 
@@ -41,8 +43,8 @@ void findLeafClusters(NodeData& d) {
 
 // The payload read into `d` and checked (size, CRC, layout, index range): "" or what
 // is wrong, naming the file, tree and node.
-// `readFailed`: the source could not deliver the bytes (as opposed to bytes that
-// are wrong).
+// `readFailed`: the source could not deliver the bytes now but may later (a server's
+// failure), as opposed to bytes that are wrong or a file that is not there.
 std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t node, NodeData& d,
                         bool* readFailed = nullptr) {
   if (tree >= forest.trees().size() || node >= forest.trees()[tree].nodes.size()) return "no such node";
@@ -52,8 +54,9 @@ std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t 
   d.node = node;
   const std::string& file = forest.manifest().trees[tree].datFile;
   std::string error;
-  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d.payload, &error)) {
-    if (readFailed) *readFailed = true;
+  bool transient = false;
+  if (!forest.source().read(file, rec.payloadOffset, rec.payloadBytes, d.payload, &error, &transient)) {
+    if (readFailed) *readFailed = transient;
     return error + " (tree " + std::to_string(tree) + " node " + std::to_string(node) + ")";
   }
   const std::string why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d.payload.data(), d.payload.size(), &d.leaf)
@@ -78,8 +81,8 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
   r.error = readChecked(forest, tree, node, *d, &readFailed);
   if (!r.error.empty()) {
     // A server may answer again (a dropped connection, a restart); a local file that
-    // cannot be read stays so, like bytes that are wrong.
-    r.retry = readFailed && forest.source().remote();
+    // cannot be read stays so, like bytes that are wrong, or a server's 404.
+    r.retry = readFailed;
     return r;
   }
   const NodeRecord& rec = forest.trees()[tree].nodes[node];
@@ -108,10 +111,23 @@ FetchQueue::~FetchQueue() {
     std::lock_guard<std::mutex> lock(mMutex);
     mStop = true;
     mQueue.clear();
-    for (const auto& forest : mActive)
-      if (forest) forest->source().cancel();  // a server's reads end now, not at their timeouts
   }
   mWake.notify_all();
+  // A server's reads end now, not at their timeouts. Again until no worker reads: one
+  // that took its job just before the stop may only start its read after a cancel.
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mMutex);
+      bool reading = false;
+      for (const auto& forest : mActive)
+        if (forest) {
+          forest->source().cancel();
+          reading = true;
+        }
+      if (!reading) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   for (auto& t : mWorkers) t.join();
 }
 

@@ -18,7 +18,7 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
   if (!source->readAll(kManifestName, bytes, &error, kMaxTextInputBytes)) throw Error(error + " (not a complete forest?)");
   f->mManifest = manifestFromJson(std::string(bytes.begin(), bytes.end()), source->location() + "/" + kManifestName);
   for (const TreeInfo& t : f->mManifest.trees) {
-    if (!source->readAll(t.idxFile, bytes, &error)) throw Error(error);
+    if (!source->readAll(t.idxFile, bytes, &error, t.idxBytes)) throw Error(error);  // a server's endless body ends
     const std::string name = source->location() + "/" + t.idxFile;
     if (bytes.size() != t.idxBytes || crc32c(bytes.data(), bytes.size()) != t.idxCrc32c)
       throw errorInFile(name, "does not match forest.json (size or checksum)");

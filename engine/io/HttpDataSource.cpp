@@ -19,16 +19,15 @@
 namespace fv {
 namespace {
 
-// The URL for messages: a password in it ("http://user:secret@host/") is not repeated.
+// The URL for messages: credentials in it ("http://user:secret@host/", a token as
+// the user name) are not repeated.
 std::string redacted(const std::string& url) {
   const std::size_t scheme = url.find("://");
   if (scheme == std::string::npos) return url;
   const std::size_t hostEnd = url.find('/', scheme + 3);
   const std::size_t at = url.rfind('@', hostEnd == std::string::npos ? std::string::npos : hostEnd);
-  if (at == std::string::npos || at < scheme) return url;
-  const std::size_t colon = url.find(':', scheme + 3);
-  if (colon == std::string::npos || colon > at) return url;
-  return url.substr(0, colon + 1) + "***" + url.substr(at);
+  if (at == std::string::npos || at < scheme + 3) return url;
+  return url.substr(0, scheme + 3) + "***" + url.substr(at);
 }
 
 // The names a forest's files have (forest.json, tree-K.idx, tree-K.dat): a name
@@ -79,16 +78,17 @@ class HttpDataSource final : public DataSource {
   void cancel() override { ++mEpoch; }
 
   bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
-            std::string* error) override {
+            std::string* error, bool* transient = nullptr) override {
     out.clear();
+    if (transient) *transient = false;
     if (size == 0) return true;
-    return fetch(file, offset, size, size, out, error);
+    return fetch(file, offset, size, size, out, error, transient);
   }
 
   bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error,
                std::uint64_t maxBytes) override {
     out.clear();
-    return fetch(file, 0, 0, maxBytes, out, error);
+    return fetch(file, 0, 0, maxBytes, out, error, nullptr);
   }
 
  private:
@@ -97,7 +97,7 @@ class HttpDataSource final : public DataSource {
   // timeout, a server's 5xx) are tried again twice before the read fails (and the
   // node store asks for the node again later: remote()).
   bool fetch(const std::string& file, std::uint64_t offset, std::size_t size, std::uint64_t limit,
-             std::vector<std::uint8_t>& out, std::string* error) {
+             std::vector<std::uint8_t>& out, std::string* error, bool* later) {
     const std::string name = mShown + "/" + file;
     if (!plainName(file)) {
       if (error) *error = name + ": not a file name a forest has";
@@ -108,7 +108,10 @@ class HttpDataSource final : public DataSource {
       bool transient = false;
       out.clear();
       if (once(file, offset, size, limit, epoch, out, error, &transient)) return true;
-      if (!transient || attempt == 3) return false;
+      if (!transient || attempt == 3) {
+        if (later) *later = transient && mEpoch.load() == epoch;
+        return false;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt * attempt));
       if (mEpoch.load() != epoch) {
         if (error) *error = name + ": cancelled";
@@ -132,8 +135,11 @@ class HttpDataSource final : public DataSource {
     Sink sink{&out, limit};
     char curlError[CURL_ERROR_SIZE] = {0};
     curl_easy_setopt(h, CURLOPT_URL, url.c_str());
-    curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
-    curl_easy_setopt(h, CURLOPT_REDIR_PROTOCOLS_STR, "http,https");
+    if (curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https") != CURLE_OK ||
+        curl_easy_setopt(h, CURLOPT_REDIR_PROTOCOLS_STR, "http,https") != CURLE_OK) {
+      give(h);
+      return fail("this libcurl cannot restrict itself to HTTP and HTTPS", false);
+    }
     curl_easy_setopt(h, CURLOPT_FOLLOWLOCATION, 1L);
     curl_easy_setopt(h, CURLOPT_MAXREDIRS, 5L);
     curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);  // several threads; no SIGALRM for DNS timeouts
@@ -160,14 +166,12 @@ class HttpDataSource final : public DataSource {
     give(h);
     const bool cutShort = rc == CURLE_WRITE_ERROR && sink.more;  // we ended it: enough bytes, or too many
     if (rc == CURLE_ABORTED_BY_CALLBACK) return fail("cancelled", false);
-    if (rc != CURLE_OK && !cutShort) {
-      const bool retry = rc == CURLE_RECV_ERROR || rc == CURLE_SEND_ERROR || rc == CURLE_PARTIAL_FILE ||
-                         rc == CURLE_OPERATION_TIMEDOUT || rc == CURLE_GOT_NOTHING;
-      return fail(curlError[0] ? curlError : curl_easy_strerror(rc), retry);
-    }
+    if (rc != CURLE_OK && !cutShort)  // the network's (refused, reset, timed out): it may answer later
+      return fail(curlError[0] ? curlError : curl_easy_strerror(rc), rc != CURLE_URL_MALFORMAT && rc != CURLE_UNSUPPORTED_PROTOCOL);
     if (status == 404 || status == 410) return fail("no such file on the server (HTTP " + std::to_string(status) + ")", false);
     if (status == 416) return fail("byte " + std::to_string(offset) + ": unexpected end of file (HTTP 416)", false);
-    if (status >= 500) return fail("the server failed (HTTP " + std::to_string(status) + ")", true);
+    if (status >= 500 || status == 408 || status == 429)
+      return fail("the server failed (HTTP " + std::to_string(status) + ")", true);
     if (size) {
       // A ranged read: 206 with exactly the bytes asked for. A server that ignores
       // ranges answers 200 with the whole file, which serves a read from its start
@@ -190,13 +194,15 @@ class HttpDataSource final : public DataSource {
       if (!mIdle.empty()) {
         CURL* h = mIdle.back();
         mIdle.pop_back();
-        curl_easy_reset(h);  // options only: its live connection stays for reuse
         return h;
       }
     }
     return curl_easy_init();
   }
   void give(CURL* h) {
+    // Options only (they point into the finished request's frame); its live
+    // connection stays for reuse.
+    curl_easy_reset(h);
     std::lock_guard<std::mutex> lock(mMutex);
     mIdle.push_back(h);
   }

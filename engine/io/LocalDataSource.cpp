@@ -26,7 +26,8 @@ class LocalDataSource final : public DataSource {
   std::string location() const override { return mDir; }
 
   bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
-            std::string* error) override {
+            std::string* error, bool* transient = nullptr) override {
+    if (transient) *transient = false;  // a local file that cannot be read stays so
     const int fd = descriptor(file, error);
     if (fd < 0) return false;
     out.resize(size);

@@ -176,7 +176,7 @@ std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
   for (std::uint32_t t = 0; t < f->trees().size(); ++t) {
     if (f->trees()[t].nodes.empty()) continue;
     if (const std::string why = checkNode(*f, t, 0); !why.empty())
-      throw errorInFile(location, "the root of tree " + std::to_string(t) + " cannot be read or is damaged (" + why +
+      throw errorInFile(f->source().location(), "the root of tree " + std::to_string(t) + " cannot be read or is damaged (" + why +
                                       "); fv-info --verify checks the whole forest");
   }
   mOpen[key] = f;

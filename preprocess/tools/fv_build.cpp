@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "fv-build: warning: %s: %.0f of %.0f triangles (%.1f%%) dropped as collinear; coordinates are kept in "
                      "float relative to the first vertex, so a vertex far from the model (a stray first point?) costs them "
-                     "their precision\n",
+                     "their precision, unless the model is that full of slivers\n",
                      input["file"].get<std::string>().c_str(), collinear, read, 100.0 * collinear / read);
     }
     return 0;

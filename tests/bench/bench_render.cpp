@@ -403,7 +403,7 @@ int main(int argc, char** argv) {
       dropPageCache(forest);
       const fs::path dir = fs::weakly_canonical(forest);
       fv::test::HttpTestServer server(dir.parent_path());
-      server.latencyMs = static_cast<int>(httpLatency);
+      server.latencyMs = static_cast<int>(std::lround(httpLatency));
       server.bytesPerSecond = httpMbps * 1e6 / 8.0;
       Setup cold = s;
       cold.fps = 30.0;
@@ -412,7 +412,7 @@ int main(int argc, char** argv) {
       const fv::CameraPath path = flyinOf(*d, flyin);
       const fv::HeadlessSummary r = runPath(cold, *d, path, "flyin-http", false);
       nlohmann::json h = fv::summaryJson(r);
-      h["latency_ms"] = httpLatency;
+      h["latency_ms"] = server.latencyMs.load();
       h["link_mbps"] = httpMbps;
       h["io_workers"] = d->store().fetch().workers();
       h["requests"] = server.requests.load();
@@ -422,7 +422,7 @@ int main(int argc, char** argv) {
       if (httpMbps > 0) std::snprintf(link, sizeof link, "%.0f Mbit/s", httpMbps);
       std::printf("cold fly-in over HTTP (%.0f ms before each response, %s, %d I/O workers): median %.1f ms, p99 %.1f ms, "
                   "p99/median %.2f, %llu frames with the average voxel over the tolerance, %.1f MB in %llu requests\n",
-                  httpLatency, link, d->store().fetch().workers(), r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
+                  double(server.latencyMs.load()), link, d->store().fetch().workers(), r.medianMs, r.p99Ms, r.medianMs > 0 ? r.p99Ms / r.medianMs : 0.0,
                   (unsigned long long)r.framesOverTolerance, double(server.bodyBytes.load()) / 1048576.0,
                   (unsigned long long)server.requests.load());
     }

@@ -277,14 +277,14 @@ int main(int argc, char** argv) {
     if (glm::length(mlo - lo) > 1e-4 * extent || glm::length(mhi - hi) > 1e-4 * extent)
       throw fv::Error("the forest " + forest + " was not built from " + model + " (their bounds differ)");
     fv::RenderTarget target(width, height, msaa);
+    // Every camera path read and checked before anything is made or removed.
+    std::vector<fv::CameraPath> cameraPaths;
+    for (const std::string& pathArg : paths)
+      cameraPaths.push_back(pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi));
     // Only once the inputs are known good: a failed run leaves no empty output behind.
     std::error_code ec;
     fs::create_directories(fs::path(out) / "images", ec);
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
-    // Every camera path read and checked before anything is removed.
-    std::vector<fv::CameraPath> cameraPaths;
-    for (const std::string& pathArg : paths)
-      cameraPaths.push_back(pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi));
     // An earlier run's pictures (other tolerances or methods) would sit beside this
     // run's results as if they were its own. Only pictures by the names this tool
     // gives them (PATH-0-METHOD[-TOLERANCE].png); anything else there is the user's.

@@ -993,6 +993,9 @@ TEST(Render, AForestServedOverHttpDrawsWhatItDrawsFromDisk) {
   fv::loadScene(d / "scenes" / "s.json", driver.scene(), driver.library());
   ASSERT_EQ(driver.scene().forests.size(), 1u);
   EXPECT_EQ(driver.scene().names.get(driver.scene().forests.entity(0))->value, "iso.fvf");
+  // Readers mostly wait on a server: with a forest over HTTP there are more.
+  driver.frame(fv::framingView(glm::dvec3(0.0), glm::dvec3(100.0), 0, 10, 320, 240), target);
+  EXPECT_GE(driver.store().fetch().workers(), fv::DriverOptions{}.remoteIoWorkers);
   // Gone: the one line says which server and file.
   fv::test::writeFile(d / "scenes" / "gone.json", R"({"instances": [{"forest": ")" + server.url() + R"(/none.fvf"}]})");
   r = runTool("farvoxels", {"--headless", "--scene", (d / "scenes" / "gone.json").string(), "--camera-path", "orbit",

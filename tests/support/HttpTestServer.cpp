@@ -95,6 +95,7 @@ void HttpTestServer::acceptLoop() {
     }
     const int on = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof on);
+    ++connections;
     std::lock_guard<std::mutex> lock(mMutex);
     mOpen.push_back(fd);
     mConnections.emplace_back([this, fd] { serve(fd); });
@@ -149,7 +150,9 @@ void HttpTestServer::serve(int fd) {
     bool sent = false;
     std::filesystem::path file = mRoot / target.substr(target.empty() ? 0 : 1);
     std::error_code ec;
-    if (failing) {
+    int fail = failNext.load();
+    while (fail > 0 && !failNext.compare_exchange_weak(fail, fail - 1)) {}
+    if (failing || fail > 0) {
       sent = reply("503 Service Unavailable", "", "");
     } else if (method != "GET" || target.find("..") != std::string::npos || !std::filesystem::is_regular_file(file, ec)) {
       sent = reply("404 Not Found", "", "");

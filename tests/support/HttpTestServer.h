@@ -30,7 +30,8 @@ class HttpTestServer {
   std::atomic<bool> failing{false};      // true: every request gets 503
   std::atomic<int> latencyMs{0};         // each response waits this long before it is sent
   std::atomic<double> bytesPerSecond{0};  // > 0: the responses share a link of this rate
-  std::atomic<std::uint64_t> requests{0}, bodyBytes{0};
+  std::atomic<int> failNext{0};          // the next this many requests get 503
+  std::atomic<std::uint64_t> requests{0}, bodyBytes{0}, connections{0};
 
  private:
   void acceptLoop();

@@ -78,9 +78,10 @@ TEST(HttpDataSource, ReadsWhatTheLocalFilesHold) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   EXPECT_EQ(done, nodes.size());
-  // Connections are kept and reused: far fewer than one per read would be a
-  // guess, but every read did go to the server.
+  // Every read went to the server, on connections kept and reused: one per handle
+  // (the opening thread's, the two workers').
   EXPECT_GE(server.requests.load(), nodes.size());
+  EXPECT_LE(server.connections.load(), 4u);
 }
 
 TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
@@ -106,6 +107,10 @@ TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
     EXPECT_NE(error.find("not a file name"), std::string::npos) << error;
   }
 
+  // A failure or two is tried again at once, and the read succeeds.
+  server.failNext = 2;
+  EXPECT_TRUE(http->read("tree-0.dat", 0, 48, b, &error)) << error;
+  EXPECT_EQ(server.failNext.load(), 0);
   // A server that ignores byte ranges serves a read from a file's start, no other.
   server.honourRanges = false;
   std::vector<std::uint8_t> head;
@@ -130,14 +135,17 @@ TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
   EXPECT_NE(e.find("query or fragment"), std::string::npos) << e;
   // A password in the URL is not repeated in messages.
   auto withPassword = fv::openDataSource("http://user:secret@127.0.0.1:1/x.fvf");
-  EXPECT_EQ(withPassword->location(), "http://user:***@127.0.0.1:1/x.fvf");
+  EXPECT_EQ(withPassword->location(), "http://***@127.0.0.1:1/x.fvf");
+  EXPECT_EQ(fv::openDataSource("https://TOKEN@example.org/x.fvf")->location(), "https://***@example.org/x.fvf");
 }
 
 // A server that stops answering: the nodes it fails are logged once, their parents
 // drawn meanwhile, and asked for again later instead of skipped for good (a local
 // file's bad bytes are: NodeStore.ACorruptPayloadIsLoggedOnceAndNeverAskedForAgain).
 TEST(HttpDataSource, NodesAServerFailsAreAskedForAgainLater) {
-  fv::test::HttpTestServer server(forestDir().path());
+  fv::test::ScratchDir d;
+  fs::copy(forestDir() / "s.fvf", d / "s.fvf");
+  fv::test::HttpTestServer server(d.path());
   auto forest = fv::Forest::open(fv::openDataSource(server.url() + "/s.fvf"));
   std::vector<std::string> log;
   fv::NodeStore store({}, [&](const std::string& m) { log.push_back(m); });
@@ -168,6 +176,16 @@ TEST(HttpDataSource, NodesAServerFailsAreAskedForAgainLater) {
   EXPECT_TRUE(store.contains(*forest, 0, 1));
   EXPECT_EQ(store.retryCount(), 0u);
   EXPECT_EQ(log.size(), 1u);
+  // A file the server does not have (404) is not a failure to wait out: skipped.
+  fs::rename(d / "s.fvf" / "tree-0.dat", d / "gone.dat");
+  store.request(forest, 0, 2, 1.0f);
+  store.issue(1ull << 30);
+  for (int i = 0; i < 2000 && !store.bad(*forest, 0, 2); ++i) {
+    store.collect();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_TRUE(store.bad(*forest, 0, 2));
+  EXPECT_EQ(store.retryCount(), 0u);
 }
 
 // A server that takes a request and answers nothing would hold a worker for the

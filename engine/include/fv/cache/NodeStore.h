@@ -62,6 +62,7 @@ class NodeStore {
     int failures = 0;
   };
   std::unordered_map<std::uint64_t, Retry> mRetry;
+  std::unordered_set<std::uint64_t> mFailingForests;  // by nodeKey's forest bits: logged, no read since succeeded
   // Nodes larger than the whole RAM budget, with their size: not asked for again
   // until the budget grows past it (each arrival would be thrown away).
   std::unordered_map<std::uint64_t, std::uint64_t> mTooLarge;

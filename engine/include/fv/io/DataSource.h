@@ -15,17 +15,18 @@ class DataSource {
   virtual ~DataSource() = default;
   // Where the forest lives ("/data/x.fvf", "http://host/x.fvf"), for messages.
   virtual std::string location() const = 0;
-  // Whether a failed read may succeed later (a server: a dropped connection, a
-  // restart), so that what failed is asked for again rather than given up.
+  // Whether the files are on a server (more I/O workers pay: they mostly wait).
   virtual bool remote() const { return false; }
   // Ends the reads in progress now, which then fail (a worker waiting on a silent
   // server would hold up the program's exit for its timeouts); later reads are not
   // affected. Any thread.
   virtual void cancel() {}
   // Reads `size` bytes of `file` (a name inside the forest) at `offset` into `out`.
-  // Returns false and sets `error` on any failure, including a short read.
+  // Returns false and sets `error` on any failure, including a short read, and
+  // `transient` when the same read may succeed later (a server's 5xx, a dropped
+  // connection; never a missing file).
   virtual bool read(const std::string& file, std::uint64_t offset, std::size_t size, std::vector<std::uint8_t>& out,
-                    std::string* error) = 0;
+                    std::string* error, bool* transient = nullptr) = 0;
   // Reads a whole (small) file; false with an error when it is larger than `maxBytes`.
   virtual bool readAll(const std::string& file, std::vector<std::uint8_t>& out, std::string* error,
                        std::uint64_t maxBytes = UINT64_MAX) = 0;
