@@ -137,6 +137,16 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   fs::path output = outputArg;
   while (output.has_parent_path() && output != output.root_path() && (!output.has_filename() || output.filename() == "."))
     output = output.parent_path();
+  // A symbolic link names the forest it points to: that one is rebuilt, the link kept
+  // (the build's rename would replace the link itself, leaving the old forest).
+  {
+    std::error_code ec;
+    if (fs::is_symlink(output, ec)) {
+      const fs::path target = fs::weakly_canonical(output, ec);
+      if (ec || target.empty()) throw errorInFile(output.string(), "a symbolic link that cannot be followed");
+      output = target;
+    }
+  }
   if (inputs.empty()) throw Error("no input files");
   for (const auto& in : inputs) {
     std::error_code ec;

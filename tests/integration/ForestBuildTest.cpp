@@ -352,6 +352,12 @@ TEST(ForestBuild, ReplacesAForestAtomicallyButNeverOtherData) {
   EXPECT_NE(fv::readManifest(d / "x.fvf").sources[0].path.find("scan"), std::string::npos);
   fv::buildForest({b}, d / "y.fvf" / "", o);
   EXPECT_EQ(verifyError(d / "y.fvf"), "");
+  // A link to a forest rebuilds the forest it points to and stays a link.
+  fs::create_symlink(d / "y.fvf", d / "link.fvf");
+  fv::buildForest({a}, d / "link.fvf", o);
+  EXPECT_TRUE(fs::is_symlink(d / "link.fvf"));
+  EXPECT_NE(fv::readManifest(d / "y.fvf").sources[0].path.find("scan"), std::string::npos);
+  EXPECT_EQ(verifyError(d / "y.fvf"), "");
 }
 
 // Coordinates under the smallest normal float are 0: a model scaled into them built
