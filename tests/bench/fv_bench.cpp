@@ -18,6 +18,7 @@
 
 #include "FrameDriver.h"
 #include "GlContext.h"
+#include "StopOnSignal.h"
 
 #include <fv/core/CommandLine.h>
 #include <fv/core/AtomicFile.h>
@@ -40,6 +41,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <regex>
 #include <sstream>
 
@@ -64,10 +66,15 @@ struct Result {
   double mean(double v) const { return frames ? v / frames : 0.0; }
 };
 
+// Ctrl-C, TERM or HUP during a run: thrown at the next step, so that the output
+// directory is left as the previous run wrote it.
+struct Interrupted {};
+
 class Progress {
  public:
   Progress(std::size_t total, bool quiet) : mTotal(std::max<std::size_t>(total, 1)), mQuiet(quiet) {}
   void step(const std::string& what) {
+    if (fv::stopSignalled()) throw Interrupted{};
     ++mDone;
     if (mQuiet) return;
     const int width = 30, filled = static_cast<int>(width * mDone / mTotal);
@@ -91,7 +98,8 @@ double median3(std::vector<double> v) {
 
 // Warm timing of the engine: settle the view, then the median of three frames.
 double timedFrame(fv::FrameDriver& d, const fv::View& v, fv::RenderTarget& target, double* prims) {
-  d.settle(v, target);
+  d.settle(v, target, 400, &fv::stopSignalled());
+  if (fv::stopSignalled()) throw Interrupted{};
   std::vector<double> ms;
   for (int i = 0; i < 3; ++i) {
     const fv::FrameStats s = d.frame(v, target);
@@ -221,6 +229,8 @@ int main(int argc, char** argv) {
   tolerances.erase(std::unique(tolerances.begin(), tolerances.end()), tolerances.end());  // "1,1": one row
   if (name.empty()) name = fs::path(model).stem().string();
 
+  fs::path stage;  // this run's pictures until its results are written
+  std::optional<fv::StopOnSignal> stop;
   try {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
     for (std::size_t i = 0; i < paths.size(); ++i) {
@@ -285,14 +295,16 @@ int main(int argc, char** argv) {
     std::error_code ec;
     fs::create_directories(fs::path(out) / "images", ec);
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
-    // An earlier run's pictures (other tolerances or methods) would sit beside this
-    // run's results as if they were its own. Only pictures by the names this tool
-    // gives them (PATH-0-METHOD[-TOLERANCE].png); anything else there is the user's.
-    static const std::regex ours(R"(.+-0-(reference|fullres|[a-z_]+-[0-9.e+-]+)\.png)");
-    std::vector<fs::path> old;
-    for (const auto& e : fs::directory_iterator(fs::path(out) / "images", ec))
-      if (std::regex_match(e.path().filename().string(), ours)) old.push_back(e.path());
-    for (const fs::path& p : old) fs::remove(p, ec);
+    // From here on a signal stops the run at its next step (before, nothing was written).
+    stop.emplace();
+    // This run's pictures wait in a staging folder until its results are complete,
+    // so that a run that fails or is interrupted leaves the previous run's pictures
+    // beside the previous run's results. One left by a killed run is removed first.
+    stage = fs::path(out) / ".fv-bench-partial";
+    fs::remove_all(stage, ec);
+    fs::create_directories(stage / "images", ec);
+    if (ec) throw fv::errorInFile(stage, "cannot create: " + ec.message());
+    const fs::path images = stage / "images";
 
     const std::size_t T = tolerances.size(), S = static_cast<std::size_t>(samples);
     Progress progress(paths.size() * (S * (3 + T * (noMeshopt ? 1 : 3))) + (noMeshopt ? 0 : paths.size() * T * 2), quiet);
@@ -312,7 +324,7 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < S; ++i) {
         refs.push_back(reference.render(views[i], fv::Lighting{}, supersample));
         progress.step(pathName + ": reference " + std::to_string(i + 1) + "/" + std::to_string(S));
-        if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-reference.png"), refs.back());
+        if (i == 0) fv::writePng(images / (pathName + "-0-reference.png"), refs.back());
         const double t0 = fv::wallSeconds();
         const fv::Image one = reference.render(views[i], fv::Lighting{}, 1);
         rt.add((fv::wallSeconds() - t0) * 1000.0, double(soup.triangles.size()), fv::compareImages(one, refs[i]));
@@ -324,7 +336,7 @@ int main(int argc, char** argv) {
         const double ms = timedFrame(driver, views[i], target, &prims);
         const fv::Image img = target.readColor();
         full.add(ms, prims, fv::compareImages(img, refs[i]));
-        if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-fullres.png"), img);
+        if (i == 0) fv::writePng(images / (pathName + "-0-fullres.png"), img);
         progress.step(pathName + ": full resolution " + std::to_string(i + 1) + "/" + std::to_string(S));
       }
       for (double tol : tolerances) {
@@ -340,7 +352,7 @@ int main(int argc, char** argv) {
           driver.settle(views[i], target);
           split.add(img, target.readColor(), refs[i]);
           driver.options().renderer.classColors = false;
-          if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-farvoxels-" + tolText(tol, 2) + ".png"), img);
+          if (i == 0) fv::writePng(images / (pathName + "-0-farvoxels-" + tolText(tol, 2) + ".png"), img);
           progress.step(pathName + ": farvoxels " + tolText(tol, 2) + " px " + std::to_string(i + 1) + "/" + std::to_string(S));
         }
         results.push_back(fvr);
@@ -369,7 +381,7 @@ int main(int argc, char** argv) {
             for (int k = 0; k < 3; ++k) ms.push_back(peer.draw(views[i], target, {}, cullBackFaces));
             const fv::Image img = target.readColor();
             r.add(median3(ms), double(simple.triangles()), fv::compareImages(img, refs[i]));
-            if (i == 0) fv::writePng(fs::path(out) / "images" / (pathName + "-0-" + method + "-" + tolText(tol, 2) + ".png"), img);
+            if (i == 0) fv::writePng(images / (pathName + "-0-" + method + "-" + tolText(tol, 2) + ".png"), img);
             progress.step(pathName + ": " + method + " " + std::to_string(i + 1) + "/" + std::to_string(S));
           }
           results.push_back(r);
@@ -377,6 +389,21 @@ int main(int argc, char** argv) {
       }
     }
     progress.finish();
+
+    // The run is complete: an earlier run's pictures (other tolerances or methods)
+    // would sit beside its results as if they were its own. Only pictures by the
+    // names this tool gives them (PATH-0-METHOD[-TOLERANCE].png) are removed;
+    // anything else there is the user's.
+    static const std::regex ours(R"(.+-0-(reference|fullres|[a-z_]+-[0-9.e+-]+)\.png)");
+    std::vector<fs::path> old;
+    for (const auto& e : fs::directory_iterator(fs::path(out) / "images", ec))
+      if (std::regex_match(e.path().filename().string(), ours)) old.push_back(e.path());
+    for (const fs::path& p : old) fs::remove(p, ec);
+    for (const auto& e : fs::directory_iterator(images)) {
+      fs::rename(e.path(), fs::path(out) / "images" / e.path().filename(), ec);
+      if (ec) throw fv::errorInFile(fs::path(out) / "images" / e.path().filename(), "cannot write: " + ec.message());
+    }
+    fs::remove_all(stage, ec);
 
     // results.csv
     std::string csv = "model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n";
@@ -470,7 +497,14 @@ int main(int argc, char** argv) {
     fv::writeFileAtomically(fs::path(out) / "report.md", md.str());
     if (!quiet) std::printf("fv-bench: wrote %s/results.csv, report.md and plots\n", out.c_str());
     return 0;
+  } catch (const Interrupted&) {
+    std::error_code ec;
+    if (!stage.empty()) fs::remove_all(stage, ec);
+    std::fprintf(stderr, "\nfv-bench: interrupted; %s is as the previous run left it\n", out.c_str());
+    return 130;
   } catch (const std::exception& e) {
+    std::error_code ec;
+    if (!stage.empty()) fs::remove_all(stage, ec);
     std::fprintf(stderr, "fv-bench: error: %s\n", e.what());
     return 1;
   }

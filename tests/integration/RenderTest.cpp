@@ -1243,6 +1243,28 @@ TEST(Render, FvBenchKeepsWhatIsNotItsOwn) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_FALSE(fs::exists(theirs));  // the last run's picture of another path
   EXPECT_EQ(fv::test::readFile(mine), "the user's");
+  // Ctrl-C once this run has drawn a picture: the last run's results and pictures
+  // stay as they were, and this run's are gone with its staging folder.
+  const std::string csv = fv::test::readFile(d / "bench" / "results.csv");
+  const fs::path kept = d / "bench" / "images" / "p-0-reference.png";
+  ASSERT_TRUE(fs::exists(kept));
+  const std::string keptBytes = fv::test::readFile(kept);
+  const pid_t pid = fv::test::startTool(
+      "fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--tolerances", "1,2,4", "--samples", "12",
+                   "--width", "160", "--height", "120", "--no-meshopt", "-q", "--camera-path", "orbit", "--out", (d / "bench").string()});
+  ASSERT_NE(pid, 0);
+  const fs::path staged = d / "bench" / ".fv-bench-partial" / "images" / "orbit-0-reference.png";
+  for (int i = 0; i < 6000 && !fs::exists(staged); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_TRUE(fs::exists(staged));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(fv::test::readFile(d / "bench" / "results.csv"), csv);
+  EXPECT_EQ(fv::test::readFile(kept), keptBytes);
+  EXPECT_FALSE(fs::exists(theirs));
+  EXPECT_FALSE(fs::exists(d / "bench" / ".fv-bench-partial"));
   // Not inside a forest: its next build would refuse it for holding them.
   r = runTool("fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--camera-path", "orbit",
                            "--samples", "1", "--width", "64", "--height", "48", "--no-meshopt", "-q", "--out",
