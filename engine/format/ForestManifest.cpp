@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace fv {
@@ -27,6 +28,16 @@ std::uint32_t contentCrc(Json j) {
   j.erase("content_crc32c");
   const std::string s = j.dump();
   return crc32c(s.data(), s.size());
+}
+
+// A count, size or checksum: a whole number that fits its field. nlohmann's get<>
+// would take 3.7 as 3 and -1 as 4294967295.
+template <class T>
+T whole(const Json& j, const char* key) {
+  const Json& v = j.at(key);
+  if (!v.is_number_unsigned() || v.get<std::uint64_t>() > std::numeric_limits<T>::max())
+    throw Error(std::string("'") + key + "' must be a whole number from 0 to " + std::to_string(std::numeric_limits<T>::max()));
+  return v.get<T>();
 }
 
 // A file name inside the forest directory: no separators, no "..".
@@ -84,43 +95,43 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
   }
   try {
     if (!j.is_object() || j.value("format", "") != kManifestFormat) throw Error("not a farvoxels forest manifest");
-    if (!j.contains("content_crc32c") || j["content_crc32c"].get<std::uint32_t>() != contentCrc(j))
+    if (!j.contains("content_crc32c") || whole<std::uint32_t>(j, "content_crc32c") != contentCrc(j))
       throw Error("content checksum mismatch (the file was changed or damaged)");
     ForestManifest m;
-    m.version = j.at("version").get<std::uint32_t>();
+    m.version = whole<std::uint32_t>(j, "version");
     if (m.version != 1) throw Error("unsupported forest version " + std::to_string(m.version));
     for (const auto& s : j.at("sources"))
-      m.sources.push_back({s.at("path").get<std::string>(), s.at("bytes").get<std::uint64_t>(), s.at("crc32c").get<std::uint32_t>()});
+      m.sources.push_back({s.at("path").get<std::string>(), whole<std::uint64_t>(s, "bytes"), whole<std::uint32_t>(s, "crc32c")});
     const Json& b = j.at("build");
-    m.params.leafTris = b.at("leaf_tris").get<std::uint32_t>();
-    m.params.voxels = b.at("voxels").get<std::uint32_t>();
-    m.params.rays = b.at("rays").get<std::uint32_t>();
+    m.params.leafTris = whole<std::uint32_t>(b, "leaf_tris");
+    m.params.voxels = whole<std::uint32_t>(b, "voxels");
+    m.params.rays = whole<std::uint32_t>(b, "rays");
     m.params.thetaMaxDeg = b.at("theta_max_deg").get<double>();
-    m.params.chunkTris = b.at("chunk_tris").get<std::uint64_t>();
-    m.params.seed = b.at("seed").get<std::uint64_t>();
+    m.params.chunkTris = whole<std::uint64_t>(b, "chunk_tris");
+    m.params.seed = whole<std::uint64_t>(b, "seed");
     m.params.occlusion = b.at("occlusion").get<bool>();
-    m.inputTriangles = j.at("input_triangles").get<std::uint64_t>();
-    m.inputVertices = j.at("input_vertices").get<std::uint64_t>();
+    m.inputTriangles = whole<std::uint64_t>(j, "input_triangles");
+    m.inputVertices = whole<std::uint64_t>(j, "input_vertices");
     m.boundsMin = toVec(j.at("bounds").at("min"));
     m.boundsMax = toVec(j.at("bounds").at("max"));
     for (const auto& t : j.at("trees")) {
       TreeInfo ti;
-      ti.index = t.at("index").get<std::uint32_t>();
+      ti.index = whole<std::uint32_t>(t, "index");
       ti.idxFile = safeName(t.at("idx"));
       ti.datFile = safeName(t.at("dat"));
       ti.origin = toVec(t.at("origin"));
       ti.boundsMin = toVec(t.at("bounds").at("min"));
       ti.boundsMax = toVec(t.at("bounds").at("max"));
-      ti.nodes = t.at("nodes").get<std::uint32_t>();
-      ti.leaves = t.at("leaves").get<std::uint32_t>();
-      ti.levels = t.at("levels").get<std::uint32_t>();
-      ti.triangles = t.at("triangles").get<std::uint64_t>();
-      ti.voxels[0] = t.at("voxels").at("k1a").get<std::uint64_t>();
-      ti.voxels[1] = t.at("voxels").at("k1b").get<std::uint64_t>();
-      ti.voxels[2] = t.at("voxels").at("k2").get<std::uint64_t>();
-      ti.idxBytes = t.at("idx_bytes").get<std::uint64_t>();
-      ti.datBytes = t.at("dat_bytes").get<std::uint64_t>();
-      ti.idxCrc32c = t.at("idx_crc32c").get<std::uint32_t>();
+      ti.nodes = whole<std::uint32_t>(t, "nodes");
+      ti.leaves = whole<std::uint32_t>(t, "leaves");
+      ti.levels = whole<std::uint32_t>(t, "levels");
+      ti.triangles = whole<std::uint64_t>(t, "triangles");
+      ti.voxels[0] = whole<std::uint64_t>(t.at("voxels"), "k1a");
+      ti.voxels[1] = whole<std::uint64_t>(t.at("voxels"), "k1b");
+      ti.voxels[2] = whole<std::uint64_t>(t.at("voxels"), "k2");
+      ti.idxBytes = whole<std::uint64_t>(t, "idx_bytes");
+      ti.datBytes = whole<std::uint64_t>(t, "dat_bytes");
+      ti.idxCrc32c = whole<std::uint32_t>(t, "idx_crc32c");
       ti.quantStep = t.at("quant_step").get<double>();
       if (ti.index != m.trees.size()) throw Error("trees out of order");
       // Cache keys give a tree 16 bits (nodeKey): tree 65536 would be tree 0's.
