@@ -6,6 +6,7 @@
 #include "GlWindow.h"
 #include "HeadlessRun.h"
 #include "OrbitController.h"
+#include "RendererFlags.h"
 #include "StopOnSignal.h"
 
 #include <fv/core/AtomicFile.h>
@@ -210,14 +211,12 @@ int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"farvoxels: view-dependent out-of-core rendering of Far Voxels forests"};
   std::vector<std::string> forests;
-  std::string scenePath, pathArg, out, frames, splats = "compute", screenshot;
+  std::string scenePath, pathArg, out, frames, screenshot;
   bool headless = false, classes = false, boxes = false, noOcclusion = false, quiet = false, glDebug = false,
-       settle = false, row = false, noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
-  float leafLodError = fv::RendererOptions{}.leafLodError, leafLodEdge = fv::RendererOptions{}.leafLodEdge;
-  std::uint32_t queryBatch = fv::RendererOptions{}.queryBatch;
+       settle = false, row = false;
+  fv::RendererFlags tuning;
   int width = 1024, height = 768, maxFrames = -1, warmup = 0, ioWorkers = fv::DriverOptions{}.ioWorkers;
-  double tolerance = 1.0, frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48, splatScale = fv::RendererOptions{}.splatScale,
-         computeMax = fv::RendererOptions{}.computeSplatMaxPx;
+  double tolerance = 1.0, frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx, fps = 30.0, ramMb = 1024, gpuMb = 512, uploadMb = 48;
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
   app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
   app.add_flag("--row", row, "stand the forests given on the command line side by side along x instead of all at the origin");
@@ -243,21 +242,7 @@ int main(int argc, char** argv) {
   int remoteIoWorkers = fv::DriverOptions{}.remoteIoWorkers;
   app.add_option("--remote-io-workers", remoteIoWorkers, "at least this many I/O workers when a forest is read over HTTP")
       ->check(CLI::Range(1, 64));
-  app.add_option("--splats", splats, "voxel splat path")->check(CLI::IsMember({"compute", "points"}));
-  app.add_option("--compute-splat-max", computeMax, "compute splats for voxels up to this projected size, GL_POINTS above, px")
-      ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--splat-scale", splatScale, "splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
-  app.add_flag("--no-hole-fill", noHoleFill, "compute splats: leave one-pixel holes and specks between splats unfilled");
-  app.add_flag("--cull-backfaces", cullBackFaces,
-               "do not draw leaf triangles facing away (closed models seen from outside only: open sheets lose their back)");
-  app.add_flag("--no-cluster-culling", noClusterCulling,
-               "draw every triangle and voxel of the cut's nodes, also the clusters of them the depth buffer hides");
-  app.add_option("--leaf-lod-error", leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
-  app.add_option("--leaf-lod-edge", leafLodEdge, "a leaf's coarser level may have triangles of at most this mean edge on screen, in tolerances")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--query-batch", queryBatch, "ask about an occlusion query the driver has not flushed only once this many primitives were drawn since the last flush; 0: after every node");
-  int prefetchLevels = fv::RefineOptions{}.prefetchLevels;
-  app.add_option("--prefetch-levels", prefetchLevels, "levels below a missing child to fetch ahead as well; 0: only the missing children (the paper)")
-      ->check(CLI::Range(0, 8));
+  tuning.add(app);
   app.add_flag("--classes", classes, "colour by primitive class: red K2, yellow K1, white triangles");
   app.add_flag("--boxes", boxes, "outline the boxes of drawn nodes");
   app.add_flag("--no-occlusion", noOcclusion, "no occlusion culling");
@@ -285,22 +270,13 @@ int main(int argc, char** argv) {
     o.frameBudgetMs = frameBudget;
     o.maxTolerancePx = maxTolerance;
     o.occlusionCulling = !noOcclusion;
-    o.prefetchLevels = prefetchLevels;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.targetFps = fps;
     o.ioWorkers = ioWorkers;
     o.remoteIoWorkers = remoteIoWorkers;
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     o.renderer.uploadBytesPerFrame = static_cast<std::uint64_t>(uploadMb * 1048576.0);
-    o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
-    o.renderer.splatScale = static_cast<float>(splatScale);
-    o.renderer.computeSplatMaxPx = static_cast<float>(computeMax);
-    o.renderer.fillHoles = !noHoleFill;
-    o.renderer.cullBackFaces = cullBackFaces;
-    o.renderer.clusterCulling = !noClusterCulling;
-    o.renderer.leafLodError = leafLodError;
-    o.renderer.leafLodEdge = leafLodEdge;
-    o.renderer.queryBatch = queryBatch;
+    tuning.apply(o);
     o.renderer.classColors = classes;
     o.renderer.showBoxes = boxes;
     // Load what is to be shown before opening a window: bad input fails fast. The

@@ -27,6 +27,7 @@
 #include "FrameDriver.h"
 #include "GlContext.h"
 #include "HeadlessRun.h"
+#include "RendererFlags.h"
 #include "../support/HttpTestServer.h"
 
 #include <fv/core/CommandLine.h>
@@ -131,7 +132,8 @@ double settledMs(fv::FrameDriver& d, const fv::View& v, fv::RenderTarget& target
 int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"bench_render: frame time, primitive rate, output sensitivity and full-resolution ratio of the renderer"};
-  std::string forest, small, flyin, jsonOut, splats = "compute";
+  std::string forest, small, flyin, jsonOut;
+  fv::RendererFlags tuning;
   double frameBudget = 0.0, maxTolerance = fv::DriverOptions{}.maxTolerancePx;
   std::vector<double> distances{1.0, 2.5};
   Setup s;
@@ -152,15 +154,7 @@ int main(int argc, char** argv) {
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(fv::cli::range(1.0, 1e7));
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(fv::cli::range(1.0, 1e7));
   app.add_option("--fullres-views", views, "orbit views compared with full resolution (0: skip)")->check(CLI::Range(0, 1000));
-  app.add_option("--splats", splats, "splat path")->check(CLI::IsMember({"compute", "points"}));
-  app.add_flag("--cull-backfaces", s.options.renderer.cullBackFaces, "do not draw leaf triangles facing away (closed models)");
-  bool noClusterCulling = false;
-  app.add_flag("--no-cluster-culling", noClusterCulling, "draw every triangle and voxel of the cut's nodes (no cluster culling)");
-  app.add_option("--leaf-lod-error", s.options.renderer.leafLodError, "a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
-  app.add_option("--leaf-lod-edge", s.options.renderer.leafLodEdge, "a leaf's coarser level may have triangles of at most this mean edge on screen, in tolerances")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--query-batch", s.options.renderer.queryBatch, "primitives drawn between flushing asks about occlusion queries; 0: after every node");
-  app.add_option("--prefetch-levels", s.options.prefetchLevels, "levels below a missing child to fetch ahead; 0: only the missing children")
-      ->check(CLI::Range(0, 8));
+  tuning.add(app);
   double httpLatency = -1.0, httpMbps = 0.0;
   int httpWorkers = 0;
   app.add_option("--http-latency", httpLatency, "also fly in cold over HTTP from a server that waits this long before each response, ms")
@@ -180,8 +174,7 @@ int main(int argc, char** argv) {
   try {
     s.options.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     s.options.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
-    s.options.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
-    s.options.renderer.clusterCulling = !noClusterCulling;
+    tuning.apply(s.options);
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
     if (!jsonOut.empty()) fv::checkOutputFile(jsonOut);  // before minutes of benchmark, not after
     {
@@ -203,12 +196,12 @@ int main(int argc, char** argv) {
                         {"tolerance_px", tolerance},
                         {"ram_budget_bytes", s.options.ramBudgetBytes},
                         {"gpu_budget_bytes", s.options.renderer.gpuBudgetBytes},
-                        {"splats", splats},
+                        {"splats", tuning.splats},
                         {"cull_backfaces", s.options.renderer.cullBackFaces},
                         {"cluster_culling", s.options.renderer.clusterCulling},
                         {"page_worker", s.options.renderer.pageContext != nullptr}};
     std::printf("bench_render on %s, %dx%d, tolerance %.2f px, RAM %.0f MB, GPU %.0f MB, %s splats%s%s\n",
-                gl->glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, splats.c_str(),
+                gl->glDescription().c_str(), s.width, s.height, tolerance, ramMb, gpuMb, tuning.splats.c_str(),
                 s.options.renderer.cullBackFaces ? ", back faces culled" : "",
                 s.options.renderer.clusterCulling ? "" : ", no cluster culling");
 

@@ -18,6 +18,7 @@
 
 #include "FrameDriver.h"
 #include "GlContext.h"
+#include "RendererFlags.h"
 #include "StopOnSignal.h"
 
 #include <fv/core/CommandLine.h>
@@ -191,12 +192,11 @@ std::string csvField(const std::string& v) {
 int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"fv-bench: speed against error of farvoxels and its peers on camera paths"};
-  std::string model, forest, out, name, splats = "compute";
+  std::string model, forest, out, name;
   std::vector<std::string> paths;
   std::vector<double> tolerances{0.5, 1, 2, 4, 8};
   int samples = 6, width = 1024, height = 768, supersample = 4, msaa = 1;
-  double splatScale = fv::RendererOptions{}.splatScale, computeMax = fv::RendererOptions{}.computeSplatMaxPx;
-  bool noHoleFill = false, cullBackFaces = false, noClusterCulling = false;
+  fv::RendererFlags tuning;  // farvoxels' own
   double ramMb = 4096, gpuMb = 4096;
   bool noMeshopt = false, quiet = false;
   app.add_option("--model", model, "the original model (.ply .obj .stl .off .gltf .glb)")->required();
@@ -210,16 +210,8 @@ int main(int argc, char** argv) {
   app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
   app.add_option("--msaa", msaa, "GL samples per pixel (farvoxels and the GL peers)")->check(CLI::Range(1, 16));
   app.add_option("--name", name, "model name in the results (default: the model's file name without its extension)");
-  app.add_option("--splats", splats, "farvoxels splat path")->check(CLI::IsMember({"compute", "points"}));
-  app.add_flag("--no-hole-fill", noHoleFill, "farvoxels: leave one-pixel holes and specks between splats unfilled");
-  app.add_flag("--cull-backfaces", cullBackFaces, "farvoxels and the GL peers: do not draw triangles facing away (closed models)");
-  app.add_flag("--no-cluster-culling", noClusterCulling, "farvoxels: draw every triangle and voxel of the cut's nodes");
-  float leafLodError = fv::RendererOptions{}.leafLodError, leafLodEdge = fv::RendererOptions{}.leafLodEdge;
-  app.add_option("--leaf-lod-error", leafLodError, "farvoxels: a leaf's coarser level may deviate from it by this share of the tolerance on screen; 0: leaves as they are")->check(CLI::Range(0.0, 4.0));
-  app.add_option("--leaf-lod-edge", leafLodEdge, "farvoxels: a leaf's coarser level may have triangles of at most this mean edge on screen, in tolerances")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--compute-splat-max", computeMax, "farvoxels: compute splats up to this projected voxel size, GL_POINTS above, px")
-      ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--splat-scale", splatScale, "farvoxels splat diameter over the projected voxel side")->check(CLI::Range(0.25, 4.0));
+  tuning.add(app);
+  app.get_option("--cull-backfaces")->description("farvoxels and the GL peers: do not draw triangles facing away (closed models)");
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(CLI::Range(1.0, 1e7));
   app.add_flag("--no-meshopt", noMeshopt, "skip the meshoptimizer peers");
@@ -265,14 +257,7 @@ int main(int argc, char** argv) {
     fv::DriverOptions o;
     o.ramBudgetBytes = static_cast<std::uint64_t>(ramMb * 1048576.0);
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
-    o.renderer.splats = splats == "points" ? fv::SplatPath::Points : fv::SplatPath::Compute;
-    o.renderer.splatScale = static_cast<float>(splatScale);
-    o.renderer.computeSplatMaxPx = static_cast<float>(computeMax);
-    o.renderer.fillHoles = !noHoleFill;
-    o.renderer.cullBackFaces = cullBackFaces;
-    o.renderer.clusterCulling = !noClusterCulling;
-    o.renderer.leafLodError = leafLodError;
-    o.renderer.leafLodEdge = leafLodEdge;
+    tuning.apply(o);
     o.renderer.pageContext = gl->sharedContext();
     fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
     fv::addForest(driver.scene(), driver.library(), forest);
@@ -378,7 +363,7 @@ int main(int argc, char** argv) {
           Result r{pathName, method, tol};
           for (std::size_t i = 0; i < S; ++i) {
             std::vector<double> ms;
-            for (int k = 0; k < 3; ++k) ms.push_back(peer.draw(views[i], target, {}, cullBackFaces));
+            for (int k = 0; k < 3; ++k) ms.push_back(peer.draw(views[i], target, {}, tuning.cullBackFaces));
             const fv::Image img = target.readColor();
             r.add(median3(ms), double(simple.triangles()), fv::compareImages(img, refs[i]));
             if (i == 0) fv::writePng(images / (pathName + "-0-" + method + "-" + tolText(tol, 2) + ".png"), img);
@@ -423,11 +408,11 @@ int main(int argc, char** argv) {
     md << "# fv-bench: " << name << "\n\n"
        << "Model `" << model << "` (" << soup.triangles.size() << " triangles), forest `" << forest << "`, " << width << "x"
        << height << ", " << S << " frames sampled per path, reference: Embree " << supersample << "x" << supersample
-       << " rays per pixel. Renderer: " << gl->glDescription() << "; farvoxels with " << splats
-       << " splats" << (std::isinf(computeMax) ? std::string() : " (compute up to " + fmt(computeMax, 1) + " px voxels)")
+       << " rays per pixel. Renderer: " << gl->glDescription() << "; farvoxels with " << tuning.splats
+       << " splats" << (std::isinf(tuning.computeSplatMaxPx) ? std::string() : " (compute up to " + fmt(tuning.computeSplatMaxPx, 1) + " px voxels)")
        << ", splat scale "
-       << fmt(splatScale, 2) << ", hole filling " << (noHoleFill ? "off" : "on")
-       << (cullBackFaces ? ", back faces culled (farvoxels and the GL peers)" : ", two-sided") << ", " << msaa
+       << fmt(tuning.splatScale, 2) << ", hole filling " << (tuning.noHoleFill ? "off" : "on")
+       << (tuning.cullBackFaces ? ", back faces culled (farvoxels and the GL peers)" : ", two-sided") << ", " << msaa
        << " GL sample(s) per pixel. Frame times are warm (cut complete, median of 3).\n"
        << "PSNR, SSIM (luminance) and coverage error are against the reference, averaged over the frames. `fullres` and "
        << "`embree_rt` do not depend on the tolerance (repeated per tolerance); the meshoptimizer peers are the whole "
