@@ -25,4 +25,4 @@ target_include_directories(fv_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_executable(fv-gen SOURCES tools/fv_gen.cpp DEPS fv_gen CLI11::CLI11)
 fv_executable(fv-build SOURCES tools/fv_build.cpp DEPS fv_build CLI11::CLI11)
-fv_executable(fv-info SOURCES tools/fv_info.cpp DEPS fv_format CLI11::CLI11 nlohmann_json::nlohmann_json)
+fv_executable(fv-info SOURCES tools/fv_info.cpp DEPS fv_format fv_io CLI11::CLI11 nlohmann_json::nlohmann_json)

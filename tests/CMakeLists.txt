@@ -48,7 +48,7 @@ fv_test(runtime_tests
   SOURCES engine/cache/LruCacheTest.cpp engine/io/FetchQueueTest.cpp engine/io/HttpDataSourceTest.cpp engine/scene/SceneTest.cpp
           engine/refine/RefinerTest.cpp engine/refine/ToleranceGovernorTest.cpp
   DEPS fv_refine fv_cache fv_build)
-add_dependencies(runtime_tests fv-gen)
+add_dependencies(runtime_tests fv-gen fv-info)
 fv_test(build_tests
   SOURCES preprocess/build/ShaderFitTest.cpp preprocess/build/TriangleClipperTest.cpp preprocess/build/SahBspTest.cpp
           preprocess/build/ClusterOrderTest.cpp preprocess/build/LeafSimplifierTest.cpp

@@ -121,36 +121,53 @@ std::string readLocalPayload(const LocalForest& forest, std::uint32_t tree, std:
   return validatePayload(r, out.data(), out.size());
 }
 
-void verifyLocalForest(const std::filesystem::path& dir, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
-  const LocalForest f = openLocalForest(dir);
+void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& read,
+                    const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
   std::uint64_t total = 0, done = 0;
-  for (const auto& t : f.trees) total += t.nodes.size();
+  for (const auto& t : trees) total += t.nodes.size();
   std::vector<std::uint8_t> buf;
-  for (std::uint32_t k = 0; k < f.trees.size(); ++k) {
-    const auto path = dir / f.manifest.trees[k].datFile;
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw errorInFile(path.string(), "cannot open");
-    try {
-      DataHeader h;
-      preadAll(fd, &h, sizeof h, 0, path.string());
-      if (!validDataHeader(h, k)) throw errorAtByte(path.string(), 0, "bad data header");
-      // Payloads in file order: one sequential pass.
-      const TreeIndex& ti = f.trees[k];
-      for (std::uint32_t n = 0; n < ti.nodes.size(); ++n) {
-        const NodeRecord& r = ti.nodes[n];
-        buf.resize(r.payloadBytes);
-        preadAll(fd, buf.data(), buf.size(), r.payloadOffset, path.string());
-        const std::string why = validatePayload(r, buf.data(), buf.size());
-        if (!why.empty()) throw Error(path.string() + ": tree " + std::to_string(k) + " node " + std::to_string(n) + ": " + why);
-        if (progress && (++done % 256 == 0)) progress(done, total);
-      }
-    } catch (...) {
-      ::close(fd);
-      throw;
+  for (std::uint32_t k = 0; k < trees.size(); ++k) {
+    // Payloads in file order: one sequential pass.
+    const TreeIndex& ti = trees[k];
+    for (std::uint32_t n = 0; n < ti.nodes.size(); ++n) {
+      const NodeRecord& r = ti.nodes[n];
+      buf.resize(r.payloadBytes);
+      const std::string where = read(k, r.payloadOffset, buf);
+      const std::string why = validatePayload(r, buf.data(), buf.size());
+      if (!why.empty())
+        throw Error(where + ": tree " + std::to_string(k) + " node " + std::to_string(n) + ": " + why);
+      if (progress && (++done % 256 == 0)) progress(done, total);
     }
-    ::close(fd);
   }
   if (progress) progress(total, total);
+}
+
+void verifyLocalForest(const std::filesystem::path& dir, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+  const LocalForest f = openLocalForest(dir);
+  int fd = -1;
+  std::uint32_t fdTree = 0;
+  std::string path;
+  const auto read = [&](std::uint32_t k, std::uint64_t offset, std::vector<std::uint8_t>& out) {
+    if (fd < 0 || fdTree != k) {
+      if (fd >= 0) ::close(fd);
+      path = (dir / f.manifest.trees[k].datFile).string();
+      fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+      fdTree = k;
+      if (fd < 0) throw errorInFile(path, "cannot open");
+      DataHeader h;
+      preadAll(fd, &h, sizeof h, 0, path);
+      if (!validDataHeader(h, k)) throw errorAtByte(path, 0, "bad data header");
+    }
+    preadAll(fd, out.data(), out.size(), offset, path);
+    return path;
+  };
+  try {
+    verifyPayloads(f.trees, read, progress);
+  } catch (...) {
+    if (fd >= 0) ::close(fd);
+    throw;
+  }
+  if (fd >= 0) ::close(fd);
 }
 
 }  // namespace fv

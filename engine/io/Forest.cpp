@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
 #include <fv/format/Checksum.h>
+#include <fv/format/ForestFiles.h>
 
 #include <atomic>
 #include <cstring>
@@ -44,6 +45,19 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
 }
 
 std::shared_ptr<Forest> Forest::openLocal(const std::string& directory) { return open(openLocalDataSource(directory)); }
+
+void Forest::verifyPayloads(const std::function<void(std::uint64_t, std::uint64_t)>& progress) const {
+  fv::verifyPayloads(
+      mTrees,
+      [&](std::uint32_t tree, std::uint64_t offset, std::vector<std::uint8_t>& out) {
+        const std::string& file = mManifest.trees[tree].datFile;
+        std::string error;
+        const std::size_t size = out.size();
+        if (!mSource->read(file, offset, size, out, &error)) throw Error(error);
+        return mSource->location() + "/" + file;
+      },
+      progress);
+}
 
 std::uint64_t Forest::repositoryBytes() const {
   std::uint64_t s = 0;

@@ -1,9 +1,12 @@
-// fv-info NAME.fvf [--verify] [--json]
-// Describes a forest; --verify checks every structural invariant and checksum.
+// fv-info NAME.fvf|URL [--verify] [--json]
+// Describes a forest, on disk or on a web server; --verify checks every structural
+// invariant and checksum (over HTTP, by reading every payload from the server).
 
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/format/ForestFiles.h>
+#include <fv/io/DataSource.h>
+#include <fv/io/Forest.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -31,17 +34,24 @@ int main(int argc, char** argv) {
   CLI::App app{"fv-info: describe and verify a farvoxels forest"};
   std::string dir;
   bool verify = false, json = false;
-  app.add_option("forest", dir, "forest directory (NAME.fvf)")->required();
+  app.add_option("forest", dir, "forest directory (NAME.fvf), or the http:// or https:// URL of one")->required();
   app.add_flag("--verify", verify, "check every structural invariant and every checksum; exit 1 at the first failure");
   app.add_flag("--json", json, "print JSON instead of a table");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-info")) return *status;
   try {
-    const fv::LocalForest f = fv::openLocalForest(dir);
-    const fv::ForestManifest& m = f.manifest;
+    // A local forest through the format's own checks (the messages fv-build's
+    // users know); one on a server through the renderer's data access layer.
+    fv::LocalForest local;
+    std::shared_ptr<fv::Forest> remote;
+    if (fv::isRemoteLocation(dir)) remote = fv::Forest::open(fv::openDataSource(dir));
+    else local = fv::openLocalForest(dir);
+    const fv::ForestManifest& m = remote ? remote->manifest() : local.manifest;
+    const std::vector<fv::TreeIndex>& trees = remote ? remote->trees() : local.trees;
+    const std::string where = remote ? remote->source().location() : dir;  // a URL's credentials as ***
     std::map<int, LevelRow> levels;
     LevelRow total;
     LeafLevelRow leafLevels[fv::kMaxLeafLods];
-    for (const auto& t : f.trees)
+    for (const auto& t : trees)
       for (const auto& r : t.nodes) {
         for (int l = 0; l < fv::kMaxLeafLods && r.lodIndexCount[l]; ++l) {
           ++leafLevels[l].leaves;
@@ -57,20 +67,21 @@ int main(int argc, char** argv) {
           x->bytes += r.payloadBytes;
         }
       }
-    const double bytes = double(f.totalBytes());
+    const double bytes = double(remote ? remote->repositoryBytes() : local.totalBytes());
     const double mbPerMv = m.inputVertices ? bytes / 1e6 / (double(m.inputVertices) / 1e6) : 0.0;
     std::string verified;
     if (verify) {
-      fv::verifyLocalForest(dir);
+      if (remote) remote->verifyPayloads();
+      else fv::verifyLocalForest(dir);
       verified = "ok";
     }
     if (json) {
       nlohmann::json j;
-      j["forest"] = dir;
-      j["trees"] = f.trees.size();
+      j["forest"] = where;
+      j["trees"] = trees.size();
       j["input_triangles"] = m.inputTriangles;
       j["input_vertices"] = m.inputVertices;
-      j["bytes"] = f.totalBytes();
+      j["bytes"] = static_cast<std::uint64_t>(bytes);
       j["mb_per_million_input_vertices"] = mbPerMv;
       nlohmann::json lv = nlohmann::json::array();
       for (const auto& [level, row] : levels)
@@ -92,7 +103,7 @@ int main(int argc, char** argv) {
       std::cout << j.dump(2) << std::endl;
       return 0;
     }
-    std::printf("forest %s\n", dir.c_str());
+    std::printf("forest %s\n", where.c_str());
     for (const auto& s : m.sources)
       std::printf("  source    %s (%llu bytes, crc32c %08x)\n", s.path.c_str(), static_cast<unsigned long long>(s.bytes), s.crc32c);
     std::printf("  input     %llu triangles, %llu vertices\n", static_cast<unsigned long long>(m.inputTriangles),
@@ -103,7 +114,7 @@ int main(int argc, char** argv) {
                 m.params.leafTris, m.params.voxels, m.params.rays, m.params.thetaMaxDeg,
                 static_cast<unsigned long long>(m.params.chunkTris), static_cast<unsigned long long>(m.params.seed),
                 m.params.occlusion ? "on" : "off");
-    std::printf("  trees     %zu\n\n", f.trees.size());
+    std::printf("  trees     %zu\n\n", trees.size());
     std::printf("  %5s %8s %8s %10s %10s %10s %11s %12s\n", "level", "nodes", "leaves", "K1a", "K1b", "K2", "triangles", "bytes");
     auto line = [](const char* name, const LevelRow& r) {
       std::printf("  %5s %8llu %8llu %10llu %10llu %10llu %11llu %12llu\n", name, static_cast<unsigned long long>(r.nodes),

@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 namespace {
@@ -210,4 +212,53 @@ TEST(HttpDataSource, ASilentServerDoesNotHoldUpTheEnd) {
   std::vector<std::uint8_t> b;
   std::string error;
   EXPECT_TRUE(forest->source().read("tree-0.dat", 0, 48, b, &error)) << error;
+}
+
+// fv-info takes a forest's URL as it takes its directory: the same description, and
+// --verify reads every payload from the server, so bytes the server changed are
+// found with their tree and node. Credentials in the URL are never printed.
+TEST(HttpDataSource, FvInfoDescribesAndVerifiesAForestOnAServer) {
+  fv::test::ScratchDir d;
+  fs::copy(forestDir() / "s.fvf", d / "s.fvf");
+  fv::test::HttpTestServer server(d.path());
+  const std::string url = server.url() + "/s.fvf";
+  const auto local = fv::test::runTool("fv-info", {(d / "s.fvf").string(), "--json"});
+  ASSERT_EQ(local.status, 0) << local.err;
+  const auto http = fv::test::runTool("fv-info", {url, "--json", "--verify"});
+  ASSERT_EQ(http.status, 0) << http.err;
+  nlohmann::json a = nlohmann::json::parse(local.out), b = nlohmann::json::parse(http.out);
+  EXPECT_EQ(b["forest"], url);
+  EXPECT_EQ(b["verify"], "ok");
+  a.erase("forest"), b.erase("forest"), b.erase("verify");
+  EXPECT_EQ(a, b);
+  const std::uint64_t before = server.requests.load();
+
+  // One byte of a payload changed on the server (its index and forest.json as they were).
+  const auto idx = fv::Forest::openLocal((d / "s.fvf").string());
+  const fv::NodeRecord& r = idx->trees()[0].nodes.back();
+  {
+    std::fstream f(d / "s.fvf" / "tree-0.dat", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(r.payloadOffset + r.payloadBytes / 2));
+    const char c = static_cast<char>(f.get() ^ 0x10);
+    f.seekp(static_cast<std::streamoff>(r.payloadOffset + r.payloadBytes / 2));
+    f.put(c);
+  }
+  const std::string secret = server.url().replace(0, 7, "http://someone:s3cret@") + "/s.fvf";
+  const auto plain = fv::test::runTool("fv-info", {secret});
+  EXPECT_EQ(plain.status, 0) << plain.err;  // only --verify reads payloads
+  EXPECT_EQ(plain.out.find("s3cret"), std::string::npos) << plain.out;
+  EXPECT_NE(plain.out.find("***@"), std::string::npos) << plain.out;
+  const auto bad = fv::test::runTool("fv-info", {secret, "--verify"});
+  EXPECT_EQ(bad.status, 1);
+  const std::string node = "tree 0 node " + std::to_string(idx->trees()[0].nodes.size() - 1);
+  EXPECT_NE(bad.err.find("verify failed: "), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find(node), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("/s.fvf/tree-0.dat"), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.err.find("s3cret"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_GT(server.requests.load(), before);  // it read from the server
+  // A server without the forest: one line naming the URL.
+  const auto none = fv::test::runTool("fv-info", {server.url() + "/none.fvf"});
+  EXPECT_EQ(none.status, 1);
+  EXPECT_NE(none.err.find(server.url() + "/none.fvf/forest.json"), std::string::npos) << none.err;
 }

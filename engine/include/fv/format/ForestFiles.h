@@ -53,6 +53,17 @@ LocalForest openLocalForest(const std::filesystem::path& dir);
 std::string readLocalPayload(const LocalForest& forest, std::uint32_t tree, std::uint32_t node,
                              std::vector<std::uint8_t>& out);
 
+// Reads a payload of `tree` at `offset` into `out` (sized to it), returning the
+// file's name for messages; throws fv::Error when the read fails.
+using PayloadReader = std::function<std::string(std::uint32_t tree, std::uint64_t offset, std::vector<std::uint8_t>& out)>;
+
+// Every payload of every tree, read by `read` in file order and checked against its
+// record. `progress(done, total)` is called now and then. Throws fv::Error on the
+// first failure, naming the file, tree and node. The forest's own storage is the
+// caller's (local files below, a DataSource for fv::Forest::verifyPayloads).
+void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& read,
+                    const std::function<void(std::uint64_t, std::uint64_t)>& progress = {});
+
 // openLocalForest plus the data headers and every payload. `progress(done, total)` is
 // called now and then. Throws fv::Error on the first failure, naming tree and node.
 void verifyLocalForest(const std::filesystem::path& dir,

@@ -8,6 +8,7 @@
 #include <fv/io/DataSource.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +26,10 @@ class Forest {
   const std::vector<TreeIndex>& trees() const { return mTrees; }
   DataSource& source() const { return *mSource; }
   std::uint64_t repositoryBytes() const;
+  // Reads every payload through the source and checks it against its record (what
+  // fv-info --verify does, for a forest on a server too); the data files' headers
+  // were checked by open(). Throws fv::Error naming the file, tree and node.
+  void verifyPayloads(const std::function<void(std::uint64_t, std::uint64_t)>& progress = {}) const;
 
  private:
   Forest() = default;
