@@ -1,5 +1,5 @@
 // fv-reference MODEL -o OUT.png [--eye X Y Z --target X Y Z] [--azimuth A --elevation E]
-//               [--width W --height H --fov F --supersample S]
+//               [--width W --height H --fov F --supersample S] [--count-visible]
 // Renders the original triangles with Embree (the ground truth of fv-bench).
 
 #include "../support/RayCastReference.h"
@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 
 int main(int argc, char** argv) {
@@ -32,6 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", width)->check(CLI::Range(1, 16384));
   app.add_option("--height", height)->check(CLI::Range(1, 16384));
   app.add_option("--supersample", ss, "rays per pixel side")->check(CLI::Range(1, 16));
+  bool countVisible = false;
+  app.add_flag("--count-visible", countVisible, "also print how many of the model's triangles the samples hit");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-reference")) return *status;
   try {
     const std::string ext = std::filesystem::path(output).extension().string();
@@ -49,11 +52,20 @@ int main(int argc, char** argv) {
     if (!eye.empty()) view.eye = {eye[0], eye[1], eye[2]};
     if (!target.empty()) view.target = {target[0], target[1], target[2]};
     if (const std::string bad = view.problem(); !bad.empty()) throw fv::Error("no view: " + bad);
-    const fv::Image img = ref.render(view, fv::Lighting{}, ss);
+    fv::RayCastReference::Visible visible;
+    const fv::Image img = ref.render(view, fv::Lighting{}, ss, countVisible ? &visible : nullptr);
     if (exr) fv::writeExr(output, img);
     else fv::writePng(output, img);
     std::printf("%s: %zu triangles, BVH %.2f s, %.2f M rays/s\n", output.c_str(), soup.triangles.size(), tBuild,
                 ref.lastRaysPerSecond() / 1e6);
+    if (countVisible) {
+      const std::uint64_t n = visible.triangles(), samples = std::uint64_t(width) * height * ss * ss;
+      std::printf("visible: %llu of %zu triangles (%.2f%%) hit by %llu samples; %llu samples (%.1f%%) hit the model\n",
+                  static_cast<unsigned long long>(n), soup.triangles.size(),
+                  100.0 * double(n) / double(std::max<std::size_t>(soup.triangles.size(), 1)),
+                  static_cast<unsigned long long>(samples), static_cast<unsigned long long>(visible.coveredSamples),
+                  100.0 * double(visible.coveredSamples) / double(samples));
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fv-reference: error: %s\n", e.what());

@@ -5,10 +5,12 @@
 // paper's parameters, must meet issue 5's target at 1 px: PSNR >= 32 dB, SSIM >= 0.95.
 
 #include "../support/GlTestWindow.h"
+#include "../support/RayCastReference.h"
 #include "../support/RenderCompare.h"
 #include "../support/TestUtil.h"
 
 #include <fv/build/ForestBuilder.h>
+#include <fv/format/Octahedral.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -54,4 +56,40 @@ TEST(GroundTruth, RealCadModelMeetsTheTargetAtOnePixel) {
     EXPECT_GT(o.error.psnr, 32.0);  // measured 37.4 (framing, all leaves) and 41.8 dB (3x, voxels)
     EXPECT_GT(o.error.ssim, 0.95);
   }
+}
+
+// fv-reference --count-visible: which triangles a view's samples hit. A square in
+// front, the same square behind it, and one outside the view: only the front
+// square's two triangles are seen, by every sample that covers it.
+TEST(GroundTruth, TheReferenceCountsTheTrianglesAViewShows) {
+  std::vector<fv::StagedTriangle> soup;
+  const auto square = [&](float y, float x0) {
+    const float c[4][2] = {{x0 - 1, -1}, {x0 + 1, -1}, {x0 + 1, 1}, {x0 - 1, 1}};
+    static constexpr int kTriangles[2][3] = {{0, 1, 2}, {0, 2, 3}};
+    for (const auto& t : kTriangles) {
+      fv::StagedTriangle s{};
+      for (int k = 0; k < 3; ++k) {
+        s.p[k][0] = c[t[k]][0], s.p[k][1] = y, s.p[k][2] = c[t[k]][1];
+        s.n[k] = fv::octEncode({0, -1, 0});
+        s.c[k] = 0xffffffffu;
+      }
+      soup.push_back(s);
+    }
+  };
+  square(0.0f, 0.0f);    // triangles 0, 1: in front
+  square(2.0f, 0.0f);    // 2, 3: behind them
+  square(0.0f, 100.0f);  // 4, 5: outside the view
+  fv::RayCastReference ref(soup, glm::dvec3(0.0), 1);
+  fv::View v;  // from -y toward the origin
+  v.eye = {0, -10, 0};
+  v.width = 64, v.height = 48;
+  fv::RayCastReference::Visible visible;
+  const fv::Image img = ref.render(v, fv::Lighting{}, 2, &visible);
+  ASSERT_EQ(visible.seen.size(), 6u);
+  EXPECT_EQ(visible.seen, (std::vector<std::uint8_t>{1, 1, 0, 0, 0, 0}));
+  EXPECT_EQ(visible.triangles(), 2u);
+  // The square is 2 units wide at 10: 2 / (2 * 10 * tan 25deg) of the height, 4 samples a pixel.
+  const double side = 2.0 / v.pixelSizeAt(10.0) * 2.0;
+  EXPECT_NEAR(double(visible.coveredSamples), side * side, 4.0 * side);
+  EXPECT_EQ(ref.render(v, fv::Lighting{}, 2).width, img.width);  // without: the same picture
 }

@@ -9,6 +9,8 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstring>
 
 namespace fv {
@@ -56,13 +58,20 @@ RayCastReference::RayCastReference(const std::vector<StagedTriangle>& soup, cons
 
 RayCastReference::~RayCastReference() = default;
 
-Image RayCastReference::render(const View& view, const Lighting& lighting, int ss) const {
+std::uint64_t RayCastReference::Visible::triangles() const {
+  return static_cast<std::uint64_t>(std::count(seen.begin(), seen.end(), std::uint8_t(1)));
+}
+
+Image RayCastReference::render(const View& view, const Lighting& lighting, int ss, Visible* visible) const {
   const double t0 = wallSeconds();
   Image out(view.width, view.height);
   const glm::vec3 eye(view.eye - mImpl->origin);
   const auto& soup = mImpl->soup;
   const int perPixel = ss * ss;
+  std::atomic<std::uint64_t> covered{0};
+  if (visible) visible->seen.assign(soup.size(), 0);
   tbb::parallel_for(0, view.height, [&](int y) {
+    std::uint64_t rowCovered = 0;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -100,6 +109,11 @@ Image RayCastReference::render(const View& view, const Lighting& lighting, int s
             sum += glm::vec4(lighting.background, 0.0f);
             continue;
           }
+          if (visible) {
+            // Rows run in parallel: the same byte may be set by two at once.
+            std::atomic_ref<std::uint8_t>(visible->seen[rh.hit.primID[k]]).store(1, std::memory_order_relaxed);
+            ++rowCovered;
+          }
           const StagedTriangle& t = soup[rh.hit.primID[k]];
           const float u = rh.hit.u[k], v = rh.hit.v[k], w = 1.0f - u - v;
           glm::vec3 n = w * octDecode(t.n[0]) + u * octDecode(t.n[1]) + v * octDecode(t.n[2]);
@@ -115,7 +129,9 @@ Image RayCastReference::render(const View& view, const Lighting& lighting, int s
       }
       out.at(x, y) = sum / float(perPixel);
     }
+    covered += rowCovered;
   });
+  if (visible) visible->coveredSamples = covered.load();
   const double dt = wallSeconds() - t0;
   mLastRate = dt > 0 ? double(view.width) * view.height * perPixel / dt : 0.0;
   return out;

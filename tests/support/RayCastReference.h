@@ -9,7 +9,9 @@
 #include <fv/render/View.h>
 #include <fv/stage/StagedSoup.h>
 
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace fv {
 
@@ -21,8 +23,17 @@ class RayCastReference {
   RayCastReference(const RayCastReference&) = delete;
   RayCastReference& operator=(const RayCastReference&) = delete;
 
+  // Which triangles a view shows: `seen[i]` is 1 where a sample hit triangle i (the
+  // soup's order); `coveredSamples` counts the samples that hit any.
+  struct Visible {
+    std::vector<std::uint8_t> seen;
+    std::uint64_t coveredSamples = 0;
+    std::uint64_t triangles() const;  // how many were seen
+  };
+
   // `supersample` rays per pixel side (4: the 4x4 reference; 1: one ray per pixel).
-  Image render(const View& view, const Lighting& lighting, int supersample) const;
+  // With `visible`, also what the samples hit.
+  Image render(const View& view, const Lighting& lighting, int supersample, Visible* visible = nullptr) const;
   // Rays per second of the last render (primary rays only).
   double lastRaysPerSecond() const { return mLastRate; }
 
