@@ -25,6 +25,8 @@ namespace fv {
 // size. Each halving doubles the tests: 226K clusters take 11.5 ms on 2 cores,
 // against 6.5 ms for 64; on llvmpipe the frame is still faster (414-428 against
 // 465-484 ms), as it would not be on a GPU that draws 3M triangles in a few ms.
+// 16, tried later (the framing orbit at 30 fps): 11% fewer triangles drawn on the
+// isosurface 10M, the test 6.8 -> 12.5 ms, the frame 241 -> 235 ms; nothing on the 1M.
 inline constexpr std::uint32_t kLeafClusterTriangles = 32;
 
 struct LeafCluster {
