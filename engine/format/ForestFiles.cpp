@@ -132,7 +132,12 @@ void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& re
     for (std::uint32_t n = 0; n < ti.nodes.size(); ++n) {
       const NodeRecord& r = ti.nodes[n];
       buf.resize(r.payloadBytes);
-      const std::string where = read(k, r.payloadOffset, buf);
+      std::string where;
+      try {
+        where = read(k, r.payloadOffset, buf);
+      } catch (const Error& e) {
+        throw Error(std::string(e.what()) + " (tree " + std::to_string(k) + " node " + std::to_string(n) + ")");
+      }
       const std::string why = validatePayload(r, buf.data(), buf.size());
       if (!why.empty())
         throw Error(where + ": tree " + std::to_string(k) + " node " + std::to_string(n) + ": " + why);
@@ -147,21 +152,27 @@ void verifyLocalForest(const std::filesystem::path& dir, const std::function<voi
   int fd = -1;
   std::uint32_t fdTree = 0;
   std::string path;
+  const auto open = [&](std::uint32_t k) {
+    if (fd >= 0 && fdTree == k) return;
+    if (fd >= 0) ::close(fd);
+    path = (dir / f.manifest.trees[k].datFile).string();
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    fdTree = k;
+    if (fd < 0) throw errorInFile(path, "cannot open");
+  };
   const auto read = [&](std::uint32_t k, std::uint64_t offset, std::vector<std::uint8_t>& out) {
-    if (fd < 0 || fdTree != k) {
-      if (fd >= 0) ::close(fd);
-      path = (dir / f.manifest.trees[k].datFile).string();
-      fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-      fdTree = k;
-      if (fd < 0) throw errorInFile(path, "cannot open");
-      DataHeader h;
-      preadAll(fd, &h, sizeof h, 0, path);
-      if (!validDataHeader(h, k)) throw errorAtByte(path, 0, "bad data header");
-    }
+    open(k);
     preadAll(fd, out.data(), out.size(), offset, path);
     return path;
   };
   try {
+    // Every tree's data header, a tree without nodes too.
+    for (std::uint32_t k = 0; k < f.trees.size(); ++k) {
+      open(k);
+      DataHeader h;
+      preadAll(fd, &h, sizeof h, 0, path);
+      if (!validDataHeader(h, k)) throw errorAtByte(path, 0, "bad data header");
+    }
     verifyPayloads(f.trees, read, progress);
   } catch (...) {
     if (fd >= 0) ::close(fd);

@@ -26,18 +26,17 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
     TreeIndex ti = parseIndex(bytes.data(), bytes.size(), name);
     if (const std::string what = manifestDisagreement(t, ti); !what.empty())
       throw errorInFile(name, "disagrees with forest.json (" + what + ")");
-    // The data file's header, and its last byte where forest.json puts it: a file
-    // cut short or of another tree is an error now, not a node skipped at a time.
-    if (!ti.nodes.empty()) {
-      const std::string dat = source->location() + "/" + t.datFile;
-      DataHeader h{};
-      if (t.datBytes < sizeof h) throw errorInFile(dat, "forest.json gives it no room for its header");
-      if (!source->read(t.datFile, 0, sizeof h, bytes, &error)) throw Error(error);
-      std::memcpy(&h, bytes.data(), sizeof h);
-      if (!validDataHeader(h, t.index)) throw errorAtByte(dat, 0, "bad data header");
-      if (!source->read(t.datFile, t.datBytes - 1, 1, bytes, &error))
-        throw Error(error + " (forest.json says " + std::to_string(t.datBytes) + " bytes)");
-    }
+    // The data file's header (a tree without nodes too), and its last byte where
+    // forest.json puts it: a file cut short or of another tree is an error now, not
+    // a node skipped at a time.
+    const std::string dat = source->location() + "/" + t.datFile;
+    DataHeader h{};
+    if (t.datBytes < sizeof h) throw errorInFile(dat, "forest.json gives it no room for its header");
+    if (!source->read(t.datFile, 0, sizeof h, bytes, &error)) throw Error(error);
+    std::memcpy(&h, bytes.data(), sizeof h);
+    if (!validDataHeader(h, t.index)) throw errorAtByte(dat, 0, "bad data header");
+    if (!source->read(t.datFile, t.datBytes - 1, 1, bytes, &error))
+      throw Error(error + " (forest.json says " + std::to_string(t.datBytes) + " bytes)");
     f->mTrees.push_back(std::move(ti));
   }
   f->mSource = std::move(source);

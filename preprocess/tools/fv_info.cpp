@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
           x->bytes += r.payloadBytes;
         }
       }
-    const double bytes = double(remote ? remote->repositoryBytes() : local.totalBytes());
+    const std::uint64_t repositoryBytes = remote ? remote->repositoryBytes() : local.totalBytes();
+    const double bytes = double(repositoryBytes);
     const double mbPerMv = m.inputVertices ? bytes / 1e6 / (double(m.inputVertices) / 1e6) : 0.0;
     std::string verified;
     if (verify) {
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
       j["trees"] = trees.size();
       j["input_triangles"] = m.inputTriangles;
       j["input_vertices"] = m.inputVertices;
-      j["bytes"] = static_cast<std::uint64_t>(bytes);
+      j["bytes"] = repositoryBytes;
       j["mb_per_million_input_vertices"] = mbPerMv;
       nlohmann::json lv = nlohmann::json::array();
       for (const auto& [level, row] : levels)

@@ -44,6 +44,7 @@
 #include <memory>
 #include <optional>
 #include <regex>
+#include <set>
 #include <sstream>
 
 namespace {
@@ -189,6 +190,52 @@ std::string csvField(const std::string& v) {
 
 }  // namespace
 
+// Moves a finished file into place, replacing what had its name; across file systems
+// (an images/ that links elsewhere) by a copy.
+void moveInto(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec == std::errc::cross_device_link) {
+    ec.clear();
+    fs::copy_file(from, to, fs::copy_options::overwrite_existing, ec);
+    if (!ec) fs::remove(from, ec);
+  }
+  if (ec) throw fv::errorInFile(to, "cannot write: " + ec.message());
+}
+
+// The finished run's files from its staging folder into `out`: the pictures first,
+// then an earlier run's pictures that this run did not replace (by the names this
+// tool gives them, PATH-0-METHOD[-TOLERANCE].png; anything else there is the user's)
+// are removed, then results.csv and the plots, report.md last. A move that fails
+// leaves the staging folder for what was not moved, and says so.
+void commitRun(const fs::path& stage, const std::string& out) {
+  const fs::path images = fs::path(out) / "images";
+  try {
+    std::set<std::string> fresh;
+    for (const auto& e : fs::directory_iterator(stage / "images")) {
+      moveInto(e.path(), images / e.path().filename());
+      fresh.insert(e.path().filename().string());
+    }
+    static const std::regex ours(R"(.+-0-(reference|fullres|(farvoxels|meshopt_simplify|meshopt_sloppy)-[0-9.e+-]+)\.png)");
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(images, ec)) {
+      const std::string n = e.path().filename().string();
+      if (!fresh.count(n) && std::regex_match(n, ours)) {
+        std::error_code rec;
+        fs::remove(e.path(), rec);
+        if (rec) std::fprintf(stderr, "fv-bench: warning: %s: cannot remove: %s\n", e.path().c_str(), rec.message().c_str());
+      }
+    }
+    for (const auto& e : fs::directory_iterator(stage))
+      if (e.is_regular_file() && e.path().filename() != "report.md") moveInto(e.path(), fs::path(out) / e.path().filename());
+    moveInto(stage / "report.md", fs::path(out) / "report.md");
+  } catch (const std::exception& e) {
+    throw fv::Error(std::string(e.what()) + "; what was not moved is in " + stage.string());
+  }
+  std::error_code ec;
+  fs::remove_all(stage, ec);
+}
+
 int main(int argc, char** argv) {
   fv::retainFreedMemory();
   CLI::App app{"fv-bench: speed against error of farvoxels and its peers on camera paths"};
@@ -221,7 +268,8 @@ int main(int argc, char** argv) {
   tolerances.erase(std::unique(tolerances.begin(), tolerances.end()), tolerances.end());  // "1,1": one row
   if (name.empty()) name = fs::path(model).stem().string();
 
-  fs::path stage;  // this run's pictures until its results are written
+  fs::path stage;  // this run's pictures and results until all are written
+  bool committing = false;  // moving them into place: a failure keeps the rest there
   std::optional<fv::StopOnSignal> stop;
   try {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
@@ -282,11 +330,13 @@ int main(int argc, char** argv) {
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
     // From here on a signal stops the run at its next step (before, nothing was written).
     stop.emplace();
-    // This run's pictures wait in a staging folder until its results are complete,
-    // so that a run that fails or is interrupted leaves the previous run's pictures
-    // beside the previous run's results. One left by a killed run is removed first.
+    // This run's pictures and results wait in a staging folder until all are
+    // written, so that a run that fails or is interrupted leaves the previous run's
+    // pictures beside the previous run's results. One left by a killed run is
+    // removed first.
     stage = fs::path(out) / ".fv-bench-partial";
     fs::remove_all(stage, ec);
+    if (ec) throw fv::errorInFile(stage, "cannot remove an earlier run's: " + ec.message());
     fs::create_directories(stage / "images", ec);
     if (ec) throw fv::errorInFile(stage, "cannot create: " + ec.message());
     const fs::path images = stage / "images";
@@ -375,28 +425,13 @@ int main(int argc, char** argv) {
     }
     progress.finish();
 
-    // The run is complete: an earlier run's pictures (other tolerances or methods)
-    // would sit beside its results as if they were its own. Only pictures by the
-    // names this tool gives them (PATH-0-METHOD[-TOLERANCE].png) are removed;
-    // anything else there is the user's.
-    static const std::regex ours(R"(.+-0-(reference|fullres|[a-z_]+-[0-9.e+-]+)\.png)");
-    std::vector<fs::path> old;
-    for (const auto& e : fs::directory_iterator(fs::path(out) / "images", ec))
-      if (std::regex_match(e.path().filename().string(), ours)) old.push_back(e.path());
-    for (const fs::path& p : old) fs::remove(p, ec);
-    for (const auto& e : fs::directory_iterator(images)) {
-      fs::rename(e.path(), fs::path(out) / "images" / e.path().filename(), ec);
-      if (ec) throw fv::errorInFile(fs::path(out) / "images" / e.path().filename(), "cannot write: " + ec.message());
-    }
-    fs::remove_all(stage, ec);
-
     // results.csv
     std::string csv = "model,path,tolerance,method,frames,frame_ms,primitives,psnr,ssim,coverage_error\n";
     for (const Result& r : results)
       csv += csvField(name) + "," + csvField(r.path) + "," + tolText(r.tolerance, 3) + "," + r.method + "," + std::to_string(r.frames) + "," +
              fmt(r.mean(r.ms), 3) + "," + fmt(r.mean(r.primitives), 0) + "," + fmt(r.mean(r.psnr), 3) + "," +
              fmt(r.mean(r.ssim), 5) + "," + fmt(r.mean(r.coverage), 6) + "\n";
-    fv::writeFileAtomically(fs::path(out) / "results.csv", csv);
+    fv::writeFileAtomically(stage / "results.csv", csv);
 
     // Plots and report, per path.
     const std::vector<std::pair<std::string, glm::vec3>> methods = {{"farvoxels", {0.85f, 0.2f, 0.15f}},
@@ -432,9 +467,9 @@ int main(int argc, char** argv) {
         byMs.push_back(a);
         if (!b.points.empty()) byPrims.push_back(b);
       }
-      fv::writePng(fs::path(out) / (pathName + "-psnr-vs-frame-ms.png"),
+      fv::writePng(stage / (pathName + "-psnr-vs-frame-ms.png"),
                    fv::renderPlot({name + ", " + pathName + ": error against frame time", "frame time, ms (log)", "PSNR, dB", true}, byMs));
-      fv::writePng(fs::path(out) / (pathName + "-psnr-vs-primitives.png"),
+      fv::writePng(stage / (pathName + "-psnr-vs-primitives.png"),
                    fv::renderPlot({name + ", " + pathName + ": error against primitives", "primitives per frame (log)", "PSNR, dB", true}, byPrims));
       md << "## " << pathName << "\n\n![error against frame time](" << pathName << "-psnr-vs-frame-ms.png)\n"
          << "![error against primitives](" << pathName << "-psnr-vs-primitives.png)\n\n"
@@ -479,7 +514,10 @@ int main(int argc, char** argv) {
       }
       md << "\n";
     }
-    fv::writeFileAtomically(fs::path(out) / "report.md", md.str());
+    fv::writeFileAtomically(stage / "report.md", md.str());
+    committing = true;
+    commitRun(stage, out);
+    stage.clear();
     if (!quiet) std::printf("fv-bench: wrote %s/results.csv, report.md and plots\n", out.c_str());
     return 0;
   } catch (const Interrupted&) {
@@ -489,7 +527,7 @@ int main(int argc, char** argv) {
     return 130;
   } catch (const std::exception& e) {
     std::error_code ec;
-    if (!stage.empty()) fs::remove_all(stage, ec);
+    if (!stage.empty() && !committing) fs::remove_all(stage, ec);
     std::fprintf(stderr, "fv-bench: error: %s\n", e.what());
     return 1;
   }

@@ -79,7 +79,7 @@ TEST(GroundTruth, TheReferenceCountsTheTrianglesAViewShows) {
   square(0.0f, 0.0f);    // triangles 0, 1: in front
   square(2.0f, 0.0f);    // 2, 3: behind them
   square(0.0f, 100.0f);  // 4, 5: outside the view
-  fv::RayCastReference ref(soup, glm::dvec3(0.0), 1);
+  fv::RayCastReference ref(soup, glm::dvec3(0.0));  // every thread: rows set bytes at once
   fv::View v;  // from -y toward the origin
   v.eye = {0, -10, 0};
   v.width = 64, v.height = 48;
@@ -91,5 +91,5 @@ TEST(GroundTruth, TheReferenceCountsTheTrianglesAViewShows) {
   // The square is 2 units wide at 10: 2 / (2 * 10 * tan 25deg) of the height, 4 samples a pixel.
   const double side = 2.0 / v.pixelSizeAt(10.0) * 2.0;
   EXPECT_NEAR(double(visible.coveredSamples), side * side, 4.0 * side);
-  EXPECT_EQ(ref.render(v, fv::Lighting{}, 2).width, img.width);  // without: the same picture
+  EXPECT_EQ(ref.render(v, fv::Lighting{}, 2).pixels, img.pixels);  // without: the same picture
 }

@@ -1221,6 +1221,8 @@ TEST(Render, FvBenchKeepsWhatIsNotItsOwn) {
   EXPECT_NE(fv::test::readFile(d / "bench" / "results.csv").find("\n\"x,\"\"y\",orbit,1.000,farvoxels,"), std::string::npos);
   const fs::path mine = d / "bench" / "images" / "holiday.png", theirs = d / "bench" / "images" / "orbit-0-reference.png";
   fv::test::writeFile(mine, "the user's");
+  const fs::path alike = d / "bench" / "images" / "trip-0-holiday-2024.png";  // shaped like fv-bench's names
+  fv::test::writeFile(alike, "the user's too");
   ASSERT_TRUE(fs::exists(theirs));
   fv::test::writeFile(d / "back.json", R"({"keyframes": [{"t": 0, "eye": [300, 0, 50], "target": [50, 50, 50], "up": [0, 0, 1]},
       {"t": 2, "eye": [0, 300, 50], "target": [50, 50, 50], "up": [0, 0, 1]}, {"t": 1, "eye": [300, 300, 50], "target": [50, 50, 50], "up": [0, 0, 1]}]})");
@@ -1243,14 +1245,16 @@ TEST(Render, FvBenchKeepsWhatIsNotItsOwn) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_FALSE(fs::exists(theirs));  // the last run's picture of another path
   EXPECT_EQ(fv::test::readFile(mine), "the user's");
-  // Ctrl-C once this run has drawn a picture: the last run's results and pictures
-  // stay as they were, and this run's are gone with its staging folder.
+  EXPECT_EQ(fv::test::readFile(alike), "the user's too");
+  // Ctrl-C once this run has drawn a picture (400 samples: far from done then): the
+  // last run's results and pictures stay as they were, and this run's are gone with
+  // its staging folder.
   const std::string csv = fv::test::readFile(d / "bench" / "results.csv");
   const fs::path kept = d / "bench" / "images" / "p-0-reference.png";
   ASSERT_TRUE(fs::exists(kept));
   const std::string keptBytes = fv::test::readFile(kept);
   const pid_t pid = fv::test::startTool(
-      "fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--tolerances", "1,2,4", "--samples", "12",
+      "fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--tolerances", "1,2,4", "--samples", "400",
                    "--width", "160", "--height", "120", "--no-meshopt", "-q", "--camera-path", "orbit", "--out", (d / "bench").string()});
   ASSERT_NE(pid, 0);
   const fs::path staged = d / "bench" / ".fv-bench-partial" / "images" / "orbit-0-reference.png";

@@ -231,13 +231,13 @@ TEST(HttpDataSource, FvInfoDescribesAndVerifiesAForestOnAServer) {
   EXPECT_EQ(b["verify"], "ok");
   a.erase("forest"), b.erase("forest"), b.erase("verify");
   EXPECT_EQ(a, b);
-  const std::uint64_t before = server.requests.load();
 
   // One byte of a payload changed on the server (its index and forest.json as they were).
   const auto idx = fv::Forest::openLocal((d / "s.fvf").string());
   const fv::NodeRecord& r = idx->trees()[0].nodes.back();
   {
     std::fstream f(d / "s.fvf" / "tree-0.dat", std::ios::in | std::ios::out | std::ios::binary);
+    ASSERT_TRUE(f);
     f.seekg(static_cast<std::streamoff>(r.payloadOffset + r.payloadBytes / 2));
     const char c = static_cast<char>(f.get() ^ 0x10);
     f.seekp(static_cast<std::streamoff>(r.payloadOffset + r.payloadBytes / 2));
@@ -248,6 +248,7 @@ TEST(HttpDataSource, FvInfoDescribesAndVerifiesAForestOnAServer) {
   EXPECT_EQ(plain.status, 0) << plain.err;  // only --verify reads payloads
   EXPECT_EQ(plain.out.find("s3cret"), std::string::npos) << plain.out;
   EXPECT_NE(plain.out.find("***@"), std::string::npos) << plain.out;
+  const std::uint64_t before = server.requests.load();
   const auto bad = fv::test::runTool("fv-info", {secret, "--verify"});
   EXPECT_EQ(bad.status, 1);
   const std::string node = "tree 0 node " + std::to_string(idx->trees()[0].nodes.size() - 1);
@@ -256,7 +257,9 @@ TEST(HttpDataSource, FvInfoDescribesAndVerifiesAForestOnAServer) {
   EXPECT_NE(bad.err.find("/s.fvf/tree-0.dat"), std::string::npos) << bad.err;
   EXPECT_EQ(bad.err.find("s3cret"), std::string::npos) << bad.err;
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
-  EXPECT_GT(server.requests.load(), before);  // it read from the server
+  // It read the payloads from the server: more than the manifest, the index and
+  // the data file's two probes an open makes.
+  EXPECT_GT(server.requests.load(), before + 4);
   // A server without the forest: one line naming the URL.
   const auto none = fv::test::runTool("fv-info", {server.url() + "/none.fvf"});
   EXPECT_EQ(none.status, 1);

@@ -27,8 +27,8 @@ class Forest {
   DataSource& source() const { return *mSource; }
   std::uint64_t repositoryBytes() const;
   // Reads every payload through the source and checks it against its record (what
-  // fv-info --verify does, for a forest on a server too); the data files' headers
-  // were checked by open(). Throws fv::Error naming the file, tree and node.
+  // fv-info --verify does, for a forest on a server too); every data file's header
+  // was checked by open(). Throws fv::Error naming the file, tree and node.
   void verifyPayloads(const std::function<void(std::uint64_t, std::uint64_t)>& progress = {}) const;
 
  private:
