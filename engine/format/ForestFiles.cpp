@@ -149,36 +149,38 @@ void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& re
 
 void verifyLocalForest(const std::filesystem::path& dir, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
   const LocalForest f = openLocalForest(dir);
-  int fd = -1;
-  std::uint32_t fdTree = 0;
-  std::string path;
-  const auto open = [&](std::uint32_t k) {
-    if (fd >= 0 && fdTree == k) return;
-    if (fd >= 0) ::close(fd);
-    path = (dir / f.manifest.trees[k].datFile).string();
-    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    fdTree = k;
-    if (fd < 0) throw errorInFile(path, "cannot open");
-  };
-  const auto read = [&](std::uint32_t k, std::uint64_t offset, std::vector<std::uint8_t>& out) {
-    open(k);
-    preadAll(fd, out.data(), out.size(), offset, path);
-    return path;
-  };
-  try {
-    // Every tree's data header, a tree without nodes too.
-    for (std::uint32_t k = 0; k < f.trees.size(); ++k) {
-      open(k);
-      DataHeader h;
-      preadAll(fd, &h, sizeof h, 0, path);
-      if (!validDataHeader(h, k)) throw errorAtByte(path, 0, "bad data header");
+  // One data file open at a time (a forest may have more trees than a process has
+  // descriptors), each opened once: its header is checked when it is opened.
+  struct DataFile {
+    int fd = -1;
+    std::uint32_t tree = 0;
+    std::string path;
+    ~DataFile() {
+      if (fd >= 0) ::close(fd);
     }
-    verifyPayloads(f.trees, read, progress);
-  } catch (...) {
-    if (fd >= 0) ::close(fd);
-    throw;
-  }
-  if (fd >= 0) ::close(fd);
+  } file;
+  const auto openTree = [&](std::uint32_t k) {
+    if (file.fd >= 0 && file.tree == k) return;
+    if (file.fd >= 0) ::close(file.fd);
+    file.path = (dir / f.manifest.trees[k].datFile).string();
+    file.fd = ::open(file.path.c_str(), O_RDONLY | O_CLOEXEC);
+    file.tree = k;
+    if (file.fd < 0) throw errorInFile(file.path, "cannot open");
+    DataHeader h;
+    preadAll(file.fd, &h, sizeof h, 0, file.path);
+    if (!validDataHeader(h, k)) throw errorAtByte(file.path, 0, "bad data header");
+  };
+  // A tree without nodes has no payload to read: its header is checked here.
+  for (std::uint32_t k = 0; k < f.trees.size(); ++k)
+    if (f.trees[k].nodes.empty()) openTree(k);
+  verifyPayloads(
+      f.trees,
+      [&](std::uint32_t k, std::uint64_t offset, std::vector<std::uint8_t>& out) {
+        openTree(k);
+        preadAll(file.fd, out.data(), out.size(), offset, file.path);
+        return file.path;
+      },
+      progress);
 }
 
 }  // namespace fv

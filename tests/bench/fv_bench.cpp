@@ -188,8 +188,6 @@ std::string csvField(const std::string& v) {
   return q + "\"";
 }
 
-}  // namespace
-
 // Moves a finished file into place, replacing what had its name; across file systems
 // (an images/ that links elsewhere) by a copy.
 void moveInto(const fs::path& from, const fs::path& to) {
@@ -235,6 +233,8 @@ void commitRun(const fs::path& stage, const std::string& out) {
   std::error_code ec;
   fs::remove_all(stage, ec);
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   fv::retainFreedMemory();
