@@ -92,7 +92,14 @@ FetchResult fetchNode(const Forest& forest, std::uint32_t tree, std::uint32_t no
   return r;
 }
 
-FetchQueue::FetchQueue(int workers) { addWorkers(std::max(1, workers)); }
+FetchQueue::FetchQueue(int workers) {
+  try {
+    addWorkers(std::max(1, workers));
+  } catch (...) {
+    stop();  // the workers that started (no destructor runs for a failed constructor)
+    throw;
+  }
+}
 
 void FetchQueue::addWorkers(int n) {
   for (int k = 0; k < n; ++k) {
@@ -106,7 +113,9 @@ void FetchQueue::addWorkers(int n) {
   }
 }
 
-FetchQueue::~FetchQueue() {
+FetchQueue::~FetchQueue() { stop(); }
+
+void FetchQueue::stop() {
   {
     std::lock_guard<std::mutex> lock(mMutex);
     mStop = true;
@@ -166,7 +175,6 @@ FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes, bool strict) {
       s.bytesIssued += j.bytes;
       ++s.issued;
       mInFlight.insert(j.key);
-      mInFlightCount += 1;
       mInFlightBytes += j.bytes;
       mQueue.push_back(std::move(j));
     }
@@ -228,7 +236,6 @@ void FetchQueue::work(std::size_t slot) {
       mBusyBytes = static_cast<std::uint64_t>(double(mBusyBytes) * 0.98) + job.bytes;
       mActive[slot].reset();
       mDone.push_back(std::move(r));
-      mInFlightCount -= 1;
       mInFlightBytes -= job.bytes;
     }
   }

@@ -108,13 +108,17 @@ class HttpDataSource final : public DataSource {
       bool transient = false;
       out.clear();
       if (once(file, offset, size, limit, epoch, out, error, &transient)) return true;
-      if (!transient || attempt == 3) {
-        if (later) *later = transient && mEpoch.load() == epoch;
+      // A cancelled read says nothing of the node: asked for again, it may well come
+      // (cancel() is the source's, so another fetch queue's shutdown can end it).
+      const bool cancelled = mEpoch.load() != epoch;
+      if (!transient || attempt == 3 || cancelled) {
+        if (later) *later = transient || cancelled;
         return false;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt * attempt));
       if (mEpoch.load() != epoch) {
         if (error) *error = name + ": cancelled";
+        if (later) *later = true;
         return false;
       }
     }

@@ -43,6 +43,9 @@ GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::ui
     // runs faster than real time) empty. The rest come ahead of need.
     const GLuint first = createPage(mPageBytes);
     if (!first) throw Error(pageFailure(mPageBytes));
+    // Adopted before the worker starts: should adopting throw, no joinable thread
+    // is left for an unwound constructor (the worker never touches mPages).
+    addPage(first);
     if (mMaxPages > 1) {
       try {
         mWorker = std::thread(&GpuArena::runWorker, this, pageContext);
@@ -51,7 +54,6 @@ GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::ui
         throw;
       }
     }
-    addPage(first);
   }
 }
 

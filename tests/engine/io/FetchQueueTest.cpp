@@ -44,6 +44,21 @@ TEST(FetchQueue, FetchesCheckedPayloadsAsynchronously) {
   EXPECT_GT(q.bandwidth(), 0.0);
 }
 
+// A frame that collected before a read finished must still see it pending at its
+// end, or it takes the stream for done (the headless run's wait for a first view).
+TEST(FetchQueue, AFinishedReadIsPendingUntilDrained) {
+  auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  fv::FetchQueue q(1);
+  q.request(forest, 0, 0, 1.0f);
+  ASSERT_EQ(q.issue(1ull << 30).issued, 1u);
+  // The worker frees the read's bytes when it publishes the result.
+  for (int i = 0; i < 5000 && q.inFlightBytes() != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(q.inFlightBytes(), 0u);
+  EXPECT_EQ(q.inFlight(), 1u);
+  EXPECT_EQ(q.drain().size(), 1u);
+  EXPECT_EQ(q.inFlight(), 0u);
+}
+
 TEST(FetchQueue, TheBudgetIsWhatEveryWorkerGetsThroughInTheTimeGiven) {
   auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
   fv::FetchQueue q(2);

@@ -214,6 +214,39 @@ TEST(HttpDataSource, ASilentServerDoesNotHoldUpTheEnd) {
   EXPECT_TRUE(forest->source().read("tree-0.dat", 0, 48, b, &error)) << error;
 }
 
+// cancel() is the data source's: a fetch queue that goes ends the reads of another
+// queue on the same forest too. Those nodes were not found bad, so the store asks for
+// them again rather than skipping them for good.
+TEST(HttpDataSource, AReadAnotherQueueCancelledIsAskedForAgain) {
+  fv::test::HttpTestServer server(forestDir().path());
+  auto forest = fv::Forest::open(fv::openDataSource(server.url() + "/s.fvf"));
+  server.latencyMs = 60000;
+  const std::uint64_t opened = server.requests.load();
+  const auto waitRequests = [&](std::uint64_t n) {
+    for (int i = 0; i < 2000 && server.requests.load() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return server.requests.load() >= n;
+  };
+  fv::FetchQueue kept(1);
+  kept.request(forest, 0, 1, 1.0f);
+  ASSERT_EQ(kept.issue(1ull << 30).issued, 1u);
+  ASSERT_TRUE(waitRequests(opened + 1));
+  {
+    fv::FetchQueue gone(1);
+    gone.request(forest, 0, 2, 1.0f);
+    ASSERT_EQ(gone.issue(1ull << 30).issued, 1u);
+    ASSERT_TRUE(waitRequests(opened + 2));
+  }
+  std::vector<fv::FetchResult> done;
+  for (int i = 0; i < 2000 && done.empty(); ++i) {
+    done = kept.drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_FALSE(done[0].data);
+  EXPECT_TRUE(done[0].retry) << done[0].error;
+  server.latencyMs = 0;
+}
+
 // fv-info takes a forest's URL as it takes its directory: the same description, and
 // --verify reads every payload from the server, so bytes the server changed are
 // found with their tree and node. Credentials in the URL are never printed.

@@ -71,7 +71,11 @@ class FetchQueue {
   // Render thread: everything completed since the last call.
   std::vector<FetchResult> drain();
 
-  std::uint64_t inFlight() const { return mInFlightCount.load(); }
+  // Render thread: issued and not yet drained. A read finished since the last drain()
+  // still counts: its result waits for the next frame, and a frame that saw none
+  // pending would take the stream for done (HeadlessRun's wait for the first view,
+  // FrameDriver's rebuild of a frozen cut).
+  std::uint64_t inFlight() const { return mInFlight.size(); }
   std::uint64_t inFlightBytes() const { return mInFlightBytes.load(); }
   // Measured throughput of one worker (bytes per second of reading, decoding and
   // checking), 0 until measured.
@@ -92,6 +96,8 @@ class FetchQueue {
     std::uint64_t bytes;
   };
   void work(std::size_t slot);
+  // Stops and joins the workers, cancelling reads in flight.
+  void stop();
 
   std::unordered_map<std::uint64_t, Job> mRequests;  // this frame's asks (render thread only)
   std::vector<Job> mIssuing;                         // issue()'s sorted copy, kept for its memory
@@ -101,7 +107,7 @@ class FetchQueue {
   std::deque<Job> mQueue;
   std::vector<FetchResult> mDone;
   bool mStop = false;
-  std::atomic<std::uint64_t> mInFlightCount{0}, mInFlightBytes{0};
+  std::atomic<std::uint64_t> mInFlightBytes{0};  // of the jobs queued or being read
   double mBusySeconds = 0.0;
   std::uint64_t mBusyBytes = 0;
   std::vector<std::thread> mWorkers;
