@@ -228,8 +228,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(fv::cli::nonNegative());
   app.add_option("--warmup", warmup, "headless: render the first view this often before recording")->check(fv::cli::nonNegative());
   app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)");
-  app.add_option("--width", width)->check(CLI::Range(16, 16384));
-  app.add_option("--height", height)->check(CLI::Range(16, 16384));
+  app.add_option("--width", width, "window or frame width, pixels")->check(CLI::Range(16, 16384));
+  app.add_option("--height", height, "window or frame height, pixels")->check(CLI::Range(16, 16384));
   app.add_option("--tolerance", tolerance, "pixel tolerance (projected voxel size); 0 = full resolution")->check(CLI::Range(0.0, 1000.0));
   app.add_option("--frame-budget", frameBudget,
                  "hold frames to about this many ms by coarsening the tolerance (never below --tolerance); 0: off")

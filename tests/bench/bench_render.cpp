@@ -148,8 +148,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 1000.0));
   app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',')->check(fv::cli::positive());
   app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
-  app.add_option("--width", s.width)->check(CLI::Range(16, 16384));
-  app.add_option("--height", s.height)->check(CLI::Range(16, 16384));
+  app.add_option("--width", s.width, "frame width, pixels")->check(CLI::Range(16, 16384));
+  app.add_option("--height", s.height, "frame height, pixels")->check(CLI::Range(16, 16384));
   app.add_option("--fps", s.fps, "frames per path-second of the orbit (the path lasts 10 s)")->check(fv::cli::range(0.1, 1000.0));
   app.add_option("--ram-cache", ramMb, "RAM cache budget, MB")->check(fv::cli::range(1.0, 1e7));
   app.add_option("--gpu-cache", gpuMb, "GPU cache budget, MB")->check(fv::cli::range(1.0, 1e7));

@@ -1,4 +1,4 @@
-// bench_sampling MODEL [--rays N] [--eyes-rays R] : rays per second of node sampling
+// bench_sampling MODEL [--rays N] [--level L] [--cut C]: rays per second of node sampling
 // on the root box and on a few deeper boxes of a model, with and without occlusion.
 
 #include <fv/core/CommandLine.h>
@@ -21,7 +21,7 @@ int run(int argc, char** argv) {
   std::uint32_t rays = 262144;
   int levelsDown = 4;
   double cut = 256;
-  app.add_option("model", model)->required();
+  app.add_option("model", model, "input model (.ply .obj .stl .off .gltf .glb)")->required();
   app.add_option("--rays", rays, "rays per node")->check(CLI::Range(1u, 1u << 30));
   app.add_option("--level", levelsDown, "BSP level of the deeper boxes")->check(CLI::Range(0, 64));
   app.add_option("--cut", cut, "cut triangles longer than extent / CUT for the BVH (0: never)")->check(CLI::Range(0.0, 1e9));

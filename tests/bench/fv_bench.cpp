@@ -252,8 +252,8 @@ int main(int argc, char** argv) {
   app.add_option("--tolerances", tolerances, "pixel tolerances")->delimiter(',')->check(fv::cli::positive());
   app.add_option("--out", out, "output directory: results.csv, report.md, plots")->required();
   app.add_option("--samples", samples, "frames sampled evenly along each path")->check(CLI::Range(1, 1000));
-  app.add_option("--width", width)->check(CLI::Range(16, 8192));
-  app.add_option("--height", height)->check(CLI::Range(16, 8192));
+  app.add_option("--width", width, "frame width, pixels")->check(CLI::Range(16, 8192));
+  app.add_option("--height", height, "frame height, pixels")->check(CLI::Range(16, 8192));
   app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
   app.add_option("--msaa", msaa, "GL samples per pixel (farvoxels and the GL peers)")->check(CLI::Range(1, 16));
   app.add_option("--name", name, "model name in the results (default: the model's file name without its extension)");

@@ -30,8 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("--elevation", elevation, "framing view: degrees above the horizon");
   app.add_option("--distance", distance, "framing view: distance as a multiple of the framing distance")->check(fv::cli::positive());
   app.add_option("--fov", fov, "vertical field of view, degrees")->check(fv::cli::range(0.5, 179.0));
-  app.add_option("--width", width)->check(CLI::Range(1, 16384));
-  app.add_option("--height", height)->check(CLI::Range(1, 16384));
+  app.add_option("--width", width, "image width, pixels")->check(CLI::Range(1, 16384));
+  app.add_option("--height", height, "image height, pixels")->check(CLI::Range(1, 16384));
   app.add_option("--supersample", ss, "rays per pixel side")->check(CLI::Range(1, 16));
   bool countVisible = false;
   app.add_flag("--count-visible", countVisible, "also print how many of the model's triangles the samples hit");
