@@ -138,6 +138,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   mGpu->beginFrame();
   mGpu->takeStats();
   mProjection = reversedZProjection(camera.view.fovYDeg, camera.view.aspect(), nearPlane);
+  mNearPlane = nearPlane;
 
   target.bind();
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
@@ -388,7 +389,7 @@ void ForestRenderer::drawLeaf(const TreeFrame& f, const GpuNode& g, const std::u
   glVertexArrayElementBuffer(mVaoLeaf, buffer);
   glBindVertexArray(mVaoLeaf);
   if (f.mirrored) glFrontFace(GL_CW);
-  if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here: box queries must see every face
+  if (f.cullBackFaces) glEnable(GL_CULL_FACE);  // only here (and for boxes queried beyond the near plane)
   const GLenum mode = v.strip && !level ? GL_TRIANGLE_STRIP : GL_TRIANGLES, type = v.index32 ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT;
   mDrawnWork += mode == GL_TRIANGLES ? indices / 3 : indices;  // a strip: about one a triangle
   if (!select)
@@ -635,6 +636,16 @@ std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t
   const glm::vec3 lo(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]), hi(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]);
   const glm::vec3 margin = (hi - lo) * 0.01f + glm::vec3(1e-6f);
   if (glm::all(glm::greaterThan(f.eyeLocal, lo - margin)) && glm::all(glm::lessThan(f.eyeLocal, hi + margin))) return 0;
+  // A box wholly beyond the near plane shows a front face wherever a back face of it
+  // would pass, nearer: its back faces are culled, half the pixels for the same
+  // answer. One the near plane cuts may show only back faces where its front is
+  // clipped away: that one is drawn two-sided.
+  bool cull = true;
+  const glm::vec4 depthRow(f.modelView[0][2], f.modelView[1][2], f.modelView[2][2], f.modelView[3][2]);
+  for (const auto& c : kCube) {
+    const glm::vec3 p = lo + glm::vec3(c[0], c[1], c[2]) * (hi - lo);
+    if (-(depthRow.x * p.x + depthRow.y * p.y + depthRow.z * p.z + depthRow.w) < mNearPlane * 1.01) cull = false;
+  }
   mBox.use();
   mBox.set("uMvp", f.mvp);
   mBox.set("uBoxLo", lo);
@@ -642,11 +653,19 @@ std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t
   glBindVertexArray(mVaoBox);
   glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
   glDepthMask(GL_FALSE);
+  if (cull) {
+    glEnable(GL_CULL_FACE);
+    if (f.mirrored) glFrontFace(GL_CW);
+  }
   const GLuint q = takeQuery();
   glBeginQuery(GL_ANY_SAMPLES_PASSED, q);
   glDrawElements(GL_TRIANGLES, 36, GL_UNSIGNED_BYTE, reinterpret_cast<const void*>(sizeof kCube));
   mDrawnWork += 64;  // twelve triangles, but large ones
   endQuery(q);
+  if (cull) {
+    glDisable(GL_CULL_FACE);
+    if (f.mirrored) glFrontFace(GL_CCW);
+  }
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_TRUE);
   return q;

@@ -311,6 +311,7 @@ class ForestRenderer final : public RefineBackend {
   RenderTarget* mTarget = nullptr;
   FrameCamera mCamera;
   glm::dmat4 mProjection{1.0};
+  double mNearPlane = 1e-3;
   const std::vector<RenderInstance>* mInstances = nullptr;
   std::unordered_map<std::uint64_t, TreeFrame> mTreeFrames, mLastTreeFrames;  // this frame's, the last one's
   std::uint64_t mUploadLeft = 0;
