@@ -148,6 +148,7 @@ void ForestRenderer::beginFrame(RenderTarget& target, const FrameCamera& camera,
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDisable(GL_CULL_FACE);  // two-sided: thin sheets are seen from both sides (but drawLeaf)
   glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);  // what drawLeaf and queryBox flip for mirrored instances
   glDisable(GL_BLEND);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glEnable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
@@ -644,7 +645,10 @@ std::uint32_t ForestRenderer::queryBox(const RenderInstance& inst, std::uint32_t
   const glm::vec4 depthRow(f.modelView[0][2], f.modelView[1][2], f.modelView[2][2], f.modelView[3][2]);
   for (const auto& c : kCube) {
     const glm::vec3 p = lo + glm::vec3(c[0], c[1], c[2]) * (hi - lo);
-    if (-(depthRow.x * p.x + depthRow.y * p.y + depthRow.z * p.z + depthRow.w) < mNearPlane * 1.01) cull = false;
+    // The margin also covers the float sum's rounding where the tree's origin is far.
+    if (-(depthRow.x * p.x + depthRow.y * p.y + depthRow.z * p.z + depthRow.w) <
+        mNearPlane * 1.01 + 1e-6 * std::abs(depthRow.w))
+      cull = false;
   }
   mBox.use();
   mBox.set("uMvp", f.mvp);

@@ -45,14 +45,12 @@ GpuArena::GpuArena(std::uint64_t capacity, SharedGlContext* pageContext, std::ui
     if (!first) throw Error(pageFailure(mPageBytes));
     // Adopted before the worker starts: should adopting throw, no joinable thread
     // is left for an unwound constructor (the worker never touches mPages).
-    addPage(first);
-    if (mMaxPages > 1) {
-      try {
-        mWorker = std::thread(&GpuArena::runWorker, this, pageContext);
-      } catch (...) {
-        glDeleteBuffers(1, &first);
-        throw;
-      }
+    try {
+      addPage(first);
+      if (mMaxPages > 1) mWorker = std::thread(&GpuArena::runWorker, this, pageContext);
+    } catch (...) {
+      glDeleteBuffers(1, &first);
+      throw;
     }
   }
 }

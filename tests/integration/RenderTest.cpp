@@ -11,6 +11,8 @@
 #include <fv/build/ForestBuilder.h>
 #include <fv/format/ForestFiles.h>
 #include <fv/image/ImageMetrics.h>
+#include <fv/cache/NodeStore.h>
+#include <fv/render/ForestRenderer.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -183,30 +185,89 @@ TEST(Render, OcclusionCullingWorksBehindComputeSplats) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
   const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "150000"}, 128);
+  // Mirrored too: its box queries cull back faces by the mirrored winding.
+  fv::test::writeFile(d / "mirror.json", R"({"instances": [{"forest": "iso.fvf", "scale": -1}]})");
+  const auto bounds = fv::Forest::openLocal(forest.string());
+  const glm::dvec3 lo = bounds->manifest().boundsMin, hi = bounds->manifest().boundsMax;
   fv::RenderTarget target(512, 384);
-  fv::Image images[2];
-  fv::FrameStats stats[2];
-  for (int k = 0; k < 2; ++k) {
-    fv::DriverOptions o = options(1.0);
-    o.occlusionCulling = k == 0;
-    Frame f = settledFrame(forest, o, target, 30, 20, 1.5, 3);  // hidden last frame: asked first
-    stats[k] = f.stats;
-    images[k] = std::move(f.image);
+  for (bool mirrored : {false, true}) {
+    fv::Image images[2];
+    fv::FrameStats stats[2];
+    for (int k = 0; k < 2; ++k) {
+      fv::DriverOptions o = options(1.0);
+      o.occlusionCulling = k == 0;
+      if (!mirrored) {
+        Frame f = settledFrame(forest, o, target, 30, 20, 1.5, 3);  // hidden last frame: asked first
+        stats[k] = f.stats;
+        images[k] = std::move(f.image);
+        continue;
+      }
+      fv::FrameDriver driver(o);
+      fv::loadScene(d / "mirror.json", driver.scene(), driver.library());
+      const fv::View v = fv::framingView(-hi, -lo, 30, 20, target.width(), target.height(), 50, 1.5);
+      stats[k] = settle(driver, v, target);
+      for (int i = 0; i < 3; ++i) stats[k] = driver.frame(v, target);
+      images[k] = target.readColor();
+    }
+    const auto& on = stats[0].refine;
+    const auto& off = stats[1].refine;
+    const auto voxels = [](const fv::RefineStats& s) { return s.prims[0] + s.prims[1] + s.prims[2]; };
+    std::printf("occlusion culling%s: %llu of %llu voxels drawn, %llu nodes culled\n", mirrored ? " (mirrored)" : "",
+                (unsigned long long)voxels(on), (unsigned long long)voxels(off), (unsigned long long)on.culledOcclusion);
+    EXPECT_GT(voxels(off), 1000u) << "the cut must use voxels";
+    EXPECT_GT(on.culledOcclusion, 0u) << mirrored;
+    EXPECT_LT(voxels(on), voxels(off)) << mirrored;
+    const fv::ImageError e = fv::compareImages(images[0], images[1]);
+    std::printf("with and without: PSNR %.2f dB, coverage error %.4f\n", e.psnr, e.coverageError);
+    // Culling only drops what is hidden; the batches of splats resolve in a different
+    // order, which moves a few averaged edge pixels by a level or two.
+    EXPECT_GT(e.psnr, 40.0) << mirrored;
+    EXPECT_LT(e.coverageError, 0.002) << mirrored;
   }
-  const auto& on = stats[0].refine;
-  const auto& off = stats[1].refine;
-  const auto voxels = [](const fv::RefineStats& s) { return s.prims[0] + s.prims[1] + s.prims[2]; };
-  std::printf("occlusion culling: %llu of %llu voxels drawn, %llu nodes culled\n", (unsigned long long)voxels(on),
-              (unsigned long long)voxels(off), (unsigned long long)on.culledOcclusion);
-  EXPECT_GT(voxels(off), 1000u) << "the cut must use voxels";
-  EXPECT_GT(on.culledOcclusion, 0u);
-  EXPECT_LT(voxels(on), voxels(off));
-  const fv::ImageError e = fv::compareImages(images[0], images[1]);
-  std::printf("with and without: PSNR %.2f dB, coverage error %.4f\n", e.psnr, e.coverageError);
-  // Culling only drops what is hidden; the batches of splats resolve in a different
-  // order, which moves a few averaged edge pixels by a level or two.
-  EXPECT_GT(e.psnr, 40.0);
-  EXPECT_LT(e.coverageError, 0.002);
+}
+
+// A box query draws only the box's front faces when the near plane does not cut it.
+// With the depth buffer cleared to one depth (a wall facing the eye) between the
+// box's nearest corner and the next nearest, only front faces poke through (every
+// back face reaches no nearer than the silhouette, whose corners are farther): the
+// box must show. A wall in front of it all hides it. Mirrored too: a mirrored
+// instance's faces wind the other way.
+TEST(Render, ABoxQueryShowsWhereOnlyItsFrontFacesAreInFront) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const auto forest = fv::Forest::openLocal(buildForest(d, "iso", {"isosurface", "--triangles", "20000"}).string());
+  const fv::NodeRecord& root = forest->trees()[0].nodes[0];
+  const auto& origin = forest->trees()[0].header.origin;
+  fv::RenderTarget target(256, 192);
+  fv::NodeStore store;
+  fv::ForestRenderer renderer(store, fv::RendererOptions{});
+  for (double scale : {1.0, -1.0}) {
+    const glm::dmat4 world = glm::dmat4(glm::dmat3(scale));
+    const std::vector<fv::RenderInstance> inst = {{fv::Entity{1}, forest, world, {}}};
+    glm::dvec3 lo, hi;
+    fv::sceneBounds(inst, &lo, &hi);
+    const fv::View v = fv::framingView(lo, hi, 30, 20, target.width(), target.height(), 50, 1.0);
+    const glm::dvec3 axis = glm::normalize(v.target - v.eye);
+    std::vector<double> depth;  // of the root box's corners, along the view axis
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 c(k & 1 ? root.boundsMax[0] : root.boundsMin[0], k & 2 ? root.boundsMax[1] : root.boundsMin[1],
+                         k & 4 ? root.boundsMax[2] : root.boundsMin[2]);
+      const glm::dvec3 p = glm::dvec3(world * glm::dvec4(c + glm::dvec3(origin[0], origin[1], origin[2]), 1.0));
+      depth.push_back(glm::dot(p - v.eye, axis));
+    }
+    std::sort(depth.begin(), depth.end());
+    ASSERT_GT(depth[1] - depth[0], 0.05 * (depth[7] - depth[0])) << "an oblique view: one nearest corner";
+    const double nearPlane = depth[0] * 1e-3;
+    for (const auto& [wall, shows] : {std::pair{0.5 * (depth[0] + depth[1]), true}, std::pair{0.9 * depth[0], false}}) {
+      renderer.beginFrame(target, fv::FrameCamera::from(v), inst, nearPlane);
+      glClearDepth(nearPlane / wall);  // reversed Z: window depth is near / eye depth
+      glClear(GL_DEPTH_BUFFER_BIT);
+      const std::uint32_t q = renderer.queryBox(inst[0], 0, 0);
+      ASSERT_NE(q, 0u);
+      EXPECT_EQ(renderer.queryResult(q) > 0, shows) << "scale " << scale << ", wall at depth " << wall;
+      renderer.endFrame();
+    }
+  }
 }
 
 // A splat pixel farther than all 8 of its neighbours is a surface behind seen
