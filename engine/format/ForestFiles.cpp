@@ -147,8 +147,8 @@ void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& re
   if (progress) progress(total, total);
 }
 
-void verifyLocalForest(const std::filesystem::path& dir, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
-  const LocalForest f = openLocalForest(dir);
+void verifyLocalForest(const LocalForest& f, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+  const std::filesystem::path& dir = f.dir;
   // One data file open at a time (a forest may have more trees than a process has
   // descriptors), each opened once: its header is checked when it is opened.
   struct DataFile {

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     std::string verified;
     if (verify) {
       if (remote) remote->verifyPayloads();
-      else fv::verifyLocalForest(dir);
+      else fv::verifyLocalForest(local);  // the indices opened above, not read again
       verified = "ok";
     }
     if (json) {

@@ -105,7 +105,7 @@ fs::path generate(const fv::test::ScratchDir& d, const std::string& kind, int tr
 
 std::string verifyError(const fs::path& dir) {
   try {
-    fv::verifyLocalForest(dir);
+    fv::verifyLocalForest(fv::openLocalForest(dir));
   } catch (const std::exception& e) {
     return e.what();
   }

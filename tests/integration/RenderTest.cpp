@@ -1204,13 +1204,10 @@ TEST(Render, HeadlessOutputIsOneRunsAlone) {
     ::waitpid(pid, &status, 0);
     return -1000;
   };
-  const auto waitFor = [](const std::function<bool()>& done) {  // at most 60 s
-    for (int i = 0; i < 6000 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  };
   fv::test::writeFile(out / "stats.csv", "old\n");
   fv::test::writeFile(out / "summary.json", "{}\n");
   pid_t pid = spawn(args(out, {"--fps", "100", "--frames", "png"}));
-  waitFor([&] { return fs::exists(out / "frame-00002.png"); });
+  fv::test::waitUntil([&] { return fs::exists(out / "frame-00002.png"); });
   ::kill(pid, SIGKILL);
   EXPECT_EQ(exitStatus(pid), -SIGKILL);
   EXPECT_TRUE(fs::exists(out / "frame-00002.png"));
@@ -1220,7 +1217,7 @@ TEST(Render, HeadlessOutputIsOneRunsAlone) {
   // The run removes this just before it starts catching Ctrl-C (and warms up).
   fv::test::writeFile(out / "summary.json", "{}\n");
   pid = spawn(args(out, {"--warmup", "1000000", "--max-frames", "1"}));
-  waitFor([&] { return !fs::exists(out / "summary.json"); });
+  fv::test::waitUntil([&] { return !fs::exists(out / "summary.json"); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);
   EXPECT_EQ(exitStatus(pid), 130) << "Ctrl-C during --warmup";
@@ -1319,7 +1316,7 @@ TEST(Render, FvBenchKeepsWhatIsNotItsOwn) {
                    "--width", "160", "--height", "120", "--no-meshopt", "-q", "--camera-path", "orbit", "--out", (d / "bench").string()});
   ASSERT_NE(pid, 0);
   const fs::path staged = d / "bench" / ".fv-bench-partial" / "images" / "orbit-0-reference.png";
-  for (int i = 0; i < 6000 && !fs::exists(staged); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  fv::test::waitUntil([&] { return fs::exists(staged); });
   EXPECT_TRUE(fs::exists(staged));
   ::kill(pid, SIGINT);
   int status = 0;

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,5 +39,8 @@ RunResult runTool(const std::string& tool, const std::vector<std::string>& args)
 pid_t startTool(const std::string& tool, const std::vector<std::string>& args);
 // Directory holding the built executables (from FV_BIN_DIR).
 std::filesystem::path binDir();
+// Checks `done` every few milliseconds until it holds or `seconds` pass; whether it
+// held. For what other threads or processes bring about, never for timing.
+bool waitUntil(const std::function<bool()>& done, double seconds = 60.0);
 
 }  // namespace fv::test

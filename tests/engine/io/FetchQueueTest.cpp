@@ -52,7 +52,7 @@ TEST(FetchQueue, AFinishedReadIsPendingUntilDrained) {
   q.request(forest, 0, 0, 1.0f);
   ASSERT_EQ(q.issue(1ull << 30).issued, 1u);
   // The worker frees the read's bytes when it publishes the result.
-  for (int i = 0; i < 5000 && q.inFlightBytes() != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  fv::test::waitUntil([&] { return q.inFlightBytes() == 0; }, 10.0);
   ASSERT_EQ(q.inFlightBytes(), 0u);
   EXPECT_EQ(q.inFlight(), 1u);
   EXPECT_EQ(q.drain().size(), 1u);

@@ -223,8 +223,7 @@ TEST(HttpDataSource, AReadAnotherQueueCancelledIsAskedForAgain) {
   server.latencyMs = 60000;
   const std::uint64_t opened = server.requests.load();
   const auto waitRequests = [&](std::uint64_t n) {
-    for (int i = 0; i < 2000 && server.requests.load() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    return server.requests.load() >= n;
+    return fv::test::waitUntil([&] { return server.requests.load() >= n; }, 10.0);
   };
   fv::FetchQueue kept(1);
   kept.request(forest, 0, 1, 1.0f);
@@ -237,10 +236,7 @@ TEST(HttpDataSource, AReadAnotherQueueCancelledIsAskedForAgain) {
     ASSERT_TRUE(waitRequests(opened + 2));
   }
   std::vector<fv::FetchResult> done;
-  for (int i = 0; i < 2000 && done.empty(); ++i) {
-    done = kept.drain();
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  fv::test::waitUntil([&] { return !(done = kept.drain()).empty(); }, 10.0);
   ASSERT_EQ(done.size(), 1u);
   EXPECT_FALSE(done[0].data);
   EXPECT_TRUE(done[0].retry) << done[0].error;

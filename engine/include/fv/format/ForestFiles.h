@@ -64,9 +64,10 @@ using PayloadReader = std::function<std::string(std::uint32_t tree, std::uint64_
 void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& read,
                     const std::function<void(std::uint64_t, std::uint64_t)>& progress = {});
 
-// openLocalForest plus the data headers and every payload. `progress(done, total)` is
-// called now and then. Throws fv::Error on the first failure, naming tree and node.
-void verifyLocalForest(const std::filesystem::path& dir,
+// The data headers and every payload of a forest openLocalForest opened (its indices
+// are not read again). `progress(done, total)` is called now and then. Throws
+// fv::Error on the first failure, naming tree and node.
+void verifyLocalForest(const LocalForest& forest,
                        const std::function<void(std::uint64_t, std::uint64_t)>& progress = {});
 
 }  // namespace fv
