@@ -258,8 +258,7 @@ int main(int argc, char** argv) {
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
     if (!screenshot.empty()) {
       fv::checkOutputFile(screenshot);
-      if (const std::filesystem::path f = fv::enclosingForest(screenshot); !f.empty())
-        throw fv::errorInFile(screenshot, "is inside the forest " + f.string() + "; write it elsewhere");
+      fv::refuseInsideForest(screenshot);
       std::string ext = std::filesystem::path(screenshot).extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
       if (ext != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
@@ -287,6 +286,14 @@ int main(int argc, char** argv) {
     std::vector<fv::Entity> added;
     for (const auto& f : forests) added.push_back(fv::addForest(scene, library, f));
     if (scene.forests.size() == 0) throw fv::errorInFile(scenePath, "nothing to show: the scene has no instances");
+    if (row) fv::layOutInRow(scene, added);
+    fv::propagateTransforms(scene);
+    // A scene's instances were checked as it loaded; a forest given by its path is
+    // drawn where its own coordinates put it (or where --row moved it).
+    for (std::size_t i = 0; i < added.size(); ++i)
+      if (const std::string bad = fv::placementProblem(scene.world.get(added[i])->matrix, *scene.forests.get(added[i])->forest);
+          !bad.empty())
+        throw fv::errorInFile(forests[i], bad);
 
     // A window to show frames in; headless runs and screenshots need only a context.
     std::unique_ptr<fv::GlWindow> shown;
@@ -298,8 +305,6 @@ int main(int argc, char** argv) {
     fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
     driver.scene() = std::move(scene);
     driver.library() = std::move(library);
-    if (row) fv::layOutInRow(driver.scene(), added);
-    fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
     fv::sceneBounds(driver.scene(), &lo, &hi);
 

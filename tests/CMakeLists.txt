@@ -33,7 +33,8 @@ function(fv_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp DEPS fv_core)
+fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp engine/core/ErrorTest.cpp engine/core/CommandLineTest.cpp
+        DEPS fv_core CLI11::CLI11)
 fv_test(image_tests SOURCES engine/image/ImageMetricsTest.cpp engine/image/ImageFilesTest.cpp DEPS fv_image OpenEXR::OpenEXR)
 fv_test(format_tests
   SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp engine/format/PayloadCodecTest.cpp

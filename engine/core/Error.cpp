@@ -1,6 +1,7 @@
 #include <fv/core/Error.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 namespace fv {
@@ -28,7 +29,27 @@ std::string plainJsonError(std::string what) {
     const std::size_t at = what.find(jargon);
     if (at != std::string::npos) what.erase(at, std::char_traits<char>::length(jargon));
   }
-  return what;
+  // The parser quotes what it last read, bytes of a damaged file included: control
+  // characters and bytes that are not UTF-8 are shown as \xNN, so that the message
+  // stays one printable line.
+  std::string shown;
+  for (std::size_t i = 0; i < what.size();) {
+    const auto b = static_cast<unsigned char>(what[i]);
+    std::size_t n = b < 0x80 ? 1 : (b >> 5) == 6 ? 2 : (b >> 4) == 14 ? 3 : (b >> 3) == 30 ? 4 : 0;
+    for (std::size_t k = 1; n > 1 && k < n; ++k)
+      if (i + k >= what.size() || (static_cast<unsigned char>(what[i + k]) >> 6) != 2) n = 0;
+    if (n == 1 && (b < 0x20 || b == 0x7F)) n = 0;
+    if (n == 0) {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02X", b);
+      shown += hex;
+      ++i;
+    } else {
+      shown.append(what, i, n);
+      i += n;
+    }
+  }
+  return shown;
 }
 
 }  // namespace fv

@@ -188,4 +188,9 @@ std::filesystem::path enclosingForest(const std::filesystem::path& path) {
   return {};
 }
 
+void refuseInsideForest(const std::filesystem::path& output) {
+  if (const std::filesystem::path f = enclosingForest(output); !f.empty())
+    throw errorInFile(output.string(), "is inside the forest " + f.string() + "; write it elsewhere");
+}
+
 }  // namespace fv

@@ -37,6 +37,9 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
     if (!validDataHeader(h, t.index)) throw errorAtByte(dat, 0, "bad data header");
     if (!source->read(t.datFile, t.datBytes - 1, 1, bytes, &error))
       throw Error(error + " (forest.json says " + std::to_string(t.datBytes) + " bytes)");
+    // Nor longer than that (another tree's file, or one appended to), as fv-info says.
+    if (source->read(t.datFile, t.datBytes, 1, bytes, &error))
+      throw errorInFile(dat, "is longer than the " + std::to_string(t.datBytes) + " bytes forest.json says");
     f->mTrees.push_back(std::move(ti));
   }
   f->mSource = std::move(source);

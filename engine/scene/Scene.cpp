@@ -274,6 +274,8 @@ ParsedInstance parseInstance(const nlohmann::json& inst, const std::filesystem::
   return p;
 }
 
+}  // namespace
+
 // Where the transform puts the forest: "" when doubles can hold it there. A world
 // position over 1e15 times the instance's size leaves under 1/8 of its extent's
 // 53 bits for its detail (at 1e16 a 100-unit model moves in steps of 2), and a
@@ -285,7 +287,6 @@ std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
   const double far = std::max(maxAbs(lo), maxAbs(hi));
   if (far > kFarthestCoordinate) return "its transform puts it beyond 1e100 from the origin";
   const double size = maxAbs(hi - lo);
-  constexpr double kMostTimesItsSize = 1e15;
   // The GPU draws in floats relative to the eye: under ~1e-38 they are zero, and its
   // projection's products need room below the model's size.
   constexpr double kSmallest = 1e-20;
@@ -300,7 +301,6 @@ std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
   }
   return {};
 }
-}  // namespace
 
 void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library) {
   const std::string text = readSmallFile(file);

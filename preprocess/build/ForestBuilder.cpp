@@ -5,6 +5,7 @@
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/format/Checksum.h>
+#include <fv/render/View.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
 
@@ -17,6 +18,8 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <regex>
@@ -109,7 +112,12 @@ void checkOutput(const fs::path& output) {
   if (output.empty()) throw Error("the output path is empty");
   // Inside a forest the new one would go when that forest is rebuilt.
   if (const fs::path f = enclosingForest(output); !f.empty()) throw errorInFile(output.string(), "is inside the forest " + f.string());
-  if (!fs::exists(output, ec)) return;
+  if (!fs::exists(output, ec)) {
+    // Found at the end, after the whole build, otherwise.
+    if (fs::is_symlink(fs::symlink_status(output, ec)))
+      throw errorInFile(output.string(), "is a symbolic link to nothing; remove it or name its target");
+    return;
+  }
   if (!fs::is_directory(output, ec)) throw errorInFile(output.string(), "exists and is not a forest directory");
   // Never replace a directory that is not a forest: it may hold the user's data.
   if (!fs::exists(output / kManifestName, ec)) {
@@ -212,6 +220,18 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
       if (n.get<std::uint64_t>()) why += (why.empty() ? "" : ", ") + reason + " " + std::to_string(n.get<std::uint64_t>());
     throw errorInFile(output.string(), "left as it was: no triangle of the " + std::to_string(counts.read) +
                                            " read was kept (dropped: " + why + ")");
+  }
+  if (counts.kept > 0) {
+    const double far = std::max(maxAbs(manifest.boundsMin), maxAbs(manifest.boundsMax));
+    const double size = maxAbs(manifest.boundsMax - manifest.boundsMin);
+    if (!(far <= kMostTimesItsSize * size)) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "not built: the model lies %.3g times its own size from the origin, where double precision cannot "
+                    "hold its detail (at most %.0g times)",
+                    size > 0.0 ? far / size : INFINITY, kMostTimesItsSize);
+      throw errorInFile(output.string(), why);
+    }
   }
 
   // Chunks and trees.

@@ -20,6 +20,7 @@
 #include <cctype>
 #include <cmath>
 #include <exception>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -151,6 +152,14 @@ void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& 
 // ("0 0 0\n"), each face 4 ("1 0\n"). Assimp also reads a face's indices without
 // checking them (one past the end is clamped to the last vertex, a negative one read
 // as 0): the faces are checked here first, so a bad one is an error naming its line.
+// A count as read (a double: it may be past any integer type), as a person writes it.
+std::string countText(double n) {
+  if (n < 9e15) return std::to_string(static_cast<long long>(n));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", n);
+  return buf;
+}
+
 void checkOff(const std::filesystem::path& path, std::uintmax_t size) {
   std::ifstream f(path, std::ios::binary);
   std::string line;
@@ -178,9 +187,8 @@ void checkOff(const std::filesystem::path& path, std::uintmax_t size) {
   if (v < 0 || fc < 0) throw errorAtLine(path.string(), headerLine, "OFF header gives a negative count");
   if (v * 6.0 + fc * 4.0 > static_cast<double>(size) + 1.0)
     throw errorAtLine(path.string(), headerLine,
-                      "OFF header promises " + std::to_string(static_cast<long long>(v)) + " vertices and " +
-                          std::to_string(static_cast<long long>(fc)) + " faces, more than a " + std::to_string(size) +
-                          "-byte file can hold");
+                      "OFF header promises " + countText(v) + " vertices and " + countText(fc) + " faces, more than a " +
+                          std::to_string(size) + "-byte file can hold");
   const auto vertices = static_cast<std::uint64_t>(v), faces = static_cast<std::uint64_t>(fc);
   for (std::uint64_t i = 0; i < vertices; ++i)
     if (!next(in)) throw errorAtLine(path.string(), lineNo, "the file ends after " + std::to_string(i) + " of " + std::to_string(vertices) + " vertices");

@@ -13,13 +13,14 @@ std::string detectInputFormat(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (!ext.empty()) ext.erase(0, 1);
-  if (ext == "ply" || ext == "obj" || ext == "stl" || ext == "off" || ext == "gltf" || ext == "glb") return ext;
+  // A PLY file says so in its first line, whatever its name (a binary PLY named
+  // .obj went to Assimp, which called it a bad OBJ). No other format starts so.
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw errorInFile(path.string(), "cannot open");
   char magic[4] = {};
-  f.read(magic, 4);
-  if (f.gcount() >= 4 && magic[0] == 'p' && magic[1] == 'l' && magic[2] == 'y' && (magic[3] == '\n' || magic[3] == '\r'))
-    return "ply";
+  if (f) f.read(magic, 4);
+  if (f && magic[0] == 'p' && magic[1] == 'l' && magic[2] == 'y' && (magic[3] == '\n' || magic[3] == '\r')) return "ply";
+  if (ext == "ply" || ext == "obj" || ext == "stl" || ext == "off" || ext == "gltf" || ext == "glb") return ext;
+  if (!std::ifstream(path, std::ios::binary)) throw errorInFile(path.string(), "cannot open");
   throw errorInFile(path.string(), "unsupported input format '" + path.extension().string() +
                                        "' (expected .ply, .obj, .stl, .off, .gltf or .glb)");
 }

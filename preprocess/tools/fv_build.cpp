@@ -28,6 +28,7 @@ extern "C" void onSignal(int) {
   // A second Ctrl-C ends the process at once; the next build sweeps up.
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  std::signal(SIGHUP, SIG_DFL);
 }
 
 // Removes an output directory this run created, if the run fails.
@@ -127,6 +128,8 @@ int main(int argc, char** argv) {
     o.cancel = &gCancel;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
+    // The terminal closed: the same, unless started under nohup (HUP ignored).
+    if (std::signal(SIGHUP, SIG_IGN) != SIG_IGN) std::signal(SIGHUP, onSignal);
     std::vector<fs::path> in(inputs.begin(), inputs.end());
     const nlohmann::json r = fv::buildForest(in, output, o);
     if (!quiet) {

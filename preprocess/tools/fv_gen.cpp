@@ -6,14 +6,17 @@
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/gen/Generators.h>
 #include <fv/gen/HardCaseInjector.h>
 #include <fv/gen/PlyWriter.h>
 
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -37,6 +40,10 @@ int main(int argc, char** argv) {
   try {
     if (degenerate + nonfinite > 0.9) throw fv::Error("--degenerate plus --nonfinite must stay below 0.9");
     fv::checkOutputFile(output);  // before generating, not after
+    fv::refuseInsideForest(output);
+    std::string ext = std::filesystem::path(output).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".ply") throw fv::errorInFile(output, "fv-gen writes PLY: name the output .ply");
     const double t0 = fv::wallSeconds();
     fv::PlyWriterOptions wo;
     if (!offset.empty()) {

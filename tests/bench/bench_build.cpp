@@ -16,10 +16,17 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <sstream>
 
 namespace {
+
+// Ctrl-C, TERM or HUP: the build stops at its next check and the scratch
+// directory (the generated models, gigabytes at 10^8 triangles) goes with it.
+std::atomic<bool> gCancel{false};
+extern "C" void onSignal(int) { gCancel = true; }
 
 int run(int argc, char** argv) {
   CLI::App app{"bench_build: forest construction throughput"};
@@ -27,11 +34,13 @@ int run(int argc, char** argv) {
   std::string kinds = "assembly,isosurface";
   int threads = 0;
   bool comparison = false;
-  app.add_option("--triangles", triangles, "triangles per model")->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 32));
+  app.add_option("--triangles", triangles, "triangles per model")->check(CLI::Range(std::uint64_t(1), std::uint64_t(4000000000)));  // fv-gen's
   app.add_option("--kinds", kinds, "model classes, comma-separated (fv-gen's)");
   app.add_option("--threads", threads, "build threads; 0: all cores")->check(CLI::Range(0, 1024));
   app.add_flag("--occlusion-comparison", comparison, "also build without environment occlusion and compare");
   if (const auto status = fv::cli::parse(app, argc, argv, "bench_build")) return *status;
+  for (const int s : {SIGINT, SIGTERM, SIGHUP})
+    if (std::signal(s, SIG_IGN) != SIG_IGN) std::signal(s, onSignal);
   fv::test::ScratchDir dir("fvbench");
   std::printf("%-11s %9s %8s %12s %7s %8s %6s %9s %8s %7s %8s %9s\n", "model", "triangles", "seconds", "tris/s/core",
               "MB/Mv", "peak MB", "bsp%", "sampling%", "fitting%", "leaves%", "writing%", "occl.rm%");
@@ -45,8 +54,10 @@ int run(int argc, char** argv) {
       fv::generate(kind, g, w);
       w.finish();
     }
+    if (gCancel) throw fv::BuildCancelled{};
     fv::ForestBuildOptions o;
     o.threads = threads;
+    o.cancel = &gCancel;
     const nlohmann::json r = fv::buildForest({ply}, dir / (kind + ".fvf"), o);
     double removed = -1;
     if (comparison) {
@@ -72,5 +83,12 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return fv::cli::guarded("bench_build", [&] { return run(argc, argv); });
+  return fv::cli::guarded("bench_build", [&] {
+    try {
+      return run(argc, argv);
+    } catch (const fv::BuildCancelled&) {
+      std::fprintf(stderr, "bench_build: interrupted; its scratch directory is removed\n");
+      return 130;
+    }
+  });
 }

@@ -35,8 +35,11 @@
 #include <fv/core/Error.h>
 #include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/image/Image.h>
 #include <fv/image/ImageMetrics.h>
+#include <fv/io/DataSource.h>
+#include <fv/io/Forest.h>
 #include <fv/scene/CameraPath.h>
 
 #include <CLI/CLI.hpp>
@@ -146,7 +149,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance the frame budget may use, px")
       ->check(CLI::Range(0.01, 1000.0));
-  app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',')->check(fv::cli::positive());
+  app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',')->check(fv::cli::range(0.001, 1e6));
   app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
   app.add_option("--width", s.width, "frame width, pixels")->check(CLI::Range(16, 16384));
   app.add_option("--height", s.height, "frame height, pixels")->check(CLI::Range(16, 16384));
@@ -176,15 +179,22 @@ int main(int argc, char** argv) {
     s.options.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     tuning.apply(s.options);
     if (frameBudget > 0 && maxTolerance < tolerance) throw fv::Error("--max-tolerance must be at least --tolerance");
-    if (!jsonOut.empty()) fv::checkOutputFile(jsonOut);  // before minutes of benchmark, not after
+    if (!jsonOut.empty()) {  // before minutes of benchmark, not after
+      fv::checkOutputFile(jsonOut);
+      fv::refuseInsideForest(jsonOut);
+    }
+    // Not inside a forest (the runs would refuse it, after this made the directory).
+    if (const fs::path f = fv::enclosingForest(fs::path(s.out) / "stats.csv"); !f.empty())
+      throw fv::errorInFile(s.out, "is inside the forest " + f.string() + "; write the runs elsewhere");
     {
       std::error_code ec;
       fs::create_directories(s.out, ec);
       if (ec) throw fv::errorInFile(s.out, "cannot create: " + ec.message());
     }
     // Inputs before minutes of benchmark, not after.
+    // Opened (manifest and indices read and checked) and let go: the runs open them again.
     for (const std::string& f : {forest, small})
-      if (!f.empty() && !fs::exists(fs::path(f) / "forest.json")) throw fv::errorInFile(f, "is not a forest (no forest.json)");
+      if (!f.empty()) fv::Forest::open(fv::openDataSource(f));
     if (!flyin.empty()) fv::CameraPath::load(flyin);
     const std::unique_ptr<fv::GlContext> gl = fv::makeHeadlessGl(s.width, s.height, "bench_render");
     if (!renderThreadPages) s.options.renderer.pageContext = gl->sharedContext();

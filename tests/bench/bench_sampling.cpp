@@ -2,6 +2,7 @@
 // on the root box and on a few deeper boxes of a model, with and without occlusion.
 
 #include <fv/core/CommandLine.h>
+#include <fv/core/Error.h>
 #include <fv/build/ChunkScene.h>
 #include <fv/build/SahBsp.h>
 #include <fv/build/Sampler.h>
@@ -30,6 +31,9 @@ int run(int argc, char** argv) {
   fv::Stager stager(soup);
   fv::stageInput(model, stager);
   const auto& tris = soup.triangles;
+  if (tris.empty())
+    throw fv::errorInFile(model, "no triangle to sample: none of the " + std::to_string(stager.totals().read) +
+                                     " read was kept (NaN, degenerate or none)");
   fv::Aabb box;
   for (const auto& t : tris)
     for (const auto& p : t.p) box.grow(glm::dvec3(p[0], p[1], p[2]));

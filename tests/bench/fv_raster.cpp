@@ -48,8 +48,7 @@ int main(int argc, char** argv) {
   try {
     if (std::filesystem::path(output).extension() != ".png") throw fv::errorInFile(output, "the output must be a .png file");
     fv::checkOutputFile(output);
-    if (const std::filesystem::path f = fv::enclosingForest(output); !f.empty())
-      throw fv::errorInFile(output, "is inside the forest " + f.string() + "; write it elsewhere");
+    fv::refuseInsideForest(output);
     const fv::LocalForest f = fv::openLocalForest(forest);
     fv::View v = fv::framingView(f.manifest.boundsMin, f.manifest.boundsMax, azimuth, elevation, width, height, fov, distance);
     if (!eye.empty()) v.eye = {eye[0], eye[1], eye[2]};
@@ -63,10 +62,10 @@ int main(int argc, char** argv) {
     fv::RasterStats st;
     const double t0 = fv::wallSeconds();
     const fv::Image img = fv::rasterizeForest(f, v, fv::Lighting{}, o, &st);
+    if (!st.nodes && st.badNodes) throw fv::errorInFile(forest, "nothing of the cut could be read: " + st.firstBad);
     if (st.badNodes)
       std::fprintf(stderr, "fv-raster: warning: %llu node%s of the cut skipped, damaged (first: %s); fv-info --verify checks the whole forest\n",
                    static_cast<unsigned long long>(st.badNodes), st.badNodes == 1 ? "" : "s", st.firstBad.c_str());
-    if (!st.nodes && st.badNodes) throw fv::errorInFile(forest, "nothing of the cut could be read: " + st.firstBad);
     // The comparison first: a model that does not load leaves an existing picture as it was.
     if (!model.empty()) {
       fv::MemorySoup soup;

@@ -8,6 +8,7 @@
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/image/Image.h>
 #include <fv/stage/InputFormat.h>
 
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
     if (!exr && ext != ".png")
       throw fv::errorInFile(output, "the output must be a .png or an .exr file");
     fv::checkOutputFile(output);
+    fv::refuseInsideForest(output);
     fv::MemorySoup soup;
     fv::Stager stager(soup);
     fv::stageInput(model, stager);

@@ -400,7 +400,7 @@ TEST(ForestBuild, AManifestThatIsNoSmallRegularFileIsRefused) {
 
 // A data file one byte short, or with a damaged header, was opened by farvoxels,
 // which then skipped node after node: now refused at open, as fv-info refuses it.
-TEST(ForestBuild, ADataFileCutShortOrWithABadHeaderIsRefusedAtOpen) {
+TEST(ForestBuild, ADataFileCutShortLongOrWithABadHeaderIsRefusedAtOpen) {
   fv::test::ScratchDir d;
   fv::buildForest({generate(d, "scan", 5000)}, d / "x.fvf", smallOptions());
   const fs::path dat = d / "x.fvf" / "tree-0.dat";
@@ -419,6 +419,8 @@ TEST(ForestBuild, ADataFileCutShortOrWithABadHeaderIsRefusedAtOpen) {
   bad[9] ^= 1;  // the version
   fv::test::writeFile(dat, bad);
   refused("bad header", "bad data header");
+  fv::test::writeFile(dat, good + "x");
+  refused("one byte long", "is longer than");
   fv::test::writeFile(dat, good);
   EXPECT_EQ(runTool("farvoxels", {"--headless", (d / "x.fvf").string(), "--camera-path", "orbit", "--out",
                                   (d / "out").string(), "--width", "64", "--height", "48", "--max-frames", "1", "-q"}).status, 0);
@@ -486,6 +488,12 @@ TEST(ForestBuild, OutputsStayOutOfForestsAndFailedRunsKeepWhatWasThere) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
   r = runTool("fv-raster", {(d / "x.fvf").string(), "-o", (d / "x.fvf" / "x.png").string(), "--width", "32", "--height", "24"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
+  r = runTool("fv-reference", {ply.string(), "-o", (d / "x.fvf" / "x.png").string(), "--width", "32", "--height", "24"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
+  r = runTool("fv-gen", {"scan", "--triangles", "100", "-o", (d / "x.fvf" / "x.ply").string(), "-q"});
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("inside the forest"), std::string::npos) << r.err;
   EXPECT_EQ(verifyError(d / "x.fvf"), "");
@@ -590,6 +598,41 @@ TEST(ForestBuild, BadArgumentsAndInputsFailCleanly) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("bad.ply"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "x.fvf"));
+  // An empty value, and an output link to nothing: refused before any staging.
+  const fs::path ply = generate(d, "scan", 2000);
+  r = runTool("fv-build", {ply.string(), "-o", (d / "x.fvf").string(), "--report", ""});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("--report: the value is empty"), std::string::npos) << r.err;
+  fs::create_symlink(d / "nowhere.fvf", d / "link.fvf");
+  r = runTool("fv-build", {ply.string(), "-o", (d / "link.fvf").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("symbolic link to nothing"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("staging"), std::string::npos) << r.err;
+  // fv-gen writes PLY, under that name only.
+  r = runTool("fv-gen", {"scan", "--triangles", "100", "-o", (d / "g.obj").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_FALSE(fs::exists(d / "g.obj"));
+}
+
+// A model further from the origin than 1e15 times its size keeps no detail in
+// doubles (at 1e20 a 100-unit model is 16384-unit steps, and its bounds no longer
+// enclose it): not built, and nothing written. 1e12 away it builds and draws.
+TEST(ForestBuild, AModelTooFarFromTheOriginForDoublesIsNotBuilt) {
+  fv::test::ScratchDir d;
+  for (const char* offset : {"1e20", "1.7e308"}) {
+    SCOPED_TRACE(offset);
+    const fs::path ply = d / "far.ply";
+    ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "2000", "--offset", offset, "0", "0", "-o", ply.string(), "-q"}).status, 0);
+    const auto r = runTool("fv-build", {ply.string(), "-o", (d / "far.fvf").string(), "-q"});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("times its own size from the origin"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(d / "far.fvf"));
+  }
+  const fs::path ply = d / "near.ply";
+  ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "2000", "--offset", "1e12", "0", "0", "-o", ply.string(), "-q"}).status, 0);
+  ASSERT_EQ(runTool("fv-build", {ply.string(), "-o", (d / "near.fvf").string(), "-q", "--voxels", "256", "--rays", "1024"}).status, 0);
+  EXPECT_EQ(verifyError(d / "near.fvf"), "");
 }
 
 TEST(ForestBuild, RealModelsBuildAndVerify) {

@@ -15,6 +15,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <cmath>
+
 namespace fs = std::filesystem;
 using fv::test::CompareView;
 
@@ -92,4 +95,38 @@ TEST(GroundTruth, TheReferenceCountsTheTrianglesAViewShows) {
   const double side = 2.0 / v.pixelSizeAt(10.0) * 2.0;
   EXPECT_NEAR(double(visible.coveredSamples), side * side, 4.0 * side);
   EXPECT_EQ(ref.render(v, fv::Lighting{}, 2).pixels, img.pixels);  // without: the same picture
+}
+
+// Rays start near the model, found in double: Embree takes no origin beyond about
+// 1.8e18 (an eye at 1e20 ended the process on its assertion), and from far off a
+// float direction misses by its rounding times the distance (6e4 units from 1e12).
+// The square of the test above, seen from 1e12 with a field of view as narrow as
+// 10 units away sees it wide (a flat square facing the eye: the same picture),
+// and from 1e20, where doubles cannot resolve it, as background.
+TEST(GroundTruth, TheReferenceSeesFromAfar) {
+  std::vector<fv::StagedTriangle> soup;
+  const float c[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  for (const auto& t : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+    fv::StagedTriangle s{};
+    for (int k = 0; k < 3; ++k) {
+      s.p[k][0] = c[t[k]][0], s.p[k][1] = 0.0f, s.p[k][2] = c[t[k]][1];
+      s.n[k] = fv::octEncode({0, -1, 0});
+      s.c[k] = 0xffffffffu;
+    }
+    soup.push_back(s);
+  }
+  fv::RayCastReference ref(soup, glm::dvec3(0.0));
+  const auto covered = [&](double distance, double halfHeight) {
+    fv::View v;
+    v.eye = {0, -distance, 0};
+    v.width = 64, v.height = 48;
+    v.fovYDeg = 2.0 * std::atan(halfHeight / distance) * 180.0 / 3.14159265358979323846;
+    fv::RayCastReference::Visible visible;
+    ref.render(v, fv::Lighting{}, 2, &visible);
+    return visible.coveredSamples;
+  };
+  const std::uint64_t near = covered(10.0, 2.0);
+  EXPECT_NEAR(double(near), 48.0 * 48.0, 200.0);  // half the height square, 2 x 2 samples a pixel
+  EXPECT_NEAR(double(covered(1e12, 2.0)), double(near), 0.02 * double(near));
+  EXPECT_EQ(covered(1e20, 2.0 * 1e20 / 10.0), 0u);
 }

@@ -124,7 +124,7 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
       {{"fv-build", ply, "-o", out, "--bogus-flag"}, "--bogus-flag"},
       {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--fps", "nan"}, "--fps"},
       {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--tolerance", "inf"}, "--tolerance"},
-      {{"bench_render", "--forest", "a.fvf", "--distances", "1,0"}, "--distances: '0' is not a number above 0"},
+      {{"bench_render", "--forest", "a.fvf", "--distances", "1,0"}, "--distances: '0' is not a number from 0.001 to 1e+06"},
       {{"fv-bench", "--model", ply, "--forest", "a.fvf", "--camera-path", "orbit", "--tolerances", "-1"}, "--tolerances"},
       {{"fv-reference", ply, "-o", (d / "r.png").string(), "--fov", "0"}, "--fov: '0' is not a number from 0.5 to 179"},
       // CLI11 read a seed of -1 as 2^64 - 1, and one past it as 2^64 - 1 too.
@@ -172,5 +172,5 @@ TEST(StageCli, AnUnwritableReportKeepsThePreviousForest) {
   expectOneLineError(runTool("fv-build", {b.string(), "-o", (d / "g.fvf").string(), "-q", "--report", (forest / "forest.json").string()}),
                      "inside a forest");
   EXPECT_EQ(fv::test::readFile(forest / "forest.json"), before);
-  expectOneLineError(runTool("fv-build", {a.string(), "-o", "", "-q"}), "the output path is empty");
+  expectOneLineError(runTool("fv-build", {a.string(), "-o", "", "-q"}), "--output: the value is empty");
 }

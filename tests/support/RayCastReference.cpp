@@ -12,12 +12,15 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <limits>
 
 namespace fv {
 
 struct RayCastReference::Impl {
   const std::vector<StagedTriangle>& soup;
   glm::dvec3 origin;
+  glm::dvec3 center{0.0};  // the triangles' bounding sphere, relative to `origin`
+  double radius = 0.0;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::unique_ptr<tbb::global_control> limit;
@@ -43,12 +46,20 @@ RayCastReference::RayCastReference(const std::vector<StagedTriangle>& soup, cons
                                                            3 * sizeof(float), soup.size() * 3));
     auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                               3 * sizeof(unsigned), soup.size()));
+    glm::dvec3 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
     for (std::size_t t = 0; t < soup.size(); ++t) {
       std::memcpy(vb + t * 9, soup[t].p, 36);
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec3 p(soup[t].p[k][0], soup[t].p[k][1], soup[t].p[k][2]);
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+      }
       ib[t * 3] = unsigned(t * 3);
       ib[t * 3 + 1] = unsigned(t * 3 + 1);
       ib[t * 3 + 2] = unsigned(t * 3 + 2);
     }
+    mImpl->center = (lo + hi) * 0.5;
+    mImpl->radius = glm::length(hi - lo) * 0.5;
     rtcCommitGeometry(geom);
     rtcAttachGeometry(mImpl->scene, geom);
     rtcReleaseGeometry(geom);
@@ -65,7 +76,16 @@ std::uint64_t RayCastReference::Visible::triangles() const {
 Image RayCastReference::render(const View& view, const Lighting& lighting, int ss, Visible* visible) const {
   const double t0 = wallSeconds();
   Image out(view.width, view.height);
-  const glm::vec3 eye(view.eye - mImpl->origin);
+  // Embree takes no ray origin beyond about 1.8e18 (and float loses the model long
+  // before): a ray starts where it enters a sphere around the model, found in
+  // double, which changes no hit; one that passes the sphere hits nothing.
+  const glm::dvec3 eyeRel = view.eye - mImpl->origin, toCenter = mImpl->center - eyeRel;
+  const double reach = 2.0 * mImpl->radius + 1.0 + 1e-12 * glm::length(toCenter);  // and the direction's rounding
+  auto skipTo = [&](const glm::dvec3& d) {
+    const double along = glm::dot(toCenter, d), off = glm::length(glm::cross(toCenter, d));
+    if (off > reach || along < -reach) return -1.0;  // misses
+    return std::max(0.0, along - reach);
+  };
   const auto& soup = mImpl->soup;
   const int perPixel = ss * ss;
   std::atomic<std::uint64_t> covered{0};
@@ -86,15 +106,22 @@ Image RayCastReference::render(const View& view, const Lighting& lighting, int s
           const int s = base + k;
           valid[k] = s < perPixel ? -1 : 0;
           const int sx = s % ss, sy = s / ss;
-          const glm::vec3 d(view.rayDirection(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss));
+          const glm::dvec3 dd = view.rayDirection(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss);
+          double skip = skipTo(dd);
+          if (skip < 0.0) {
+            skip = 0.0;
+            if (s < perPixel) sum += glm::vec4(lighting.background, 0.0f);
+            valid[k] = 0;
+          }
+          const glm::vec3 d(dd), org(eyeRel + dd * skip);
           dirs[k] = d;
-          rh.ray.org_x[k] = eye.x;
-          rh.ray.org_y[k] = eye.y;
-          rh.ray.org_z[k] = eye.z;
+          rh.ray.org_x[k] = org.x;
+          rh.ray.org_y[k] = org.y;
+          rh.ray.org_z[k] = org.z;
           rh.ray.dir_x[k] = d.x;
           rh.ray.dir_y[k] = d.y;
           rh.ray.dir_z[k] = d.z;
-          rh.ray.tnear[k] = static_cast<float>(view.zNear);
+          rh.ray.tnear[k] = static_cast<float>(std::max(0.0, view.zNear - skip));
           rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
           rh.ray.mask[k] = 0xFFFFFFFFu;
           rh.ray.flags[k] = 0;

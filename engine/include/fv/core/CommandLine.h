@@ -105,6 +105,15 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
     std::fprintf(stderr, "%s: error: %s\n", tool, what.c_str());
     return 1;
   }
+  // An empty value is never meant: `--json ''` wrote nothing without a word, `--out ''`
+  // wrote into the current directory.
+  for (const CLI::Option* o : app.get_options())
+    if (o->count() > 0)
+      for (const std::string& v : o->results())
+        if (v.empty() && o->get_type_size_min() > 0) {
+          std::fprintf(stderr, "%s: error: %s: the value is empty\n", tool, o->get_name().c_str());
+          return 1;
+        }
   return std::nullopt;
 }
 

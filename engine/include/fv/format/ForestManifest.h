@@ -68,5 +68,7 @@ bool isForestDirectory(const std::filesystem::path& dir);
 // that is one, or empty. An output there goes when that forest is rebuilt, and a
 // rebuild refuses a forest holding files not its own.
 std::filesystem::path enclosingForest(const std::filesystem::path& path);
+// Throws fv::Error naming `output` when it lies inside a forest (enclosingForest).
+void refuseInsideForest(const std::filesystem::path& output);
 
 }  // namespace fv

@@ -19,6 +19,10 @@ inline double maxAbs(const glm::dvec3& v) { return std::max({std::fabs(v.x), std
 // Positions (eyes, targets, instances) beyond this are refused: squared distances,
 // the refiner's and the projection's, overflow past ~1e154.
 constexpr double kFarthestCoordinate = 1e100;
+// A model further from the origin than this many times its own size has under 1/8
+// of a double's 53 bits left for its detail (at 1e16 a 100-unit model moves in steps
+// of 2): fv-build builds no such forest and the renderer places no instance there.
+constexpr double kMostTimesItsSize = 1e15;
 
 // The length of v without overflow or underflow in its squares (1e155 or 1e-300).
 inline double safeLength(const glm::dvec3& v) {

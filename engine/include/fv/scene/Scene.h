@@ -121,6 +121,10 @@ class ForestLibrary {
 void loadScene(const std::filesystem::path& file, Scene& scene, ForestLibrary& library);
 // A scene of one forest at the origin.
 Entity addForest(Scene& scene, ForestLibrary& library, const std::string& location);
+// Why doubles cannot hold `forest` where `world` puts it ("" when they can): an
+// overflowing transform, beyond 1e100 from the origin, over 1e15 times its own size
+// from it, or under 1e-20 in size. loadScene refuses such an instance.
+std::string placementProblem(const glm::dmat4& world, const Forest& forest);
 // Sets the translations of `entities` (forest instances, unscaled and unrotated)
 // so that their boxes stand in a row along +x, a gap of `gap` times the largest
 // extent apart, centred on y, bottoms at z = 0: several datasets side by side.
