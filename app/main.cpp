@@ -290,10 +290,11 @@ int main(int argc, char** argv) {
     fv::propagateTransforms(scene);
     // A scene's instances were checked as it loaded; a forest given by its path is
     // drawn where its own coordinates put it (or where --row moved it).
-    for (std::size_t i = 0; i < added.size(); ++i)
-      if (const std::string bad = fv::placementProblem(scene.world.get(added[i])->matrix, *scene.forests.get(added[i])->forest);
-          !bad.empty())
-        throw fv::errorInFile(forests[i], bad);
+    for (const fv::Entity e : added) {
+      const fv::Forest& f = *scene.forests.get(e)->forest;
+      if (const std::string bad = fv::placementProblem(scene.world.get(e)->matrix, f); !bad.empty())
+        throw fv::errorInFile(f.source().location(), row ? bad + " (where --row puts it)" : bad);  // a URL's password shown as ***
+    }
 
     // A window to show frames in; headless runs and screenshots need only a context.
     std::unique_ptr<fv::GlWindow> shown;

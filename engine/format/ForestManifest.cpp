@@ -188,8 +188,9 @@ std::filesystem::path enclosingForest(const std::filesystem::path& path) {
   return {};
 }
 
-void refuseInsideForest(const std::filesystem::path& output) {
-  if (const std::filesystem::path f = enclosingForest(output); !f.empty())
+void refuseInsideForest(const std::filesystem::path& output, bool directory) {
+  if (directory && isForestDirectory(output)) throw errorInFile(output.string(), "is a forest; write it elsewhere");
+  if (const std::filesystem::path f = enclosingForest(directory ? output / "file" : output); !f.empty())
     throw errorInFile(output.string(), "is inside the forest " + f.string() + "; write it elsewhere");
 }
 

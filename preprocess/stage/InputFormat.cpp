@@ -15,12 +15,16 @@ std::string detectInputFormat(const std::filesystem::path& path) {
   if (!ext.empty()) ext.erase(0, 1);
   // A PLY file says so in its first line, whatever its name (a binary PLY named
   // .obj went to Assimp, which called it a bad OBJ). No other format starts so.
-  std::ifstream f(path, std::ios::binary);
-  char magic[4] = {};
-  if (f) f.read(magic, 4);
-  if (f && magic[0] == 'p' && magic[1] == 'l' && magic[2] == 'y' && (magic[3] == '\n' || magic[3] == '\r')) return "ply";
+  // Only a regular file is looked into: opening a FIFO waits for a writer.
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) {
+    std::ifstream f(path, std::ios::binary);
+    char magic[4] = {};
+    if (f) f.read(magic, 4);
+    if (f && magic[0] == 'p' && magic[1] == 'l' && magic[2] == 'y' && (magic[3] == '\n' || magic[3] == '\r')) return "ply";
+  }
   if (ext == "ply" || ext == "obj" || ext == "stl" || ext == "off" || ext == "gltf" || ext == "glb") return ext;
-  if (!std::ifstream(path, std::ios::binary)) throw errorInFile(path.string(), "cannot open");
+  if (!std::filesystem::exists(path, ec)) throw errorInFile(path.string(), "cannot open: no such file");
   throw errorInFile(path.string(), "unsupported input format '" + path.extension().string() +
                                        "' (expected .ply, .obj, .stl, .off, .gltf or .glb)");
 }

@@ -68,6 +68,7 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
   std::error_code ec;
   if (fs::exists(outDir / fv::kManifestName, ec))
     throw fv::errorInFile(outDir.string(), "is a forest; --stage-only writes a staging directory, give another");
+  fv::refuseInsideForest(outDir, true);
   CreatedDirGuard guard(outDir);
   const fs::path soup = outDir / "soup.fvs";
   fv::SoupWriter writer(soup);

@@ -28,6 +28,26 @@ namespace {
 std::atomic<bool> gCancel{false};
 extern "C" void onSignal(int) { gCancel = true; }
 
+// The generators take minutes at 10^8 triangles and know nothing of signals: their
+// output checks for one every 64K faces.
+class CancellableMesh final : public fv::MeshBuilder {
+ public:
+  explicit CancellableMesh(fv::MeshBuilder& out) : mOut(out) {}
+  std::uint64_t addVertex(const glm::dvec3& p, const glm::vec3& n, std::uint32_t rgba) override {
+    return mOut.addVertex(p, n, rgba);
+  }
+  void addFace(std::uint64_t a, std::uint64_t b, std::uint64_t c) override {
+    if ((++mFaces & 0xFFFF) == 0 && gCancel) throw fv::BuildCancelled{};
+    mOut.addFace(a, b, c);
+  }
+  std::uint64_t vertexCount() const override { return mOut.vertexCount(); }
+  std::uint64_t faceCount() const override { return mOut.faceCount(); }
+
+ private:
+  fv::MeshBuilder& mOut;
+  std::uint64_t mFaces = 0;
+};
+
 int run(int argc, char** argv) {
   CLI::App app{"bench_build: forest construction throughput"};
   std::uint64_t triangles = 2000000;
@@ -51,7 +71,8 @@ int run(int argc, char** argv) {
       fv::PlyWriter w(ply, {});
       fv::GenOptions g;
       g.triangles = triangles;
-      fv::generate(kind, g, w);
+      CancellableMesh mesh(w);
+      fv::generate(kind, g, mesh);
       w.finish();
     }
     if (gCancel) throw fv::BuildCancelled{};

@@ -184,8 +184,7 @@ int main(int argc, char** argv) {
       fv::refuseInsideForest(jsonOut);
     }
     // Not inside a forest (the runs would refuse it, after this made the directory).
-    if (const fs::path f = fv::enclosingForest(fs::path(s.out) / "stats.csv"); !f.empty())
-      throw fv::errorInFile(s.out, "is inside the forest " + f.string() + "; write the runs elsewhere");
+    fv::refuseInsideForest(s.out, true);
     {
       std::error_code ec;
       fs::create_directories(s.out, ec);

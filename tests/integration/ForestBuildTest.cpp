@@ -608,10 +608,19 @@ TEST(ForestBuild, BadArgumentsAndInputsFailCleanly) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("symbolic link to nothing"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("staging"), std::string::npos) << r.err;
-  // fv-gen writes PLY, under that name only.
+  // fv-gen writes PLY, under that name only; a PLY file is read as one whatever its
+  // name (Assimp called a binary PLY named .obj a bad OBJ); a FIFO is not looked into
+  // (opening it would wait for a writer).
   r = runTool("fv-gen", {"scan", "--triangles", "100", "-o", (d / "g.obj").string()});
   EXPECT_EQ(r.status, 1);
   EXPECT_FALSE(fs::exists(d / "g.obj"));
+  fs::copy_file(ply, d / "ply.obj");
+  r = runTool("fv-build", {(d / "ply.obj").string(), "-o", (d / "obj.fvf").string(), "-q", "--voxels", "256", "--rays", "1024"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(::mkfifo((d / "fifo.obj").c_str(), 0600), 0);
+  r = runTool("fv-reference", {(d / "fifo.obj").string(), "-o", (d / "f.png").string(), "--width", "16", "--height", "16"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("fifo.obj"), std::string::npos) << r.err;
 }
 
 // A model further from the origin than 1e15 times its size keeps no detail in

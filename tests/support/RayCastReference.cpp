@@ -80,10 +80,14 @@ Image RayCastReference::render(const View& view, const Lighting& lighting, int s
   // before): a ray starts where it enters a sphere around the model, found in
   // double, which changes no hit; one that passes the sphere hits nothing.
   const glm::dvec3 eyeRel = view.eye - mImpl->origin, toCenter = mImpl->center - eyeRel;
-  const double reach = 2.0 * mImpl->radius + 1.0 + 1e-12 * glm::length(toCenter);  // and the direction's rounding
+  // Further than kMostTimesItsSize times its size a direction's rounding alone
+  // misses the model by more than the model: nothing there to resolve.
+  const double distance = safeLength(toCenter);
+  const bool resolvable = distance <= kMostTimesItsSize * std::max(mImpl->radius, 1e-300);
+  const double reach = 2.0 * mImpl->radius + 1e-12 * distance;  // and the direction's rounding
   auto skipTo = [&](const glm::dvec3& d) {
-    const double along = glm::dot(toCenter, d), off = glm::length(glm::cross(toCenter, d));
-    if (off > reach || along < -reach) return -1.0;  // misses
+    const double along = glm::dot(toCenter, d), off = safeLength(glm::cross(toCenter, d));
+    if (!resolvable || off > reach || along < -reach) return -1.0;  // misses
     return std::max(0.0, along - reach);
   };
   const auto& soup = mImpl->soup;

@@ -33,6 +33,8 @@ TEST(CommandLine, AnEmptyValueIsRefused) {
   EXPECT_EQ(parseWith({"--out", "x", "--flag"}), -1);
   EXPECT_EQ(parseWith({"--out", ""}), 1);
   EXPECT_EQ(parseWith({"--out="}), 1);
+  EXPECT_EQ(parseWith({"--out=", "--flag"}), 1);  // CLI11 would take "--flag" for the path
+  EXPECT_EQ(parseWith({"--out=x"}), -1);
   EXPECT_EQ(parseWith({"--number", "nan"}), 1);
   EXPECT_EQ(parseWith({"--number", "2", "--flag"}), -1);
 }

@@ -90,6 +90,17 @@ inline CLI::Validator unsigned64() {
 inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* tool) {
   for (CLI::Option* o : app.get_options())
     if (o->get_type_name().find("FLOAT") != std::string::npos) o->check(finite());
+  // An empty value is never meant: `--json ''` wrote nothing without a word, `--out ''`
+  // wrote into the current directory. CLI11 reads `--report=` as no value and takes
+  // the next argument for it (`--report= -q` wrote a report named "-q").
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--") break;
+    if (a.size() > 3 && a.rfind("--", 0) == 0 && a.back() == '=') {
+      std::fprintf(stderr, "%s: error: %s: the value is empty\n", tool, a.substr(0, a.size() - 1).c_str());
+      return 1;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -105,8 +116,6 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char
     std::fprintf(stderr, "%s: error: %s\n", tool, what.c_str());
     return 1;
   }
-  // An empty value is never meant: `--json ''` wrote nothing without a word, `--out ''`
-  // wrote into the current directory.
   for (const CLI::Option* o : app.get_options())
     if (o->count() > 0)
       for (const std::string& v : o->results())

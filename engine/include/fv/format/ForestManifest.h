@@ -68,7 +68,8 @@ bool isForestDirectory(const std::filesystem::path& dir);
 // that is one, or empty. An output there goes when that forest is rebuilt, and a
 // rebuild refuses a forest holding files not its own.
 std::filesystem::path enclosingForest(const std::filesystem::path& path);
-// Throws fv::Error naming `output` when it lies inside a forest (enclosingForest).
-void refuseInsideForest(const std::filesystem::path& output);
+// Throws fv::Error naming `output` when it lies inside a forest (enclosingForest);
+// `directory`: `output` is a directory to write files in, so it may not be one either.
+void refuseInsideForest(const std::filesystem::path& output, bool directory = false);
 
 }  // namespace fv
