@@ -5,14 +5,25 @@
 
 namespace fv {
 
-void OrbitController::frame(const glm::dvec3& lo, const glm::dvec3& hi) {
-  const View v = framingView(lo, hi, azimuthDeg, elevationDeg, 4, 3, fovYDeg);
+bool OrbitController::rowShaped(const glm::dvec3& lo, const glm::dvec3& hi) { return (hi.x - lo.x) > 2.0 * (hi.y - lo.y); }
+
+View OrbitController::homeView(const glm::dvec3& lo, const glm::dvec3& hi, int width, int height) {
+  double azimuth = 0.0, elevation = 0.0;
+  framingAngles(lo, hi, &azimuth, &elevation);
+  return rowShaped(lo, hi) ? fittedView(lo, hi, azimuth, elevation, width, height)
+                           : framingView(lo, hi, azimuth, elevation, width, height);
+}
+
+void OrbitController::home(const glm::dvec3& lo, const glm::dvec3& hi, int width, int height) {
+  framingAngles(lo, hi, &azimuthDeg, &elevationDeg);
+  const View v = homeView(lo, hi, std::max(1, width), std::max(1, height));
   target = v.target;
-  distance = glm::length(v.eye - v.target);
+  distance = safeLength(v.eye - v.target);
+  fovYDeg = v.fovYDeg;
 }
 
 void OrbitController::framingAngles(const glm::dvec3& lo, const glm::dvec3& hi, double* azimuthDeg, double* elevationDeg) {
-  const bool row = (hi.x - lo.x) > 2.0 * (hi.y - lo.y);
+  const bool row = rowShaped(lo, hi);
   *azimuthDeg = row ? -80.0 : 35.0;
   *elevationDeg = row ? 15.0 : 25.0;
 }

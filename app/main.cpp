@@ -62,7 +62,11 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
   fv::OrbitController orbit;
   glm::dvec3 lo, hi;
   fv::sceneBounds(driver.scene(), &lo, &hi);
-  auto home = [&] { orbit.home(lo, hi); };
+  auto home = [&] {
+    int fw = 0, fh = 0;
+    window.framebufferSize(&fw, &fh);
+    orbit.home(lo, hi, fw, fh);
+  };
   home();
   Input in;
   GLFWwindow* w = window.handle();
@@ -312,9 +316,7 @@ int main(int argc, char** argv) {
     if (!screenshot.empty()) {
       // A settled frame of the framing view: render until nothing is in flight.
       fv::RenderTarget target(width, height);
-      double azimuth = 0.0, elevation = 0.0;  // the window's Home view
-      fv::OrbitController::framingAngles(lo, hi, &azimuth, &elevation);
-      const fv::View v = fv::framingView(lo, hi, azimuth, elevation, width, height);
+      const fv::View v = fv::OrbitController::homeView(lo, hi, width, height);  // the window's Home view
       const fv::FrameStats s = driver.settle(v, target);
       fv::writePng(screenshot, target.readColor());
       std::printf("farvoxels: screenshot %s (%s; %llu primitives, %.1f ms)\n", screenshot.c_str(),

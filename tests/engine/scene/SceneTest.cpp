@@ -1,11 +1,15 @@
 #include "../../support/TestUtil.h"
 
 #include <fv/core/Error.h>
+#include <fv/render/View.h>
 #include <fv/scene/CameraPath.h>
 #include <fv/scene/Scene.h>
 
 #include <gtest/gtest.h>
 #include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
 
 TEST(Entity, GenerationalIdsNeverAliasAfterReuse) {
   fv::EntityRegistry r;
@@ -204,4 +208,32 @@ TEST(CameraPath, AnEyeFlyingThroughItsTargetKeepsLooking) {
   const fv::CameraPath r = flat.resolve(glm::dvec3(1e7, 0, 0), glm::dvec3(1e7, 100, 100));
   EXPECT_EQ(r.at(0, 64, 48).problem(), "");
   EXPECT_GT(r.keys[0].eye.x - r.keys[0].target.x, 2e-4);
+}
+
+// The Home view of forests stood in a row: its box fitted to the view's width,
+// where the sphere round it would fill only the height (the demo's row used half the
+// width). Every corner within the margin of the field of view, one of them at it.
+TEST(FittedView, ARowFillsTheWidthWithEveryCornerInView) {
+  const glm::dvec3 lo(0.0, -1.0, 0.0), hi(20.0, 1.0, 2.0);
+  const fv::View sphere = fv::framingView(lo, hi, -80.0, 15.0, 1280, 720);
+  const fv::View fitted = fv::fittedView(lo, hi, -80.0, 15.0, 1280, 720);
+  const double dSphere = glm::length(sphere.eye - sphere.target), dFitted = glm::length(fitted.eye - fitted.target);
+  EXPECT_LT(dFitted, 0.8 * dSphere);
+  EXPECT_NEAR(glm::dot(glm::normalize(fitted.eye - fitted.target), glm::normalize(sphere.eye - sphere.target)), 1.0, 1e-12);
+  const double tanV = std::tan(25.0 * 3.14159265358979323846 / 180.0), tanH = tanV * 1280.0 / 720.0;
+  double widest = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 c((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z), off = c - fitted.eye;
+    const double depth = glm::dot(off, fitted.forward());
+    ASSERT_GT(depth, 0.0);
+    const double x = glm::dot(off, fitted.right()) / depth / tanH, y = glm::dot(off, fitted.trueUp()) / depth / tanV;
+    EXPECT_LE(std::fabs(x), 0.9 + 1e-9) << k;
+    EXPECT_LE(std::fabs(y), 0.9 + 1e-9) << k;
+    widest = std::max(widest, std::fabs(x));
+  }
+  EXPECT_NEAR(widest, 0.9, 1e-6);
+  // A cube's fitted view is never farther than the sphere's.
+  const fv::View cube = fv::fittedView(glm::dvec3(0.0), glm::dvec3(1.0), 35.0, 25.0, 1024, 768);
+  const fv::View cubeSphere = fv::framingView(glm::dvec3(0.0), glm::dvec3(1.0), 35.0, 25.0, 1024, 768);
+  EXPECT_LE(glm::length(cube.eye - cube.target), glm::length(cubeSphere.eye - cubeSphere.target) + 1e-12);
 }

@@ -108,4 +108,26 @@ inline View framingView(const glm::dvec3& lo, const glm::dvec3& hi, double azimu
   return v;
 }
 
+// framingView's, as near as keeps the box's eight corners within `margin` of the
+// field of view: a long box (forests stood in a row) fills the width, where the
+// sphere round it fills only the height. Never farther than framingView.
+inline View fittedView(const glm::dvec3& lo, const glm::dvec3& hi, double azimuthDeg, double elevationDeg, int width,
+                       int height, double fovYDeg = 50.0, double margin = 0.9) {
+  View v = framingView(lo, hi, azimuthDeg, elevationDeg, width, height, fovYDeg);
+  const glm::dvec3 f = v.forward(), r = v.right(), u = v.trueUp();
+  const double tanV = std::tan(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) * margin, tanH = tanV * v.aspect();
+  const double radius = boxRadius(lo, hi);
+  double dist = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 c((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+    const glm::dvec3 off = c - v.target;
+    const double toEye = -glm::dot(off, f);  // how far the corner lies toward the eye
+    dist = std::max({dist, toEye + std::fabs(glm::dot(off, r)) / tanH, toEye + std::fabs(glm::dot(off, u)) / tanV,
+                     toEye + 0.1 * radius});
+  }
+  const double sphere = safeLength(v.eye - v.target);
+  if (dist > 0.0 && dist < sphere) v.eye = v.target - f * dist;
+  return v;
+}
+
 }  // namespace fv
