@@ -32,6 +32,7 @@ struct Input {
   double lastX = 0, lastY = 0;
   bool lastLeft = false, lastRight = false;  // the buttons at the last frame
   double wheel = 0;
+  bool refresh = false;  // the window system asks for the picture again (exposed)
   // Key events since the last frame, from the callback, in order: a tap shorter than
   // a slow frame still counts (polling glfwGetKey would miss it), and so does each
   // of several taps within one frame (at llvmpipe's 10 Hz a quick "- - -" is one
@@ -79,15 +80,24 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
     if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(win, GLFW_TRUE);
     static_cast<Input*>(glfwGetWindowUserPointer(win))->keys.push_back({key, mods, action == GLFW_REPEAT});
   });
+  glfwSetWindowRefreshCallback(w, [](GLFWwindow* win) { static_cast<Input*>(glfwGetWindowUserPointer(win))->refresh = true; });
   fv::RenderTarget target(16, 16);
   int shots = 0;
+  // Still: once the cut has settled (FrameDriver::settle's test, three frames in a
+  // row) and nothing moved, each frame would draw the same picture again, keeping
+  // the cores busy for nothing (a minimized window spun on the event poll): the loop
+  // waits for input instead, waking twice a second for Ctrl-C.
+  constexpr int kStillFrames = 3;
+  int still = 0, shownW = 0, shownH = 0;
+  std::string title;
   double budgetOff = driver.options().frameBudgetMs > 0 ? driver.options().frameBudgetMs : 1000.0 / 30.0;
   float lodErrorOff = driver.options().renderer.leafLodError > 0 ? driver.options().renderer.leafLodError
                                                                   : fv::RendererOptions{}.leafLodError;
   double fpsTime = fv::wallSeconds();
   int fpsFrames = 0;
   while (!window.shouldClose() && !fv::stopSignalled()) {
-    glfwPollEvents();
+    if (still >= kStillFrames) glfwWaitEventsTimeout(0.5);
+    else glfwPollEvents();
     double x, y;
     glfwGetCursorPos(w, &x, &y);
     const bool left = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
@@ -95,6 +105,12 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
     const bool shift = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
     int fw, fh;
     window.framebufferSize(&fw, &fh);
+    const bool dragged = ((left && in.lastLeft) || (right && in.lastRight)) && (x != in.lastX || y != in.lastY);
+    if ((dragged || in.wheel != 0 || !in.keys.empty() || in.refresh || fw != shownW || fh != shownH) && still > 0) {
+      if (still >= kStillFrames) fpsTime = fv::wallSeconds(), fpsFrames = 0;  // the wait is no frame time
+      still = 0;
+    }
+    in.refresh = false;
     // Only a drag moves the view: on the frame a button goes down, the pointer's last
     // position is wherever it was before the press (a click would swing the view).
     if (left && in.lastLeft && !shift) orbit.orbit(x - in.lastX, y - in.lastY);
@@ -155,11 +171,18 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
         default: break;
       }
     }
-    if (fw <= 0 || fh <= 0) continue;
+    if (fw <= 0 || fh <= 0) {  // minimized: nothing to draw until it is shown again
+      still = kStillFrames;
+      shownW = fw, shownH = fh;
+      continue;
+    }
+    if (still >= kStillFrames) continue;
     target.resize(fw, fh);
     const fv::FrameStats s = driver.frame(orbit.view(fw, fh), target);
     target.blitToWindow(fw, fh);
     window.swap();
+    shownW = fw, shownH = fh;
+    still = !s.streaming() && s.render.refusedUploads == 0 && s.store.failed == 0 ? still + 1 : 0;
     if (shoot) {
       const std::string path = nextScreenshotPath(screenshotDir, shots);
       fv::writePng(path, target.readColor());
@@ -178,8 +201,8 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
         std::snprintf(budgetText, sizeof budgetText, " (no budget at full resolution)");
       char toleranceText[48] = "full resolution";
       if (s.tolerancePx > 0) std::snprintf(toleranceText, sizeof toleranceText, "tolerance %.2f px", s.tolerancePx);
-      char title[448];
-      std::snprintf(title, sizeof title,
+      char text[448];
+      std::snprintf(text, sizeof text,
                     "farvoxels — %.1f fps, %.0f ms, %llu primitives, %s%s, RAM %.0f/%.0f MB, GPU "
                     "%.0f/%.0f MB%s%s%s%s%s%s%s%s [%s]",
                     fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
@@ -188,10 +211,12 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
                     o.renderer.classColors ? ", classes" : "", o.renderer.showBoxes ? ", node boxes" : "", o.renderer.fillHoles ? "" : ", holes unfilled", o.renderer.cullBackFaces ? ", back faces culled" : "",
                     o.renderer.clusterCulling ? "" : ", no cluster culling", o.renderer.leafLodError > 0 ? "" : ", no leaf levels",
                     o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
-      glfwSetWindowTitle(w, title);
+      glfwSetWindowTitle(w, text);
+      title = text;
       fpsTime = fv::wallSeconds();
       fpsFrames = 0;
     }
+    if (still == kStillFrames && !title.empty()) glfwSetWindowTitle(w, (title + ", still").c_str());
   }
   return fv::stopSignalled() ? 130 : 0;
 }
