@@ -27,6 +27,7 @@
 #include <array>
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <thread>
 #include <set>
@@ -1387,4 +1388,50 @@ TEST(Render, BadInputFailsWithOneLine) {
     EXPECT_NE(r.err.find("tolerance"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
   }
+}
+
+// The window: once its cut has settled and nothing moves it stops drawing the same
+// picture again (each frame kept both cores busy, a minimized window spun on the
+// event poll), and a TERM still closes it with 130. Needs a display (CI runs the
+// tests under xvfb-run). The CPU bound is far from either side: drawing on llvmpipe
+// takes most of two cores, a waiting window next to nothing.
+TEST(Render, AStillWindowWaitsForInput) {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) GTEST_SKIP() << "no display";
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "s", {"scan", "--triangles", "20000"});
+  const pid_t pid = fv::test::startTool("farvoxels", {forest.string(), "--width", "320", "--height", "240"});
+  ASSERT_NE(pid, 0);
+  const auto cpuTicks = [&] {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    std::istringstream in(line.substr(line.rfind(')') + 2));  // after the name, which may hold spaces
+    std::string field;
+    long long utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && in >> field; ++i) {
+      if (i == 14) utime = std::stoll(field);
+      if (i == 15) stime = std::stoll(field);
+    }
+    return utime + stime;
+  };
+  const long long hz = ::sysconf(_SC_CLK_TCK);
+  // Still within a minute: two seconds in which it used under a fifth of a core.
+  bool still = false;
+  for (int i = 0; i < 30 && !still; ++i) {
+    const long long a = cpuTicks();
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    still = cpuTicks() - a < 2 * hz / 5;
+  }
+  EXPECT_TRUE(still) << "the window kept drawing a settled picture";
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  bool exited = false;
+  for (int i = 0; i < 6000 && !(exited = ::waitpid(pid, &status, WNOHANG) == pid); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+  }
+  EXPECT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 130) << status;
 }
