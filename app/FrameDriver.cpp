@@ -56,6 +56,13 @@ FrameDriver::FrameDriver(const DriverOptions& options, NodeStore::Log log) : mOp
 
 FrameDriver::~FrameDriver() = default;
 
+double FrameDriver::nextTolerance() const {
+  const bool refined = !(mOptions.frozen && !mFrozen.empty()) || mRemakeFrames > 0;  // as frame() decides
+  return refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;
+}
+
+double FrameDriver::nextRetrySeconds() const { return mStore->nextRetrySeconds(); }
+
 GovernorOptions FrameDriver::governorOptions() const {
   GovernorOptions g;
   g.budgetMs = mOptions.frameBudgetMs;

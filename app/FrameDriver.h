@@ -84,6 +84,11 @@ class FrameDriver {
   // Renders one frame of `view` into `target` and waits for the GPU (the time is
   // the whole frame's).
   FrameStats frame(const View& view, RenderTarget& target);
+  // What the next frame would change without input: the tolerance the frame budget
+  // asks for next (the frame's own when it holds), and when a node a server failed
+  // may be asked for again (+inf: none waits). The window goes still on neither.
+  double nextTolerance() const;
+  double nextRetrySeconds() const;
   // Renders `view` until the cut stops changing: nothing in flight, arriving,
   // issued or held back by the upload budget for three frames in a row; or until
   // `stop` is set (Ctrl-C). At most `maxFrames` frames, not counting those that

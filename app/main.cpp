@@ -89,15 +89,22 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
   // waits for input instead, waking twice a second for Ctrl-C.
   constexpr int kStillFrames = 3;
   int still = 0, shownW = 0, shownH = 0;
-  std::string title;
+  double lastFrameSeconds = 0.0;
   double budgetOff = driver.options().frameBudgetMs > 0 ? driver.options().frameBudgetMs : 1000.0 / 30.0;
   float lodErrorOff = driver.options().renderer.leafLodError > 0 ? driver.options().renderer.leafLodError
                                                                   : fv::RendererOptions{}.leafLodError;
   double fpsTime = fv::wallSeconds();
   int fpsFrames = 0;
   while (!window.shouldClose() && !fv::stopSignalled()) {
-    if (still >= kStillFrames) glfwWaitEventsTimeout(0.5);
-    else glfwPollEvents();
+    if (still >= kStillFrames) {
+      // A node a server failed is asked for again once its wait is over: a frame then
+      // (one whose wait ended before the last frame had its chance).
+      const double retry = driver.nextRetrySeconds();
+      glfwWaitEventsTimeout(retry > lastFrameSeconds ? std::clamp(retry - fv::wallSeconds(), 0.01, 0.5) : 0.5);
+      if (retry > lastFrameSeconds && retry <= fv::wallSeconds()) in.refresh = true;
+    } else {
+      glfwPollEvents();
+    }
     double x, y;
     glfwGetCursorPos(w, &x, &y);
     const bool left = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
@@ -182,7 +189,13 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
     target.blitToWindow(fw, fh);
     window.swap();
     shownW = fw, shownH = fh;
-    still = !s.streaming() && s.render.refusedUploads == 0 && s.store.failed == 0 ? still + 1 : 0;
+    // Quiet: nothing in flight or arriving, no upload a later frame would take, no
+    // read that failed, and a frame budget that holds its tolerance. (A GPU cache too
+    // small for the cut refuses the same uploads every frame: that is still too.)
+    lastFrameSeconds = fv::wallSeconds();
+    const bool quiet = !s.streaming() && s.render.deferredUploads == 0 && s.store.failed == 0 &&
+                       driver.nextTolerance() == s.tolerancePx;
+    still = quiet ? still + 1 : 0;
     if (shoot) {
       const std::string path = nextScreenshotPath(screenshotDir, shots);
       fv::writePng(path, target.readColor());
@@ -190,7 +203,10 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
       std::fflush(stdout);  // seen at once also when stdout is a file or a pipe
     }
     ++fpsFrames;
-    if (fv::wallSeconds() - fpsTime > 0.5) {
+    // The title: every half second while drawing, and on the frame that goes still
+    // (its figures are the settled cut's; "still" in place of a rate no frame has).
+    const bool nowStill = still == kStillFrames;
+    if (nowStill || fv::wallSeconds() - fpsTime > 0.5) {
       char budgetText[64] = "";
       if (o.frameBudgetMs > 0 && o.tolerancePx > 0 && o.maxTolerancePx <= o.tolerancePx)
         std::snprintf(budgetText, sizeof budgetText, " (budget %.0f ms: nothing to coarsen, max %.2f)", o.frameBudgetMs,
@@ -201,22 +217,22 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
         std::snprintf(budgetText, sizeof budgetText, " (no budget at full resolution)");
       char toleranceText[48] = "full resolution";
       if (s.tolerancePx > 0) std::snprintf(toleranceText, sizeof toleranceText, "tolerance %.2f px", s.tolerancePx);
+      char rateText[32] = "still";
+      if (!nowStill) std::snprintf(rateText, sizeof rateText, "%.1f fps", fpsFrames / (fv::wallSeconds() - fpsTime));
       char text[448];
       std::snprintf(text, sizeof text,
-                    "farvoxels — %.1f fps, %.0f ms, %llu primitives, %s%s, RAM %.0f/%.0f MB, GPU "
+                    "farvoxels — %s, %.0f ms, %llu primitives, %s%s, RAM %.0f/%.0f MB, GPU "
                     "%.0f/%.0f MB%s%s%s%s%s%s%s%s [%s]",
-                    fpsFrames / (fv::wallSeconds() - fpsTime), s.ms, static_cast<unsigned long long>(s.primitives()),
+                    rateText, s.ms, static_cast<unsigned long long>(s.primitives()),
                     toleranceText, budgetText, s.ramBytes / 1048576.0, o.ramBudgetBytes / 1048576.0, s.gpuBytes / 1048576.0,
                     o.renderer.gpuBudgetBytes / 1048576.0, o.frozen ? ", frozen" : "", o.occlusionCulling ? "" : ", no occlusion culling",
                     o.renderer.classColors ? ", classes" : "", o.renderer.showBoxes ? ", node boxes" : "", o.renderer.fillHoles ? "" : ", holes unfilled", o.renderer.cullBackFaces ? ", back faces culled" : "",
                     o.renderer.clusterCulling ? "" : ", no cluster culling", o.renderer.leafLodError > 0 ? "" : ", no leaf levels",
                     o.renderer.splats == fv::SplatPath::Compute ? "compute splats" : "GL_POINTS");
       glfwSetWindowTitle(w, text);
-      title = text;
       fpsTime = fv::wallSeconds();
       fpsFrames = 0;
     }
-    if (still == kStillFrames && !title.empty()) glfwSetWindowTitle(w, (title + ", still").c_str());
   }
   return fv::stopSignalled() ? 130 : 0;
 }

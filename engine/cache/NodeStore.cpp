@@ -42,6 +42,12 @@ NodeStoreFrameStats NodeStore::collect() {
   return s;
 }
 
+double NodeStore::nextRetrySeconds() const {
+  double next = INFINITY;
+  for (const auto& [key, r] : mRetry) next = std::min(next, r.at);
+  return next;
+}
+
 FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes) {
   // No more in flight than the cache could keep: what arrives without room is
   // thrown away (LruCache.h). Where the room is what limits, strictly: the one

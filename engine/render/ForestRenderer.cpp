@@ -237,6 +237,7 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   // per-frame budget would otherwise wait forever, and with it a whole tree).
   if (bytes > mUploadLeft && !force && mUploadLeft < mOptions.uploadBytesPerFrame) {
     ++mFrame.refusedUploads;
+    ++mFrame.deferredUploads;
     return nullptr;
   }
   const std::uint64_t charged = (bytes + GpuArena::kAlignment - 1) / GpuArena::kAlignment * GpuArena::kAlignment;
@@ -261,6 +262,7 @@ std::shared_ptr<GpuNode> ForestRenderer::upload(const RenderInstance& inst, std:
   while (!mArena->allocate(bytes, &g->block, force))
     if (mArena->growing() || !mGpu->evictOldest(force)) {
       ++mFrame.refusedUploads;
+      if (mArena->growing()) ++mFrame.deferredUploads;
       return nullptr;  // everything left is still queued for drawing, or the node is too big
     }
   g->arena = mArena.get();

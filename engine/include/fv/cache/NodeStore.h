@@ -50,6 +50,8 @@ class NodeStore {
   std::uint64_t badCount() const { return mBad.size(); }
   // Nodes waiting to be asked for again after a server failed to deliver them.
   std::uint64_t retryCount() const { return mRetry.size(); }
+  // wallSeconds() when the first node a server failed may be asked for again; +inf when none waits.
+  double nextRetrySeconds() const;
 
  private:
   LruCache<NodeData> mRam;

@@ -135,6 +135,7 @@ struct GpuNode {
 struct RendererFrameStats {
   std::uint64_t uploads = 0, uploadedBytes = 0, refusedUploads = 0;
   std::uint64_t noRoomUploads = 0;  // of the refused, those the GPU cache had no room for (LruCache.h)
+  std::uint64_t deferredUploads = 0;  // of the refused, those a later frame takes (the per-frame budget, a page being made)
   std::uint64_t splatFlushes = 0;
   std::uint64_t pointNodes = 0;  // voxel nodes drawn as GL_POINTS (over computeSplatMaxPx, or the points path)
   // Cluster culling: leaf triangles and voxels (K1a, K1b, K2) of the cut not drawn at
