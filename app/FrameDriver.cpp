@@ -56,10 +56,9 @@ FrameDriver::FrameDriver(const DriverOptions& options, NodeStore::Log log) : mOp
 
 FrameDriver::~FrameDriver() = default;
 
-double FrameDriver::nextTolerance() const {
-  const bool refined = !(mOptions.frozen && !mFrozen.empty()) || mRemakeFrames > 0;  // as frame() decides
-  return refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;
-}
+bool FrameDriver::refinesCut() const { return !(mOptions.frozen && !mFrozen.empty()) || mRemakeFrames > 0; }
+
+double FrameDriver::nextTolerance() const { return refinesCut() ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance; }
 
 double FrameDriver::nextRetrySeconds() const { return mStore->nextRetrySeconds(); }
 
@@ -96,7 +95,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // stay ahead of the eye.
   mRenderer->beginFrame(target, camera, mInstances, radius * 1e-6);
   if (!mOptions.frozen) mRemakeFrames = 0;
-  const bool refined = !(mOptions.frozen && !mFrozen.empty()) || mRemakeFrames > 0;
+  const bool refined = refinesCut();
   s.tolerancePx = refined ? mGovernor.tolerance(governorOptions()) : mFrozenTolerance;
   if (!refined) {
     // A frozen cut the caches no longer hold (budgets cut under it) is made again

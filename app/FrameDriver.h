@@ -100,6 +100,8 @@ class FrameDriver {
 
  private:
   GovernorOptions governorOptions() const;
+  // Whether a frame refines the cut (not frozen, or a frozen cut being made again).
+  bool refinesCut() const;
 
   DriverOptions mOptions;
   Scene mScene;

@@ -79,9 +79,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
                               const HeadlessOptions& o) {
   std::error_code ec;
   // A forest is rebuilt by replacing its directory: what was written into it would go.
-  if (isForestDirectory(o.out)) throw errorInFile(o.out.string(), "is a forest; write the run's output elsewhere");
-  if (const std::filesystem::path f = enclosingForest(o.out / "stats.csv"); !f.empty())
-    throw errorInFile(o.out.string(), "is inside the forest " + f.string() + "; write the run's output elsewhere");
+  refuseInsideForest(o.out, true);
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw errorInFile(o.out.string(), "cannot create: " + ec.message());
   const OutputLock lock(o.out);

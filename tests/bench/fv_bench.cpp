@@ -289,9 +289,7 @@ int main(int argc, char** argv) {
     }
     // Its directory would be replaced by the next fv-build, results and all, or
     // refused for holding them.
-    if (fv::isForestDirectory(out)) throw fv::errorInFile(out, "is a forest; write the results elsewhere");
-    if (const fs::path f = fv::enclosingForest(fs::path(out) / "results.csv"); !f.empty())
-      throw fv::errorInFile(out, "is inside the forest " + f.string() + "; write the results elsewhere");
+    fv::refuseInsideForest(out, true);
 
     // The model, for the reference and the peers.
     if (!quiet) std::fprintf(stderr, "fv-bench: loading %s\n", model.c_str());
