@@ -141,7 +141,13 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   const double interval = std::clamp(now - mLastIssueSeconds, 1.0 / mOptions.targetFps, 0.25);
   mLastIssueSeconds = now;
   const std::uint64_t budget = std::clamp<std::uint64_t>(mStore->fetch().budgetFor(interval), 2'000'000, 512'000'000);
-  s.store.issued = mStore->issue(budget);
+  // A node the cut wanted was in RAM already and the GPU cache had no room for it
+  // (the last two frames' nodes fill it, LruCache.h): a node read now could not be
+  // drawn either, only push an earlier read out of RAM, to be read again a few frames
+  // later (a still view with a 24 MB GPU cache read a small node every frame, and
+  // its window never went still). Reads resume on the first frame whose uploads fit.
+  const bool gpuFull = s.render.noRoomUploads > 0;
+  s.store.issued = mStore->issue(gpuFull ? 0 : budget, gpuFull);
 
   s.ramBytes = mStore->ram().bytes();
   s.gpuBytes = mRenderer->gpuCache().bytes();
@@ -173,8 +179,7 @@ FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFr
   const double waitUntil = wallSeconds() + kSettleWaitSeconds;
   for (int i = 0; i < maxFrames && quiet < 3 && !(stop && stop->load());) {
     s = frame(view, target);
-    const bool still = !s.streaming() && s.render.refusedUploads == 0 && s.store.failed == 0;
-    quiet = still ? quiet + 1 : 0;
+    quiet = s.settled() ? quiet + 1 : 0;
     if (s.pendingFetches > 0 && s.store.arrived == 0 && s.store.issued.issued == 0 && wallSeconds() < waitUntil) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       continue;

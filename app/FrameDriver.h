@@ -62,6 +62,11 @@ struct FrameStats {
   std::uint64_t primitives() const { return voxelsDrawn() + trianglesDrawn(); }
   // Nodes in flight, arriving or just asked for: the cut may still change.
   bool streaming() const { return pendingFetches > 0 || store.arrived > 0 || store.issued.issued > 0; }
+  // Nothing streaming, no upload put off to a later frame, no read that failed: the
+  // next frame draws the same cut. A GPU cache too small for the cut refuses the
+  // same uploads every frame, and reads nothing for them (FrameDriver::frame): that
+  // is settled too.
+  bool settled() const { return !streaming() && render.deferredUploads == 0 && store.failed == 0; }
 };
 
 // The stats.csv header and one row (the headless mode's contract; more columns
@@ -89,8 +94,8 @@ class FrameDriver {
   // may be asked for again (+inf: none waits). The window goes still on neither.
   double nextTolerance() const;
   double nextRetrySeconds() const;
-  // Renders `view` until the cut stops changing: nothing in flight, arriving,
-  // issued or held back by the upload budget for three frames in a row; or until
+  // Renders `view` until the cut stops changing (FrameStats::settled three frames
+  // in a row); or until
   // `stop` is set (Ctrl-C). At most `maxFrames` frames, not counting those that
   // only waited for reads in flight, of which there are at most
   // kSettleWaitSeconds' worth.

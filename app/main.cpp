@@ -189,12 +189,10 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
     target.blitToWindow(fw, fh);
     window.swap();
     shownW = fw, shownH = fh;
-    // Quiet: nothing in flight or arriving, no upload a later frame would take, no
-    // read that failed, and a frame budget that holds its tolerance. (A GPU cache too
-    // small for the cut refuses the same uploads every frame: that is still too.)
+    // Quiet: the cut settled (FrameStats::settled) and a frame budget that holds its
+    // tolerance.
     lastFrameSeconds = fv::wallSeconds();
-    const bool quiet = !s.streaming() && s.render.deferredUploads == 0 && s.store.failed == 0 &&
-                       driver.nextTolerance() == s.tolerancePx;
+    const bool quiet = s.settled() && driver.nextTolerance() == s.tolerancePx;
     still = quiet ? still + 1 : 0;
     if (shoot) {
       const std::string path = nextScreenshotPath(screenshotDir, shots);

@@ -48,12 +48,12 @@ double NodeStore::nextRetrySeconds() const {
   return next;
 }
 
-FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes) {
+FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes, bool strict) {
   // No more in flight than the cache could keep: what arrives without room is
   // thrown away (LruCache.h). Where the room is what limits, strictly: the one
   // request let through whatever its size was read and thrown away every frame.
   const std::uint64_t room = mRam.roomBytes(budgetBytes);
-  return room < budgetBytes ? mFetch.issue(room, true) : mFetch.issue(budgetBytes);
+  return room < budgetBytes ? mFetch.issue(room, true) : mFetch.issue(budgetBytes, strict);
 }
 
 std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {

@@ -852,6 +852,39 @@ TEST(Render, CachesSmallerThanTheViewKeepACutAndNeverDrawNothing) {
   EXPECT_LE(emptyFrozen, 2) << coverage;
 }
 
+// A still view whose cut the GPU cache cannot hold settles and then reads nothing:
+// a node read while the cache refuses the cut's uploads for lack of room could not
+// be drawn, only push an earlier read out of RAM, to be read again a few frames
+// later (a window that never went still, reading a node every frame).
+TEST(Render, AGpuCacheTooSmallForTheViewSettlesAndReadsNothingMore) {
+  FV_REQUIRE_GL();
+  fv::test::ScratchDir d;
+  const fs::path forest = buildForest(d, "iso", {"isosurface", "--triangles", "100000"});  // 3.4 MB of nodes
+  fv::RenderTarget target(256, 192);
+  std::uint64_t refusedForRoom = 0;
+  for (const std::uint64_t gpuKiB : {1024, 1536, 2048}) {
+    fv::DriverOptions o = options(1.0);
+    o.ramBudgetBytes = 1ull << 20;
+    o.renderer.gpuBudgetBytes = gpuKiB << 10;
+    fv::FrameDriver driver(o);
+    glm::dvec3 lo, hi;
+    openForest(driver, forest, &lo, &hi);
+    const fv::View v = fv::framingView(lo, hi, 30, 20, target.width(), target.height());
+    EXPECT_TRUE(driver.settle(v, target, 200).settled()) << gpuKiB << " KiB";
+    std::uint64_t issued = 0, arrived = 0;
+    for (int i = 0; i < 20; ++i) {
+      const fv::FrameStats s = driver.frame(v, target);
+      EXPECT_GT(s.refine.drawn, 0u);
+      issued += s.store.issued.issued;
+      arrived += s.store.arrived;
+      refusedForRoom += s.render.noRoomUploads;
+    }
+    EXPECT_EQ(issued, 0u) << gpuKiB << " KiB: reads asked for after the cut settled";
+    EXPECT_EQ(arrived, 0u) << gpuKiB << " KiB";
+  }
+  EXPECT_GT(refusedForRoom, 0u) << "the GPU cache was not too small: the test tests nothing";
+}
+
 TEST(Render, CorruptPayloadIsSkippedLoggedAndTheFrameStillDrawn) {
   FV_REQUIRE_GL();
   fv::test::ScratchDir d;
