@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -37,4 +38,36 @@ TEST(CommandLine, AnEmptyValueIsRefused) {
   EXPECT_EQ(parseWith({"--out=x"}), -1);
   EXPECT_EQ(parseWith({"--number", "nan"}), 1);
   EXPECT_EQ(parseWith({"--number", "2", "--flag"}), -1);
+}
+
+// An integer option takes "1e6" as numbers are written elsewhere (CLI11 read no
+// exponent and said "not in range"), and a fraction is an argument error.
+TEST(CommandLine, AnIntegerMayBeWrittenWithAnExponent) {
+  const auto parsed = [](const std::string& value, int* rays, std::uint64_t* seed) {
+    CLI::App app{"t"};
+    app.add_option("--rays", *rays, "an integer")->check(CLI::Range(256, 1 << 28));
+    app.add_option("--seed", *seed, "a seed")->check(fv::cli::unsigned64());
+    std::vector<std::string> args{"t", "--rays", value, "--seed", value};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    const auto status = fv::cli::parse(app, static_cast<int>(argv.size()), argv.data(), "t");
+    return status ? *status : -1;
+  };
+  int rays = 0;
+  std::uint64_t seed = 0;
+  EXPECT_EQ(parsed("1e3", &rays, &seed), -1);
+  EXPECT_EQ(rays, 1000);
+  EXPECT_EQ(seed, 1000u);
+  EXPECT_EQ(parsed("2.5E5", &rays, &seed), -1);
+  EXPECT_EQ(rays, 250000);
+  EXPECT_EQ(parsed("4096", &rays, &seed), -1);
+  EXPECT_EQ(rays, 4096);
+  EXPECT_EQ(parsed("300.0", &rays, &seed), -1);
+  EXPECT_EQ(rays, 300);
+  EXPECT_EQ(parsed("1e9", &rays, &seed), 1);     // out of range, as before
+  EXPECT_EQ(parsed("300.5", &rays, &seed), 1);   // not an integer
+  EXPECT_EQ(parsed("1e400", &rays, &seed), 1);   // not finite
+  EXPECT_EQ(parsed("abc", &rays, &seed), 1);
+  EXPECT_EQ(parsed("", &rays, &seed), 1);
+  EXPECT_EQ(parsed("-1e3", &rays, &seed), 1);
 }

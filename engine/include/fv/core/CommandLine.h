@@ -83,13 +83,36 @@ inline CLI::Validator unsigned64() {
       want);
 }
 
+// An integer option's value written as numbers are elsewhere, "1e6" or "2.5e5", as
+// its digits (CLI11 read no exponent, and said "Value 1e6 not in range 256 to
+// 268435456", as it did of "abc"); a fraction or a word is "not an integer".
+inline CLI::Validator integerDigits() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const std::size_t first = !s.empty() && (s[0] == '-' || s[0] == '+') ? 1 : 0;
+        if (s.size() > first && s.find_first_not_of("0123456789", first) == std::string::npos) return {};
+        double v = 0.0;
+        if (!detail::toDouble(s, v) || !std::isfinite(v) || v != std::floor(v)) return "'" + s + "' is not an integer";
+        if (std::fabs(v) < 9e18) {
+          char digits[32];
+          std::snprintf(digits, sizeof digits, "%.0f", v);
+          s = digits;
+        }
+        return {};
+      },
+      "");
+}
+
 // Parses argv. --help prints and gives 0; an argument error is one line on stderr,
 // "TOOL: error: what" as every other error of the tools, and exit status 1 (CLI11's
 // own are two lines and statuses from 100). Returns the status to exit with, or
 // nothing when the run goes on.
 inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const char* tool) {
-  for (CLI::Option* o : app.get_options())
-    if (o->get_type_name().find("FLOAT") != std::string::npos) o->check(finite());
+  for (CLI::Option* o : app.get_options()) {
+    const std::string type = o->get_type_name();  // "INT:INT in [256 - 268435456]": the type, then its checks
+    if (type.find("FLOAT") != std::string::npos) o->check(finite());
+    else if (const std::string own = type.substr(0, type.find(':')); own == "INT" || own == "UINT") o->transform(integerDigits());
+  }
   // An empty value is never meant: `--json ''` wrote nothing without a word, `--out ''`
   // wrote into the current directory. CLI11 reads `--report=` as no value and takes
   // the next argument for it (`--report= -q` wrote a report named "-q").
