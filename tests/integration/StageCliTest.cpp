@@ -130,7 +130,7 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
       // CLI11 read a seed of -1 as 2^64 - 1, and one past it as 2^64 - 1 too.
       {{"fv-build", ply, "-o", out, "--seed", "-1"}, "--seed: '-1' is not an integer from 0 to 18446744073709551615"},
       {{"fv-build", ply, "-o", out, "--seed", "18446744073709551616"}, "is not an integer"},
-      {{"fv-gen", "scan", "--seed", "1e3", "-o", ply}, "is not an integer"},
+      {{"fv-gen", "scan", "--seed", "1.5e0", "-o", ply}, "is not an integer"},  // 1e3 is 1000
       {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--max-frames", "-1"},
        "--max-frames: '-1' is not a number of at least 0"},
       // Outputs are checked before the work, not after it.
