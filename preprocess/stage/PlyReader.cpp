@@ -122,6 +122,16 @@ class PlyParser {
   [[noreturn]] void failAtLine(std::uint64_t line, const std::string& what) const {
     throw errorAtLine(mIn.name(), line, what);
   }
+  // ASCII: an element's record is one line. A value left on it means the header
+  // declares fewer properties than the line has: read on as the next record's, it
+  // was reported lines later as a face's error, or not at all.
+  void endRecord(const Element& e, std::uint64_t i) {
+    if (mEncoding != Encoding::Ascii) return;
+    const std::uint64_t line = mIn.line();
+    if (const std::string_view tok = mIn.restOfLine(); !tok.empty())
+      failAtLine(line, e.name + " " + std::to_string(i) + ": the line holds more values than the header's properties of '" +
+                           e.name + "' ('" + std::string(tok) + "' left over)");
+  }
 
   void parseHeader();
   void readVertices(const Element& e);
@@ -376,6 +386,7 @@ void PlyParser::readVertices(const Element& e) {
         if (slot >= 6) colorScale[slot - 6] = integerMax(p.type);
       }
     }
+    endRecord(e, i);
     if (!anchored && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])) {
       mSink.anchor({v[0], v[1], v[2]});
       origin = mSink.origin();
@@ -413,7 +424,7 @@ void PlyParser::skipElement(const Element& e) {
     mIn.seek(mIn.offset() + bytes, mIn.line());
     return;
   }
-  for (std::uint64_t i = 0; i < e.count; ++i)
+  for (std::uint64_t i = 0; i < e.count; ++i) {
     for (const auto& p : e.props) {
       if (!p.isList) {
         skipValue(p.type);
@@ -423,6 +434,8 @@ void PlyParser::skipElement(const Element& e) {
       if (count < 0 || count > static_cast<double>(mIn.remaining()) + 1) fail("bad list length in element '" + e.name + "'");
       for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(count); ++k) skipValue(p.type);
     }
+    endRecord(e, i);
+  }
 }
 
 void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint32_t faceColor,
@@ -512,6 +525,7 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
       }
     }
     (void)listStart;
+    endRecord(e, f);
     std::uint32_t faceColor = 0;
     if (rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0) {
       faceColor = packRgba(unitToByte(static_cast<float>(rgb[0] / scale[0])),

@@ -190,6 +190,26 @@ TEST(PlyReader, CorruptInputsNameThePlace) {
   EXPECT_NE(errorOf(facesFirst).find("faces before vertices"), std::string::npos);
 }
 
+// An ASCII record is a line: a value left on it is the header declaring fewer
+// properties than the file has, reported at that line (read on as the next
+// record's, it was reported two lines later as a face's "trailing data").
+TEST(PlyReader, AnAsciiLineWithValuesLeftOverNamesItsLine) {
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  EXPECT_EQ(errorOf(header + "0 0 0\n1 0 0 \t\r\n0 1 0\n3 0 1 2"), "");  // blanks and CR left are fine
+  EXPECT_EQ(errorOf(header + "0 0\n0\n1 0\n0\n0 1 0\n3 0\n1 2\n"), "");  // a record may run over lines
+  const std::string vertex = errorOf(header + "0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(vertex.find("line 11: vertex 1: the line holds more values than the header's properties of 'vertex' ('7' left over)"),
+            std::string::npos)
+      << vertex;
+  const std::string face = errorOf(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 5\n");
+  EXPECT_NE(face.find("line 13: face 0: the line holds more values"), std::string::npos) << face;
+  const std::string skipped = errorOf("ply\nformat ascii 1.0\nelement material 2\nproperty float a\n"
+                                      "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
+                                      "end_header\n1\n2 3\n");
+  EXPECT_NE(skipped.find("line 11: material 1: the line holds more values"), std::string::npos) << skipped;
+}
+
 TEST(PlyReader, OversizedCountsAreRejectedBeforeAllocating) {
   PlyFixture f = fv::test::sampleFixture();
   std::string s = f.build();
