@@ -142,12 +142,20 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   mLastIssueSeconds = now;
   const std::uint64_t budget = std::clamp<std::uint64_t>(mStore->fetch().budgetFor(interval), 2'000'000, 512'000'000);
   // A node the cut wanted was in RAM already and the GPU cache had no room for it
-  // (the last two frames' nodes fill it, LruCache.h): a node read now could not be
-  // drawn either, only push an earlier read out of RAM, to be read again a few frames
-  // later (a still view with a 24 MB GPU cache read a small node every frame, and
-  // its window never went still). Reads resume on the first frame whose uploads fit.
-  const bool gpuFull = s.render.noRoomUploads > 0;
-  s.store.issued = mStore->issue(gpuFull ? 0 : budget, gpuFull);
+  // (the last two frames' nodes fill it, LruCache.h): a node read now cannot be drawn
+  // before the view moves on either. Into free RAM it is read ahead for then; where
+  // it would push an earlier read out of RAM, to be read again a few frames later, it
+  // is not read (a still view with 16 MB RAM and 24 MB GPU caches read a small node
+  // every frame, and its window never went still; holding every read stalled a
+  // fly-in's reads into a mostly empty RAM cache for 20 frames). Reads go on as
+  // before from the first frame whose uploads fit.
+  if (s.render.noRoomUploads > 0) {
+    const LruCache<NodeData>& ram = mStore->ram();
+    const std::uint64_t free = ram.budget() - std::min(ram.budget(), ram.bytes());
+    s.store.issued = mStore->issue(std::min(budget, free), true);
+  } else {
+    s.store.issued = mStore->issue(budget);
+  }
 
   s.ramBytes = mStore->ram().bytes();
   s.gpuBytes = mRenderer->gpuCache().bytes();

@@ -129,17 +129,4 @@ std::string_view BufferedReader::nextToken() {
   return {mToken, len};
 }
 
-std::string_view BufferedReader::restOfLine() {
-  for (;;) {
-    if (mPos == mFill) {
-      refill();
-      if (mPos == mFill) return {};
-    }
-    const std::uint8_t c = mBuffer[mPos];
-    if (c == '\n') return {};
-    if (c != ' ' && c != '\t' && c != '\r' && c != '\f' && c != '\v') return nextToken();
-    ++mPos;
-  }
-}
-
 }  // namespace fv

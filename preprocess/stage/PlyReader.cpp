@@ -122,17 +122,25 @@ class PlyParser {
   [[noreturn]] void failAtLine(std::uint64_t line, const std::string& what) const {
     throw errorAtLine(mIn.name(), line, what);
   }
-  // ASCII: an element's record is one line. A value left on it means the header
-  // declares fewer properties than the line has: read on as the next record's, it
-  // was reported lines later as a face's error, or not at all.
+  // ASCII: records are read as tokens, as other readers do, so a record may run
+  // over lines and a line may hold several records; but one that begins mid-line,
+  // after another record, and runs on to a later line shows a header whose
+  // properties are not what the lines hold (a value too many or too few on a line).
+  // Read on, that was reported lines later as a face's error, or not at all.
+  std::string_view asciiToken() {
+    const std::string_view tok = mIn.nextToken();
+    if (mRecordStartLine == 0) mRecordStartLine = mIn.line();
+    return tok;
+  }
   void endRecord(const Element& e, std::uint64_t i) {
     if (mEncoding != Encoding::Ascii) return;
-    const std::uint64_t line = mIn.line();
-    if (const std::string_view tok = mIn.restOfLine(); !tok.empty())
-      failAtLine(line, e.name + " " + std::to_string(i) + ": the line holds more values than the header's properties of '" +
-                           e.name + "' ('" + std::string(tok) + "' left over)");
+    const std::uint64_t start = mRecordStartLine, end = mIn.line();
+    if (start != 0 && start == mRecordEndLine && end != start)
+      failAtLine(start, e.name + " " + std::to_string(i) + " begins mid-line, after the record before it, and runs on to line " +
+                            std::to_string(end) + ": the lines do not hold what the header declares for '" + e.name + "'");
+    if (start != 0) mRecordEndLine = end;
+    mRecordStartLine = 0;
   }
-
   void parseHeader();
   void readVertices(const Element& e);
   void skipElement(const Element& e);
@@ -160,6 +168,9 @@ class PlyParser {
   bool mHaveNormals = false;
   std::uint64_t mFacesSinceTrim = 0;
   std::vector<std::uint64_t> mIndexScratch;
+  // ASCII: the line the current record's first value is on (0 before it is read),
+  // and the line the last record with values ended on.
+  std::uint64_t mRecordStartLine = 0, mRecordEndLine = 0;
 };
 
 double PlyParser::readBinary(Scalar s) {
@@ -185,7 +196,7 @@ double PlyParser::readBinary(Scalar s) {
 }
 
 double PlyParser::readAscii(Scalar s) {
-  const std::string_view tok = mIn.nextToken();
+  const std::string_view tok = asciiToken();
   if (tok.empty()) fail("truncated: the file ends inside an element");
   double v = 0.0;
   if (isInteger(s)) {
@@ -219,7 +230,7 @@ double PlyParser::readAscii(Scalar s) {
 
 void PlyParser::skipValue(Scalar s) {
   if (mEncoding == Encoding::Ascii) {
-    if (mIn.nextToken().empty()) fail("truncated: the file ends inside an element");
+    if (asciiToken().empty()) fail("truncated: the file ends inside an element");
     return;
   }
   const std::size_t n = scalarBytes(s);
@@ -585,7 +596,7 @@ void PlyParser::run() {
       if (!mVerticesRead) failAtLine(e.headerLine, "faces before vertices are not supported");
       if (!mHaveNormals) {
         // Two passes: gather area-weighted vertex normals, then read the faces again.
-        const std::uint64_t start = mIn.offset(), line = mIn.line();
+        const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;
         mNormalSums.emplace(mVertices->size(), mOptions.tempDir, mOptions.spillBytes);
         std::memset(static_cast<void*>(mNormalSums->data()), 0, mNormalSums->size() * sizeof(glm::vec3));
         readFaces(e, isStrip, true);
@@ -596,6 +607,7 @@ void PlyParser::run() {
         }
         mNormalSums.reset();
         mIn.seek(start, line);
+        mRecordEndLine = recordEnd;
       }
       readFaces(e, isStrip, false);
     } else {

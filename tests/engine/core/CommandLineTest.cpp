@@ -65,9 +65,25 @@ TEST(CommandLine, AnIntegerMayBeWrittenWithAnExponent) {
   EXPECT_EQ(parsed("300.0", &rays, &seed), -1);
   EXPECT_EQ(rays, 300);
   EXPECT_EQ(parsed("1e9", &rays, &seed), 1);     // out of range, as before
+  EXPECT_EQ(parsed("25600e-2", &rays, &seed), -1);
+  EXPECT_EQ(rays, 256);
+  EXPECT_EQ(parsed("2.56e-2", &rays, &seed), 1);  // not an integer
   EXPECT_EQ(parsed("300.5", &rays, &seed), 1);   // not an integer
   EXPECT_EQ(parsed("1e400", &rays, &seed), 1);   // not finite
   EXPECT_EQ(parsed("abc", &rays, &seed), 1);
+  EXPECT_EQ(parsed(" 1000", &rays, &seed), 1);
+  EXPECT_EQ(parsed("01000", &rays, &seed), -1);  // decimal, not CLI11's octal 512
+  EXPECT_EQ(rays, 1000);
+  EXPECT_EQ(seed, 1000u);
+  // Worked out as text: exact beyond 2^53, where a double holds every other integer.
+  EXPECT_EQ(parsed("0.0", &rays, &seed), 1);  // 0 rays is out of range
+  CLI::App app{"t"};
+  app.add_option("--seed", seed, "a seed")->check(fv::cli::unsigned64());
+  std::vector<std::string> args{"t", "--seed", "1234567890123456.7e1"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  EXPECT_FALSE(fv::cli::parse(app, static_cast<int>(argv.size()), argv.data(), "t"));
+  EXPECT_EQ(seed, 12345678901234567u);
   EXPECT_EQ(parsed("", &rays, &seed), 1);
   EXPECT_EQ(parsed("-1e3", &rays, &seed), 1);
 }

@@ -190,24 +190,31 @@ TEST(PlyReader, CorruptInputsNameThePlace) {
   EXPECT_NE(errorOf(facesFirst).find("faces before vertices"), std::string::npos);
 }
 
-// An ASCII record is a line: a value left on it is the header declaring fewer
-// properties than the file has, reported at that line (read on as the next
-// record's, it was reported two lines later as a face's "trailing data").
-TEST(PlyReader, AnAsciiLineWithValuesLeftOverNamesItsLine) {
+// ASCII records are read as tokens: one may run over lines, a line may hold several.
+// But a record that begins mid-line, after another, and runs on to a later line
+// shows a header declaring other properties than the lines hold (a value too many
+// or too few on a line): read on, that was reported lines later as a face's
+// "trailing data", or not at all.
+TEST(PlyReader, AnAsciiRecordBeginningMidLineEndsOnItsLine) {
   const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                              "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  EXPECT_EQ(errorOf(header + "0 0 0\n1 0 0 \t\r\n0 1 0\n3 0 1 2"), "");  // blanks and CR left are fine
-  EXPECT_EQ(errorOf(header + "0 0\n0\n1 0\n0\n0 1 0\n3 0\n1 2\n"), "");  // a record may run over lines
-  const std::string vertex = errorOf(header + "0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n");
-  EXPECT_NE(vertex.find("line 11: vertex 1: the line holds more values than the header's properties of 'vertex' ('7' left over)"),
+  EXPECT_EQ(errorOf(header + "0 0 0\n1 0 0 \t\r\n0 1 0\n3 0 1 2"), "");       // blanks and CR left are fine
+  EXPECT_EQ(errorOf(header + "0 0\n0\n1 0\n0\n0 1 0\n3 0\n1 2\n"), "");         // records over lines
+  EXPECT_EQ(errorOf(header + "0 0 0 1 0 0\n0 1 0 3 0 1 2\n"), "");               // several on a line
+  // A value too many on a line: the next record begins mid-line and runs on.
+  const std::string more = errorOf(header + "0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(more.find("line 11: vertex 2 begins mid-line, after the record before it, and runs on to line 12: the lines "
+                      "do not hold what the header declares for 'vertex'"),
             std::string::npos)
-      << vertex;
-  const std::string face = errorOf(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 5\n");
-  EXPECT_NE(face.find("line 13: face 0: the line holds more values"), std::string::npos) << face;
-  const std::string skipped = errorOf("ply\nformat ascii 1.0\nelement material 2\nproperty float a\n"
-                                      "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
-                                      "end_header\n1\n2 3\n");
-  EXPECT_NE(skipped.find("line 11: material 1: the line holds more values"), std::string::npos) << skipped;
+      << more;
+  // A property the lines lack.
+  const std::string fewer = errorOf("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                    "property float z\nproperty float w\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n");
+  EXPECT_NE(fewer.find("line 10: vertex 1 begins mid-line"), std::string::npos) << fewer;
+  // The faces' pass that gathers normals and the one that reads them agree.
+  const std::string face = errorOf(header + "0 0 0\n1 0 0\n0 1 0 3\n0 1 2\n");
+  EXPECT_NE(face.find("line 12: face 0 begins mid-line"), std::string::npos) << face;
+  EXPECT_NE(errorOf(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 5\n").find("line 13: trailing data"), std::string::npos);
 }
 
 TEST(PlyReader, OversizedCountsAreRejectedBeforeAllocating) {

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -85,19 +86,43 @@ inline CLI::Validator unsigned64() {
 
 // An integer option's value written as numbers are elsewhere, "1e6" or "2.5e5", as
 // its digits (CLI11 read no exponent, and said "Value 1e6 not in range 256 to
-// 268435456", as it did of "abc"); a fraction or a word is "not an integer".
+// 268435456", as it did of "abc"), and digits with leading zeros as decimal (CLI11
+// read "01000" as octal, 512). The digits are worked out as text, so exact at any
+// size (a double is not beyond 2^53). A fraction, a word or a blank is "not an
+// integer"; hexadecimal ("0x10") goes to CLI11 as it came.
 inline CLI::Validator integerDigits() {
   return CLI::Validator(
       [](std::string& s) -> std::string {
+        const std::string notInteger = "'" + s + "' is not an integer";
         const std::size_t first = !s.empty() && (s[0] == '-' || s[0] == '+') ? 1 : 0;
-        if (s.size() > first && s.find_first_not_of("0123456789", first) == std::string::npos) return {};
-        double v = 0.0;
-        if (!detail::toDouble(s, v) || !std::isfinite(v) || v != std::floor(v)) return "'" + s + "' is not an integer";
-        if (std::fabs(v) < 9e18) {
-          char digits[32];
-          std::snprintf(digits, sizeof digits, "%.0f", v);
-          s = digits;
+        if (s.compare(first, 2, "0x") == 0 || s.compare(first, 2, "0X") == 0) return {};
+        const std::size_t e = s.find_first_of("eE", first);
+        std::string mantissa = s.substr(first, e == std::string::npos ? std::string::npos : e - first);
+        long exponent = 0;
+        if (e != std::string::npos) {
+          const char* from = s.c_str() + e + 1;
+          if (*from == '+') ++from;  // from_chars takes no '+'
+          const auto [end, ec] = std::from_chars(from, s.c_str() + s.size(), exponent);
+          if (from == s.c_str() + s.size() || ec != std::errc() || end != s.c_str() + s.size()) return notInteger;
         }
+        const std::size_t point = mantissa.find('.');
+        std::string digits = mantissa.substr(0, point), fraction;
+        if (point != std::string::npos) fraction = mantissa.substr(point + 1);
+        if (digits.empty() && fraction.empty()) return notInteger;
+        if ((digits + fraction).find_first_not_of("0123456789") != std::string::npos) return notInteger;
+        if (exponent > 40) return "'" + s + "' is out of range";
+        // Move the point by the exponent: digits.fraction x 10^exponent.
+        for (; exponent > 0; --exponent) {
+          digits += fraction.empty() ? '0' : fraction[0];
+          if (!fraction.empty()) fraction.erase(0, 1);
+        }
+        for (; exponent < 0 && !digits.empty(); ++exponent) {
+          fraction.insert(0, 1, digits.back());
+          digits.pop_back();
+        }
+        if (fraction.find_first_not_of('0') != std::string::npos) return notInteger;
+        digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size()));
+        s = (first && s[0] == '-' ? "-" : "") + (digits.empty() ? "0" : digits);  // "+" too: from_chars takes none
         return {};
       },
       "");

@@ -41,9 +41,6 @@ class BufferedReader {
   bool readLine(std::string& out, std::size_t maxLength = 4096);
   // Text: the next whitespace-separated token (<= 255 bytes); empty at the end.
   std::string_view nextToken();
-  // Text: what else the current line holds, its first token; empty when only blanks
-  // are left before the line's end (which stays unread) or the input's.
-  std::string_view restOfLine();
 
  private:
   void refill();
