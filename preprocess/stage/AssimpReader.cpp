@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
+#include <fv/stage/CreaseNormals.h>
 #include <fv/stage/InputFormat.h>
 
 #include <assimp/Importer.hpp>
@@ -24,23 +25,22 @@
 #include <fstream>
 #include <sstream>
 #include <system_error>
+#include <vector>
 
 namespace fv {
 namespace {
 
 constexpr unsigned kCommonFlags = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
 
-// Normals for a mesh that has none. Assimp's smooth normals average every vertex at
-// the same position, whatever the faces' angle: a cube of split faces came out a
-// rounded blob (the PLY reader, which averages by vertex index, keeps it flat). glTF
-// asks for flat normals then; elsewhere (OBJ, OFF) faces meeting at more than
-// kCreaseDeg keep their own normals, so a CAD part's edges stay sharp and a scan's
-// surface stays smooth.
-constexpr float kCreaseDeg = 60.0f;
-
+// Normals for a mesh that has none. glTF asks for flat ones; elsewhere (OFF, and
+// OBJ or STL through readWithAssimpMemory) CreaseNormals.h's, by vertex index.
+// Assimp's own smooth normals did not serve: without a crease angle they averaged
+// every vertex at one position, so a cube came out a rounded blob, and with one they
+// assume a vertex per face corner, which OFF's shared vertices are not: each corner
+// of an OFF cube took another face's normal.
 unsigned importFlags(const std::string& formatHint) {
   const bool gltf = formatHint == "gltf" || formatHint == "glb";
-  return kCommonFlags | (gltf ? aiProcess_GenNormals : aiProcess_GenSmoothNormals);
+  return kCommonFlags | (gltf ? aiProcess_GenNormals : 0u);
 }
 
 glm::dmat4 toGlm(const aiMatrix4x4& m) {
@@ -61,13 +61,6 @@ std::uint32_t materialColor(const aiMaterial* mat, bool* found) {
     if (!*found && mat->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) *found = true;
   }
   return packRgba(unitToByte(c.r), unitToByte(c.g), unitToByte(c.b), unitToByte(c.a));
-}
-
-std::uint32_t modulate(std::uint32_t a, std::uint32_t b) {
-  std::uint32_t r = 0;
-  for (int ch = 0; ch < 4; ++ch)
-    r |= static_cast<std::uint32_t>((rgbaChannel(a, ch) * rgbaChannel(b, ch) + 127) / 255) << (8 * ch);
-  return r;
 }
 
 class SceneWalker {
@@ -95,6 +88,26 @@ class SceneWalker {
     mSink.addInputVertices(mesh.mNumVertices);
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(world)));
     const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
+    // The faces' normals times twice their areas (local), and, for a mesh without
+    // normals, each vertex's groups of them.
+    mAreas.assign(mesh.mNumFaces, glm::vec3(0.0f));
+    mGroups.assign(mesh.mNormals ? 0 : mesh.mNumVertices, NormalGroups{});
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k)
+        if (face.mIndices[k] >= mesh.mNumVertices) throw Error("assimp returned a face index out of range");
+      const auto at = [&](int k) {
+        const aiVector3D& p = mesh.mVertices[face.mIndices[k]];
+        return glm::vec3(p.x, p.y, p.z);
+      };
+      const glm::vec3 area = glm::cross(at(1) - at(0), at(2) - at(0));
+      const float len2 = glm::dot(area, area);
+      if (!std::isfinite(len2) || !(len2 > 0.0f)) continue;
+      mAreas[f] = area;
+      if (!mesh.mNormals)
+        for (int k = 0; k < 3; ++k) addToGroups(mGroups[face.mIndices[k]], area);
+    }
     StageVertex v[3];
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];
@@ -113,9 +126,11 @@ class SceneWalker {
         v[k].p[1] = static_cast<float>(rel.y);
         v[k].p[2] = static_cast<float>(rel.z);
         v[k].normal = kNoNormal;
-        if (mesh.mNormals) {
-          const aiVector3D& n = mesh.mNormals[idx];
-          const glm::dvec3 wn = normalMatrix * glm::dvec3(n.x, n.y, n.z);
+        glm::dvec3 n(0.0);
+        if (mesh.mNormals) n = glm::dvec3(mesh.mNormals[idx].x, mesh.mNormals[idx].y, mesh.mNormals[idx].z);
+        else if (mAreas[f] != glm::vec3(0.0f)) n = glm::dvec3(octDecode(groupNormal(mGroups[idx], mAreas[f])));
+        {
+          const glm::dvec3 wn = normalMatrix * n;
           const double len2 = glm::dot(wn, wn);
           if (std::isfinite(len2) && len2 > 1e-20) v[k].normal = octEncode(glm::vec3(wn));
         }
@@ -123,7 +138,7 @@ class SceneWalker {
         if (mesh.mColors[0]) {
           const aiColor4D& vc = mesh.mColors[0][idx];
           const std::uint32_t vcol = packRgba(unitToByte(vc.r), unitToByte(vc.g), unitToByte(vc.b), unitToByte(vc.a));
-          c = hasMaterialColor ? modulate(vcol, base) : vcol;
+          c = hasMaterialColor ? modulateRgba(vcol, base) : vcol;
         }
         v[k].rgba = c;
       }
@@ -133,6 +148,8 @@ class SceneWalker {
 
   const aiScene& mScene;
   TriangleSink& mSink;
+  std::vector<glm::vec3> mAreas;       // per face of the mesh being emitted
+  std::vector<NormalGroups> mGroups;  // per vertex, for a mesh without normals
 };
 
 void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& importer, TriangleSink& sink) {
@@ -242,7 +259,6 @@ template <typename Read>
 void import(const std::string& name, TriangleSink& sink, Read&& read) {
   onLargeStack([&] {
     Assimp::Importer importer;
-    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, kCreaseDeg);
     emitScene(read(importer), name, importer, sink);
   });
 }

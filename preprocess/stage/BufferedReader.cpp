@@ -12,7 +12,9 @@ namespace fv {
 
 BufferedReader::BufferedReader(const std::filesystem::path& path, std::size_t bufferBytes)
     : mName(path.string()), mStorage(bufferBytes < 2 * kMaxPeek ? 2 * kMaxPeek : bufferBytes) {
-  mFd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO would wait for a writer; it is refused just below.
+  // (Reads of a regular file never block on it.)
+  mFd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (mFd < 0) throw errorInFile(mName, "cannot open: " + lastSystemError());
   struct stat st {};
   if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode)) {

@@ -2,6 +2,7 @@
 
 #include <fv/core/Error.h>
 #include <fv/stage/AssimpReader.h>
+#include <fv/stage/ObjReader.h>
 
 #include <algorithm>
 #include <cctype>
@@ -32,8 +33,18 @@ std::string detectInputFormat(const std::filesystem::path& path) {
 void stageInput(const std::filesystem::path& path, Stager& stager, const PlyReadOptions& plyOptions) {
   const std::string format = detectInputFormat(path);
   stager.beginInput(path.string(), format);
-  if (format == "ply") readPly(path, stager, plyOptions);
-  else readWithAssimp(path, stager);
+  if (format == "ply") {
+    readPly(path, stager, plyOptions);
+  } else if (format == "obj") {
+    // Our own streaming reader: Assimp holds a whole OBJ, about 340 bytes a triangle.
+    ObjReadOptions o;
+    o.tempDir = plyOptions.tempDir;
+    o.spillBytes = plyOptions.spillBytes;
+    o.facesPerTrim = plyOptions.facesPerTrim;
+    readObj(path, stager, o);
+  } else {
+    readWithAssimp(path, stager);
+  }
   stager.endInput();
 }
 

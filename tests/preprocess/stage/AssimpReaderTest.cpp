@@ -63,17 +63,6 @@ std::string gltfTriangle() {
 
 }  // namespace
 
-TEST(AssimpReader, ObjWithQuadsAndMaterialColour) {
-  fv::test::ScratchDir d;
-  fv::test::writeFile(d / "m.mtl", "newmtl green\nKd 0 1 0\n");
-  fv::test::writeFile(d / "m.obj",
-                      "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl green\nf 1 2 3 4\n");
-  const Staged s = stage(d / "m.obj");
-  ASSERT_EQ(s.soup.triangles.size(), 2u);
-  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(0, 255, 0));
-  EXPECT_GT(fv::octDecode(s.soup.triangles[0].n[0]).z, 0.99f);  // generated smooth normals
-}
-
 TEST(AssimpReader, StlAsciiAndOff) {
   fv::test::ScratchDir d;
   fv::test::writeFile(d / "t.stl",
@@ -174,13 +163,14 @@ TEST(AssimpReader, OffFaceIndicesOutOfRangeAreErrorsAtTheirLine) {
 // Normals for a model without them. Assimp's smooth normals averaged every vertex at
 // one position whatever the angle, so a cube came out a rounded blob; now faces that
 // meet at more than 60 degrees keep their own normals, and gentle ones are averaged.
+// (OBJ, read by our own reader, is tested the same way in ObjReaderTest.)
 TEST(AssimpReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
   fv::test::ScratchDir d;
   // A cube: every staged normal is its face's.
-  std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
-  obj += "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
-  fv::test::writeFile(d / "cube.obj", obj);
-  const Staged cube = stage(d / "cube.obj");
+  std::string off = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
+  off += "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+  fv::test::writeFile(d / "cube.off", off);
+  const Staged cube = stage(d / "cube.off");
   ASSERT_EQ(cube.soup.triangles.size(), 12u);
   for (const auto& t : cube.soup.triangles) {
     const glm::vec3 a(t.p[0][0], t.p[0][1], t.p[0][2]), b(t.p[1][0], t.p[1][1], t.p[1][2]), c(t.p[2][0], t.p[2][1], t.p[2][2]);
@@ -188,8 +178,8 @@ TEST(AssimpReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
     for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), face), 0.999f);
   }
   // Two triangles folded by 10 degrees along their shared edge: one normal there.
-  fv::test::writeFile(d / "fold.obj", "v 0 0 0\nv 0 1 0\nv -1 0.5 0\nv 1 0.5 0.1763\nf 1 2 3\nf 2 1 4\n");
-  const Staged fold = stage(d / "fold.obj");
+  fv::test::writeFile(d / "fold.off", "OFF\n4 2 0\n0 0 0\n0 1 0\n-1 0.5 0\n1 0.5 0.1763\n3 0 1 2\n3 1 0 3\n");
+  const Staged fold = stage(d / "fold.off");
   ASSERT_EQ(fold.soup.triangles.size(), 2u);
   const auto normalAt = [](const fv::StagedTriangle& t, float y) {
     for (int k = 0; k < 3; ++k)

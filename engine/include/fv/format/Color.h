@@ -23,4 +23,12 @@ inline std::uint8_t unitToByte(float v) {
 
 inline constexpr std::uint32_t kDefaultColor = packRgba(200, 200, 200);
 
+// Channel by channel product (a vertex colour under a material's).
+inline std::uint32_t modulateRgba(std::uint32_t a, std::uint32_t b) {
+  std::uint32_t r = 0;
+  for (int ch = 0; ch < 4; ++ch)
+    r |= static_cast<std::uint32_t>((rgbaChannel(a, ch) * rgbaChannel(b, ch) + 127) / 255) << (8 * ch);
+  return r;
+}
+
 }  // namespace fv

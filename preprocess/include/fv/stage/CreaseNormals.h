@@ -1,0 +1,29 @@
+#pragma once
+// Normals for a mesh that has none, by vertex index: a vertex's normal for a face is
+// the area-weighted average of the faces at that vertex that meet within 60 degrees
+// of each other (up to three such groups a vertex, as a cube's corner needs), so a
+// CAD part's edges stay sharp and a scan's surface stays smooth. Readers that stream
+// add every face first (one pass), then ask for each corner's normal (another).
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+
+namespace fv {
+
+inline constexpr int kNormalGroups = 3;
+// Faces meeting at under this angle share a normal.
+inline constexpr float kCreaseDeg = 60.0f;
+
+// Sums of the area-weighted normals of a vertex's groups; an unused group is zero.
+struct NormalGroups {
+  glm::vec3 sum[kNormalGroups];
+};
+
+// Adds a face at the vertex; `area` is its normal times twice its area (finite, non-zero).
+void addToGroups(NormalGroups& g, const glm::vec3& area);
+// The vertex's normal for that face (octahedral): its group's; the face's own when
+// the vertex has none.
+std::uint32_t groupNormal(const NormalGroups& g, const glm::vec3& area);
+
+}  // namespace fv

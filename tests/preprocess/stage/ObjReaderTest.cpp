@@ -1,0 +1,167 @@
+#include "../../support/TestUtil.h"
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+#include <fv/stage/InputFormat.h>
+#include <fv/stage/ObjReader.h>
+#include <fv/stage/Stager.h>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include <cstring>
+#include <string>
+
+namespace {
+
+struct Staged {
+  fv::MemorySoup soup;
+  fv::StageCounts counts;
+};
+
+Staged stage(const std::filesystem::path& p) {
+  Staged s;
+  fv::Stager stager(s.soup);
+  fv::stageInput(p, stager);
+  s.counts = stager.totals();
+  return s;
+}
+
+Staged readMemory(const std::string& obj, const fv::ObjReadOptions& o = {}) {
+  Staged s;
+  fv::Stager stager(s.soup);
+  stager.beginInput("mem.obj", "obj");
+  fv::readObjMemory(obj.data(), obj.size(), "mem.obj", stager, o);
+  stager.endInput();
+  s.counts = stager.totals();
+  return s;
+}
+
+// Error text of reading `obj`, or "" when it reads fine.
+std::string errorOf(const std::string& obj) {
+  try {
+    readMemory(obj);
+  } catch (const fv::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+glm::vec3 position(const fv::StagedTriangle& t, int k) { return {t.p[k][0], t.p[k][1], t.p[k][2]}; }
+
+glm::vec3 faceNormal(const fv::StagedTriangle& t) {
+  return glm::normalize(glm::cross(position(t, 1) - position(t, 0), position(t, 2) - position(t, 0)));
+}
+
+const std::string kSquare = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+
+}  // namespace
+
+TEST(ObjReader, QuadsMaterialAndVertexColours) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "m.mtl", "newmtl green\nKd 0 1 0\nnewmtl half red\nKd 1 0 0\n");
+  fv::test::writeFile(d / "m.obj", "mtllib m.mtl\n" + kSquare +
+                                       "v 0 0 1 0.5 0.5 0.5\nv 1 0 1 255 0 0\nusemtl green\nf 1 2 3 4\n"
+                                       "usemtl half red\nf 1 2 5\nusemtl none\nf 1 2 6\nf 1 2 3\n");
+  const Staged s = stage(d / "m.obj");
+  ASSERT_EQ(s.soup.triangles.size(), 5u);
+  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(0, 255, 0));
+  EXPECT_GT(fv::octDecode(s.soup.triangles[0].n[0]).z, 0.99f);  // generated smooth normals
+  EXPECT_EQ(s.soup.triangles[2].c[2], fv::packRgba(128, 0, 0));  // grey 0.5 under red
+  EXPECT_EQ(s.soup.triangles[3].c[2], fv::packRgba(255, 0, 0));  // a vertex colour in bytes, no material
+  EXPECT_EQ(s.soup.triangles[4].c[0], fv::kDefaultColor);
+  EXPECT_EQ(s.counts.vertices, 6u);
+}
+
+// Faces that meet at more than 60 degrees keep their own normals, gentle ones are
+// averaged: a CAD part's edges stay sharp, a scan's surface smooth (as the other
+// readers do).
+TEST(ObjReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+  obj += "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  const Staged cube = readMemory(obj);
+  ASSERT_EQ(cube.soup.triangles.size(), 12u);
+  for (const auto& t : cube.soup.triangles)
+    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), faceNormal(t)), 0.999f);
+  // Two triangles folded by 10 degrees along their shared edge: one normal there,
+  // between the two faces'.
+  const Staged fold = readMemory("v 0 0 0\nv 0 1 0\nv -1 0.5 0\nv 1 0.5 0.1763\nf 1 2 3\nf 2 1 4\n");
+  ASSERT_EQ(fold.soup.triangles.size(), 2u);
+  const auto normalAt = [](const fv::StagedTriangle& t, float y) {
+    for (int k = 0; k < 3; ++k)
+      if (t.p[k][0] == 0.0f && t.p[k][1] == y) return fv::octDecode(t.n[k]);
+    return glm::vec3(0.0f);
+  };
+  const glm::vec3 shared = normalAt(fold.soup.triangles[0], 0.0f);
+  EXPECT_GT(glm::dot(shared, normalAt(fold.soup.triangles[1], 0.0f)), 0.9999f);
+  EXPECT_LT(glm::dot(shared, faceNormal(fold.soup.triangles[0])), 0.9999f);
+  EXPECT_GT(glm::dot(shared, faceNormal(fold.soup.triangles[0])), 0.99f);
+}
+
+TEST(ObjReader, EveryIndexFormAndGivenNormals) {
+  const std::string normals = kSquare + "vt 0 0\nvn 0 0 -1\nvn 1 0 0\n";
+  for (const char* face : {"f 1//1 2//1 3//1\n", "f 1/1/1 2/1/1 3/1/1\n", "f -4//-2 -3//-2 -2//-2\n"}) {
+    const Staged s = readMemory(normals + face);
+    ASSERT_EQ(s.soup.triangles.size(), 1u) << face;
+    for (int k = 0; k < 3; ++k) EXPECT_LT(fv::octDecode(s.soup.triangles[0].n[k]).z, -0.999f) << face;
+  }
+  // Relative indices count back from the last vertex defined before the face.
+  const Staged rel = readMemory(kSquare + "f -4 -3 -2\nv 5 5 5\nf -5 -4 -1\n");
+  ASSERT_EQ(rel.soup.triangles.size(), 2u);
+  EXPECT_EQ(position(rel.soup.triangles[1], 2) - position(rel.soup.triangles[1], 0), glm::vec3(5, 5, 5));
+  // Faces with and without normals in one file: the given ones stay, and only the
+  // others wait for the second pass.
+  const Staged mixed = readMemory(normals + "f 1//2 2//2 3//2\nf 1/1 3/1 4/1\n");
+  ASSERT_EQ(mixed.soup.triangles.size(), 2u);
+  int given = 0;
+  for (const auto& t : mixed.soup.triangles) given += fv::octDecode(t.n[0]).x > 0.999f;
+  EXPECT_EQ(given, 1);
+  // Comments, blank lines, groups, texture coordinates and a statement continued
+  // with a backslash; a polygon is a fan; lines and points are not triangles.
+  const Staged rest = readMemory("# c\n\no a\ng b\ns 1\nv 0 0 0 # here\nv 1 0 0\nv 1 1 \\\n 0\nv 0 1 0\n"
+                                 "f 1 2 \\\n 3 4\nl 1 2\np 1\nf 1 2\n");
+  EXPECT_EQ(rest.soup.triangles.size(), 2u);
+  EXPECT_EQ(rest.counts.dropped[static_cast<int>(fv::DropReason::Degenerate)], 3u);
+  EXPECT_EQ(readMemory("").soup.triangles.size(), 0u);
+}
+
+TEST(ObjReader, BadInputNamesItsLine) {
+  const std::pair<std::string, std::string> cases[] = {
+      {kSquare + "f 1 2 5\n", "mem.obj: line 5: a face refers to vertex 5, and 4 are defined before it"},
+      {kSquare + "f 1 2 0\n", "line 5: a face refers to vertex 0 (OBJ counts from 1)"},
+      {kSquare + "f 1 2 -5\n", "line 5: a face refers to vertex -5"},
+      {kSquare + "f 1//1 2 3\n", "line 5: a face refers to normal 1, and 0 are defined before it"},
+      {"v 0 0\n", "line 1: a vertex needs x, y and z"},
+      {"v 0 0 x\n", "line 1: expected a number, found 'x'"},
+      {kSquare + "\nf 1 2 a\n", "line 6: expected a vertex index, found 'a'"},
+      {"f 1 2 3\nv 0 0 0\n", "line 1: a face refers to vertex 1, and 0 are defined before it"},
+  };
+  for (const auto& [obj, mention] : cases) {
+    const std::string e = errorOf(obj);
+    EXPECT_NE(e.find(mention), std::string::npos) << obj << " -> " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos);
+  }
+}
+
+// Tables spilled to a file and grown there read as those in memory.
+TEST(ObjReader, SpilledTablesReadTheSame) {
+  std::string obj;
+  const int n = 60;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) obj += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string((x * y) % 7) + "\n";
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int a = y * (n + 1) + x + 1;
+      obj += "f " + std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + n + 2) + " " +
+             std::to_string(a + n + 1) + "\n";
+    }
+  fv::ObjReadOptions spill;
+  spill.spillBytes = 1u << 12;
+  spill.facesPerTrim = 100;
+  const Staged inMemory = readMemory(obj), spilled = readMemory(obj, spill);
+  ASSERT_EQ(inMemory.soup.triangles.size(), 2u * n * n);
+  ASSERT_EQ(spilled.soup.triangles.size(), inMemory.soup.triangles.size());
+  for (std::size_t i = 0; i < inMemory.soup.triangles.size(); ++i)
+    ASSERT_EQ(std::memcmp(&inMemory.soup.triangles[i], &spilled.soup.triangles[i], sizeof(fv::StagedTriangle)), 0) << i;
+}
