@@ -11,15 +11,16 @@ namespace {
 
 const float kCreaseCos = std::cos(kCreaseDeg * 3.14159265358979f / 180.0f);
 
-// The group whose direction is nearest `unit`'s, and the cosine between them; -1 when
-// the vertex has no group yet.
+// The group whose first face's direction is nearest `unit`, and the cosine between
+// them; -1 when the vertex has no group yet. A group is chosen by its first face,
+// not by its running sum, so a face added to a group is later given that group's
+// normal, and a run of gently turning faces cannot drag a group round a crease.
 int nearestGroup(const NormalGroups& g, const glm::vec3& unit, float* cosine) {
   int best = -1;
   *cosine = -2.0f;
   for (int i = 0; i < kNormalGroups; ++i) {
-    const float len = glm::length(g.sum[i]);
-    if (!(len > 0.0f)) continue;
-    const float d = glm::dot(g.sum[i] / len, unit);
+    if (g.sum[i] == glm::vec3(0.0f)) continue;
+    const float d = glm::dot(octDecode(g.seed[i]), unit);
     if (d > *cosine) *cosine = d, best = i;
   }
   return best;
@@ -28,15 +29,17 @@ int nearestGroup(const NormalGroups& g, const glm::vec3& unit, float* cosine) {
 }  // namespace
 
 void addToGroups(NormalGroups& g, const glm::vec3& area) {
+  const glm::vec3 unit = glm::normalize(area);
   float cosine = 0.0f;
-  const int best = nearestGroup(g, glm::normalize(area), &cosine);
+  const int best = nearestGroup(g, unit, &cosine);
   if (best >= 0 && cosine >= kCreaseCos) {
     g.sum[best] += area;
     return;
   }
-  for (glm::vec3& s : g.sum)
-    if (s == glm::vec3(0.0f)) {
-      s = area;
+  for (int i = 0; i < kNormalGroups; ++i)
+    if (g.sum[i] == glm::vec3(0.0f)) {
+      g.sum[i] = area;
+      g.seed[i] = octEncode(unit);
       return;
     }
   g.sum[best] += area;  // more creases at one vertex than groups: the nearest takes it

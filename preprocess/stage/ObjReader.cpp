@@ -8,14 +8,17 @@
 #include <fv/stage/MappedArray.h>
 
 #include <glm/geometric.hpp>
+#include <glm/common.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <string_view>
 #include <unordered_map>
@@ -38,7 +41,14 @@ class GrowingTable {
     if (n > capacity()) {
       const std::uint64_t cap = std::max<std::uint64_t>({n, 4096, capacity() * 2});
       auto next = std::make_unique<MappedArray<T>>(cap, mOptions.tempDir, mOptions.spillBytes);
-      if (mSize > 0) std::memcpy(static_cast<void*>(next->data()), mArray->data(), mSize * sizeof(T));
+      // Copied a slice at a time, each slice's pages trimmed once written: the old
+      // table and the whole new one resident together were a 20M-triangle file's peak.
+      constexpr std::uint64_t kSlice = (64u << 20) / sizeof(T);
+      for (std::uint64_t at = 0; at < mSize; at += kSlice) {
+        const std::uint64_t count = std::min(kSlice, mSize - at);
+        std::memcpy(static_cast<void*>(next->data() + at), mArray->data() + at, count * sizeof(T));
+        next->trim();
+      }
       mArray = std::move(next);
     }
     mSize = n;
@@ -46,6 +56,9 @@ class GrowingTable {
   void push(const T& v) {
     resize(mSize + 1);
     (*mArray)[mSize - 1] = v;
+    // A file's vertices usually all come before its faces: trimmed as they are read
+    // too, or the whole table would be resident before the first face.
+    if ((mSize & ((1u << 22) - 1)) == 0) trim();
   }
   void trim() {
     if (mArray) mArray->trim();
@@ -58,10 +71,22 @@ class GrowingTable {
   std::uint64_t mSize = 0;
 };
 
+// A vertex as read, in double: the origin is anchored with the first vertex a face
+// uses (a stray vertex far away, unused, would otherwise take every used one's
+// precision), which only emission knows.
+struct ObjVertex {
+  double p[3];
+  std::uint32_t rgba;  // 0: no vertex colour (a real one has alpha 255)
+};
+
 struct Corner {
   std::uint64_t vertex = 0, normal = 0;
   bool hasNormal = false;
 };
+
+// Polygons of more corners than this are fanned, not ear-clipped (which is
+// quadratic in the corners).
+constexpr std::size_t kMaxEarClip = 64;
 
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
@@ -71,6 +96,48 @@ std::string_view trimmed(std::string_view s) {
   return s;
 }
 
+// A token as an error message shows it: at most 40 bytes, others than printable
+// ASCII as \xNN.
+std::string shown(std::string_view t) {
+  std::string out;
+  for (std::size_t i = 0; i < t.size() && i < 40; ++i) {
+    const auto c = static_cast<unsigned char>(t[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02X", c);
+      out += hex;
+    }
+  }
+  if (t.size() > 40) out += "...";
+  return out;
+}
+
+// A number with an optional '+', nan and inf; false when `t` is not one.
+bool parseNumber(std::string_view t, double* v) {
+  if (t.empty()) return false;
+  const char* first = t.data() + (t[0] == '+' ? 1 : 0);  // from_chars takes no '+'
+  const auto [end, ec] = std::from_chars(first, t.data() + t.size(), *v);
+  if (ec == std::errc() && end == t.data() + t.size()) return true;
+  // Out of range (overflow becomes infinity, dropped later), nan and inf.
+  const std::string s(t);
+  char* stop = nullptr;
+  *v = std::strtod(s.c_str(), &stop);
+  return stop == s.c_str() + s.size();
+}
+
+// The statements of OBJ that carry nothing a triangle soup keeps: texture
+// coordinates, groups, smoothing, free-form geometry and its attributes, display
+// and rendering attributes. Any other keyword is not OBJ.
+bool ignoredStatement(std::string_view k) {
+  static const std::string_view kIgnored[] = {
+      "vt",   "vp",   "o",    "g",     "s",     "mg",   "lod",     "usemap",   "maplib",    "shadow_obj", "trace_obj",
+      "ctech", "stech", "cstype", "deg", "bmat", "step", "curv",    "curv2",    "surf",      "parm",       "trim",
+      "hole", "scrv", "sp",   "end",   "con",   "bevel", "c_interp", "d_interp", "call",      "csh",        "res"};
+  return std::find(std::begin(kIgnored), std::end(kIgnored), k) != std::end(kIgnored);
+}
+
 class ObjParser {
  public:
   ObjParser(BufferedReader& in, TriangleSink& sink, const ObjReadOptions& options, std::filesystem::path materialDir)
@@ -78,9 +145,12 @@ class ObjParser {
         mNormals(options), mGroups(options) {}
 
   void run() {
+    if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
     pass(true);
+    if (mFaces == 0 && mOthers == 0) throw errorInFile(mIn.name(), "no face, line or point: not a model");
     if (mDeferred > 0) {
-      // The faces without normals, again, now that every face has added to the groups.
+      // The faces without normals, again, now that every face has added to the
+      // groups (and those under a material that a later mtllib defined).
       mIn.seek(0, 1);
       pass(false);
     }
@@ -90,13 +160,36 @@ class ObjParser {
  private:
   [[noreturn]] void fail(const std::string& what) const { throw errorAtLine(mIn.name(), mLine, what); }
 
+  // The next physical line; a lone CR ends a line too (old Mac files).
+  bool nextLine(std::string& out) {
+    if (mPiece < mPieces.size()) {
+      out = std::move(mPieces[mPiece++]);
+      ++mLineNo;
+      return true;
+    }
+    if (!mIn.readLine(out, kMaxLine)) return false;
+    ++mLineNo;
+    if (const std::size_t cr = out.find('\r'); cr != std::string::npos) {
+      mPieces.clear();
+      mPiece = 0;
+      for (std::size_t from = cr + 1;;) {
+        const std::size_t next = out.find('\r', from);
+        mPieces.push_back(out.substr(from, next == std::string::npos ? std::string::npos : next - from));
+        if (next == std::string::npos) break;
+        from = next + 1;
+      }
+      out.resize(cr);
+    }
+    return true;
+  }
+
   // One statement: a line, with those a trailing backslash continues it onto.
   bool readStatement() {
-    mLine = mIn.line();
-    if (!mIn.readLine(mText, kMaxLine)) return false;
+    if (!nextLine(mText)) return false;
+    mLine = mLineNo;
     while (!mText.empty() && mText.back() == '\\') {
       mText.pop_back();
-      if (!mIn.readLine(mPart, kMaxLine)) break;
+      if (!nextLine(mPart)) break;
       if (mText.size() + mPart.size() > kMaxLine) fail("a statement longer than 16 MB");
       mText += ' ';
       mText += mPart;
@@ -125,21 +218,18 @@ class ObjParser {
   }
 
   double number(std::string_view t) const {
-    const char* first = t.data() + (!t.empty() && t[0] == '+' ? 1 : 0);  // from_chars takes no '+'
     double v = 0.0;
-    const auto [end, ec] = std::from_chars(first, t.data() + t.size(), v);
-    if (ec == std::errc() && end == t.data() + t.size()) return v;
-    // Out of range (overflow becomes infinity, dropped later), nan and inf.
-    const std::string s(t);
-    char* stop = nullptr;
-    v = std::strtod(s.c_str(), &stop);
-    if (t.empty() || stop != s.c_str() + s.size()) fail("expected a number, found '" + s + "'");
+    if (!parseNumber(t, &v)) fail("expected a number, found '" + shown(t) + "'");
     return v;
   }
 
   void pass(bool first) {
-    std::uint64_t vertices = 0, normals = 0;  // defined so far, for relative indices
+    std::uint64_t vertices = 0, normals = 0, usemtls = 0;  // so far, for relative indices and materials
+    mLineNo = 0;
+    mPieces.clear();
+    mPiece = 0;
     mHasMaterial = false;
+    mMaterialKnown = true;
     while (readStatement()) {
       if (mTokens.empty()) continue;
       const std::string_view key = mTokens[0];
@@ -155,30 +245,40 @@ class ObjParser {
         const auto it = mMaterials.find(std::string(argumentText()));
         mHasMaterial = it != mMaterials.end();
         if (mHasMaterial) mMaterial = it->second;
+        // A material a later mtllib defines: its faces wait for the second pass,
+        // when every mtllib has been read (faces emitted in the first pass would
+        // keep the default grey where the others took its colour).
+        if (first) mKnownInFirstPass.push_back(mHasMaterial);
+        mMaterialKnown = usemtls < mKnownInFirstPass.size() && mKnownInFirstPass[usemtls];
+        ++usemtls;
       } else if (key == "mtllib") {
         if (first) loadMaterials(argumentText());
       } else if (key == "l" || key == "p") {
-        if (first) mSink.addRejectedFace(DropReason::Degenerate);  // lines and points are no triangles
+        // Lines and points are no triangles: each segment or point counts as dropped.
+        const std::size_t n = mTokens.size() - 1, dropped = key == "l" ? (n > 1 ? n - 1 : 1) : std::max<std::size_t>(n, 1);
+        if (first) {
+          ++mOthers;
+          for (std::size_t i = 0; i < dropped; ++i) mSink.addRejectedFace(DropReason::Degenerate);
+        }
+      } else if (!ignoredStatement(key)) {
+        fail("not an OBJ statement: '" + shown(key) + "'");
       }
-      // Anything else (vt, o, g, s, curves) carries nothing a triangle soup keeps.
     }
   }
 
   void readVertex() {
     if (mTokens.size() < 4) fail("a vertex needs x, y and z");
-    const glm::dvec3 p(number(mTokens[1]), number(mTokens[2]), number(mTokens[3]));
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink.anchor(p);
-    const glm::dvec3 rel = p - mSink.origin();
-    StageVertex v;
-    v.p[0] = static_cast<float>(rel.x);
-    v.p[1] = static_cast<float>(rel.y);
-    v.p[2] = static_cast<float>(rel.z);
-    v.normal = kNoNormal;
-    v.rgba = 0;  // no vertex colour (a real one has alpha 255)
-    if (mTokens.size() >= 7) {
-      // "v x y z r g b": colours from 0 to 1, or bytes where a channel is over 1.
+    ObjVertex v{{number(mTokens[1]), number(mTokens[2]), number(mTokens[3])}, 0};
+    if (mTokens.size() == 5) {
+      // "v x y z w": a homogeneous point.
+      const double w = number(mTokens[4]);
+      if (w == 0.0) fail("a vertex with w 0");
+      for (double& x : v.p) x /= w;
+    } else if (mTokens.size() >= 7) {
+      // "v x y z r g b": colours from 0 to 1, or bytes where a channel is over 1.5
+      // (a float colour a little over 1 is clamped).
       float c[3] = {float(number(mTokens[4])), float(number(mTokens[5])), float(number(mTokens[6]))};
-      if (c[0] > 1.0f || c[1] > 1.0f || c[2] > 1.0f)
+      if (c[0] > 1.5f || c[1] > 1.5f || c[2] > 1.5f)
         for (float& x : c) x /= 255.0f;
       v.rgba = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));
     }
@@ -196,9 +296,10 @@ class ObjParser {
   // `count` defined so far, from 0.
   std::uint64_t resolve(std::string_view t, std::uint64_t count, const char* what) const {
     long long i = 0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), i);
-    if (t.empty() || ec != std::errc() || end != t.data() + t.size())
-      fail(std::string("expected a ") + what + " index, found '" + std::string(t) + "'");
+    const std::string_view digits = !t.empty() && t[0] == '+' ? t.substr(1) : t;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), i);
+    if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size())
+      fail(std::string("expected a ") + what + " index, found '" + shown(t) + "'");
     if (i > 0 && static_cast<std::uint64_t>(i) <= count) return static_cast<std::uint64_t>(i) - 1;
     if (i < 0 && static_cast<std::uint64_t>(-(i + 1)) < count) return count - static_cast<std::uint64_t>(-(i + 1)) - 1;
     if (i == 0) fail(std::string("a face refers to ") + what + " 0 (OBJ counts from 1)");
@@ -224,19 +325,17 @@ class ObjParser {
       allNormals &= c.hasNormal;
       mCorners.push_back(c);
     }
+    if (first) ++mFaces;
     if (mCorners.size() < 3) {
       if (first) mSink.addRejectedFace(DropReason::Degenerate);
       return;
     }
-    if (allNormals) {
-      if (first) emitFan(false);
-    } else if (first) {
-      ++mDeferred;
-      emitFan(true);
-    } else {
-      emitFan(false);
-    }
-    if (first && ++mFacesSinceTrim == mOptions.facesPerTrim) {
+    triangulate();
+    const bool deferred = !allNormals || !mMaterialKnown;
+    if (first && !allNormals) accumulate();
+    if (first && deferred) ++mDeferred;
+    if (first != deferred) emit();
+    if (++mFacesSinceTrim == mOptions.facesPerTrim) {
       mFacesSinceTrim = 0;
       mVertices.trim();
       mNormals.trim();
@@ -244,53 +343,123 @@ class ObjParser {
     }
   }
 
-  glm::vec3 position(std::uint64_t v) {
-    const StageVertex& s = mVertices[v];
-    return {s.p[0], s.p[1], s.p[2]};
+  glm::dvec3 position(const Corner& c) {
+    const ObjVertex& v = mVertices[c.vertex];
+    return {v.p[0], v.p[1], v.p[2]};
   }
 
-  // The face's triangles (a fan): into the normal groups (`accumulate`), or to the sink.
-  void emitFan(bool accumulate) {
-    for (std::size_t k = 1; k + 1 < mCorners.size(); ++k) {
-      const Corner* c[3] = {&mCorners[0], &mCorners[k], &mCorners[k + 1]};
-      const glm::vec3 area = glm::cross(position(c[1]->vertex) - position(c[0]->vertex),
-                                        position(c[2]->vertex) - position(c[0]->vertex));
-      const float len2 = glm::dot(area, area);
-      const bool flat = std::isfinite(len2) && len2 > 0.0f;
-      if (accumulate) {
-        if (flat)
-          for (const Corner* x : c) addToGroups(x->vertex, area);
-        continue;
+  // The polygon's triangles, as corner indices, into mTriangles: ear-clipped in the
+  // plane of its Newell normal, so a concave polygon is covered once and facing one
+  // way (a fan from a corner beside a reflex one folds over itself); fanned when it
+  // has more than kMaxEarClip corners, or no ear is left (it crosses itself).
+  void triangulate() {
+    const std::size_t n = mCorners.size();
+    mTriangles.clear();
+    const auto fan = [&](const std::vector<std::uint32_t>& ring) {
+      for (std::size_t k = 1; k + 1 < ring.size(); ++k) mTriangles.push_back({ring[0], ring[k], ring[k + 1]});
+    };
+    mRing.resize(n);
+    for (std::size_t i = 0; i < n; ++i) mRing[i] = static_cast<std::uint32_t>(i);
+    if (n == 3 || n > kMaxEarClip) return fan(mRing);
+    glm::dvec3 normal(0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::dvec3 a = position(mCorners[i]), b = position(mCorners[(i + 1) % n]);
+      normal += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    const glm::dvec3 mag = glm::abs(normal);
+    const int axis = mag.x >= mag.y && mag.x >= mag.z ? 0 : (mag.y >= mag.z ? 1 : 2);
+    if (!(mag[axis] > 0.0) || !std::isfinite(mag[axis])) return fan(mRing);
+    // The plane's two other axes, in the order that keeps the polygon's turn.
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    const double sign = normal[axis] > 0.0 ? 1.0 : -1.0;
+    mFlat.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::dvec3 p = position(mCorners[i]);
+      mFlat[i] = {p[u], p[v] * sign};
+    }
+    const auto cross = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+      const glm::dvec2 ab = mFlat[b] - mFlat[a], ac = mFlat[c] - mFlat[a];
+      return ab.x * ac.y - ab.y * ac.x;
+    };
+    while (mRing.size() > 3) {
+      const std::size_t m = mRing.size();
+      bool clipped = false;
+      for (std::size_t j = 0; j < m && !clipped; ++j) {
+        const std::uint32_t a = mRing[(j + m - 1) % m], b = mRing[j], c = mRing[(j + 1) % m];
+        if (!(cross(a, b, c) > 0.0)) continue;  // reflex or flat: no ear
+        bool empty = true;
+        for (const std::uint32_t q : mRing) {
+          if (q == a || q == b || q == c || mFlat[q] == mFlat[a] || mFlat[q] == mFlat[b] || mFlat[q] == mFlat[c]) continue;
+          if (cross(a, b, q) >= 0.0 && cross(b, c, q) >= 0.0 && cross(c, a, q) >= 0.0) {
+            empty = false;
+            break;
+          }
+        }
+        if (!empty) continue;
+        mTriangles.push_back({a, b, c});
+        mRing.erase(mRing.begin() + static_cast<std::ptrdiff_t>(j));
+        clipped = true;
       }
+      if (!clipped) break;
+    }
+    fan(mRing);
+  }
+
+  glm::vec3 area(const std::array<std::uint32_t, 3>& t) {
+    const glm::dvec3 a = position(mCorners[t[0]]);
+    return glm::vec3(glm::cross(position(mCorners[t[1]]) - a, position(mCorners[t[2]]) - a));
+  }
+
+  static bool flat(const glm::vec3& area) {
+    const float len2 = glm::dot(area, area);
+    return std::isfinite(len2) && len2 > 0.0f;
+  }
+
+  // The face's triangles into the normal groups of their corners.
+  void accumulate() {
+    for (const auto& t : mTriangles) {
+      const glm::vec3 a = area(t);
+      if (!flat(a)) continue;
+      for (const std::uint32_t k : t) {
+        const std::uint64_t vertex = mCorners[k].vertex;
+        if (vertex >= mGroups.size()) mGroups.resize(mVertices.size());
+        addToGroups(mGroups[vertex], a);
+      }
+    }
+  }
+
+  void emit() {
+    for (const auto& t : mTriangles) {
+      const glm::vec3 a = area(t);
       StageVertex v[3];
       for (int i = 0; i < 3; ++i) {
-        v[i] = mVertices[c[i]->vertex];
-        if (c[i]->hasNormal) v[i].normal = mNormals[c[i]->normal];
-        else v[i].normal = groupNormal(c[i]->vertex, area, flat);
-        const std::uint32_t own = v[i].rgba;
-        v[i].rgba = mHasMaterial ? (own ? modulateRgba(own, mMaterial) : mMaterial) : (own ? own : kDefaultColor);
+        const Corner& c = mCorners[t[i]];
+        const ObjVertex& o = mVertices[c.vertex];
+        const glm::dvec3 p(o.p[0], o.p[1], o.p[2]);
+        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink.anchor(p);
+        const glm::dvec3 rel = p - mSink.origin();
+        v[i].p[0] = static_cast<float>(rel.x);
+        v[i].p[1] = static_cast<float>(rel.y);
+        v[i].p[2] = static_cast<float>(rel.z);
+        if (c.hasNormal) v[i].normal = mNormals[c.normal];
+        else if (!flat(a)) v[i].normal = kNoNormal;  // a degenerate triangle, dropped by the stager
+        else v[i].normal = c.vertex < mGroups.size() ? groupNormal(mGroups[c.vertex], a) : octEncode(a);
+        v[i].rgba = mHasMaterial ? (o.rgba ? modulateRgba(o.rgba, mMaterial) : mMaterial) : (o.rgba ? o.rgba : kDefaultColor);
       }
       mSink.addTriangle(v[0], v[1], v[2]);
     }
   }
 
-  void addToGroups(std::uint64_t vertex, const glm::vec3& area) {
-    if (vertex >= mGroups.size()) mGroups.resize(mVertices.size());
-    fv::addToGroups(mGroups[vertex], area);
-  }
-
-  std::uint32_t groupNormal(std::uint64_t vertex, const glm::vec3& area, bool flat) {
-    if (!flat) return kNoNormal;  // a degenerate triangle, dropped by the stager
-    return vertex < mGroups.size() ? fv::groupNormal(mGroups[vertex], area) : octEncode(area);
-  }
-
-  // Kd of each material in the named files (found next to the OBJ file); a file that
-  // does not open is skipped, as Assimp does, and its materials are the default grey.
+  // Kd of each material in the named files (found next to the OBJ file). One that
+  // is not a regular file or does not read is skipped, as Assimp does: its materials
+  // are the default grey.
   void loadMaterials(std::string_view names) {
     if (mMaterialDir.empty()) return;
     std::vector<std::string> files;
-    if (std::filesystem::is_regular_file(mMaterialDir / std::string(names))) files.emplace_back(names);
-    else
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(mMaterialDir / std::string(names), ec)) {
+      files.emplace_back(names);
+    } else {
       for (std::size_t i = 0; i < names.size();) {
         while (i < names.size() && isBlank(names[i])) ++i;
         std::size_t j = i;
@@ -298,25 +467,34 @@ class ObjParser {
         if (j > i) files.emplace_back(names.substr(i, j - i));
         i = j;
       }
+    }
     for (const std::string& file : files) {
-      std::ifstream in(mMaterialDir / file);
-      std::string line, current;
-      while (in && std::getline(in, line)) {
-        std::string_view s = trimmed(line);
-        if (s.rfind("newmtl", 0) == 0 && (s.size() == 6 || isBlank(s[6]))) {
-          current = std::string(trimmed(s.substr(6)));
-        } else if (s.rfind("Kd", 0) == 0 && s.size() > 2 && isBlank(s[2]) && !current.empty()) {
-          float c[3] = {0, 0, 0};
-          std::string_view rest = trimmed(s.substr(2));
-          for (float& x : c) {
-            std::size_t j = 0;
-            while (j < rest.size() && !isBlank(rest[j])) ++j;
-            const auto r = std::from_chars(rest.data(), rest.data() + j, x);
-            if (r.ec != std::errc()) x = 0.0f;
-            rest = trimmed(rest.substr(j));
+      try {
+        BufferedReader in(mMaterialDir / file);  // refuses a FIFO or a device without waiting on it
+        std::string line, current;
+        while (in.readLine(line, 1u << 16)) {
+          // A lone CR ends a line too.
+          for (std::size_t from = 0; from <= line.size();) {
+            const std::size_t cr = std::min(line.find('\r', from), line.size());
+            const std::string_view s = trimmed(std::string_view(line).substr(from, cr - from));
+            from = cr + 1;
+            if (s.rfind("newmtl", 0) == 0 && (s.size() == 6 || isBlank(s[6]))) {
+              current = std::string(trimmed(s.substr(6)));
+            } else if (s.rfind("Kd", 0) == 0 && s.size() > 2 && isBlank(s[2]) && !current.empty()) {
+              float c[3] = {0, 0, 0};
+              std::string_view rest = trimmed(s.substr(2));
+              for (float& x : c) {
+                std::size_t j = 0;
+                while (j < rest.size() && !isBlank(rest[j])) ++j;
+                double d = 0.0;
+                x = parseNumber(rest.substr(0, j), &d) ? static_cast<float>(d) : 0.0f;
+                rest = trimmed(rest.substr(j));
+              }
+              mMaterials[current] = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));
+            }
           }
-          mMaterials[current] = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));
         }
+      } catch (const Error&) {
       }
     }
   }
@@ -325,16 +503,22 @@ class ObjParser {
   TriangleSink& mSink;
   const ObjReadOptions& mOptions;
   std::filesystem::path mMaterialDir;
-  GrowingTable<StageVertex> mVertices;
+  GrowingTable<ObjVertex> mVertices;
   GrowingTable<std::uint32_t> mNormals;  // octahedral, or kNoNormal
   GrowingTable<NormalGroups> mGroups;    // only once a face without normals came
   std::unordered_map<std::string, std::uint32_t> mMaterials;
-  bool mHasMaterial = false;
+  std::vector<bool> mKnownInFirstPass;  // per usemtl: its material was defined by then
+  bool mHasMaterial = false, mMaterialKnown = true;
   std::uint32_t mMaterial = 0;
-  std::uint64_t mLine = 0, mDeferred = 0, mFacesSinceTrim = 0;
+  std::uint64_t mLine = 0, mLineNo = 0, mFaces = 0, mOthers = 0, mDeferred = 0, mFacesSinceTrim = 0;
   std::string mText, mPart;
+  std::vector<std::string> mPieces;  // the rest of a line split at lone CRs
+  std::size_t mPiece = 0;
   std::vector<std::string_view> mTokens;
   std::vector<Corner> mCorners;
+  std::vector<std::uint32_t> mRing;
+  std::vector<glm::dvec2> mFlat;
+  std::vector<std::array<std::uint32_t, 3>> mTriangles;
 };
 
 }  // namespace

@@ -122,8 +122,27 @@ TEST(ObjReader, EveryIndexFormAndGivenNormals) {
   const Staged rest = readMemory("# c\n\no a\ng b\ns 1\nv 0 0 0 # here\nv 1 0 0\nv 1 1 \\\n 0\nv 0 1 0\n"
                                  "f 1 2 \\\n 3 4\nl 1 2\np 1\nf 1 2\n");
   EXPECT_EQ(rest.soup.triangles.size(), 2u);
+  // The line's segment, the point and the two-corner face.
   EXPECT_EQ(rest.counts.dropped[static_cast<int>(fv::DropReason::Degenerate)], 3u);
-  EXPECT_EQ(readMemory("").soup.triangles.size(), 0u);
+  // Old Mac line ends (a lone CR), '+' indices and "v x y z w" (divided by w).
+  const Staged cr = readMemory("# exported\rv 0 0 0\rv 2 0 0 2\rv 0 1 0\rf +1 +2 +3\r");
+  ASSERT_EQ(cr.soup.triangles.size(), 1u);
+  EXPECT_EQ(position(cr.soup.triangles[0], 1) - position(cr.soup.triangles[0], 0), glm::vec3(1, 0, 0));
+  // An unused first vertex far away takes no precision from those the faces use.
+  const Staged far = readMemory("v 1e9 0 0\nv 0 0 0\nv 1e-3 0 0\nv 0 1e-3 0\nf 2 3 4\n");
+  EXPECT_EQ(far.soup.triangles.size(), 1u);
+  // A concave quad (an arrowhead, its reflex corner second: a fan from the first
+  // folds over) is split along the diagonal inside it: both halves face +z, and
+  // their areas add up to the quad's.
+  const Staged arrow = readMemory("v 2 1 0\nv 0 0.5 0\nv -2 1 0\nv 0 0 0\nf 1 2 3 4\n");
+  ASSERT_EQ(arrow.soup.triangles.size(), 2u);
+  float area = 0.0f;
+  for (const auto& t : arrow.soup.triangles) {
+    const glm::vec3 n = glm::cross(position(t, 1) - position(t, 0), position(t, 2) - position(t, 0));
+    EXPECT_GT(n.z, 0.0f);
+    area += 0.5f * n.z;
+  }
+  EXPECT_FLOAT_EQ(area, 1.0f);
 }
 
 TEST(ObjReader, BadInputNamesItsLine) {
@@ -136,11 +155,53 @@ TEST(ObjReader, BadInputNamesItsLine) {
       {"v 0 0 x\n", "line 1: expected a number, found 'x'"},
       {kSquare + "\nf 1 2 a\n", "line 6: expected a vertex index, found 'a'"},
       {"f 1 2 3\nv 0 0 0\n", "line 1: a face refers to vertex 1, and 0 are defined before it"},
+      {"", "mem.obj: byte 0: empty file"},
+      {"# only a comment\n", "mem.obj: no face, line or point: not a model"},
+      {"v 0 0 0\n\x1f\x8b\x08 \x01\n", "line 2: not an OBJ statement: '\\x1F\\x8B\\x08'"},
+      {"v 0 0 0 0\n", "line 1: a vertex with w 0"},
   };
   for (const auto& [obj, mention] : cases) {
     const std::string e = errorOf(obj);
     EXPECT_NE(e.find(mention), std::string::npos) << obj << " -> " << e;
     EXPECT_EQ(e.find('\n'), std::string::npos);
+  }
+}
+
+// A material that a later mtllib defines colours every face under it, whether the
+// face came with normals (emitted in the first pass) or not (in the second); a
+// material file that is not a regular file is skipped.
+TEST(ObjReader, MaterialsDefinedLaterAndFilesThatAreNot) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "b.mtl", "newmtl blue\nKd +0 0 1\n");
+  std::filesystem::create_directory(d / "dir.mtl");
+  fv::test::writeFile(d / "m.obj", "mtllib dir.mtl\nmtllib missing.mtl\n" + kSquare +
+                                       "vn 0 0 1\nusemtl blue\nf 1 2 3\nf 1//1 3//1 4//1\nmtllib b.mtl\n");
+  const Staged s = stage(d / "m.obj");
+  ASSERT_EQ(s.soup.triangles.size(), 2u);
+  for (const auto& t : s.soup.triangles) EXPECT_EQ(t.c[0], fv::packRgba(0, 0, 255));
+}
+
+// Every corner of an octahedron (four faces 70 degrees apart at each vertex) and of
+// a concave polygon keeps its face's normal, and the polygon is covered once.
+TEST(ObjReader, OctahedronAndConcavePolygons) {
+  const Staged oct = readMemory("v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\n"
+                                "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n");
+  ASSERT_EQ(oct.soup.triangles.size(), 8u);
+  for (const auto& t : oct.soup.triangles)
+    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), faceNormal(t)), 0.999f);
+  // An L (area 3) from a corner beside its reflex one, and an E (area 11).
+  for (const auto& [obj, expected] : {std::pair<std::string, float>{"v 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 0\nv 2 0 0\n"
+                                                                    "f 1 2 3 4 5 6\n", 3.0f},
+                                      {"v 0 0 0\nv 3 0 0\nv 3 1 0\nv 1 1 0\nv 1 2 0\nv 3 2 0\nv 3 3 0\nv 1 3 0\nv 1 4 0\n"
+                                       "v 3 4 0\nv 3 5 0\nv 0 5 0\nf 4 5 6 7 8 9 10 11 12 1 2 3\n", 11.0f}}) {
+    const Staged poly = readMemory(obj);
+    float area = 0.0f;
+    for (const auto& t : poly.soup.triangles) {
+      const glm::vec3 n = glm::cross(position(t, 1) - position(t, 0), position(t, 2) - position(t, 0));
+      EXPECT_GT(n.z, 0.0f);
+      area += 0.5f * n.z;
+    }
+    EXPECT_FLOAT_EQ(area, expected);
   }
 }
 

@@ -1,9 +1,10 @@
 #pragma once
 // Normals for a mesh that has none, by vertex index: a vertex's normal for a face is
-// the area-weighted average of the faces at that vertex that meet within 60 degrees
-// of each other (up to three such groups a vertex, as a cube's corner needs), so a
-// CAD part's edges stay sharp and a scan's surface stays smooth. Readers that stream
-// add every face first (one pass), then ask for each corner's normal (another).
+// the area-weighted average of the faces at that vertex within 60 degrees of the
+// group's first face (up to four groups a vertex: a cube's corner needs three, an
+// octahedron's four), so a CAD part's edges stay sharp and a scan's surface stays
+// smooth. Readers that stream add every face first (one pass), then ask for each
+// corner's normal (another). A mesh whose faces share no vertex gets flat normals.
 
 #include <glm/vec3.hpp>
 
@@ -11,13 +12,15 @@
 
 namespace fv {
 
-inline constexpr int kNormalGroups = 3;
+inline constexpr int kNormalGroups = 4;
 // Faces meeting at under this angle share a normal.
 inline constexpr float kCreaseDeg = 60.0f;
 
-// Sums of the area-weighted normals of a vertex's groups; an unused group is zero.
+// Sums of the area-weighted normals of a vertex's groups (an unused group is zero),
+// and each group's first face's direction (octahedral).
 struct NormalGroups {
   glm::vec3 sum[kNormalGroups];
+  std::uint32_t seed[kNormalGroups];
 };
 
 // Adds a face at the vertex; `area` is its normal times twice its area (finite, non-zero).
