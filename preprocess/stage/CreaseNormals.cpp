@@ -46,9 +46,13 @@ void addToGroups(NormalGroups& g, const glm::vec3& area) {
 }
 
 std::uint32_t groupNormal(const NormalGroups& g, const glm::vec3& area) {
+  const glm::vec3 unit = glm::normalize(area);
   float cosine = 0.0f;
-  const int best = nearestGroup(g, glm::normalize(area), &cosine);
-  return octEncode(best >= 0 ? g.sum[best] : area);
+  const int best = nearestGroup(g, unit, &cosine);
+  // A group's average may lie far from a member (faces 59 degrees either side of
+  // its first are 118 apart): beyond the crease angle the face keeps its own.
+  if (best < 0 || glm::dot(glm::normalize(g.sum[best]), unit) < kCreaseCos) return octEncode(area);
+  return octEncode(g.sum[best]);
 }
 
 }  // namespace fv

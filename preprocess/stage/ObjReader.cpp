@@ -86,9 +86,10 @@ struct Corner {
 
 // Polygons of more corners than this are fanned, not ear-clipped (which is
 // quadratic in the corners).
-constexpr std::size_t kMaxEarClip = 64;
+constexpr std::size_t kMaxEarClip = 256;
 
-bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+// NUL and DOS's end-of-file mark (^Z) too: files end in them, and Assimp read past.
+bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v' || c == '\0' || c == '\x1a'; }
 
 std::string_view trimmed(std::string_view s) {
   while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
@@ -187,6 +188,7 @@ class ObjParser {
   bool readStatement() {
     if (!nextLine(mText)) return false;
     mLine = mLineNo;
+    if (mLine == 1 && mText.rfind("\xEF\xBB\xBF", 0) == 0) mText.erase(0, 3);  // a UTF-8 byte order mark
     while (!mText.empty() && mText.back() == '\\') {
       mText.pop_back();
       if (!nextLine(mPart)) break;

@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -203,6 +205,51 @@ TEST(ObjReader, OctahedronAndConcavePolygons) {
     }
     EXPECT_FLOAT_EQ(area, expected);
   }
+}
+
+// A group's average can lie far from one of its faces (here the first face and one
+// at 59 degrees each side of it, that one ten times larger): that face keeps its own
+// normal rather than one 100 degrees off it.
+TEST(ObjReader, NoCornerNormalIsFurtherThanTheCreaseAngleFromItsFace) {
+  const double t = 59.0 * 3.14159265358979 / 180.0;
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 " + std::to_string(10 * std::cos(t)) + " " +
+                          std::to_string(10 * std::sin(t)) + "\nv 0 " + std::to_string(std::cos(t)) + " " +
+                          std::to_string(-std::sin(t)) + "\nf 1 2 3\nf 1 2 4\nf 1 2 5\n";
+  const Staged s = readMemory(obj);
+  ASSERT_EQ(s.soup.triangles.size(), 3u);
+  for (const auto& tri : s.soup.triangles)
+    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(tri.n[k]), faceNormal(tri)), 0.5f);
+}
+
+// A 100-corner star from an inner corner, a UTF-8 byte order mark, NULs and a DOS ^Z.
+TEST(ObjReader, ALargeConcavePolygonAndOddBytes) {
+  std::string obj = "\xEF\xBB\xBFv 0 0 0\n", face = "f";
+  double expected = 0.0;
+  const int n = 100;
+  glm::dvec2 p[n];
+  for (int i = 0; i < n; ++i) {
+    const double r = i % 2 ? 2.0 : 1.0, a = 2.0 * 3.14159265358979 * i / n;
+    p[i] = {r * std::cos(a), r * std::sin(a)};
+    obj += "v " + std::to_string(p[i].x) + " " + std::to_string(p[i].y) + " 0\n";
+    face += ' ';
+    face += std::to_string(i + 2);
+  }
+  for (int i = 0; i < n; ++i) {
+    const glm::dvec2 a = glm::dvec2(std::stod(std::to_string(p[i].x)), std::stod(std::to_string(p[i].y)));
+    const glm::dvec2 b = glm::dvec2(std::stod(std::to_string(p[(i + 1) % n].x)), std::stod(std::to_string(p[(i + 1) % n].y)));
+    expected += 0.5 * (a.x * b.y - b.x * a.y);
+  }
+  obj += face + "\n";
+  obj += std::string("# end\0\n", 7) + "\x1a";
+  const Staged s = readMemory(obj);
+  ASSERT_EQ(s.soup.triangles.size(), std::size_t(n - 2));
+  double area = 0.0;
+  for (const auto& tri : s.soup.triangles) {
+    const glm::vec3 c = glm::cross(position(tri, 1) - position(tri, 0), position(tri, 2) - position(tri, 0));
+    EXPECT_GT(c.z, 0.0f);
+    area += 0.5 * c.z;
+  }
+  EXPECT_NEAR(area, expected, 1e-3);
 }
 
 // Tables spilled to a file and grown there read as those in memory.
