@@ -1,3 +1,4 @@
+#include "../../support/StagedInput.h"
 #include "../../support/TestUtil.h"
 
 #include <fv/core/Error.h>
@@ -13,18 +14,8 @@
 
 namespace {
 
-struct Staged {
-  fv::MemorySoup soup;
-  fv::StageCounts counts;
-};
-
-Staged stage(const std::filesystem::path& p) {
-  Staged s;
-  fv::Stager stager(s.soup);
-  fv::stageInput(p, stager);
-  s.counts = stager.totals();
-  return s;
-}
+using fv::test::Staged;
+using fv::test::stage;
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

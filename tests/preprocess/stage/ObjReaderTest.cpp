@@ -1,3 +1,4 @@
+#include "../../support/StagedInput.h"
 #include "../../support/TestUtil.h"
 
 #include <fv/core/Error.h>
@@ -17,18 +18,8 @@
 
 namespace {
 
-struct Staged {
-  fv::MemorySoup soup;
-  fv::StageCounts counts;
-};
-
-Staged stage(const std::filesystem::path& p) {
-  Staged s;
-  fv::Stager stager(s.soup);
-  fv::stageInput(p, stager);
-  s.counts = stager.totals();
-  return s;
-}
+using fv::test::Staged;
+using fv::test::stage;
 
 Staged readMemory(const std::string& obj, const fv::ObjReadOptions& o = {}) {
   Staged s;
