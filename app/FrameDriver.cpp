@@ -149,13 +149,7 @@ FrameStats FrameDriver::frame(const View& view, RenderTarget& target) {
   // every frame, and its window never went still; holding every read stalled a
   // fly-in's reads into a mostly empty RAM cache for 20 frames). Reads go on as
   // before from the first frame whose uploads fit.
-  if (s.render.noRoomUploads > 0) {
-    const LruCache<NodeData>& ram = mStore->ram();
-    const std::uint64_t free = ram.budget() - std::min(ram.budget(), ram.bytes());
-    s.store.issued = mStore->issue(std::min(budget, free), true);
-  } else {
-    s.store.issued = mStore->issue(budget);
-  }
+  s.store.issued = mStore->issue(budget, s.render.noRoomUploads == 0);
 
   s.ramBytes = mStore->ram().bytes();
   s.gpuBytes = mRenderer->gpuCache().bytes();

@@ -48,12 +48,12 @@ double NodeStore::nextRetrySeconds() const {
   return next;
 }
 
-FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes, bool strict) {
+FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes, bool evict) {
   // No more in flight than the cache could keep: what arrives without room is
   // thrown away (LruCache.h). Where the room is what limits, strictly: the one
   // request let through whatever its size was read and thrown away every frame.
-  const std::uint64_t room = mRam.roomBytes(budgetBytes);
-  return room < budgetBytes ? mFetch.issue(room, true) : mFetch.issue(budgetBytes, strict);
+  const std::uint64_t room = evict ? mRam.roomBytes(budgetBytes) : mRam.budget() - std::min(mRam.budget(), mRam.bytes());
+  return room < budgetBytes || !evict ? mFetch.issue(std::min(room, budgetBytes), true) : mFetch.issue(budgetBytes);
 }
 
 std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {

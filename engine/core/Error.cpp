@@ -29,15 +29,17 @@ std::string plainJsonError(std::string what) {
     const std::size_t at = what.find(jargon);
     if (at != std::string::npos) what.erase(at, std::char_traits<char>::length(jargon));
   }
-  // The parser quotes what it last read, bytes of a damaged file included: control
-  // characters and bytes that are not UTF-8 are shown as \xNN, so that the message
-  // stays one printable line.
+  // The parser quotes what it last read, bytes of a damaged file included.
+  return printable(what);
+}
+
+std::string printable(std::string_view text) {
   std::string shown;
-  for (std::size_t i = 0; i < what.size();) {
-    const auto b = static_cast<unsigned char>(what[i]);
+  for (std::size_t i = 0; i < text.size();) {
+    const auto b = static_cast<unsigned char>(text[i]);
     std::size_t n = b < 0x80 ? 1 : (b >> 5) == 6 ? 2 : (b >> 4) == 14 ? 3 : (b >> 3) == 30 ? 4 : 0;
     for (std::size_t k = 1; n > 1 && k < n; ++k)
-      if (i + k >= what.size() || (static_cast<unsigned char>(what[i + k]) >> 6) != 2) n = 0;
+      if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) >> 6) != 2) n = 0;
     if (n == 1 && (b < 0x20 || b == 0x7F)) n = 0;
     if (n == 0) {
       char hex[5];
@@ -45,7 +47,7 @@ std::string plainJsonError(std::string what) {
       shown += hex;
       ++i;
     } else {
-      shown.append(what, i, n);
+      shown.append(text, i, n);
       i += n;
     }
   }

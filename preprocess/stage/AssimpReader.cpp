@@ -88,11 +88,11 @@ class SceneWalker {
     mSink.addInputVertices(mesh.mNumVertices);
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(world)));
     const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
-    // The faces' normals times twice their areas (local), and, for a mesh without
-    // normals, each vertex's groups of them.
-    mAreas.assign(mesh.mNumFaces, glm::vec3(0.0f));
+    // For a mesh without normals: the faces' normals times twice their areas
+    // (local), and each vertex's groups of them.
+    mAreas.assign(mesh.mNormals ? 0 : mesh.mNumFaces, glm::vec3(0.0f));
     mGroups.assign(mesh.mNormals ? 0 : mesh.mNumVertices, NormalGroups{});
-    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    for (unsigned f = 0; f < mAreas.size(); ++f) {
       const aiFace& face = mesh.mFaces[f];
       if (face.mNumIndices != 3) continue;
       for (int k = 0; k < 3; ++k)
@@ -105,8 +105,7 @@ class SceneWalker {
       const float len2 = glm::dot(area, area);
       if (!std::isfinite(len2) || !(len2 > 0.0f)) continue;
       mAreas[f] = area;
-      if (!mesh.mNormals)
-        for (int k = 0; k < 3; ++k) addToGroups(mGroups[face.mIndices[k]], area);
+      for (int k = 0; k < 3; ++k) addToGroups(mGroups[face.mIndices[k]], area);
     }
     StageVertex v[3];
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {

@@ -97,23 +97,8 @@ std::string_view trimmed(std::string_view s) {
   return s;
 }
 
-// A token as an error message shows it: at most 40 bytes, others than printable
-// ASCII as \xNN.
-std::string shown(std::string_view t) {
-  std::string out;
-  for (std::size_t i = 0; i < t.size() && i < 40; ++i) {
-    const auto c = static_cast<unsigned char>(t[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02X", c);
-      out += hex;
-    }
-  }
-  if (t.size() > 40) out += "...";
-  return out;
-}
+// A token as an error message shows it: at most 40 bytes, printable (Error.h).
+std::string shown(std::string_view t) { return printable(t.substr(0, 40)) + (t.size() > 40 ? "..." : ""); }
 
 // A number with an optional '+', nan and inf; false when `t` is not one.
 bool parseNumber(std::string_view t, double* v) {

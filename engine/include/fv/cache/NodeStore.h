@@ -42,9 +42,10 @@ class NodeStore {
   bool bad(const Forest& forest, std::uint32_t tree, std::uint32_t node) const;
   void request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority);
   // End of frame: issues this frame's requests within `budgetBytes` of in-flight
-  // data, and within what the RAM cache has room for. Unless `strict`, the first
-  // request goes whatever its size while nothing is in flight (FetchQueue::issue).
-  FetchIssueStats issue(std::uint64_t budgetBytes, bool strict = false);
+  // data, and within what the RAM cache has room for: with `evict`, what it could
+  // make by evicting nodes the last two frames did not use; without, its free bytes
+  // only (a read would push out an earlier one that cannot be drawn yet either).
+  FetchIssueStats issue(std::uint64_t budgetBytes, bool evict = true);
 
   LruCache<NodeData>& ram() { return mRam; }
   FetchQueue& fetch() { return mFetch; }

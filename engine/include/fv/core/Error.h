@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace fv {
 
@@ -27,5 +28,9 @@ std::string lastSystemError();
 // ("[json.exception.parse_error.101] parse error at ") and the parser's jargon, so
 // "line 1, column 1: unexpected end of input; expected '[', '{', or a literal".
 std::string plainJsonError(std::string what);
+
+// `text` as one printable line: control characters and bytes that are not UTF-8 as
+// \xNN (a damaged file's bytes quoted in a message).
+std::string printable(std::string_view text);
 
 }  // namespace fv
