@@ -9,7 +9,7 @@
 
 namespace fv {
 
-PlyWriter::PlyWriter(std::filesystem::path path, PlyWriterOptions options)
+PlyWriter::PlyWriter(std::filesystem::path path, MeshFileOptions options)
     : mPath(std::move(path)), mOptions(std::move(options)),
       mVertexData(mPath.parent_path().empty() ? std::filesystem::path(".") : mPath.parent_path()),
       mFaceData(mPath.parent_path().empty() ? std::filesystem::path(".") : mPath.parent_path()) {}

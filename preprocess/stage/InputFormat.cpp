@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 #include <fv/stage/AssimpReader.h>
 #include <fv/stage/ObjReader.h>
+#include <fv/stage/StlReader.h>
 
 #include <algorithm>
 #include <cctype>
@@ -42,6 +43,8 @@ void stageInput(const std::filesystem::path& path, Stager& stager, const PlyRead
     o.spillBytes = plyOptions.spillBytes;
     o.facesPerTrim = plyOptions.facesPerTrim;
     readObj(path, stager, o);
+  } else if (format == "stl") {
+    readStl(path, stager);  // streaming too, for the same reason
   } else {
     readWithAssimp(path, stager);
   }

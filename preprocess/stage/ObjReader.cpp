@@ -6,6 +6,7 @@
 #include <fv/stage/BufferedReader.h>
 #include <fv/stage/CreaseNormals.h>
 #include <fv/stage/MappedArray.h>
+#include <fv/stage/TextNumber.h>
 
 #include <glm/geometric.hpp>
 #include <glm/common.hpp>
@@ -95,22 +96,6 @@ std::string_view trimmed(std::string_view s) {
   while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
   while (!s.empty() && isBlank(s.back())) s.remove_suffix(1);
   return s;
-}
-
-// A token as an error message shows it: at most 40 bytes, printable (Error.h).
-std::string shown(std::string_view t) { return printable(t.substr(0, 40)) + (t.size() > 40 ? "..." : ""); }
-
-// A number with an optional '+', nan and inf; false when `t` is not one.
-bool parseNumber(std::string_view t, double* v) {
-  if (t.empty()) return false;
-  const char* first = t.data() + (t[0] == '+' ? 1 : 0);  // from_chars takes no '+'
-  const auto [end, ec] = std::from_chars(first, t.data() + t.size(), *v);
-  if (ec == std::errc() && end == t.data() + t.size()) return true;
-  // Out of range (overflow becomes infinity, dropped later), nan and inf.
-  const std::string s(t);
-  char* stop = nullptr;
-  *v = std::strtod(s.c_str(), &stop);
-  return stop == s.c_str() + s.size();
 }
 
 // The statements of OBJ that carry nothing a triangle soup keeps: texture
@@ -206,7 +191,7 @@ class ObjParser {
 
   double number(std::string_view t) const {
     double v = 0.0;
-    if (!parseNumber(t, &v)) fail("expected a number, found '" + shown(t) + "'");
+    if (!parseTextNumber(t, &v)) fail("expected a number, found '" + shownToken(t) + "'");
     return v;
   }
 
@@ -248,7 +233,7 @@ class ObjParser {
           for (std::size_t i = 0; i < dropped; ++i) mSink.addRejectedFace(DropReason::Degenerate);
         }
       } else if (!ignoredStatement(key)) {
-        fail("not an OBJ statement: '" + shown(key) + "'");
+        fail("not an OBJ statement: '" + shownToken(key) + "'");
       }
     }
   }
@@ -286,7 +271,7 @@ class ObjParser {
     const std::string_view digits = !t.empty() && t[0] == '+' ? t.substr(1) : t;
     const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), i);
     if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size())
-      fail(std::string("expected a ") + what + " index, found '" + shown(t) + "'");
+      fail(std::string("expected a ") + what + " index, found '" + shownToken(t) + "'");
     if (i > 0 && static_cast<std::uint64_t>(i) <= count) return static_cast<std::uint64_t>(i) - 1;
     if (i < 0 && static_cast<std::uint64_t>(-(i + 1)) < count) return count - static_cast<std::uint64_t>(-(i + 1)) - 1;
     if (i == 0) fail(std::string("a face refers to ") + what + " 0 (OBJ counts from 1)");
@@ -474,7 +459,7 @@ class ObjParser {
                 std::size_t j = 0;
                 while (j < rest.size() && !isBlank(rest[j])) ++j;
                 double d = 0.0;
-                x = parseNumber(rest.substr(0, j), &d) ? static_cast<float>(d) : 0.0f;
+                x = parseTextNumber(rest.substr(0, j), &d) ? static_cast<float>(d) : 0.0f;
                 rest = trimmed(rest.substr(j));
               }
               mMaterials[current] = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));

@@ -1,6 +1,7 @@
-// fv-gen KIND --triangles N --seed S -o OUT.ply [--offset X Y Z] [--degenerate F]
-//        [--nonfinite F] [--threads T]
-// Writes a deterministic synthetic hard case as binary PLY with normals and colours.
+// fv-gen KIND --triangles N --seed S -o OUT.ply|.obj|.stl [--offset X Y Z]
+//        [--degenerate F] [--nonfinite F] [--threads T]
+// Writes a deterministic synthetic hard case as binary PLY with normals and colours,
+// or as OBJ or binary STL (the readers' benchmarks and tests).
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
@@ -9,18 +10,18 @@
 #include <fv/format/ForestManifest.h>
 #include <fv/gen/Generators.h>
 #include <fv/gen/HardCaseInjector.h>
-#include <fv/gen/PlyWriter.h>
+#include <fv/gen/MeshFileWriter.h>
 
 #include <CLI/CLI.hpp>
 
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 int main(int argc, char** argv) {
-  CLI::App app{"fv-gen: deterministic synthetic hard cases for farvoxels, as binary PLY"};
+  CLI::App app{"fv-gen: deterministic synthetic hard cases for farvoxels, as binary PLY (or OBJ, or binary STL)"};
   std::string kind, output;
   std::uint64_t triangles = 1000000, seed = 1;
   std::vector<double> offset;
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("kind", kind, "isosurface | assembly | scan")->required()->check(CLI::IsMember(fv::generatorKinds()));
   app.add_option("-n,--triangles", triangles, "number of triangles in the file (within 1%)")->check(CLI::Range(1ull, 4000000000ull));
   app.add_option("-s,--seed", seed, "random seed; the same seed gives the same bytes")->check(fv::cli::unsigned64());
-  app.add_option("-o,--output", output, "output .ply path")->required();
+  app.add_option("-o,--output", output, "output path: .ply, .obj or .stl")->required();
   app.add_option("--offset", offset, "translate the model by X Y Z (written in double precision)")->expected(3);
   app.add_option("--degenerate", degenerate, "fraction of zero-area, collinear and duplicate triangles")->check(CLI::Range(0.0, 0.9));
   app.add_option("--nonfinite", nonfinite, "fraction of triangles with NaN or infinite vertices")->check(CLI::Range(0.0, 0.9));
@@ -41,17 +42,15 @@ int main(int argc, char** argv) {
     if (degenerate + nonfinite > 0.9) throw fv::Error("--degenerate plus --nonfinite must stay below 0.9");
     fv::checkOutputFile(output);  // before generating, not after
     fv::refuseInsideForest(output);
-    std::string ext = std::filesystem::path(output).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".ply") throw fv::errorInFile(output, "fv-gen writes PLY: name the output .ply");
     const double t0 = fv::wallSeconds();
-    fv::PlyWriterOptions wo;
+    fv::MeshFileOptions wo;
     if (!offset.empty()) {
       wo.offset = {offset[0], offset[1], offset[2]};
       wo.doublePositions = offset[0] != 0.0 || offset[1] != 0.0 || offset[2] != 0.0;
     }
     wo.comment = "fv-gen " + kind + " --triangles " + std::to_string(triangles) + " --seed " + std::to_string(seed);
-    fv::PlyWriter writer(output, wo);
+    const std::unique_ptr<fv::MeshFileWriter> out = fv::makeMeshFileWriter(output, wo);
+    fv::MeshFileWriter& writer = *out;
     fv::HardCaseInjector injector(writer, triangles, degenerate, nonfinite, seed);
     fv::GenOptions go;
     go.triangles = injector.goodFaces();

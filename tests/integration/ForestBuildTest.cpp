@@ -608,12 +608,13 @@ TEST(ForestBuild, BadArgumentsAndInputsFailCleanly) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("symbolic link to nothing"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("staging"), std::string::npos) << r.err;
-  // fv-gen writes PLY, under that name only; a PLY file is read as one whatever its
+  // fv-gen writes PLY, OBJ or STL, by the name; a PLY file is read as one whatever its
   // name (Assimp called a binary PLY named .obj a bad OBJ); a FIFO is not looked into
   // (opening it would wait for a writer).
-  r = runTool("fv-gen", {"scan", "--triangles", "100", "-o", (d / "g.obj").string()});
+  r = runTool("fv-gen", {"scan", "--triangles", "100", "-o", (d / "g.txt").string()});
   EXPECT_EQ(r.status, 1);
-  EXPECT_FALSE(fs::exists(d / "g.obj"));
+  EXPECT_NE(r.err.find("unsupported output format '.txt'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "g.txt"));
   fs::copy_file(ply, d / "ply.obj");
   r = runTool("fv-build", {(d / "ply.obj").string(), "-o", (d / "obj.fvf").string(), "-q", "--voxels", "256", "--rays", "1024"});
   EXPECT_EQ(r.status, 0) << r.err;

@@ -1,9 +1,17 @@
 // The staging command line as a user runs it: fv-gen, then fv-build --stage-only.
 
+#include "../support/StagedInput.h"
 #include "../support/TestUtil.h"
 
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdlib>
 
 using fv::test::runTool;
 
@@ -173,4 +181,42 @@ TEST(StageCli, AnUnwritableReportKeepsThePreviousForest) {
                      "inside a forest");
   EXPECT_EQ(fv::test::readFile(forest / "forest.json"), before);
   expectOneLineError(runTool("fv-build", {a.string(), "-o", "", "-q"}), "--output: the value is empty");
+}
+
+// fv-gen's OBJ and STL are its PLY's mesh: the same triangles in the same order; OBJ
+// with the same normals and colours, STL with its facets' normals and mean colours
+// in 5 bits. (The readers' figures in the README are measured on such files.)
+TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
+  fv::test::ScratchDir d;
+  std::vector<fv::test::Staged> staged;
+  for (const char* ext : {"ply", "obj", "stl"}) {
+    const auto path = d / (std::string("m.") + ext);
+    const auto g = runTool("fv-gen", {"scan", "--triangles", "3000", "--seed", "4", "-o", path.string(), "-q"});
+    ASSERT_EQ(g.status, 0) << g.err;
+    staged.push_back(fv::test::stage(path));
+  }
+  const auto& ply = staged[0].soup.triangles;
+  ASSERT_GT(ply.size(), 2900u);
+  for (std::size_t f = 1; f < staged.size(); ++f) {
+    const auto& other = staged[f].soup.triangles;
+    ASSERT_EQ(other.size(), ply.size()) << f;
+    for (std::size_t i = 0; i < ply.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        for (int a = 0; a < 3; ++a) ASSERT_NEAR(other[i].p[k][a], ply[i].p[k][a], 1e-4f) << f << " " << i;
+        if (f == 1) {
+          ASSERT_GT(glm::dot(fv::octDecode(other[i].n[k]), fv::octDecode(ply[i].n[k])), 0.9999f) << i;
+          ASSERT_EQ(other[i].c[k], ply[i].c[k]) << i;
+        } else {
+          for (int ch = 0; ch < 3; ++ch) {
+            const unsigned sum = fv::rgbaChannel(ply[i].c[0], ch) + fv::rgbaChannel(ply[i].c[1], ch) + fv::rgbaChannel(ply[i].c[2], ch);
+            const unsigned five = (sum * 31u + 382u) / 765u;
+            ASSERT_EQ(fv::rgbaChannel(other[i].c[k], ch), (five * 255u + 15u) / 31u) << i;
+          }
+        }
+      }
+  }
+  // STL's float positions would lose a model to an offset: refused, nothing written.
+  const auto r = runTool("fv-gen", {"scan", "--triangles", "100", "--offset", "1e7", "0", "0", "-o", (d / "far.stl").string()});
+  expectOneLineError(r, "STL holds float positions");
+  EXPECT_FALSE(std::filesystem::exists(d / "far.stl"));
 }

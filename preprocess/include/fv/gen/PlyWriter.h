@@ -5,34 +5,24 @@
 // nothing at the output path.
 
 #include <fv/core/TempFile.h>
-#include <fv/gen/MeshBuilder.h>
+#include <fv/gen/MeshFileWriter.h>
 
 #include <filesystem>
 
 namespace fv {
 
-struct PlyWriterOptions {
-  glm::dvec3 offset{0.0};         // added to every position
-  bool doublePositions = false;   // "property double x": keeps precision at large offsets
-  std::string comment;            // one header comment line (e.g. the generator command)
-};
-
-class PlyWriter final : public MeshBuilder {
+class PlyWriter final : public MeshFileWriter {
  public:
-  PlyWriter(std::filesystem::path path, PlyWriterOptions options);
+  PlyWriter(std::filesystem::path path, MeshFileOptions options);
   std::uint64_t addVertex(const glm::dvec3& p, const glm::vec3& n, std::uint32_t rgba) override;
   void addFace(std::uint64_t a, std::uint64_t b, std::uint64_t c) override;
-  std::uint64_t vertexCount() const override { return mVertices; }
-  std::uint64_t faceCount() const override { return mFaces; }
-  void finish();
+  void finish() override;
 
  private:
   std::filesystem::path mPath;
-  PlyWriterOptions mOptions;
+  MeshFileOptions mOptions;
   TempFile mVertexData;
   TempFile mFaceData;
-  std::uint64_t mVertices = 0;
-  std::uint64_t mFaces = 0;
 };
 
 }  // namespace fv

@@ -1,8 +1,9 @@
 #pragma once
-// OBJ, STL, OFF and glTF 2.0 (.gltf/.glb) through Assimp: node transforms are applied
-// (normals by the inverse transpose, winding kept on mirrored nodes), base colours
-// and vertex colours become vertex RGBA. Assimp holds the whole file in memory, so
-// for models beyond a few million triangles PLY is the format to use.
+// OFF and glTF 2.0 (.gltf/.glb) through Assimp (and OBJ or STL from memory, for the
+// fuzzer: fv-build reads those with ObjReader.h and StlReader.h): node transforms are
+// applied (normals by the inverse transpose, winding kept on mirrored nodes), base
+// colours and vertex colours become vertex RGBA. Assimp holds the whole file in
+// memory, so for models beyond a few million triangles PLY, OBJ or STL is the format.
 
 #include <fv/stage/TriangleSink.h>
 

@@ -1,0 +1,264 @@
+#include <fv/stage/StlReader.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+#include <fv/stage/BufferedReader.h>
+#include <fv/stage/TextNumber.h>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string_view>
+#include <vector>
+
+namespace fv {
+namespace {
+
+constexpr std::size_t kHeaderBytes = 80;
+constexpr std::size_t kPreambleBytes = 84;  // header and triangle count
+constexpr std::size_t kRecordBytes = 50;    // normal, three vertices, attribute word
+// What is looked at to tell ASCII from binary.
+constexpr std::size_t kSniffBytes = 512;
+
+std::uint32_t le32(const std::uint8_t* p) {
+  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
+}
+float leFloat(const std::uint8_t* p) {
+  const std::uint32_t u = le32(p);
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+
+bool isSpace(std::uint8_t c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+
+bool sameWord(std::string_view a, std::string_view b) {
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(static_cast<unsigned char>(x)) == y; });
+}
+
+// "solid" first (after blanks), then a blank or the end.
+bool beginsWithSolid(const std::uint8_t* p, std::size_t n) {
+  std::size_t i = 0;
+  while (i < n && isSpace(p[i])) ++i;
+  if (n - i < 5 || !sameWord(std::string_view(reinterpret_cast<const char*>(p + i), 5), "solid")) return false;
+  return n - i == 5 || isSpace(p[i + 5]);
+}
+
+// No control byte but white space: a binary STL's first record (its floats) has
+// some, an ASCII one none.
+bool looksLikeText(const std::uint8_t* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (p[i] < 0x20 && !isSpace(p[i])) return false;
+  return true;
+}
+
+std::uint8_t fiveBitsToByte(unsigned c) { return static_cast<std::uint8_t>((c * 255u + 15u) / 31u); }
+
+// Emits one facet: positions in double (ASCII keeps its digits), made relative to
+// the sink's origin, anchored by the first finite vertex. The file's normal where it
+// agrees with the winding; else none, for the stager's, by the winding: the renderer
+// lights the face it sees by its winding, and some writers' normals all point the
+// other way (the trueSpace spider Debian ships with Assimp came out black).
+void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, const glm::dvec3& fileNormal,
+               std::uint32_t rgba) {
+  if (corners < 3) {
+    sink.addRejectedFace(DropReason::Degenerate);
+    return;
+  }
+  std::uint32_t normal = kNoNormal;
+  const double len2 = glm::dot(fileNormal, fileNormal);
+  if (std::isfinite(len2) && len2 > 1e-30) normal = octEncode(glm::vec3(fileNormal / std::sqrt(len2)));
+  for (std::size_t k = 0; k < corners; ++k)
+    if (std::isfinite(v[k].x) && std::isfinite(v[k].y) && std::isfinite(v[k].z)) {
+      sink.anchor(v[k]);
+      break;
+    }
+  const glm::dvec3 origin = sink.origin();
+  const auto stage = [&](const glm::dvec3& p, std::uint32_t n) {
+    const glm::dvec3 r = p - origin;
+    return StageVertex{{static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z)}, n, rgba};
+  };
+  for (std::size_t k = 1; k + 1 < corners; ++k) {
+    const bool agrees = normal != kNoNormal && glm::dot(glm::cross(v[k] - v[0], v[k + 1] - v[0]), fileNormal) > 0.0;
+    const std::uint32_t n = agrees ? normal : kNoNormal;
+    sink.addTriangle(stage(v[0], n), stage(v[k], n), stage(v[k + 1], n));
+  }
+}
+
+void readBinary(BufferedReader& in, TriangleSink& sink, std::uint64_t count) {
+  const std::uint8_t* head = in.peek(kPreambleBytes);
+  // Materialise Magics: "COLOR=" and four bytes in the header give the default colour
+  // and turn the attribute word's meaning around.
+  bool materialise = false;
+  std::uint32_t objectColour = kDefaultColor;
+  const std::string_view header(reinterpret_cast<const char*>(head), kHeaderBytes);
+  if (const auto at = header.find("COLOR="); at != std::string_view::npos && at + 10 <= kHeaderBytes) {
+    materialise = true;
+    const auto* c = head + at + 6;
+    objectColour = packRgba(c[0], c[1], c[2], 255);
+  }
+  in.advance(kPreambleBytes);
+  sink.addInputVertices(3 * count);
+  constexpr std::uint64_t kBatch = BufferedReader::kMaxPeek / kRecordBytes;
+  glm::dvec3 v[3];
+  for (std::uint64_t done = 0; done < count;) {
+    const std::uint64_t n = std::min(kBatch, count - done);
+    const std::uint8_t* p = in.peek(n * kRecordBytes);
+    if (!p) throw errorAtByte(in.name(), in.offset(), "read failed: the file shrank while being read");
+    for (std::uint64_t i = 0; i < n; ++i, p += kRecordBytes) {
+      const glm::dvec3 normal(leFloat(p), leFloat(p + 4), leFloat(p + 8));
+      for (int k = 0; k < 3; ++k) v[k] = glm::dvec3(leFloat(p + 12 + 12 * k), leFloat(p + 16 + 12 * k), leFloat(p + 20 + 12 * k));
+      const unsigned attr = unsigned(p[48]) | unsigned(p[49]) << 8;
+      const unsigned lo = attr & 31u, mid = (attr >> 5) & 31u, hi = (attr >> 10) & 31u;
+      std::uint32_t rgba = kDefaultColor;
+      if (materialise)
+        rgba = (attr & 0x8000u) ? objectColour : packRgba(fiveBitsToByte(lo), fiveBitsToByte(mid), fiveBitsToByte(hi));
+      else if (attr & 0x8000u)
+        rgba = packRgba(fiveBitsToByte(hi), fiveBitsToByte(mid), fiveBitsToByte(lo));
+      emitFacet(sink, v, 3, normal, rgba);
+    }
+    in.advance(n * kRecordBytes);
+    done += n;
+  }
+}
+
+class AsciiParser {
+ public:
+  AsciiParser(BufferedReader& in, TriangleSink& sink) : mIn(in), mSink(sink) {}
+
+  void run() {
+    std::string rest;
+    std::string_view t = token();
+    if (!sameWord(t, "solid")) fail("expected 'solid', found '" + shownToken(t) + "'");
+    mIn.readLine(rest, kMaxName);  // the solid's name
+    std::uint64_t facets = 0;
+    for (;;) {
+      t = token();
+      if (t.empty()) break;  // no endsolid: what was read is the model
+      if (sameWord(t, "facet")) {
+        readFacet();
+        ++facets;
+      } else if (sameWord(t, "endsolid")) {
+        mIn.readLine(rest, kMaxName);
+        t = token();
+        if (t.empty()) break;
+        if (!sameWord(t, "solid")) fail("expected 'solid' or the end of the file after 'endsolid', found '" + shownToken(t) + "'");
+        mIn.readLine(rest, kMaxName);
+      } else {
+        fail("expected 'facet' or 'endsolid', found '" + shownToken(t) + "'");
+      }
+    }
+    if (facets == 0) throw errorInFile(mIn.name(), "no facet: not a model");
+    mSink.addInputVertices(mVertices);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { throw errorAtLine(mIn.name(), mIn.line(), what); }
+  // At the end of the file: the line of the last token (a final line end has moved
+  // the reader's count on).
+  [[noreturn]] void failAtEnd(const std::string& expected) const {
+    throw errorAtLine(mIn.name(), mLastLine, "the file ends inside a facet (expected " + expected + "): truncated?");
+  }
+  std::string_view token() {
+    const std::string_view t = mIn.nextToken();
+    if (!t.empty()) mLastLine = mIn.line();
+    return t;
+  }
+
+  void expect(std::string_view word) {
+    const std::string_view t = token();
+    if (t.empty()) failAtEnd("'" + std::string(word) + "'");
+    if (!sameWord(t, word)) fail("expected '" + std::string(word) + "', found '" + shownToken(t) + "'");
+  }
+
+  double number() {
+    const std::string_view t = token();
+    if (t.empty()) failAtEnd("a number");
+    double v = 0.0;
+    if (!parseTextNumber(t, &v)) fail("expected a number, found '" + shownToken(t) + "'");
+    return v;
+  }
+
+  glm::dvec3 point() {
+    const double x = number(), y = number();
+    return {x, y, number()};
+  }
+
+  void readFacet() {
+    expect("normal");
+    const glm::dvec3 normal = point();
+    expect("outer");
+    expect("loop");
+    mCorners.clear();
+    for (;;) {
+      const std::string_view t = token();
+      if (t.empty()) failAtEnd("'vertex' or 'endloop'");
+      if (sameWord(t, "endloop")) break;
+      if (!sameWord(t, "vertex")) fail("expected 'vertex' or 'endloop', found '" + shownToken(t) + "'");
+      if (mCorners.size() == kMaxCorners) fail("a facet of more than " + std::to_string(kMaxCorners) + " vertices");
+      mCorners.push_back(point());
+    }
+    expect("endfacet");
+    mVertices += mCorners.size();
+    emitFacet(mSink, mCorners.data(), mCorners.size(), normal, kDefaultColor);
+  }
+
+  static constexpr std::size_t kMaxName = 1u << 20;  // a solid's name, to the end of its line
+  // STL facets are triangles; polygons are fanned, up to this many corners.
+  static constexpr std::size_t kMaxCorners = 1u << 16;
+  BufferedReader& mIn;
+  TriangleSink& mSink;
+  std::vector<glm::dvec3> mCorners;
+  std::uint64_t mVertices = 0;
+  std::uint64_t mLastLine = 1;
+};
+
+void read(BufferedReader& in, TriangleSink& sink) {
+  const std::uint64_t size = in.size();
+  if (size == 0) throw errorAtByte(in.name(), 0, "empty file");
+  const std::uint8_t* head = in.peek(static_cast<std::size_t>(std::min<std::uint64_t>(size, kSniffBytes)));
+  if (!head) throw errorAtByte(in.name(), 0, "read failed: the file shrank while being read");
+  const std::uint64_t count = size >= kPreambleBytes ? le32(head + kHeaderBytes) : 0;
+  const std::uint64_t binaryBytes = kPreambleBytes + kRecordBytes * count;
+  if (size >= kPreambleBytes && binaryBytes == size) {
+    if (count == 0) throw errorAtByte(in.name(), kHeaderBytes, "binary STL header counts 0 triangles: not a model");
+    return readBinary(in, sink, count);
+  }
+  const std::size_t sniffed = static_cast<std::size_t>(std::min<std::uint64_t>(size, kSniffBytes));
+  const bool text = looksLikeText(head, sniffed);
+  if (beginsWithSolid(head, sniffed) && text) {
+    AsciiParser(in, sink).run();
+    return;
+  }
+  if (size < kPreambleBytes || text)
+    throw errorInFile(in.name(), "not an STL file: neither ASCII (beginning with 'solid') nor binary (an 84-byte header, then 50 bytes a triangle)");
+  if (count == 0)
+    throw errorAtByte(in.name(), kHeaderBytes,
+                      "binary STL header counts 0 triangles, but " + std::to_string(size - kPreambleBytes) + " bytes follow it");
+  if (binaryBytes > size)
+    throw errorAtByte(in.name(), kHeaderBytes,
+                      "binary STL header counts " + std::to_string(count) + (count == 1 ? " triangle (" : " triangles (") +
+                          std::to_string(binaryBytes) +
+                          " bytes), the file has " + std::to_string(size) + ": truncated?");
+  // Bytes after the counted triangles: read what the header counts, as Assimp did.
+  readBinary(in, sink, count);
+}
+
+}  // namespace
+
+void readStl(const std::filesystem::path& path, TriangleSink& sink) {
+  BufferedReader in(path);
+  read(in, sink);
+}
+
+void readStlMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink) {
+  BufferedReader in(data, size, name);
+  read(in, sink);
+}
+
+}  // namespace fv

@@ -1,0 +1,253 @@
+#include "../../support/StagedInput.h"
+#include "../../support/TestUtil.h"
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+#include <fv/stage/AssimpReader.h>
+#include <fv/stage/StlReader.h>
+#include <fv/stage/Stager.h>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Read {
+  fv::MemorySoup soup;
+  fv::StageCounts counts;
+  glm::dvec3 origin{0.0};
+};
+
+template <class F>
+Read readWith(F&& reader) {
+  Read r;
+  fv::Stager stager(r.soup);
+  stager.beginInput("mem.stl", "stl");
+  reader(stager);
+  stager.endInput();
+  r.counts = stager.totals();
+  r.origin = stager.origin();
+  return r;
+}
+
+Read readMemory(const std::string& stl) {
+  return readWith([&](fv::Stager& s) { fv::readStlMemory(stl.data(), stl.size(), "mem.stl", s); });
+}
+
+// Error text of reading `stl`, or "" when it reads fine.
+std::string errorOf(const std::string& stl) {
+  try {
+    readMemory(stl);
+  } catch (const fv::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct Facet {
+  std::array<float, 3> n;
+  std::array<std::array<float, 3>, 3> v;
+  std::uint16_t attr = 0;
+};
+
+void putFloat(std::string& s, float f) {
+  char b[4];
+  std::memcpy(b, &f, 4);  // the test machine is little-endian, as STL is
+  s.append(b, 4);
+}
+
+std::string binaryStl(const std::vector<Facet>& facets, std::string header = "binary", std::uint32_t count = ~0u) {
+  header.resize(80, ' ');
+  std::string s = header;
+  const std::uint32_t n = count == ~0u ? static_cast<std::uint32_t>(facets.size()) : count;
+  s.append(reinterpret_cast<const char*>(&n), 4);
+  for (const Facet& f : facets) {
+    for (float x : f.n) putFloat(s, x);
+    for (const auto& v : f.v)
+      for (float x : v) putFloat(s, x);
+    s.push_back(static_cast<char>(f.attr & 0xff));
+    s.push_back(static_cast<char>(f.attr >> 8));
+  }
+  return s;
+}
+
+glm::dvec3 world(const Read& r, const fv::StagedTriangle& t, int k) {
+  return r.origin + glm::dvec3(t.p[k][0], t.p[k][1], t.p[k][2]);
+}
+
+glm::vec3 normal(const fv::StagedTriangle& t, int k) { return fv::octDecode(t.n[k]); }
+
+glm::vec3 faceNormal(const fv::StagedTriangle& t) {
+  const auto p = [&](int k) { return glm::vec3(t.p[k][0], t.p[k][1], t.p[k][2]); };
+  return glm::normalize(glm::cross(p(1) - p(0), p(2) - p(0)));
+}
+
+const Facet kUp{{0, 0, 1}, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}};
+
+}  // namespace
+
+TEST(StlReader, BinaryFacetsNormalsAndVisCamColours) {
+  Facet zeroNormal{{0, 0, 0}, {{{0, 0, 5}, {0, 1, 5}, {1, 0, 5}}}, 0x8000 | (31 << 10)};  // red, wound downwards
+  Facet green{{0, 2, 0}, {{{0, 0, 1}, {0, 0, 2}, {1, 0, 1}}}, 0x8000 | (31 << 5)};
+  const Read r = readMemory(binaryStl({kUp, zeroNormal, green}));
+  ASSERT_EQ(r.soup.triangles.size(), 3u);
+  EXPECT_EQ(r.counts.vertices, 9u);
+  const auto& t = r.soup.triangles;
+  EXPECT_EQ(world(r, t[0], 1), glm::dvec3(1, 0, 0));
+  EXPECT_EQ(world(r, t[1], 2), glm::dvec3(1, 0, 5));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(normal(t[0], k).z, 1.0f, 1e-3f);
+    EXPECT_NEAR(normal(t[1], k).z, -1.0f, 1e-3f);  // its winding's, the file's was zero
+    EXPECT_NEAR(normal(t[2], k).y, 1.0f, 1e-3f);   // the file's, made unit
+    EXPECT_EQ(t[0].c[k], fv::kDefaultColor);      // bit 15 clear: no colour of its own
+    EXPECT_EQ(t[1].c[k], fv::packRgba(255, 0, 0));
+    EXPECT_EQ(t[2].c[k], fv::packRgba(0, 255, 0));
+  }
+}
+
+TEST(StlReader, ANormalAgainstTheWindingGivesWayToIt) {
+  Facet down = kUp;
+  down.n = {0, 0, -1};  // the winding faces +z
+  Facet tilted = kUp;
+  tilted.n = {0, 0.6f, 0.8f};  // agrees: kept as the file says
+  const Read r = readMemory(binaryStl({down, tilted}));
+  ASSERT_EQ(r.soup.triangles.size(), 2u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(normal(r.soup.triangles[0], k).z, 1.0f, 1e-3f);
+    EXPECT_NEAR(normal(r.soup.triangles[1], k).y, 0.6f, 1e-2f);
+  }
+}
+
+TEST(StlReader, MaterialiseColoursAndABinaryHeaderThatSaysSolid) {
+  // Magics: "COLOR=" and RGBA in the header; bit 15 clear is the facet's own colour,
+  // red in the low bits, set is the header's.
+  std::string header = "COLOR=";
+  header += std::string{10, 20, 30, static_cast<char>(255)};
+  Facet own = kUp, object = kUp;
+  own.attr = 31;  // red
+  object.attr = 0x8000 | 31;
+  Read r = readMemory(binaryStl({own, object}, header));
+  ASSERT_EQ(r.soup.triangles.size(), 2u);
+  EXPECT_EQ(r.soup.triangles[0].c[0], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(r.soup.triangles[1].c[2], fv::packRgba(10, 20, 30));
+  // SolidWorks and others begin binary headers with "solid": the size decides.
+  r = readMemory(binaryStl({kUp, kUp}, "solid part exported as binary"));
+  EXPECT_EQ(r.soup.triangles.size(), 2u);
+  // Bytes after the counted facets are left, as Assimp left them.
+  r = readMemory(binaryStl({kUp, kUp}, "x", 1));
+  EXPECT_EQ(r.soup.triangles.size(), 1u);
+}
+
+TEST(StlReader, AsciiSolidsKeywordsPolygonsAndPrecision) {
+  // Upper-case keywords, several solids, a quad fanned into two, a two-vertex loop
+  // dropped, facets on one line, no endsolid at the end.
+  const std::string stl =
+      "  SOLID first part\r\n"
+      "FACET NORMAL 0 0 +1.0e0\n OUTER LOOP\n  VERTEX 0 0 0\n  VERTEX 1 0 0\n  VERTEX 0 1 0\n ENDLOOP\nENDFACET\n"
+      "endsolid first part\n"
+      "solid second\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\n"
+      "endloop\nendfacet\n"
+      "facet normal 0 0 1 outer loop vertex 0 0 0 vertex 1 0 0 endloop endfacet\n"
+      "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0e-0\nendloop\nendfacet";
+  Read r = readMemory(stl);
+  ASSERT_EQ(r.soup.triangles.size(), 4u);
+  EXPECT_EQ(r.counts.read, 5u);
+  EXPECT_EQ(r.counts.dropped[static_cast<int>(fv::DropReason::Degenerate)], 1u);
+  EXPECT_EQ(r.counts.vertices, 12u);
+  EXPECT_EQ(world(r, r.soup.triangles[2], 2), glm::dvec3(0, 1, 0));  // the quad's second half
+  EXPECT_EQ(r.soup.triangles[0].c[0], fv::kDefaultColor);
+  // Coordinates at 1e7 whose quarter units survive: read in double, made relative
+  // to the first vertex (a float holds 1e7 to a unit).
+  r = readMemory("solid far\nfacet normal 0 0 1\nouter loop\nvertex 10000000.25 0 0\nvertex 10000001.5 0 0\n"
+                 "vertex 10000000.25 1.25 0\nendloop\nendfacet\nendsolid far\n");
+  ASSERT_EQ(r.soup.triangles.size(), 1u);
+  EXPECT_EQ(r.origin, glm::dvec3(10000000.25, 0, 0));
+  EXPECT_EQ(r.soup.triangles[0].p[1][0], 1.25f);
+  EXPECT_EQ(r.soup.triangles[0].p[2][1], 1.25f);
+}
+
+TEST(StlReader, NonFiniteVerticesAreDroppedAndDoNotAnchor) {
+  Facet bad = kUp;
+  bad.v[0][0] = std::numeric_limits<float>::quiet_NaN();
+  bad.v[1] = {1000, 0, 0};
+  Facet far = kUp;
+  for (auto& v : far.v) v[2] += 500;
+  const Read r = readMemory(binaryStl({bad, far}));
+  // The NaN facet's first finite vertex anchored the origin; the facet is dropped.
+  EXPECT_EQ(r.origin, glm::dvec3(1000, 0, 0));
+  ASSERT_EQ(r.soup.triangles.size(), 1u);
+  EXPECT_EQ(r.counts.dropped[static_cast<int>(fv::DropReason::NonFinite)], 1u);
+  EXPECT_EQ(world(r, r.soup.triangles[0], 0), glm::dvec3(0, 0, 500));
+}
+
+TEST(StlReader, MalformedFilesAreOneLineErrors) {
+  EXPECT_NE(errorOf("").find("empty file"), std::string::npos);
+  std::string e = errorOf(binaryStl({kUp, kUp}, "x", 3));
+  EXPECT_NE(e.find("counts 3 triangles (234 bytes), the file has 184: truncated?"), std::string::npos) << e;
+  EXPECT_NE(e.find("80"), std::string::npos) << e;
+  e = errorOf(binaryStl({}, "x", 0));
+  EXPECT_NE(e.find("counts 0 triangles: not a model"), std::string::npos) << e;
+  e = errorOf(binaryStl({kUp}, "x", 0));
+  EXPECT_NE(e.find("counts 0 triangles, but 50 bytes follow"), std::string::npos) << e;
+  e = errorOf("hello, this is not a model at all, just some words in a text file that is long enough.\n");
+  EXPECT_NE(e.find("not an STL file"), std::string::npos) << e;
+  e = errorOf(std::string("\x01\x02\x03", 3));
+  EXPECT_NE(e.find("not an STL file"), std::string::npos) << e;
+  e = errorOf("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n");
+  EXPECT_NE(e.find("line 5"), std::string::npos) << e;
+  EXPECT_NE(e.find("ends inside a facet"), std::string::npos) << e;
+  e = errorOf("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 zero\n");
+  EXPECT_NE(e.find("line 4"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number, found 'zero'"), std::string::npos) << e;
+  e = errorOf("solid x\nfacet normal 0 0 1\nvertex 0 0 0\n");
+  EXPECT_NE(e.find("expected 'outer', found 'vertex'"), std::string::npos) << e;
+  e = errorOf("solid x\nendsolid x\n");
+  EXPECT_NE(e.find("no facet"), std::string::npos) << e;
+  e = errorOf("solid x\nendsolid x\ngarbage\n");
+  EXPECT_NE(e.find("line 3"), std::string::npos) << e;
+  for (const std::string& bad : {binaryStl({kUp}, "x", 3), std::string("solid x\nfacet normal 0 0 1\n")})
+    EXPECT_EQ(errorOf(bad).find('\n'), std::string::npos);
+}
+
+// The files Debian ships with Assimp: the same triangles, normals and colours as
+// Assimp read them (which fv-build used for STL before).
+TEST(StlReader, ReadsTheTestModelsAsAssimpDid) {
+  const std::filesystem::path models = "/usr/share/assimp/models/STL";
+  if (!std::filesystem::exists(models)) GTEST_SKIP() << "assimp-testmodels not installed";
+  int compared = 0, opposed = 0;
+  for (const char* name : {"Spider_binary.stl", "Spider_ascii.stl", "sphereWithHole.stl", "Wuson.stl", "3DSMaxExport.STL",
+                           "triangle_with_two_solids.stl"}) {
+    const auto path = models / name;
+    if (!std::filesystem::exists(path)) continue;
+    const Read ours = readWith([&](fv::Stager& s) { fv::readStl(path, s); });
+    const Read theirs = readWith([&](fv::Stager& s) { fv::readWithAssimp(path, s); });
+    ASSERT_EQ(ours.soup.triangles.size(), theirs.soup.triangles.size()) << name;
+    ASSERT_GT(ours.soup.triangles.size(), 0u) << name;
+    for (std::size_t i = 0; i < ours.soup.triangles.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const auto &a = ours.soup.triangles[i], &b = theirs.soup.triangles[i];
+        ASSERT_LT(glm::length(world(ours, a, k) - world(theirs, b, k)), 1e-4) << name << " triangle " << i;
+        // Assimp kept a normal against the winding (the spider's all are); ours is the
+        // winding's then.
+        const glm::vec3 wound = faceNormal(a);
+        const glm::vec3 expected = glm::dot(normal(b, k), wound) > 0.0f ? normal(b, k) : wound;
+        ASSERT_GT(glm::dot(normal(a, k), expected), 0.999f) << name << " triangle " << i;
+        opposed += glm::dot(normal(b, k), wound) <= 0.0f;
+        // Assimp gave STL without colours a white material; ours is the default grey
+        // of every format.
+        ASSERT_EQ(a.c[k], b.c[k] == fv::packRgba(255, 255, 255) ? fv::kDefaultColor : b.c[k]) << name << " triangle " << i;
+      }
+    ++compared;
+  }
+  EXPECT_GE(compared, 4);
+  EXPECT_GT(opposed, 1000);  // the spiders' normals
+}
