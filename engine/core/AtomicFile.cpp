@@ -14,14 +14,22 @@ AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
     : mPath(std::move(path)), mBufferCapacity(bufferBytes) {
   mTempPath = mPath;
   mTempPath += ".tmp-" + std::to_string(::getpid());
-  mFd = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // An unnamed file in the output's directory, named only at commit(): a process
+  // killed while writing (fv-gen's minutes of OBJ, a Ctrl-C'd fv-build --stage-only)
+  // leaves nothing behind, not even a temporary. Linking it needs /proc (or a
+  // privilege); where either is missing, or the file system has no O_TMPFILE, the
+  // temporary is named from the start, as before.
+  const std::filesystem::path dir = mPath.parent_path().empty() ? std::filesystem::path(".") : mPath.parent_path();
+  if (::access("/proc/self/fd", X_OK) == 0) mFd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  mUnnamed = mFd >= 0;
+  if (!mUnnamed) mFd = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (mFd < 0) throw errorInFile(mPath.string(), "cannot create: " + lastSystemError());
   mBuffer.reserve(mBufferCapacity);
 }
 
 AtomicFile::~AtomicFile() {
   if (mFd >= 0) ::close(mFd);
-  if (!mCommitted) ::unlink(mTempPath.c_str());
+  if (!mCommitted && (!mUnnamed || mLinked)) ::unlink(mTempPath.c_str());
 }
 
 void AtomicFile::write(const void* data, std::size_t bytes) {
@@ -65,6 +73,15 @@ void AtomicFile::writeAt(std::uint64_t offset, const void* data, std::size_t byt
 void AtomicFile::commit() {
   flush();
   if (::fsync(mFd) != 0) throw errorInFile(mPath.string(), "fsync failed: " + lastSystemError());
+  if (mUnnamed) {
+    // Named as the temporary first: linkat will not replace a file, rename will.
+    ::unlink(mTempPath.c_str());  // one a killed run of the same pid left
+    const std::string self = "/proc/self/fd/" + std::to_string(mFd);
+    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, mTempPath.c_str(), AT_SYMLINK_FOLLOW) != 0 &&
+        ::linkat(mFd, "", AT_FDCWD, mTempPath.c_str(), AT_EMPTY_PATH) != 0)
+      throw errorInFile(mPath.string(), "cannot name the written file: " + lastSystemError());
+    mLinked = true;
+  }
   ::close(mFd);
   mFd = -1;
   if (std::rename(mTempPath.c_str(), mPath.c_str()) != 0)

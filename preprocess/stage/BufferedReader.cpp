@@ -104,6 +104,12 @@ bool BufferedReader::readLine(std::string& out, std::size_t maxLength) {
   return true;
 }
 
+namespace {
+bool isWhite(std::uint8_t c, bool padding) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || (padding && (c == 0 || c == 0x1a));
+}
+}  // namespace
+
 std::string_view BufferedReader::nextToken() {
   // Skip white space, counting lines.
   for (;;) {
@@ -113,7 +119,7 @@ std::string_view BufferedReader::nextToken() {
     }
     const std::uint8_t c = mBuffer[mPos];
     if (c == '\n') ++mLine;
-    if (c != ' ' && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v') break;
+    if (!isWhite(c, mPaddingIsBlank)) break;
     ++mPos;
   }
   std::size_t len = 0;
@@ -123,7 +129,7 @@ std::string_view BufferedReader::nextToken() {
       if (mPos == mFill) break;
     }
     const std::uint8_t c = mBuffer[mPos];
-    if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') break;
+    if (isWhite(c, mPaddingIsBlank)) break;
     if (len == sizeof mToken) throw errorAtLine(mName, mLine, "token longer than 255 bytes");
     mToken[len++] = static_cast<char>(c);
     ++mPos;

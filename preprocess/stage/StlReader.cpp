@@ -41,27 +41,49 @@ bool sameWord(std::string_view a, std::string_view b) {
          std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(static_cast<unsigned char>(x)) == y; });
 }
 
-// "solid" first (after blanks), then a blank or the end.
-bool beginsWithSolid(const std::uint8_t* p, std::size_t n) {
-  std::size_t i = 0;
-  while (i < n && isSpace(p[i])) ++i;
-  if (n - i < 5 || !sameWord(std::string_view(reinterpret_cast<const char*>(p + i), 5), "solid")) return false;
-  return n - i == 5 || isSpace(p[i + 5]);
+// NUL and DOS's end-of-file mark (^Z) pad some ASCII files' ends; Assimp read past.
+bool isPad(std::uint8_t c) { return c == 0 || c == 0x1a; }
+
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+
+bool hasUtf8Bom(const std::uint8_t* p, std::size_t n) {
+  return n >= 3 && std::memcmp(p, kUtf8Bom.data(), 3) == 0;
 }
 
-// No control byte but white space: a binary STL's first record (its floats) has
-// some, an ASCII one none.
-bool looksLikeText(const std::uint8_t* p, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i)
-    if (p[i] < 0x20 && !isSpace(p[i])) return false;
-  return true;
+// "solid" first (after a UTF-8 byte order mark and blanks), in any case; a name may
+// follow at once ("solidworks part" was written so, and Assimp read it).
+bool beginsWithSolid(const std::uint8_t* p, std::size_t n) {
+  std::size_t i = hasUtf8Bom(p, n) ? 3 : 0;
+  while (i < n && isSpace(p[i])) ++i;
+  return n - i >= 5 && sameWord(std::string_view(reinterpret_cast<const char*>(p + i), 5), "solid");
+}
+
+// Where text stops, or npos: after its first line (a name may hold anything), no
+// control byte but white space, and NULs or ^Zs only as padding at the end. A
+// binary STL's first records (its floats) have control bytes or NULs between other
+// bytes.
+std::size_t firstNonText(const std::uint8_t* p, std::size_t n) {
+  std::size_t i = 0;
+  while (i < n && i < kHeaderBytes && p[i] != '\n' && p[i] != '\r') ++i;
+  bool padding = false;
+  for (; i < n; ++i) {
+    if (isPad(p[i])) {
+      padding = true;
+    } else if (padding || (p[i] < 0x20 && !isSpace(p[i]))) {
+      return i;
+    }
+  }
+  return std::string_view::npos;
 }
 
 std::uint8_t fiveBitsToByte(unsigned c) { return static_cast<std::uint8_t>((c * 255u + 15u) / 31u); }
 
+// A file normal further than 60 degrees from its facet's winding is not the facet's.
+constexpr double kAgreeCos = 0.5;
+
 // Emits one facet: positions in double (ASCII keeps its digits), made relative to
 // the sink's origin, anchored by the first finite vertex. The file's normal where it
-// agrees with the winding; else none, for the stager's, by the winding: the renderer
+// agrees with the winding (within 60 degrees); else none, for the stager's, by the winding: the renderer
 // lights the face it sees by its winding, and some writers' normals all point the
 // other way (the trueSpace spider Debian ships with Assimp came out black).
 void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, const glm::dvec3& fileNormal,
@@ -71,8 +93,12 @@ void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, con
     return;
   }
   std::uint32_t normal = kNoNormal;
+  glm::dvec3 unit(0.0);
   const double len2 = glm::dot(fileNormal, fileNormal);
-  if (std::isfinite(len2) && len2 > 1e-30) normal = octEncode(glm::vec3(fileNormal / std::sqrt(len2)));
+  if (std::isfinite(len2) && len2 > 1e-30) {
+    unit = fileNormal / std::sqrt(len2);
+    normal = octEncode(glm::vec3(unit));
+  }
   for (std::size_t k = 0; k < corners; ++k)
     if (std::isfinite(v[k].x) && std::isfinite(v[k].y) && std::isfinite(v[k].z)) {
       sink.anchor(v[k]);
@@ -84,7 +110,8 @@ void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, con
     return StageVertex{{static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z)}, n, rgba};
   };
   for (std::size_t k = 1; k + 1 < corners; ++k) {
-    const bool agrees = normal != kNoNormal && glm::dot(glm::cross(v[k] - v[0], v[k + 1] - v[0]), fileNormal) > 0.0;
+    const glm::dvec3 wound = glm::cross(v[k] - v[0], v[k + 1] - v[0]);
+    const bool agrees = normal != kNoNormal && glm::dot(wound, unit) >= kAgreeCos * glm::length(wound);
     const std::uint32_t n = agrees ? normal : kNoNormal;
     sink.addTriangle(stage(v[0], n), stage(v[k], n), stage(v[k + 1], n));
   }
@@ -132,28 +159,34 @@ class AsciiParser {
   AsciiParser(BufferedReader& in, TriangleSink& sink) : mIn(in), mSink(sink) {}
 
   void run() {
-    std::string rest;
+    mIn.setPaddingIsBlank(true);
+    if (const std::uint8_t* bom = mIn.peek(3); bom && hasUtf8Bom(bom, 3)) mIn.advance(3);
     std::string_view t = token();
-    if (!sameWord(t, "solid")) fail("expected 'solid', found '" + shownToken(t) + "'");
-    mIn.readLine(rest, kMaxName);  // the solid's name
+    if (t.size() < 5 || !sameWord(t.substr(0, 5), "solid")) fail("expected 'solid', found '" + shownToken(t) + "'");
     std::uint64_t facets = 0;
+    // The solid's name runs to its first facet: the words after "solid" are skipped
+    // up to a keyword, not up to a line end, which files with a lone CR or on one
+    // line do not have.
+    bool inName = true;
     for (;;) {
       t = token();
       if (t.empty()) break;  // no endsolid: what was read is the model
       if (sameWord(t, "facet")) {
         readFacet();
         ++facets;
+        inName = false;
       } else if (sameWord(t, "endsolid")) {
-        mIn.readLine(rest, kMaxName);
-        t = token();
+        // What follows is its name, then another solid or the end; anything else
+        // (a second endsolid, padding, a trailer) Assimp read past, and so do we.
+        for (t = token(); !t.empty() && !sameWord(t, "solid"); t = token()) {
+        }
         if (t.empty()) break;
-        if (!sameWord(t, "solid")) fail("expected 'solid' or the end of the file after 'endsolid', found '" + shownToken(t) + "'");
-        mIn.readLine(rest, kMaxName);
-      } else {
+        inName = true;
+      } else if (!inName) {
         fail("expected 'facet' or 'endsolid', found '" + shownToken(t) + "'");
       }
     }
-    if (facets == 0) throw errorInFile(mIn.name(), "no facet: not a model");
+    if (facets == 0) throw errorAtLine(mIn.name(), mLastLine, "no facet: not a model");
     mSink.addInputVertices(mVertices);
   }
 
@@ -208,7 +241,6 @@ class AsciiParser {
     emitFacet(mSink, mCorners.data(), mCorners.size(), normal, kDefaultColor);
   }
 
-  static constexpr std::size_t kMaxName = 1u << 20;  // a solid's name, to the end of its line
   // STL facets are triangles; polygons are fanned, up to this many corners.
   static constexpr std::size_t kMaxCorners = 1u << 16;
   BufferedReader& mIn;
@@ -230,23 +262,29 @@ void read(BufferedReader& in, TriangleSink& sink) {
     return readBinary(in, sink, count);
   }
   const std::size_t sniffed = static_cast<std::size_t>(std::min<std::uint64_t>(size, kSniffBytes));
-  const bool text = looksLikeText(head, sniffed);
-  if (beginsWithSolid(head, sniffed) && text) {
+  const std::size_t nonText = firstNonText(head, sniffed);
+  const bool solid = beginsWithSolid(head, sniffed);
+  if (solid && nonText == std::string_view::npos) {
     AsciiParser(in, sink).run();
     return;
   }
-  if (size < kPreambleBytes || text)
-    throw errorInFile(in.name(), "not an STL file: neither ASCII (beginning with 'solid') nor binary (an 84-byte header, then 50 bytes a triangle)");
+  if (sniffed >= 2 && ((head[0] == 0xFF && head[1] == 0xFE) || (head[0] == 0xFE && head[1] == 0xFF)))
+    throw errorAtByte(in.name(), 0, "UTF-16 text, not an STL file: save it as ASCII (or UTF-8)");
+  if (size < kPreambleBytes || nonText == std::string_view::npos)
+    throw errorAtByte(in.name(), 0,
+                      "not an STL file: neither ASCII (beginning with 'solid') nor binary (an 84-byte header, then 50 bytes a triangle)");
+  // Binary only when its size is what its count says, as Assimp had it: any file of
+  // 84 bytes or more has some count there (an executable's is 64).
+  const std::string notAscii =
+      solid ? ", and not ASCII either (it begins with 'solid', but byte " + std::to_string(nonText) + " is not text)" : "";
   if (count == 0)
     throw errorAtByte(in.name(), kHeaderBytes,
-                      "binary STL header counts 0 triangles, but " + std::to_string(size - kPreambleBytes) + " bytes follow it");
-  if (binaryBytes > size)
-    throw errorAtByte(in.name(), kHeaderBytes,
-                      "binary STL header counts " + std::to_string(count) + (count == 1 ? " triangle (" : " triangles (") +
-                          std::to_string(binaryBytes) +
-                          " bytes), the file has " + std::to_string(size) + ": truncated?");
-  // Bytes after the counted triangles: read what the header counts, as Assimp did.
-  readBinary(in, sink, count);
+                      "binary STL header counts 0 triangles, but " + std::to_string(size - kPreambleBytes) + " bytes follow it" +
+                          notAscii);
+  const std::string counted = "binary STL header counts " + std::to_string(count) + (count == 1 ? " triangle (" : " triangles (") +
+                              std::to_string(binaryBytes) + " bytes), the file has " + std::to_string(size);
+  throw errorAtByte(in.name(), kHeaderBytes,
+                    counted + (!notAscii.empty() ? notAscii : binaryBytes > size ? ": truncated?" : ": not an STL file, or a wrong count"));
 }
 
 }  // namespace

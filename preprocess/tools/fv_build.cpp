@@ -12,8 +12,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -29,6 +32,18 @@ extern "C" void onSignal(int) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   std::signal(SIGHUP, SIG_DFL);
+}
+
+// --stage-only has nothing to poll a cancel flag: a signal ends it at once. The soup
+// being written has no name yet (AtomicFile.h), so a staging directory the run made
+// is empty then and goes too (rmdir is async-signal-safe; a directory that is not
+// empty stays).
+char gStageDir[4096];
+
+extern "C" void onStageSignal(int sig) {
+  if (gStageDir[0] != '\0') ::rmdir(gStageDir);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
 }
 
 // Removes an output directory this run created, if the run fails.
@@ -69,7 +84,14 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
   if (fs::exists(outDir / fv::kManifestName, ec))
     throw fv::errorInFile(outDir.string(), "is a forest; --stage-only writes a staging directory, give another");
   fv::refuseInsideForest(outDir, true);
+  const bool existed = fs::exists(outDir, ec);
   CreatedDirGuard guard(outDir);
+  if (!existed && outDir.native().size() < sizeof gStageDir) {
+    std::memcpy(gStageDir, outDir.c_str(), outDir.native().size() + 1);
+    for (const int sig : {SIGINT, SIGTERM})
+      if (std::signal(sig, onStageSignal) == SIG_IGN) std::signal(sig, SIG_IGN);
+    if (std::signal(SIGHUP, SIG_IGN) != SIG_IGN) std::signal(SIGHUP, onStageSignal);
+  }
   const fs::path soup = outDir / "soup.fvs";
   fv::SoupWriter writer(soup);
   fv::Stager stager(writer);

@@ -560,14 +560,23 @@ TEST(ForestBuild, KillMinus9NeverLeavesALoadableForest) {
   const std::string out = (d / "k.fvf").string();
   const pid_t pid = fv::test::startTool("fv-build", {ply.string(), "-o", out, "-q"});
   ASSERT_NE(pid, 0);
-  // Kill it in the middle: once tree data is being written.
+  // Kill it in the middle: once tree data is being written. The file has no name
+  // until it is complete (AtomicFile.h: O_TMPFILE), so it is seen among the
+  // process's open files, as "WORK/#INODE (deleted)"; or, without O_TMPFILE, as
+  // its named temporary.
   const fs::path work = d / ("k.fvf.work-" + std::to_string(pid));
+  const std::string unnamed = work.string() + "/#";
+  const fs::path fds = "/proc/" + std::to_string(pid) + "/fd";
   bool writing = false;
   for (int i = 0; i < 3000 && !writing; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(work, ec))
       if (e.path().filename().string().rfind("tree-0.dat.tmp", 0) == 0) writing = true;
+    for (const auto& e : fs::directory_iterator(fds, ec)) {
+      const std::string target = fs::read_symlink(e.path(), ec).string();
+      if (!ec && target.rfind(unnamed, 0) == 0 && fs::exists(work / "soup.fvs")) writing = true;
+    }
   }
   ::kill(pid, SIGKILL);
   EXPECT_TRUE(writing) << "the build finished or never started writing";

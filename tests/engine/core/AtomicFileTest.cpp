@@ -32,6 +32,28 @@ TEST(AtomicFile, AbandonedWriteKeepsTheOldFileAndLeavesNoTemporary) {
   EXPECT_EQ(entries, 1);
 }
 
+// A process killed while writing cannot run the destructor: the file being written
+// has no name until commit(), so nothing is left (fv-gen's OBJ left a 205 MB
+// "big.obj.tmp-PID" when killed). Where the file system has no O_TMPFILE it is the
+// named temporary, as before; this machine kind's file systems have it.
+TEST(AtomicFile, WhileWritingNothingIsInTheDirectory) {
+  fv::test::ScratchDir dir;
+  const auto path = dir / "out.bin";
+  const auto entries = [&] {
+    int n = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++n;
+    return n;
+  };
+  fv::AtomicFile f(path);
+  f.write(std::string(10u << 20, 'x').data(), 10u << 20);
+  f.writeAt(0, "head", 4);
+  EXPECT_EQ(entries(), 0);
+  f.commit();
+  EXPECT_EQ(entries(), 1);
+  EXPECT_EQ(fv::test::readFile(path).substr(0, 5), "headx");
+  EXPECT_EQ(std::filesystem::file_size(path), 10u << 20);
+}
+
 TEST(AtomicFile, WriteAtPatchesAHeader) {
   fv::test::ScratchDir dir;
   fv::AtomicFile f(dir / "x");

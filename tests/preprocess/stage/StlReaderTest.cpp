@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -118,12 +119,15 @@ TEST(StlReader, ANormalAgainstTheWindingGivesWayToIt) {
   Facet down = kUp;
   down.n = {0, 0, -1};  // the winding faces +z
   Facet tilted = kUp;
-  tilted.n = {0, 0.6f, 0.8f};  // agrees: kept as the file says
-  const Read r = readMemory(binaryStl({down, tilted}));
-  ASSERT_EQ(r.soup.triangles.size(), 2u);
+  tilted.n = {0, 0.6f, 0.8f};  // 37 degrees off: kept as the file says
+  Facet skewed = kUp;
+  skewed.n = {0, 0.9f, 0.1f};  // 84 degrees off: not this facet's
+  const Read r = readMemory(binaryStl({down, tilted, skewed}));
+  ASSERT_EQ(r.soup.triangles.size(), 3u);
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(normal(r.soup.triangles[0], k).z, 1.0f, 1e-3f);
     EXPECT_NEAR(normal(r.soup.triangles[1], k).y, 0.6f, 1e-2f);
+    EXPECT_NEAR(normal(r.soup.triangles[2], k).z, 1.0f, 1e-3f);
   }
 }
 
@@ -142,9 +146,6 @@ TEST(StlReader, MaterialiseColoursAndABinaryHeaderThatSaysSolid) {
   // SolidWorks and others begin binary headers with "solid": the size decides.
   r = readMemory(binaryStl({kUp, kUp}, "solid part exported as binary"));
   EXPECT_EQ(r.soup.triangles.size(), 2u);
-  // Bytes after the counted facets are left, as Assimp left them.
-  r = readMemory(binaryStl({kUp, kUp}, "x", 1));
-  EXPECT_EQ(r.soup.triangles.size(), 1u);
 }
 
 TEST(StlReader, AsciiSolidsKeywordsPolygonsAndPrecision) {
@@ -175,6 +176,36 @@ TEST(StlReader, AsciiSolidsKeywordsPolygonsAndPrecision) {
   EXPECT_EQ(r.soup.triangles[0].p[2][1], 1.25f);
 }
 
+// What Assimp read and files in the wild hold: lone CRs or no line ends at all, a
+// byte order mark, NUL and ^Z padding, a name run into "solid", control bytes in a
+// name, a second endsolid and a trailer, NaN as MSVC prints it.
+TEST(StlReader, AsciiFilesAsTheyAreWritten) {
+  const std::string facet = "facet normal 0 0 1 outer loop vertex 0 0 0 vertex 1 0 0 vertex 0 1 0 endloop endfacet ";
+  const std::string lines = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  std::string cr = "solid cr\n" + lines + "endsolid cr\n";
+  std::replace(cr.begin(), cr.end(), '\n', '\r');
+  const std::vector<std::string> files = {
+      cr,
+      "solid one line " + facet + facet + "endsolid one line",
+      "\xEF\xBB\xBFsolid bom\n" + lines + "endsolid bom\n",
+      "solid padded\n" + lines + "endsolid padded\n" + std::string(3, '\0') + "\x1a",
+      "solid padded, no end\n" + lines + std::string(300, '\0'),
+      "solidworks part\n" + lines + "endsolid\n",
+      "solid \x01\x02 name\n" + lines + "endsolid\n",
+      "solid x\n" + lines + "endsolid x\nendsolid x\nwritten by some tool\n",
+      "solid msvc\nfacet normal -1.#IND00 1.#QNAN 1.#INF\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+      "endloop\nendfacet\nendsolid\n",
+  };
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f.substr(0, 24));
+    const std::string e = errorOf(f);
+    ASSERT_EQ(e, "");
+    const Read r = readMemory(f);
+    EXPECT_EQ(r.soup.triangles.size(), f.find("one line") != std::string::npos ? 2u : 1u);
+    EXPECT_NEAR(normal(r.soup.triangles[0], 0).z, 1.0f, 1e-3f);
+  }
+}
+
 TEST(StlReader, NonFiniteVerticesAreDroppedAndDoNotAnchor) {
   Facet bad = kUp;
   bad.v[0][0] = std::numeric_limits<float>::quiet_NaN();
@@ -196,6 +227,21 @@ TEST(StlReader, MalformedFilesAreOneLineErrors) {
   EXPECT_NE(e.find("80"), std::string::npos) << e;
   e = errorOf(binaryStl({}, "x", 0));
   EXPECT_NE(e.find("counts 0 triangles: not a model"), std::string::npos) << e;
+  // Only an exact size says binary (any file of 84 bytes has some count there: an
+  // executable's is 64), as for Assimp.
+  e = errorOf(binaryStl({kUp, kUp}, "x", 1));
+  EXPECT_NE(e.find("counts 1 triangle (134 bytes), the file has 184: not an STL file, or a wrong count"), std::string::npos) << e;
+  std::string elf = "\x7f" "ELF\x02\x01\x01";
+  elf.resize(80, '\x01');
+  elf += std::string("\x40\0\0\0", 4) + std::string(5000, '\x03');
+  e = errorOf(elf);
+  EXPECT_NE(e.find("counts 64 triangles"), std::string::npos) << e;
+  e = errorOf(std::string("\xff\xfes\0o\0l\0i\0d\0", 12));
+  EXPECT_NE(e.find("UTF-16 text"), std::string::npos) << e;
+  e = errorOf("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 \x01\nendloop\nendfacet\nendsolid\n" + std::string(100, ' '));
+  EXPECT_NE(e.find("begins with 'solid', but byte 49 is not text"), std::string::npos) << e;
+  e = errorOf("solid x\nfacet normal 0 0 1\nouter loop\nvertex +-1 0 0\n");
+  EXPECT_NE(e.find("expected a number, found '+-1'"), std::string::npos) << e;
   e = errorOf(binaryStl({kUp}, "x", 0));
   EXPECT_NE(e.find("counts 0 triangles, but 50 bytes follow"), std::string::npos) << e;
   e = errorOf("hello, this is not a model at all, just some words in a text file that is long enough.\n");
@@ -212,8 +258,9 @@ TEST(StlReader, MalformedFilesAreOneLineErrors) {
   EXPECT_NE(e.find("expected 'outer', found 'vertex'"), std::string::npos) << e;
   e = errorOf("solid x\nendsolid x\n");
   EXPECT_NE(e.find("no facet"), std::string::npos) << e;
-  e = errorOf("solid x\nendsolid x\ngarbage\n");
-  EXPECT_NE(e.find("line 3"), std::string::npos) << e;
+  e = errorOf("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+              "garbage\n");
+  EXPECT_NE(e.find("line 9: expected 'facet' or 'endsolid', found 'garbage'"), std::string::npos) << e;
   for (const std::string& bad : {binaryStl({kUp}, "x", 3), std::string("solid x\nfacet normal 0 0 1\n")})
     EXPECT_EQ(errorOf(bad).find('\n'), std::string::npos);
 }

@@ -1,7 +1,9 @@
 #pragma once
-// Output that is never seen half-written: data goes to "PATH.tmp-PID", and only
-// commit() renames it over PATH. Destroying an uncommitted AtomicFile removes the
-// temporary, so an error or an exception leaves whatever was at PATH untouched.
+// Output that is never seen half-written: data goes to an unnamed file in PATH's
+// directory (O_TMPFILE; "PATH.tmp-PID" where there is none), and only commit()
+// names it "PATH.tmp-PID" and renames that over PATH. Destroying an uncommitted
+// AtomicFile drops it, so an error, an exception or (unnamed) a kill leaves whatever
+// was at PATH untouched and nothing beside it.
 
 #include <cstddef>
 #include <cstdint>
@@ -37,6 +39,8 @@ class AtomicFile {
   std::size_t mBufferCapacity;
   std::uint64_t mWritten = 0;
   bool mCommitted = false;
+  bool mUnnamed = false;  // O_TMPFILE: no name until commit()
+  bool mLinked = false;   // commit() has named it mTempPath
 };
 
 // Writes a whole small file atomically (text or binary).

@@ -41,6 +41,9 @@ class BufferedReader {
   bool readLine(std::string& out, std::size_t maxLength = 4096);
   // Text: the next whitespace-separated token (<= 255 bytes); empty at the end.
   std::string_view nextToken();
+  // Whether nextToken() takes NUL and ^Z (DOS's end-of-file mark) for white space:
+  // padding some writers leave at a text file's end.
+  void setPaddingIsBlank(bool on) { mPaddingIsBlank = on; }
 
  private:
   void refill();
@@ -56,6 +59,7 @@ class BufferedReader {
   std::uint64_t mSize = 0;
   std::uint64_t mLine = 1;
   char mToken[256];
+  bool mPaddingIsBlank = false;
 };
 
 }  // namespace fv

@@ -6,23 +6,28 @@
 // Which kind a file is: binary when its size is exactly the 84-byte header plus 50
 // bytes for each triangle the header counts (whatever the header's text: SolidWorks
 // and others begin binary headers with "solid"); else ASCII when it begins with
-// "solid" and its first bytes are text; else binary, whose count must fit the file.
+// "solid" (after a UTF-8 byte order mark and blanks) and its first bytes after the
+// first line are text (NULs and ^Zs may pad its end); else it is an error (any file
+// of 84 bytes has some count, and only an exact size says binary, as for Assimp).
 //
 // Binary facet colours, in the attribute word's 15 bits: VisCAM / SolidView's (bit
 // 15 set: the facet's own, red in the high bits) or, when the header holds
 // "COLOR=r g b a" (four bytes), Materialise Magics' (bit 15 clear: the facet's own,
-// red in the low bits; set: the header's). A facet without one is the default grey.
-// ASCII keywords are case-blind; several solids in one file are read in turn; a loop
-// of more than three vertices is fanned.
+// red in the low bits; set: the header's; its alpha is not kept, as the renderer
+// draws opaque). A facet without one is the default grey.
+// ASCII keywords are case-blind; a solid's name runs to its first facet (so lone-CR
+// and one-line files read), several solids in one file are read in turn, whatever
+// follows an endsolid but another solid is skipped (Assimp did), a loop of more
+// than three vertices is fanned, and NaN may be spelt as MSVC prints it (1.#QNAN).
 //
 // Normals: the file's facet normal for the facet's three corners (STL has no shared
-// vertices, so its models are flat-shaded, as the file says), where it agrees with
-// the facet's winding; a zero, non-finite or opposed one is the winding's.
+// vertices, so its models are flat-shaded, as the file says), where it is within 60
+// degrees of the facet's winding; a zero, non-finite or other one is the winding's.
 //
 // Malformed input throws fv::Error naming the file and its line (ASCII) or byte
-// (binary): a file too short for the triangles its header counts, a header count of
-// 0 (with triangles after it or not), a bad number, a keyword out of place, an ASCII
-// file that ends inside a facet, or one with no facet at all.
+// (binary): not an STL (neither kind, UTF-16 text), a size other than the binary
+// header's count gives, a header count of 0, a bad number, a keyword out of place,
+// an ASCII file that ends inside a facet, or one with no facet at all.
 
 #include <fv/stage/TriangleSink.h>
 

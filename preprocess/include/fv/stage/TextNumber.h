@@ -5,6 +5,7 @@
 #include <fv/core/Error.h>
 
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 #include <string_view>
@@ -13,11 +14,24 @@ namespace fv {
 
 // A number with an optional '+', nan and inf; false when `t` is not one. Out of
 // range is not an error: overflow becomes infinity (a triangle the stager drops).
+// MSVC's printf spells them 1.#QNAN, -1.#IND00, 1.#INF and so on; files written so
+// are read with NaN (a vertex then drops its triangle, a normal gives way).
 inline bool parseTextNumber(std::string_view t, double* v) {
   if (t.empty()) return false;
-  const char* first = t.data() + (t[0] == '+' ? 1 : 0);  // from_chars takes no '+'
+  const bool plus = t[0] == '+';
+  if (plus && (t.size() == 1 || t[1] == '+' || t[1] == '-')) return false;  // "+-1" is no number
+  const char* first = t.data() + (plus ? 1 : 0);  // from_chars takes no '+'
   const auto [end, ec] = std::from_chars(first, t.data() + t.size(), *v);
   if (ec == std::errc() && end == t.data() + t.size()) return true;
+  if (const auto hash = t.find(".#"); hash != std::string_view::npos && hash > 0) {
+    const std::string_view kind = t.substr(hash + 2);
+    const bool negative = t[0] == '-';
+    for (const std::string_view k : {"QNAN", "SNAN", "IND", "INF"})
+      if (kind.substr(0, k.size()) == k && kind.find_first_not_of("0123456789", k.size()) == std::string_view::npos) {
+        *v = k == "INF" ? (negative ? -HUGE_VAL : HUGE_VAL) : std::nan("");
+        return true;
+      }
+  }
   const std::string s(t);
   char* stop = nullptr;
   *v = std::strtod(s.c_str(), &stop);
