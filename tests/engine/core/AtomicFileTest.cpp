@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 TEST(AtomicFile, NothingAppearsUntilCommit) {
   fv::test::ScratchDir dir;
   const auto path = dir / "out.bin";
@@ -38,6 +41,11 @@ TEST(AtomicFile, AbandonedWriteKeepsTheOldFileAndLeavesNoTemporary) {
 // named temporary, as before; this machine kind's file systems have it.
 TEST(AtomicFile, WhileWritingNothingIsInTheDirectory) {
   fv::test::ScratchDir dir;
+  if (const int fd = ::open(dir.path().c_str(), O_TMPFILE | O_WRONLY, 0600); fd >= 0) {
+    ::close(fd);
+  } else {
+    GTEST_SKIP() << "no O_TMPFILE here: the named temporary is used";
+  }
   const auto path = dir / "out.bin";
   const auto entries = [&] {
     int n = 0;
