@@ -1405,12 +1405,20 @@ TEST(Render, BadInputFailsWithOneLine) {
   auto r = runTool("farvoxels", {"--headless", (d / "none.fvf").string(), "--camera-path", "orbit", "--out", (d / "o").string()});
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
-  EXPECT_NE(r.err.find("none.fvf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("none.fvf: no such forest"), std::string::npos) << r.err;
   fv::test::writeFile(d / "p.json", "{\"keyframes\": 5}");
   r = runTool("farvoxels", {"--scene", (d / "p.json").string()});
   EXPECT_EQ(r.status, 1);
   r = runTool("farvoxels", {"--headless", (d / "none.fvf").string()});
   EXPECT_EQ(r.status, 1);
+  // A model given for its forest: said so, with the command that builds one.
+  fv::test::writeFile(d / "part.stl", "solid x\nendsolid x\n");
+  r = runTool("farvoxels", {"--headless", (d / "part.stl").string(), "--camera-path", "orbit", "--out", (d / "o").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("part.stl: a file, not a forest (the directory fv-build writes); build one from it with: fv-build"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
   // A frame budget with nothing to trade: before anything is opened.
   for (const std::vector<std::string>& bad : {std::vector<std::string>{"--tolerance", "0"},
                                               std::vector<std::string>{"--tolerance", "2", "--max-tolerance", "1"}}) {
