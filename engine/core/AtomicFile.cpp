@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -19,11 +20,24 @@ AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
   // leaves nothing behind, not even a temporary. Linking it needs /proc (or a
   // privilege); where either is missing, or the file system has no O_TMPFILE, the
   // temporary is named from the start, as before.
+  // The temporary's name is made here either way, and unlinked when unnamed: what
+  // only naming finds wrong (a name too long, a stale temporary, no room for the
+  // entry) is an error now, before the work, not at commit() (fv-build --report
+  // failed that way after its forest had replaced the old one). Its mode, with the
+  // umask applied, is the unnamed file's too (older kernels applied none to it).
+  const int named = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (named < 0) throw errorInFile(mPath.string(), "cannot create: " + lastSystemError());
   const std::filesystem::path dir = mPath.parent_path().empty() ? std::filesystem::path(".") : mPath.parent_path();
   if (::access("/proc/self/fd", X_OK) == 0) mFd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
   mUnnamed = mFd >= 0;
-  if (!mUnnamed) mFd = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (mFd < 0) throw errorInFile(mPath.string(), "cannot create: " + lastSystemError());
+  if (mUnnamed) {
+    struct stat st {};
+    if (::fstat(named, &st) == 0) ::fchmod(mFd, st.st_mode & 07777);
+    ::close(named);
+    ::unlink(mTempPath.c_str());
+  } else {
+    mFd = named;
+  }
   mBuffer.reserve(mBufferCapacity);
 }
 
@@ -77,9 +91,11 @@ void AtomicFile::commit() {
     // Named as the temporary first: linkat will not replace a file, rename will.
     ::unlink(mTempPath.c_str());  // one a killed run of the same pid left
     const std::string self = "/proc/self/fd/" + std::to_string(mFd);
-    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, mTempPath.c_str(), AT_SYMLINK_FOLLOW) != 0 &&
-        ::linkat(mFd, "", AT_FDCWD, mTempPath.c_str(), AT_EMPTY_PATH) != 0)
-      throw errorInFile(mPath.string(), "cannot name the written file: " + lastSystemError());
+    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, mTempPath.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+      const std::string why = lastSystemError();  // the second try's would hide it
+      if (::linkat(mFd, "", AT_FDCWD, mTempPath.c_str(), AT_EMPTY_PATH) != 0)
+        throw errorInFile(mPath.string(), "cannot name the written file: " + why);
+    }
     mLinked = true;
   }
   ::close(mFd);

@@ -83,6 +83,18 @@ Image readPng(const std::filesystem::path& path) {
   return img;
 }
 
+Rgb8Image readRgb8(const std::filesystem::path& path) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+  if (!data) throw errorInFile(path.string(), std::string("cannot read the image: ") + stbi_failure_reason());
+  Rgb8Image img;
+  img.width = w;
+  img.height = h;
+  img.rgb.assign(data, data + std::size_t(w) * std::size_t(h) * 3);
+  stbi_image_free(data);
+  return img;
+}
+
 Image downsample(const Image& image, int factor) {
   Image out(image.width / factor, image.height / factor);
   const float inv = 1.0f / float(factor * factor);

@@ -210,6 +210,8 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
     manifest.boundsMax = stager.boundsMax();
   }
   progress.done();
+  if (opt.warn)
+    for (const auto& w : stageSummary["warnings"]) opt.warn(w.get<std::string>());
   const double tStaged = wallSeconds();
   if (opt.cancel && opt.cancel->load()) throw BuildCancelled{};
   // Nothing kept (an input all NaNs, say): a forest already at the output stays, an
@@ -272,6 +274,7 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   nlohmann::json r;
   r["output"] = fs::absolute(output).string();
   r["inputs"] = stageSummary["inputs"];
+  r["warnings"] = stageSummary["warnings"];
   r["triangles_read"] = counts.read;
   r["triangles_kept"] = kept;
   nlohmann::json dropped = stageSummary["dropped"];

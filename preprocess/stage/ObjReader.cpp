@@ -7,6 +7,7 @@
 #include <fv/stage/CreaseNormals.h>
 #include <fv/stage/MappedArray.h>
 #include <fv/stage/TextNumber.h>
+#include <fv/stage/TextureCache.h>
 
 #include <glm/geometric.hpp>
 #include <glm/common.hpp>
@@ -80,9 +81,21 @@ struct ObjVertex {
   std::uint32_t rgba;  // 0: no vertex colour (a real one has alpha 255)
 };
 
+struct ObjTexcoord {
+  float uv[2];
+};
+
 struct Corner {
-  std::uint64_t vertex = 0, normal = 0;
-  bool hasNormal = false;
+  std::uint64_t vertex = 0, normal = 0, texcoord = 0;
+  bool hasNormal = false, hasTexcoord = false;
+};
+
+// What a face takes from its material: Kd (white when only a texture is given), and
+// map_Kd's texture with its -s scale and -o offset of the texture coordinates.
+struct ObjMaterial {
+  std::uint32_t kd = packRgba(255, 255, 255);
+  int texture = -1;
+  float scale[2] = {1.0f, 1.0f}, offset[2] = {0.0f, 0.0f};
 };
 
 // Polygons of more corners than this are fanned, not ear-clipped (which is
@@ -103,7 +116,7 @@ std::string_view trimmed(std::string_view s) {
 // and rendering attributes. Any other keyword is not OBJ.
 bool ignoredStatement(std::string_view k) {
   static const std::string_view kIgnored[] = {
-      "vt",   "vp",   "o",    "g",     "s",     "mg",   "lod",     "usemap",   "maplib",    "shadow_obj", "trace_obj",
+      "vp",   "o",    "g",     "s",     "mg",   "lod",     "usemap",   "maplib",    "shadow_obj", "trace_obj",
       "ctech", "stech", "cstype", "deg", "bmat", "step", "curv",    "curv2",    "surf",      "parm",       "trim",
       "hole", "scrv", "sp",   "end",   "con",   "bevel", "c_interp", "d_interp", "call",      "csh",        "res"};
   return std::find(std::begin(kIgnored), std::end(kIgnored), k) != std::end(kIgnored);
@@ -113,7 +126,7 @@ class ObjParser {
  public:
   ObjParser(BufferedReader& in, TriangleSink& sink, const ObjReadOptions& options, std::filesystem::path materialDir)
       : mIn(in), mSink(sink), mOptions(options), mMaterialDir(std::move(materialDir)), mVertices(options),
-        mNormals(options), mGroups(options) {}
+        mNormals(options), mTexcoords(options), mGroups(options) {}
 
   void run() {
     if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
@@ -196,7 +209,7 @@ class ObjParser {
   }
 
   void pass(bool first) {
-    std::uint64_t vertices = 0, normals = 0, usemtls = 0;  // so far, for relative indices and materials
+    std::uint64_t vertices = 0, normals = 0, texcoords = 0, usemtls = 0;  // so far, for relative indices and materials
     mLineNo = 0;
     mPieces.clear();
     mPiece = 0;
@@ -211,8 +224,11 @@ class ObjParser {
       } else if (key == "vn") {
         ++normals;
         if (first) readNormal();
+      } else if (key == "vt") {
+        ++texcoords;
+        if (first) readTexcoord();
       } else if (key == "f") {
-        readFace(vertices, normals, first);
+        readFace(vertices, normals, texcoords, first);
       } else if (key == "usemtl") {
         const auto it = mMaterials.find(std::string(argumentText()));
         mHasMaterial = it != mMaterials.end();
@@ -257,6 +273,11 @@ class ObjParser {
     mVertices.push(v);
   }
 
+  void readTexcoord() {
+    if (mTokens.size() < 2) fail("a texture coordinate needs u");
+    mTexcoords.push({{float(number(mTokens[1])), mTokens.size() > 2 ? float(number(mTokens[2])) : 0.0f}});
+  }
+
   void readNormal() {
     if (mTokens.size() < 4) fail("a normal needs x, y and z");
     const glm::vec3 n(float(number(mTokens[1])), float(number(mTokens[2])), float(number(mTokens[3])));
@@ -279,7 +300,7 @@ class ObjParser {
          (count == 1 ? " is" : " are") + " defined before it");
   }
 
-  void readFace(std::uint64_t vertices, std::uint64_t normals, bool first) {
+  void readFace(std::uint64_t vertices, std::uint64_t normals, std::uint64_t texcoords, bool first) {
     mCorners.clear();
     bool allNormals = true;
     for (std::size_t k = 1; k < mTokens.size(); ++k) {
@@ -289,6 +310,11 @@ class ObjParser {
       c.vertex = resolve(t.substr(0, slash), vertices, "vertex");
       if (slash != std::string_view::npos) {
         const std::size_t second = t.find('/', slash + 1);
+        const std::string_view middle = t.substr(slash + 1, second == std::string_view::npos ? std::string_view::npos : second - slash - 1);
+        if (!middle.empty()) {
+          c.texcoord = resolve(middle, texcoords, "texture coordinate");
+          c.hasTexcoord = true;
+        }
         if (second != std::string_view::npos && second + 1 < t.size()) {
           c.normal = resolve(t.substr(second + 1), normals, "normal");
           c.hasNormal = true;
@@ -311,6 +337,7 @@ class ObjParser {
       mFacesSinceTrim = 0;
       mVertices.trim();
       mNormals.trim();
+      mTexcoords.trim();
       mGroups.trim();
     }
   }
@@ -416,7 +443,14 @@ class ObjParser {
         if (c.hasNormal) v[i].normal = mNormals[c.normal];
         else if (!flat(a)) v[i].normal = kNoNormal;  // a degenerate triangle, dropped by the stager
         else v[i].normal = c.vertex < mGroups.size() ? groupNormal(mGroups[c.vertex], a) : octEncode(a);
-        v[i].rgba = mHasMaterial ? (o.rgba ? modulateRgba(o.rgba, mMaterial) : mMaterial) : (o.rgba ? o.rgba : kDefaultColor);
+        std::uint32_t material = mMaterial.kd;
+        if (mHasMaterial && mMaterial.texture >= 0 && c.hasTexcoord) {
+          const ObjTexcoord& tc = mTexcoords[c.texcoord];
+          const double tu = double(tc.uv[0]) * mMaterial.scale[0] + mMaterial.offset[0];
+          const double tv = double(tc.uv[1]) * mMaterial.scale[1] + mMaterial.offset[1];
+          if (const auto texel = mTextures.sample(mMaterial.texture, tu, tv, mSink)) material = modulateRgba(*texel, mMaterial.kd);
+        }
+        v[i].rgba = mHasMaterial ? (o.rgba ? modulateRgba(o.rgba, material) : material) : (o.rgba ? o.rgba : kDefaultColor);
       }
       mSink.addTriangle(v[0], v[1], v[2]);
     }
@@ -443,6 +477,7 @@ class ObjParser {
     for (const std::string& file : files) {
       try {
         BufferedReader in(mMaterialDir / file);  // refuses a FIFO or a device without waiting on it
+        const std::filesystem::path mtlDir = (mMaterialDir / file).parent_path();
         std::string line, current;
         while (in.readLine(line, 1u << 16)) {
           // A lone CR ends a line too.
@@ -462,7 +497,9 @@ class ObjParser {
                 x = parseTextNumber(rest.substr(0, j), &d) ? static_cast<float>(d) : 0.0f;
                 rest = trimmed(rest.substr(j));
               }
-              mMaterials[current] = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));
+              mMaterials[current].kd = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));
+            } else if (s.rfind("map_Kd", 0) == 0 && s.size() > 6 && isBlank(s[6]) && !current.empty()) {
+              readTextureMap(trimmed(s.substr(6)), mtlDir, mMaterials[current]);
             }
           }
         }
@@ -471,17 +508,66 @@ class ObjParser {
     }
   }
 
+  // "map_Kd [-option values...] file": the options that move the texture
+  // coordinates (-s, -o) are kept, the others skipped with their values; the file
+  // is relative to the material file. One written with another machine's path
+  // (C:\scans\t.jpg) is looked for by its name beside the material file.
+  void readTextureMap(std::string_view text, const std::filesystem::path& mtlDir, ObjMaterial& m) {
+    const auto token = [&] {
+      std::size_t i = 0;
+      while (i < text.size() && !isBlank(text[i])) ++i;
+      const std::string_view t = text.substr(0, i);
+      text = trimmed(text.substr(i));
+      return t;
+    };
+    const auto isNumber = [&] {
+      std::size_t i = 0;
+      while (i < text.size() && !isBlank(text[i])) ++i;
+      double d = 0.0;
+      return i > 0 && parseTextNumber(text.substr(0, i), &d);
+    };
+    while (!text.empty() && text[0] == '-') {
+      const std::string_view option = token();
+      if (option == "-s" || option == "-o" || option == "-t") {
+        float values[3] = {option == "-s" ? 1.0f : 0.0f, option == "-s" ? 1.0f : 0.0f, 0.0f};
+        for (int k = 0; k < 3 && isNumber(); ++k) {
+          double d = 0.0;
+          parseTextNumber(token(), &d);
+          values[k] = static_cast<float>(d);
+        }
+        float* into = option == "-s" ? m.scale : option == "-o" ? m.offset : nullptr;
+        if (into) into[0] = values[0], into[1] = values[1];
+      } else {
+        const int count = option == "-mm" ? 2 : 1;
+        for (int k = 0; k < count && !text.empty(); ++k) token();
+      }
+    }
+    if (text.empty()) return;
+    std::string name(text);
+    std::filesystem::path path = mtlDir / name;
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      std::replace(name.begin(), name.end(), '\\', '/');
+      const std::filesystem::path leaf = std::filesystem::path(name).filename();
+      if (std::filesystem::exists(mtlDir / name, ec)) path = mtlDir / name;
+      else if (!leaf.empty() && std::filesystem::exists(mtlDir / leaf, ec)) path = mtlDir / leaf;
+    }
+    m.texture = mTextures.add(path);
+  }
+
   BufferedReader& mIn;
   TriangleSink& mSink;
   const ObjReadOptions& mOptions;
   std::filesystem::path mMaterialDir;
   GrowingTable<ObjVertex> mVertices;
   GrowingTable<std::uint32_t> mNormals;  // octahedral, or kNoNormal
+  GrowingTable<ObjTexcoord> mTexcoords;
   GrowingTable<NormalGroups> mGroups;    // only once a face without normals came
-  std::unordered_map<std::string, std::uint32_t> mMaterials;
+  std::unordered_map<std::string, ObjMaterial> mMaterials;
+  TextureCache mTextures;
   std::vector<bool> mKnownInFirstPass;  // per usemtl: its material was defined by then
   bool mHasMaterial = false, mMaterialKnown = true;
-  std::uint32_t mMaterial = 0;
+  ObjMaterial mMaterial;
   std::uint64_t mLine = 0, mLineNo = 0, mFaces = 0, mOthers = 0, mDeferred = 0, mFacesSinceTrim = 0;
   std::string mText, mPart;
   std::vector<std::string> mPieces;  // the rest of a line split at lone CRs

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 
 namespace fv {
@@ -71,6 +72,10 @@ void Stager::anchor(const glm::dvec3& p) {
 }
 
 void Stager::addInputVertices(std::uint64_t count) { mInputs.back().counts.vertices += count; }
+
+void Stager::warn(const std::string& message) {
+  if (std::find(mWarnings.begin(), mWarnings.end(), message) == mWarnings.end()) mWarnings.push_back(message);
+}
 
 void Stager::addRejectedFace(DropReason reason) {
   StageCounts& c = mInputs.back().counts;
@@ -140,6 +145,7 @@ nlohmann::json Stager::summaryJson() const {
   j["inputs"] = std::move(inputs);
   j["bounds"] = {{"min", vec(boundsMin())}, {"max", vec(boundsMax())}};
   j["origin"] = vec(mOrigin);
+  j["warnings"] = mWarnings;
   return j;
 }
 

@@ -162,12 +162,9 @@ class AsciiParser {
     mIn.setPaddingIsBlank(true);
     if (const std::uint8_t* bom = mIn.peek(3); bom && hasUtf8Bom(bom, 3)) mIn.advance(3);
     std::string_view t = token();
-    if (t.size() < 5 || !sameWord(t.substr(0, 5), "solid")) fail("expected 'solid', found '" + shownToken(t) + "'");
+    if (!isSolid(t)) fail("expected 'solid', found '" + shownToken(t) + "'");
     std::uint64_t facets = 0;
-    // The solid's name runs to its first facet: the words after "solid" are skipped
-    // up to a keyword, not up to a line end, which files with a lone CR or on one
-    // line do not have.
-    bool inName = true;
+    bool inName = !skipName();
     for (;;) {
       t = token();
       if (t.empty()) break;  // no endsolid: what was read is the model
@@ -176,12 +173,20 @@ class AsciiParser {
         ++facets;
         inName = false;
       } else if (sameWord(t, "endsolid")) {
-        // What follows is its name, then another solid or the end; anything else
-        // (a second endsolid, padding, a trailer) Assimp read past, and so do we.
-        for (t = token(); !t.empty() && !sameWord(t, "solid"); t = token()) {
+        // Its name, then another solid, a facet outside any (a file of solids run
+        // together), or the end; anything else (a second endsolid, a trailer) Assimp
+        // read past, and so do we.
+        skipName();
+        for (t = token(); !t.empty() && !isSolid(t) && !sameWord(t, "facet"); t = token()) {
         }
         if (t.empty()) break;
-        inName = true;
+        if (sameWord(t, "facet")) {
+          readFacet();
+          ++facets;
+          inName = false;
+        } else {
+          inName = !skipName();
+        }
       } else if (!inName) {
         fail("expected 'facet' or 'endsolid', found '" + shownToken(t) + "'");
       }
@@ -243,6 +248,30 @@ class AsciiParser {
 
   // STL facets are triangles; polygons are fanned, up to this many corners.
   static constexpr std::size_t kMaxCorners = 1u << 16;
+
+  // "solid", or a name run into it ("solidworks part").
+  static bool isSolid(std::string_view t) { return t.size() >= 5 && sameWord(t.substr(0, 5), "solid"); }
+
+  // The rest of a solid's (or endsolid's) line, its name, which may hold any word
+  // ("solid facet test"); false when no line end is near (a file on one line), and
+  // then the name runs to the first keyword.
+  bool skipName() {
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(mIn.remaining(), BufferedReader::kMaxPeek));
+    const std::uint8_t* p = n > 0 ? mIn.peek(n) : nullptr;
+    if (!p) return false;
+    const auto* lf = static_cast<const std::uint8_t*>(std::memchr(p, '\n', n));
+    const auto* cr = static_cast<const std::uint8_t*>(std::memchr(p, '\r', n));
+    if (lf && (!cr || cr + 1 >= lf)) {
+      std::string rest;
+      mIn.readLine(rest, n);  // through the line end, counted
+      return true;
+    }
+    if (cr) {
+      mIn.advance(static_cast<std::size_t>(cr - p));  // a lone CR: the tokens count no lines there
+      return true;
+    }
+    return false;
+  }
   BufferedReader& mIn;
   TriangleSink& mSink;
   std::vector<glm::dvec3> mCorners;

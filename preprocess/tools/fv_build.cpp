@@ -104,6 +104,7 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
   summary["soup_bytes"] = fs::file_size(soup);
   summary["seconds"] = fv::wallSeconds() - t0;
   summary["peak_rss_bytes"] = fv::peakRssBytes();
+  for (const std::string& w : stager.warnings()) std::fprintf(stderr, "fv-build: warning: %s\n", w.c_str());
   fv::writeFileAtomically(outDir / "stage.json", summary.dump(2) + "\n");
   guard.keep();
   std::cout << summary.dump(2) << std::endl;
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
     o.report = report;
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
     o.cancel = &gCancel;
+    o.warn = [](const std::string& w) { std::fprintf(stderr, "fv-build: warning: %s\n", w.c_str()); };
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     // The terminal closed: the same, unless started under nohup (HUP ignored).

@@ -565,7 +565,7 @@ TEST(ForestBuild, KillMinus9NeverLeavesALoadableForest) {
   // process's open files, as "WORK/#INODE (deleted)"; or, without O_TMPFILE, as
   // its named temporary.
   const fs::path work = d / ("k.fvf.work-" + std::to_string(pid));
-  const std::string unnamed = work.string() + "/#";
+  const std::string unnamed = fs::weakly_canonical(d.path()).string() + "/" + work.filename().string() + "/#";
   const fs::path fds = "/proc/" + std::to_string(pid) + "/fd";
   bool writing = false;
   for (int i = 0; i < 3000 && !writing; ++i) {

@@ -220,3 +220,23 @@ TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
   expectOneLineError(r, "STL holds float positions");
   EXPECT_FALSE(std::filesystem::exists(d / "far.stl"));
 }
+
+// A reader's warning (a texture that does not read) is said on stderr, by both
+// --stage-only and a build, which goes on; build.json keeps it.
+TEST(StageCli, ReadersWarningsAreSaid) {
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "m.mtl", "newmtl lost\nKd 0 0 1\nmap_Kd gone.png\n");
+  std::string obj = "mtllib m.mtl\nvt 0 0\nusemtl lost\n";
+  for (int i = 0; i < 200; ++i)
+    obj += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nv " + std::to_string(i) + " 0 1\nf -3/1 -2/1 -1/1\n";
+  fv::test::writeFile(d / "m.obj", obj);
+  auto r = runTool("fv-build", {"--stage-only", (d / "m.obj").string(), "-o", (d / "st").string()});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("fv-build: warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gone.png"), std::string::npos) << r.err;
+  r = runTool("fv-build", {(d / "m.obj").string(), "-o", (d / "m.fvf").string(), "-q", "--voxels", "256", "--rays", "1024"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("gone.png"), std::string::npos) << r.err;
+  const auto report = nlohmann::json::parse(fv::test::readFile(d / "m.fvf" / "build.json"));
+  ASSERT_EQ(report["warnings"].size(), 1u);
+}

@@ -5,12 +5,15 @@
 #include <fv/stage/Stager.h>
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 namespace fv::test {
 
 struct Staged {
   MemorySoup soup;
   StageCounts counts;
+  std::vector<std::string> warnings;
 };
 
 // Reads `path` as fv-build would (its format by content and extension).
@@ -19,6 +22,7 @@ inline Staged stage(const std::filesystem::path& path) {
   Stager stager(s.soup);
   stageInput(path, stager);
   s.counts = stager.totals();
+  s.warnings = stager.warnings();
   return s;
 }
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 TEST(AtomicFile, NothingAppearsUntilCommit) {
@@ -41,10 +42,11 @@ TEST(AtomicFile, AbandonedWriteKeepsTheOldFileAndLeavesNoTemporary) {
 // named temporary, as before; this machine kind's file systems have it.
 TEST(AtomicFile, WhileWritingNothingIsInTheDirectory) {
   fv::test::ScratchDir dir;
-  if (const int fd = ::open(dir.path().c_str(), O_TMPFILE | O_WRONLY, 0600); fd >= 0) {
+  if (const int fd = ::open(dir.path().c_str(), O_TMPFILE | O_WRONLY, 0600); fd >= 0 && ::access("/proc/self/fd", X_OK) == 0) {
     ::close(fd);
   } else {
-    GTEST_SKIP() << "no O_TMPFILE here: the named temporary is used";
+    if (fd >= 0) ::close(fd);
+    GTEST_SKIP() << "no O_TMPFILE or no /proc here: the named temporary is used";
   }
   const auto path = dir / "out.bin";
   const auto entries = [&] {
@@ -60,6 +62,24 @@ TEST(AtomicFile, WhileWritingNothingIsInTheDirectory) {
   EXPECT_EQ(entries(), 1);
   EXPECT_EQ(fv::test::readFile(path).substr(0, 5), "headx");
   EXPECT_EQ(std::filesystem::file_size(path), 10u << 20);
+}
+
+// What only naming the file can find wrong fails at once, not after the work: a
+// name one byte too long for the temporary's suffix, under the umask's mode.
+TEST(AtomicFile, ANameTooLongFailsBeforeAnythingIsWritten) {
+  fv::test::ScratchDir dir;
+  const std::string name(250, 'r');  // + ".tmp-PID" is over NAME_MAX (255)
+  EXPECT_THROW(fv::AtomicFile(dir / name), fv::Error);
+  const mode_t old = ::umask(077);
+  {
+    fv::AtomicFile f(dir / "private");
+    f.write("x", 1);
+    f.commit();
+  }
+  ::umask(old);
+  struct stat st {};
+  ASSERT_EQ(::stat((dir / "private").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
 }
 
 TEST(AtomicFile, WriteAtPatchesAHeader) {

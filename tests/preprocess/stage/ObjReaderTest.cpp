@@ -4,6 +4,7 @@
 #include <fv/core/Error.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
+#include <fv/image/Image.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/ObjReader.h>
 #include <fv/stage/Stager.h>
@@ -263,4 +264,51 @@ TEST(ObjReader, SpilledTablesReadTheSame) {
   ASSERT_EQ(spilled.soup.triangles.size(), inMemory.soup.triangles.size());
   for (std::size_t i = 0; i < inMemory.soup.triangles.size(); ++i)
     ASSERT_EQ(std::memcmp(&inMemory.soup.triangles[i], &spilled.soup.triangles[i], sizeof(fv::StagedTriangle)), 0) << i;
+}
+
+// Photogrammetry scans carry their colour in textures: map_Kd's texel at each
+// corner's texture coordinate (bilinear, repeating), times Kd; -s and -o move the
+// coordinates; a texture that does not read is a warning, and Kd.
+TEST(ObjReader, TexturedMaterialsColourEachCorner) {
+  fv::test::ScratchDir d;
+  fv::Image tex(2, 2);
+  tex.at(0, 0) = {1, 0, 0, 1};  // top left
+  tex.at(1, 0) = {0, 1, 0, 1};
+  tex.at(0, 1) = {0, 0, 1, 1};  // bottom left
+  tex.at(1, 1) = {1, 1, 1, 1};
+  std::filesystem::create_directories(d / "maps");
+  fv::writePng(d / "maps" / "t.png", tex);
+  fv::test::writeFile(d / "m.mtl",
+                      "newmtl plain\nmap_Kd maps/t.png\n"
+                      "newmtl moved\nKd 0.5 0.5 0.5\nmap_Kd -s 1 1 1 -o 0.5 0 0 -bm 1 maps/t.png\n"
+                      "newmtl windows\nmap_Kd C:\\Users\\someone\\t.png\n"
+                      "newmtl lost\nKd 0 0 1\nmap_Kd nowhere.jpg\n");
+  std::filesystem::copy_file(d / "maps" / "t.png", d / "t.png");
+  fv::test::writeFile(d / "m.obj", "mtllib m.mtl\n" + kSquare +
+                                       "vt 0.25 0.75\nvt 0.75 0.75\nvt 0.75 0.25\nvt 0.25 0.25\n"
+                                       "usemtl plain\nf 1/1 2/2 3/3\nf 1/4 3/3 4/4\n"
+                                       "usemtl moved\nf 1/1 2/2 3/3\n"
+                                       "usemtl windows\nf 1/-1 2/-2 3/-3\n"
+                                       "usemtl lost\nf 1/1 2/2 3/3\n"
+                                       "usemtl plain\nf 1 2 3\n");
+  const Staged s = stage(d / "m.obj");
+  ASSERT_EQ(s.soup.triangles.size(), 6u);
+  const auto& t = s.soup.triangles;
+  const std::uint32_t red = fv::packRgba(255, 0, 0), green = fv::packRgba(0, 255, 0), blue = fv::packRgba(0, 0, 255),
+                      white = fv::packRgba(255, 255, 255);
+  EXPECT_EQ(t[0].c[0], red);
+  EXPECT_EQ(t[0].c[1], green);
+  EXPECT_EQ(t[0].c[2], white);
+  EXPECT_EQ(t[1].c[0], blue);
+  EXPECT_EQ(t[2].c[0], fv::packRgba(0, 128, 0));    // u + 0.5: green, times Kd 0.5
+  EXPECT_EQ(t[2].c[1], fv::packRgba(128, 0, 0));    // and round to red
+  EXPECT_EQ(t[3].c[0], blue);                      // vt -1 is the 4th; found by its name
+  EXPECT_EQ(t[4].c[0], blue);                      // Kd: the texture does not read
+  EXPECT_EQ(t[5].c[0], white);                     // no texture coordinate: Kd (white)
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("nowhere.jpg"), std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[0].find("its faces take their material's colour"), std::string::npos) << s.warnings[0];
+  // Between texel centres: the mean of the two.
+  fv::test::writeFile(d / "h.obj", "mtllib m.mtl\n" + kSquare + "vt 0.5 0.75\nusemtl plain\nf 1/1 2/1 3/1\n");
+  EXPECT_EQ(stage(d / "h.obj").soup.triangles[0].c[0], fv::packRgba(128, 128, 0));
 }

@@ -193,6 +193,8 @@ TEST(StlReader, AsciiFilesAsTheyAreWritten) {
       "solidworks part\n" + lines + "endsolid\n",
       "solid \x01\x02 name\n" + lines + "endsolid\n",
       "solid x\n" + lines + "endsolid x\nendsolid x\nwritten by some tool\n",
+      "solid facet test\n" + lines + "endsolid facet test\n",
+      "solid part endsolid 2\r\n" + lines + "endsolid\r\n",
       "solid msvc\nfacet normal -1.#IND00 1.#QNAN 1.#INF\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
       "endloop\nendfacet\nendsolid\n",
   };
@@ -204,6 +206,17 @@ TEST(StlReader, AsciiFilesAsTheyAreWritten) {
     EXPECT_EQ(r.soup.triangles.size(), f.find("one line") != std::string::npos ? 2u : 1u);
     EXPECT_NEAR(normal(r.soup.triangles[0], 0).z, 1.0f, 1e-3f);
   }
+}
+
+// Solids run together: a second one's name glued to "solid", facets after an
+// endsolid with no solid (Assimp dropped both silently).
+TEST(StlReader, SolidsRunTogether) {
+  const std::string lines = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  EXPECT_EQ(readMemory("solid a\n" + lines + "endsolid a\nsolidB\n" + lines + "endsolid B\n").soup.triangles.size(), 2u);
+  EXPECT_EQ(readMemory("solid a\n" + lines + "endsolid a\n" + lines + lines).soup.triangles.size(), 3u);
+  // A word like a number's MSVC spelling is still no number.
+  const std::string e = errorOf("solid x\nfacet normal 0 0 1\nouter loop\nvertex junk.#INF 0 0\n");
+  EXPECT_NE(e.find("expected a number, found 'junk.#INF'"), std::string::npos) << e;
 }
 
 TEST(StlReader, NonFiniteVerticesAreDroppedAndDoNotAnchor) {

@@ -24,6 +24,15 @@ struct Image {
 void writePng(const std::filesystem::path& path, const Image& image);
 void writeExr(const std::filesystem::path& path, const Image& image);
 Image readPng(const std::filesystem::path& path);
+// 8-bit RGB, as model textures are read: a quarter of Image's bytes, and an 8K
+// texture is 192 MB of it.
+struct Rgb8Image {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;  // row-major from the top-left
+};
+// Any format stb_image reads (PNG, JPEG, TGA, BMP, PSD, GIF, HDR, PNM); throws
+// fv::Error with the path and the reason.
+Rgb8Image readRgb8(const std::filesystem::path& path);
 // Box-filters a supersampled image down by an integer factor.
 Image downsample(const Image& image, int factor);
 

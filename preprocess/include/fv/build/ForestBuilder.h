@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct ForestBuildOptions {
   std::filesystem::path report;           // also write build.json here (besides NAME.fvf/build.json)
   Progress::Mode progress = Progress::Mode::Off;
   const std::atomic<bool>* cancel = nullptr;
+  // Told each reader's warning (a texture that cannot be read) once staging is done,
+  // before the build goes on; build.json keeps them too ("warnings").
+  std::function<void(const std::string&)> warn;
 };
 
 // Builds the forest; returns the build report (also written as NAME.fvf/build.json).

@@ -48,13 +48,17 @@ class Stager final : public TriangleSink {
   void addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) override;
   void addRejectedFace(DropReason reason) override;
   void addInputVertices(std::uint64_t count) override;
+  void warn(const std::string& message) override;
   std::uint64_t vertexCount() const { return mTotals.vertices; }
+  // What the readers warned of, in order, each once.
+  const std::vector<std::string>& warnings() const { return mWarnings; }
 
   // Finishes the store (commits a soup file).
   void finish();
 
   const StageCounts& totals() const { return mTotals; }
-  // {"inputs": [...], "triangles_read", "triangles_kept", "dropped": {...}, "bounds", "origin"}
+  // {"inputs": [...], "triangles_read", "triangles_kept", "dropped": {...}, "bounds", "origin",
+  //  "warnings": [...]}
   nlohmann::json summaryJson() const;
   glm::dvec3 boundsMin() const;
   glm::dvec3 boundsMax() const;
@@ -69,6 +73,7 @@ class Stager final : public TriangleSink {
   glm::dvec3 mOrigin{0.0};
   std::vector<Input> mInputs;
   StageCounts mTotals;
+  std::vector<std::string> mWarnings;
 };
 
 }  // namespace fv

@@ -15,10 +15,11 @@
 // "COLOR=r g b a" (four bytes), Materialise Magics' (bit 15 clear: the facet's own,
 // red in the low bits; set: the header's; its alpha is not kept, as the renderer
 // draws opaque). A facet without one is the default grey.
-// ASCII keywords are case-blind; a solid's name runs to its first facet (so lone-CR
-// and one-line files read), several solids in one file are read in turn, whatever
-// follows an endsolid but another solid is skipped (Assimp did), a loop of more
-// than three vertices is fanned, and NaN may be spelt as MSVC prints it (1.#QNAN).
+// ASCII keywords are case-blind; a solid's name runs to the end of its line (LF,
+// CRLF or a lone CR), or in a file on one line to its first facet; several solids
+// in one file are read in turn, and facets after an endsolid without a solid too;
+// other words after an endsolid are skipped (Assimp did); a loop of more than three
+// vertices is fanned; NaN may be spelt as MSVC prints it (1.#QNAN).
 //
 // Normals: the file's facet normal for the facet's three corners (STL has no shared
 // vertices, so its models are flat-shaded, as the file says), where it is within 60

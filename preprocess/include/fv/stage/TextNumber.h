@@ -23,7 +23,9 @@ inline bool parseTextNumber(std::string_view t, double* v) {
   const char* first = t.data() + (plus ? 1 : 0);  // from_chars takes no '+'
   const auto [end, ec] = std::from_chars(first, t.data() + t.size(), *v);
   if (ec == std::errc() && end == t.data() + t.size()) return true;
-  if (const auto hash = t.find(".#"); hash != std::string_view::npos && hash > 0) {
+  const std::size_t sign = t[0] == '-' || plus ? 1 : 0;
+  if (const auto hash = t.find(".#"); hash != std::string_view::npos && hash > sign &&
+                                      t.substr(sign, hash - sign).find_first_not_of("0123456789") == std::string_view::npos) {
     const std::string_view kind = t.substr(hash + 2);
     const bool negative = t[0] == '-';
     for (const std::string_view k : {"QNAN", "SNAN", "IND", "INF"})

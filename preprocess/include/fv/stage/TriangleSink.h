@@ -6,6 +6,7 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <string>
 
 namespace fv {
 
@@ -35,6 +36,9 @@ class TriangleSink {
   virtual void addRejectedFace(DropReason reason) = 0;
   // Vertices of the input mesh (for per-vertex figures such as MB per million vertices).
   virtual void addInputVertices(std::uint64_t count) { (void)count; }
+  // Something the user should hear that does not stop the read (a texture that
+  // cannot be read): one line, naming the file.
+  virtual void warn(const std::string& message) { (void)message; }
 };
 
 }  // namespace fv

@@ -1,0 +1,42 @@
+#pragma once
+// The textures a model's materials name (OBJ's map_Kd), read when first sampled and
+// kept within a byte budget, the least recently used dropped first: a photogrammetry
+// scan names dozens of 8K textures, 192 MB each as RGB, and its faces come grouped
+// by material, so few are read twice. A texture that cannot be read is said once
+// (TriangleSink::warn) and samples as nothing.
+
+#include <fv/image/Image.h>
+#include <fv/stage/TriangleSink.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fv {
+
+class TextureCache {
+ public:
+  explicit TextureCache(std::uint64_t budgetBytes = 1ull << 30) : mBudget(budgetBytes) {}
+  // A texture's id for sample(); the same path gives the same id.
+  int add(const std::filesystem::path& path);
+  // The texel colour at (u, v), bilinear and repeating (v up, as OBJ has it); none
+  // when the texture cannot be read (`sink` hears why, once).
+  std::optional<std::uint32_t> sample(int id, double u, double v, TriangleSink& sink);
+  std::uint64_t residentBytes() const { return mResident; }
+
+ private:
+  struct Entry {
+    std::filesystem::path path;
+    Rgb8Image image;
+    bool failed = false;
+    std::uint64_t lastUse = 0;
+  };
+  const Rgb8Image* load(Entry& e, TriangleSink& sink);
+
+  std::vector<Entry> mEntries;
+  std::uint64_t mBudget, mResident = 0, mClock = 0;
+};
+
+}  // namespace fv

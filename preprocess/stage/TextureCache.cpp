@@ -1,0 +1,66 @@
+#include <fv/stage/TextureCache.h>
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+
+#include <cmath>
+
+namespace fv {
+
+int TextureCache::add(const std::filesystem::path& path) {
+  for (std::size_t i = 0; i < mEntries.size(); ++i)
+    if (mEntries[i].path == path) return static_cast<int>(i);
+  mEntries.push_back({path, {}, false, 0});
+  return static_cast<int>(mEntries.size() - 1);
+}
+
+const Rgb8Image* TextureCache::load(Entry& e, TriangleSink& sink) {
+  e.lastUse = ++mClock;
+  if (e.failed) return nullptr;
+  if (!e.image.rgb.empty()) return &e.image;
+  try {
+    e.image = readRgb8(e.path);
+  } catch (const Error& err) {
+    e.failed = true;
+    sink.warn(std::string(err.what()) + " (a texture: its faces take their material's colour)");
+    return nullptr;
+  }
+  mResident += e.image.rgb.size();
+  // Over the budget: drop the least recently used others (the one just read stays,
+  // however large).
+  while (mResident > mBudget) {
+    Entry* oldest = nullptr;
+    for (Entry& o : mEntries)
+      if (&o != &e && !o.image.rgb.empty() && (!oldest || o.lastUse < oldest->lastUse)) oldest = &o;
+    if (!oldest) break;
+    mResident -= oldest->image.rgb.size();
+    oldest->image = Rgb8Image{};
+  }
+  return &e.image;
+}
+
+std::optional<std::uint32_t> TextureCache::sample(int id, double u, double v, TriangleSink& sink) {
+  if (id < 0 || static_cast<std::size_t>(id) >= mEntries.size()) return std::nullopt;
+  const Rgb8Image* img = load(mEntries[static_cast<std::size_t>(id)], sink);
+  if (!img || img->width <= 0 || img->height <= 0) return std::nullopt;
+  if (!std::isfinite(u) || !std::isfinite(v)) return std::nullopt;
+  // Texel centres at half-integers; rows from the top, v from the bottom.
+  const double x = (u - std::floor(u)) * img->width - 0.5, y = (1.0 - (v - std::floor(v))) * img->height - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y);
+  const double tx = x - fx, ty = y - fy;
+  const auto wrap = [](long long i, int n) { return static_cast<std::size_t>(((i % n) + n) % n); };
+  const std::size_t x0 = wrap(static_cast<long long>(fx), img->width), x1 = wrap(static_cast<long long>(fx) + 1, img->width);
+  const std::size_t y0 = wrap(static_cast<long long>(fy), img->height), y1 = wrap(static_cast<long long>(fy) + 1, img->height);
+  const auto at = [&](std::size_t px, std::size_t py, int c) {
+    return static_cast<double>(img->rgb[(py * static_cast<std::size_t>(img->width) + px) * 3 + static_cast<std::size_t>(c)]);
+  };
+  std::uint8_t rgb[3];
+  for (int c = 0; c < 3; ++c) {
+    const double top = at(x0, y0, c) * (1.0 - tx) + at(x1, y0, c) * tx;
+    const double bottom = at(x0, y1, c) * (1.0 - tx) + at(x1, y1, c) * tx;
+    rgb[c] = static_cast<std::uint8_t>(std::lround(top * (1.0 - ty) + bottom * ty));
+  }
+  return packRgba(rgb[0], rgb[1], rgb[2]);
+}
+
+}  // namespace fv
