@@ -83,16 +83,30 @@ Image readPng(const std::filesystem::path& path) {
   return img;
 }
 
-Rgb8Image readRgb8(const std::filesystem::path& path) {
-  int w = 0, h = 0, n = 0;
-  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
-  if (!data) throw errorInFile(path.string(), std::string("cannot read the image: ") + stbi_failure_reason());
+namespace {
+Rgb8Image takeRgb8(unsigned char* data, int w, int h) {
   Rgb8Image img;
   img.width = w;
   img.height = h;
   img.rgb.assign(data, data + std::size_t(w) * std::size_t(h) * 3);
   stbi_image_free(data);
   return img;
+}
+}  // namespace
+
+Rgb8Image readRgb8(const std::filesystem::path& path) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+  if (!data) throw errorInFile(path.string(), std::string("cannot read the image: ") + stbi_failure_reason());
+  return takeRgb8(data, w, h);
+}
+
+Rgb8Image readRgb8Memory(const unsigned char* bytes, std::size_t size, const std::string& name) {
+  int w = 0, h = 0, n = 0;
+  if (size > static_cast<std::size_t>(INT32_MAX)) throw errorInFile(name, "an embedded image over 2 GB");
+  unsigned char* data = stbi_load_from_memory(bytes, static_cast<int>(size), &w, &h, &n, 3);
+  if (!data) throw errorInFile(name, std::string("cannot read the image: ") + stbi_failure_reason());
+  return takeRgb8(data, w, h);
 }
 
 Image downsample(const Image& image, int factor) {

@@ -5,6 +5,7 @@
 #include <fv/format/Octahedral.h>
 #include <fv/stage/CreaseNormals.h>
 #include <fv/stage/InputFormat.h>
+#include <fv/stage/TextureCache.h>
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
@@ -65,7 +66,9 @@ std::uint32_t materialColor(const aiMaterial* mat, bool* found) {
 
 class SceneWalker {
  public:
-  SceneWalker(const aiScene& scene, TriangleSink& sink) : mScene(scene), mSink(sink) {}
+  // `modelDir`: where the file's textures are (none from memory); `name`: the file.
+  SceneWalker(const aiScene& scene, TriangleSink& sink, std::filesystem::path modelDir, std::string name)
+      : mScene(scene), mSink(sink), mModelDir(std::move(modelDir)), mName(std::move(name)) {}
 
   void walk(const aiNode* node, const glm::dmat4& parent) {
     const glm::dmat4 world = parent * toGlm(node->mTransformation);
@@ -77,6 +80,28 @@ class SceneWalker {
   }
 
  private:
+  // The material's base colour texture (glTF's baseColorTexture; Assimp files it as
+  // base colour or diffuse), and the texture coordinate set it reads; -1 for none.
+  int textureOf(const aiMaterial* mat, unsigned* uvSet) {
+    if (!mat) return -1;
+    for (const aiTextureType type : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
+      aiString path;
+      unsigned uv = 0;
+      if (mat->GetTextureCount(type) == 0 || mat->GetTexture(type, 0, &path, nullptr, &uv) != AI_SUCCESS) continue;
+      *uvSet = uv;
+      const std::string file = path.C_Str();
+      if (const aiTexture* t = mScene.GetEmbeddedTexture(file.c_str())) {
+        // Compressed (PNG, JPEG) when mHeight is 0; raw texels otherwise, which
+        // glTF never has.
+        if (t->mHeight != 0) return -1;
+        return mTextures.addEncoded(mName + ": embedded texture " + file, reinterpret_cast<const unsigned char*>(t->pcData), t->mWidth);
+      }
+      if (mModelDir.empty() || file.empty()) return -1;
+      return mTextures.add(mModelDir / file);
+    }
+    return -1;
+  }
+
   void emitMesh(const aiMesh& mesh, const glm::dmat4& world) {
     if (!(mesh.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) {
       for (unsigned f = 0; f < mesh.mNumFaces; ++f) mSink.addRejectedFace(DropReason::Degenerate);
@@ -85,6 +110,10 @@ class SceneWalker {
     bool hasMaterialColor = false;
     const aiMaterial* mat = mesh.mMaterialIndex < mScene.mNumMaterials ? mScene.mMaterials[mesh.mMaterialIndex] : nullptr;
     const std::uint32_t base = materialColor(mat, &hasMaterialColor);
+    unsigned uvSet = 0;
+    int texture = textureOf(mat, &uvSet);
+    const aiVector3D* uvs = uvSet < AI_MAX_NUMBER_OF_TEXTURECOORDS ? mesh.mTextureCoords[uvSet] : nullptr;
+    if (!uvs) texture = -1;
     mSink.addInputVertices(mesh.mNumVertices);
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(world)));
     const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
@@ -134,6 +163,9 @@ class SceneWalker {
           if (std::isfinite(len2) && len2 > 1e-20) v[k].normal = octEncode(glm::vec3(wn));
         }
         std::uint32_t c = hasMaterialColor ? base : kDefaultColor;
+        if (texture >= 0)
+          if (const auto texel = mTextures.sample(texture, uvs[idx].x, uvs[idx].y, mSink))
+            c = modulateRgba(*texel, hasMaterialColor ? base : packRgba(255, 255, 255));
         if (mesh.mColors[0]) {
           const aiColor4D& vc = mesh.mColors[0][idx];
           const std::uint32_t vcol = packRgba(unitToByte(vc.r), unitToByte(vc.g), unitToByte(vc.b), unitToByte(vc.a));
@@ -147,11 +179,15 @@ class SceneWalker {
 
   const aiScene& mScene;
   TriangleSink& mSink;
+  std::filesystem::path mModelDir;
+  std::string mName;
+  TextureCache mTextures;
   std::vector<glm::vec3> mAreas;       // per face of the mesh being emitted
   std::vector<NormalGroups> mGroups;  // per vertex, for a mesh without normals
 };
 
-void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& importer, TriangleSink& sink) {
+void emitScene(const aiScene* scene, const std::string& name, const std::filesystem::path& modelDir,
+               Assimp::Importer& importer, TriangleSink& sink) {
   if (!scene) {
     std::string why = importer.GetErrorString();
     while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
@@ -160,7 +196,7 @@ void emitScene(const aiScene* scene, const std::string& name, Assimp::Importer& 
     throw errorInFile(name, "cannot import: " + (why.empty() ? std::string("unknown error") : why));
   }
   if (!scene->mRootNode) return;
-  SceneWalker(*scene, sink).walk(scene->mRootNode, glm::dmat4(1.0));
+  SceneWalker(*scene, sink, modelDir, name).walk(scene->mRootNode, glm::dmat4(1.0));
 }
 
 // OFF promises its vertex and face counts up front; Assimp believes them and can
@@ -255,10 +291,10 @@ void onLargeStack(F&& f) {
 
 // One import, on a large stack: `read` has the importer read the file.
 template <typename Read>
-void import(const std::string& name, TriangleSink& sink, Read&& read) {
+void import(const std::string& name, const std::filesystem::path& modelDir, TriangleSink& sink, Read&& read) {
   onLargeStack([&] {
     Assimp::Importer importer;
-    emitScene(read(importer), name, importer, sink);
+    emitScene(read(importer), name, modelDir, importer, sink);
   });
 }
 
@@ -271,13 +307,14 @@ void readWithAssimp(const std::filesystem::path& path, TriangleSink& sink) {
   if (size == 0) throw errorAtByte(path.string(), 0, "empty file");
   const std::string format = detectInputFormat(path);
   if (format == "off") checkOff(path, size);
-  import(path.string(), sink, [&](Assimp::Importer& im) { return im.ReadFile(path.string(), importFlags(format)); });
+  import(path.string(), path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(), sink,
+         [&](Assimp::Importer& im) { return im.ReadFile(path.string(), importFlags(format)); });
 }
 
 void readWithAssimpMemory(const void* data, std::size_t size, const std::string& formatHint, const std::string& name,
                           TriangleSink& sink) {
   if (size == 0) throw errorAtByte(name, 0, "empty file");
-  import(name, sink, [&](Assimp::Importer& im) {
+  import(name, {}, sink, [&](Assimp::Importer& im) {
     return im.ReadFileFromMemory(data, size, importFlags(formatHint), formatHint.c_str());
   });
 }

@@ -10,7 +10,14 @@ namespace fv {
 int TextureCache::add(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < mEntries.size(); ++i)
     if (mEntries[i].path == path) return static_cast<int>(i);
-  mEntries.push_back({path, {}, false, 0});
+  mEntries.push_back({path, {}, {}, false, 0});
+  return static_cast<int>(mEntries.size() - 1);
+}
+
+int TextureCache::addEncoded(const std::string& name, const unsigned char* data, std::size_t size) {
+  for (std::size_t i = 0; i < mEntries.size(); ++i)
+    if (mEntries[i].path == name && !mEntries[i].encoded.empty()) return static_cast<int>(i);
+  mEntries.push_back({name, std::vector<unsigned char>(data, data + size), {}, size == 0, 0});
   return static_cast<int>(mEntries.size() - 1);
 }
 
@@ -19,7 +26,7 @@ const Rgb8Image* TextureCache::load(Entry& e, TriangleSink& sink) {
   if (e.failed) return nullptr;
   if (!e.image.rgb.empty()) return &e.image;
   try {
-    e.image = readRgb8(e.path);
+    e.image = e.encoded.empty() ? readRgb8(e.path) : readRgb8Memory(e.encoded.data(), e.encoded.size(), e.path.string());
   } catch (const Error& err) {
     e.failed = true;
     sink.warn(std::string(err.what()) + " (a texture: its faces take their material's colour)");

@@ -4,6 +4,7 @@
 #include <fv/core/Error.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
+#include <fv/image/Image.h>
 #include <fv/stage/InputFormat.h>
 
 #include <gtest/gtest.h>
@@ -52,7 +53,71 @@ std::string gltfTriangle() {
 {"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}]})";
 }
 
+// A triangle with texture coordinates at three texels' centres of a 2x2 texture,
+// its base colour half white.
+std::string gltfTexturedTriangle(const std::string& image) {
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const float uv[6] = {0.25f, 0.25f, 0.75f, 0.25f, 0.25f, 0.75f};
+  const std::uint16_t idx[4] = {0, 1, 2, 0};
+  std::string bin(reinterpret_cast<const char*>(pos), 36);
+  bin.append(reinterpret_cast<const char*>(uv), 24);
+  bin.append(reinterpret_cast<const char*>(idx), 8);
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+"materials":[{"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1],"baseColorTexture":{"index":0}}}],
+"textures":[{"source":0}],"images":[{"uri":")" + image + R"("}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,"material":0}]}],
+"buffers":[{"byteLength":68,"uri":"data:application/octet-stream;base64,)" +
+         base64(bin) + R"("}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":24},
+{"buffer":0,"byteOffset":60,"byteLength":6}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+{"bufferView":1,"componentType":5126,"count":3,"type":"VEC2"},
+{"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"}]})";
+}
+
 }  // namespace
+
+// glTF's baseColorTexture: each corner the texel at its coordinates, times the base
+// colour; a texture that does not read is a warning, and the base colour.
+TEST(AssimpReader, GltfBaseColourTexture) {
+  fv::test::ScratchDir d;
+  fv::Image tex(2, 2);
+  tex.at(0, 0) = {1, 0, 0, 1};  // top left
+  tex.at(1, 0) = {0, 1, 0, 1};
+  tex.at(0, 1) = {0, 0, 1, 1};
+  tex.at(1, 1) = {1, 1, 1, 1};
+  fv::writePng(d / "t.png", tex);
+  fv::test::writeFile(d / "t.gltf", gltfTexturedTriangle("t.png"));
+  Staged s = stage(d / "t.gltf");
+  ASSERT_EQ(s.soup.triangles.size(), 1u);
+  const auto& t = s.soup.triangles[0];
+  EXPECT_EQ(t.c[0], fv::packRgba(128, 0, 0));  // (0.25, 0.25): glTF's v runs down, the top-left texel
+  EXPECT_EQ(t.c[1], fv::packRgba(0, 128, 0));
+  EXPECT_EQ(t.c[2], fv::packRgba(0, 0, 128));
+  EXPECT_TRUE(s.warnings.empty());
+  fv::test::writeFile(d / "lost.gltf", gltfTexturedTriangle("nowhere.png"));
+  s = stage(d / "lost.gltf");
+  ASSERT_EQ(s.soup.triangles.size(), 1u);
+  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(128, 128, 128));
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("nowhere.png"), std::string::npos) << s.warnings[0];
+  // The same box with its texture beside it, in its .glb, and as a data URI: the
+  // same colours, and not the untextured white.
+  const std::filesystem::path models = "/usr/share/assimp/models/glTF2";
+  if (!std::filesystem::exists(models / "BoxTextured-glTF-Binary")) GTEST_SKIP() << "assimp-testmodels not installed";
+  const Staged a = stage(models / "BoxTextured-glTF/BoxTextured.gltf"), b = stage(models / "BoxTextured-glTF-Binary/BoxTextured.glb"),
+               c = stage(models / "BoxTextured-glTF-Embedded/BoxTextured.gltf");
+  ASSERT_EQ(a.soup.triangles.size(), b.soup.triangles.size());
+  ASSERT_EQ(a.soup.triangles.size(), c.soup.triangles.size());
+  bool textured = false;
+  for (std::size_t i = 0; i < a.soup.triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(a.soup.triangles[i].c[k], b.soup.triangles[i].c[k]);
+      EXPECT_EQ(a.soup.triangles[i].c[k], c.soup.triangles[i].c[k]);
+      textured |= a.soup.triangles[i].c[k] != fv::packRgba(255, 255, 255);
+    }
+  EXPECT_TRUE(textured);
+}
 
 TEST(AssimpReader, StlAsciiAndOff) {
   fv::test::ScratchDir d;

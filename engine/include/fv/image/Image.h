@@ -4,7 +4,9 @@
 
 #include <glm/vec4.hpp>
 
+#include <cstddef>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace fv {
@@ -33,6 +35,9 @@ struct Rgb8Image {
 // Any format stb_image reads (PNG, JPEG, TGA, BMP, PSD, GIF, HDR, PNM); throws
 // fv::Error with the path and the reason.
 Rgb8Image readRgb8(const std::filesystem::path& path);
+// The same from an encoded file in memory (a GLB's embedded texture); `name` is
+// what errors say.
+Rgb8Image readRgb8Memory(const unsigned char* data, std::size_t size, const std::string& name);
 // Box-filters a supersampled image down by an integer factor.
 Image downsample(const Image& image, int factor);
 

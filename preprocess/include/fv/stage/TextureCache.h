@@ -21,6 +21,9 @@ class TextureCache {
   explicit TextureCache(std::uint64_t budgetBytes = 1ull << 30) : mBudget(budgetBytes) {}
   // A texture's id for sample(); the same path gives the same id.
   int add(const std::filesystem::path& path);
+  // An encoded image held by the model file (a GLB's), kept encoded until sampled;
+  // `name` ("model.glb: texture 0") identifies it.
+  int addEncoded(const std::string& name, const unsigned char* data, std::size_t size);
   // The texel colour at (u, v), bilinear and repeating (v up, as OBJ has it); none
   // when the texture cannot be read (`sink` hears why, once).
   std::optional<std::uint32_t> sample(int id, double u, double v, TriangleSink& sink);
@@ -29,6 +32,7 @@ class TextureCache {
  private:
   struct Entry {
     std::filesystem::path path;
+    std::vector<unsigned char> encoded;  // an embedded image's file bytes; empty: read `path`
     Rgb8Image image;
     bool failed = false;
     std::uint64_t lastUse = 0;
