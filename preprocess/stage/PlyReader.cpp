@@ -4,6 +4,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
+#include <fv/stage/TextureCache.h>
 #include <fv/stage/MappedArray.h>
 
 #include <glm/geometric.hpp>
@@ -57,7 +58,7 @@ double integerMax(Scalar s) {
   }
 }
 
-enum class Role { None, X, Y, Z, NX, NY, NZ, R, G, B, A, Indices };
+enum class Role { None, X, Y, Z, NX, NY, NZ, R, G, B, A, U, V, Indices };
 
 struct Property {
   std::string name;
@@ -104,13 +105,17 @@ Role vertexRole(const std::string& n) {
   if (n == "green" || n == "g" || n == "diffuse_green") return Role::G;
   if (n == "blue" || n == "b" || n == "diffuse_blue") return Role::B;
   if (n == "alpha" || n == "a" || n == "diffuse_alpha") return Role::A;
+  // Texture coordinates, as MeshLab and others write them per vertex.
+  if (n == "texture_u" || n == "s" || n == "u") return Role::U;
+  if (n == "texture_v" || n == "t" || n == "v") return Role::V;
   return Role::None;
 }
 
 class PlyParser {
  public:
-  PlyParser(BufferedReader& in, TriangleSink& sink, const PlyReadOptions& options)
-      : mIn(in), mSink(sink), mOptions(options) {}
+  // `modelDir`: where the file's textures are (none for a memory block).
+  PlyParser(BufferedReader& in, TriangleSink& sink, const PlyReadOptions& options, std::filesystem::path modelDir = {})
+      : mIn(in), mSink(sink), mOptions(options), mModelDir(std::move(modelDir)) {}
 
   void run();
 
@@ -146,8 +151,11 @@ class PlyParser {
   void skipElement(const Element& e);
   // Pass over faces; with `accumulate` only area-weighted normals are gathered.
   void readFaces(const Element& e, bool strips, bool accumulate);
-  void emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, bool accumulate);
-  void emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint32_t faceColor, bool accumulate);
+  // `corner`: the polygon's corners' own colours (a texture's), or null.
+  void emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, const std::uint32_t* corner,
+                   bool accumulate);
+  void emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint32_t faceColor, bool accumulate,
+                    const std::uint32_t* corner = nullptr);
   void checkTrailing();
   void trimMaybe();
 
@@ -159,6 +167,12 @@ class PlyParser {
   BufferedReader& mIn;
   TriangleSink& mSink;
   const PlyReadOptions& mOptions;
+  std::filesystem::path mModelDir;
+  // "comment TextureFile NAME" lines (MeshLab's), in order: a face's texnumber picks one.
+  std::vector<int> mTextureIds;
+  TextureCache mTextures;
+  std::vector<double> mTexcoordScratch;
+  std::vector<std::uint32_t> mCornerScratch;
   Encoding mEncoding = Encoding::Ascii;
   bool mInData = false;
   std::vector<Element> mElements;
@@ -249,7 +263,18 @@ void PlyParser::parseHeader() {
     std::istringstream ss(line);
     std::string word;
     ss >> word;
-    if (word.empty() || word == "comment" || word == "obj_info") continue;
+    if (word == "comment") {
+      std::string key;
+      ss >> key;
+      if (key == "TextureFile" && !mModelDir.empty()) {
+        std::string name;
+        std::getline(ss, name);
+        const std::size_t a = name.find_first_not_of(" \t"), b = name.find_last_not_of(" \t\r");
+        if (a != std::string::npos) mTextureIds.push_back(mTextures.add(mModelDir / name.substr(a, b - a + 1)));
+      }
+      continue;
+    }
+    if (word.empty() || word == "obj_info") continue;
     if (word == "end_header") break;
     if (word == "format") {
       std::string enc, version;
@@ -321,6 +346,7 @@ void PlyParser::readVertices(const Element& e) {
   bool hasXyz[3] = {false, false, false};
   bool hasNormal[3] = {false, false, false};
   bool hasColor = false;
+  bool hasUv[2] = {false, false};
   std::size_t offset = 0;
   Scalar colorType = Scalar::UInt8;
   for (auto& p : plan.props) {
@@ -335,11 +361,14 @@ void PlyParser::readVertices(const Element& e) {
       case Role::NY: hasNormal[1] = true; break;
       case Role::NZ: hasNormal[2] = true; break;
       case Role::R: case Role::G: case Role::B: hasColor = true; colorType = p.type; break;
+      case Role::U: hasUv[0] = true; break;
+      case Role::V: hasUv[1] = true; break;
       default: break;
     }
   }
   if (!hasXyz[0] || !hasXyz[1] || !hasXyz[2]) failAtLine(e.headerLine, "vertex element lacks x, y or z");
   mHaveNormals = hasNormal[0] && hasNormal[1] && hasNormal[2];
+  const bool hasTexcoords = hasUv[0] && hasUv[1];
   (void)colorType;
 
   mVertices.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
@@ -352,7 +381,7 @@ void PlyParser::readVertices(const Element& e) {
   glm::dvec3 origin(0.0);
 
   for (std::uint64_t i = 0; i < e.count; ++i) {
-    double v[11] = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0};  // x y z nx ny nz r g b a
+    double v[12] = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0};  // x y z nx ny nz r g b a u v
     double colorScale[4] = {1, 1, 1, 1};
     if (fixedBinary) {
       const std::uint8_t* rec = mIn.peek(recordBytes);
@@ -377,7 +406,7 @@ void PlyParser::readVertices(const Element& e) {
         }
         const int slot = static_cast<int>(p.role) - static_cast<int>(Role::X);
         v[slot] = x;
-        if (slot >= 6) colorScale[slot - 6] = integerMax(p.type);
+        if (slot >= 6 && slot < 10) colorScale[slot - 6] = integerMax(p.type);
       }
       mIn.advance(recordBytes);
     } else {
@@ -394,7 +423,7 @@ void PlyParser::readVertices(const Element& e) {
         }
         const int slot = static_cast<int>(p.role) - static_cast<int>(Role::X);
         v[slot] = readValue(p.type);
-        if (slot >= 6) colorScale[slot - 6] = integerMax(p.type);
+        if (slot >= 6 && slot < 10) colorScale[slot - 6] = integerMax(p.type);
       }
     }
     endRecord(e, i);
@@ -419,6 +448,9 @@ void PlyParser::readVertices(const Element& e) {
     } else {
       sv.rgba = kDefaultColor;
     }
+    // Per-vertex texture coordinates: the first texture's texel is the vertex's colour.
+    if (hasTexcoords && !mTextureIds.empty())
+      if (const auto texel = mTextures.sample(mTextureIds[0], v[10], v[11], mSink)) sv.rgba = *texel;
     if (++sinceTrim == (1u << 22)) {
       sinceTrim = 0;
       mVertices->trim();
@@ -450,7 +482,7 @@ void PlyParser::skipElement(const Element& e) {
 }
 
 void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint32_t faceColor,
-                             bool accumulate) {
+                             bool accumulate, const std::uint32_t* corner) {
   const StageVertex& va = (*mVertices)[a];
   const StageVertex& vb = (*mVertices)[b];
   const StageVertex& vc = (*mVertices)[c];
@@ -463,21 +495,31 @@ void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, 
     (*mNormalSums)[c] += n;
     return;
   }
-  if (faceColor == 0) {
+  if (faceColor == 0 && !corner) {
     mSink.addTriangle(va, vb, vc);
     return;
   }
   StageVertex ca = va, cb = vb, cc = vc;
-  ca.rgba = cb.rgba = cc.rgba = faceColor;
+  if (faceColor != 0) ca.rgba = cb.rgba = cc.rgba = faceColor;
+  if (corner) {
+    // A texture's texel where the corner has one (0: none).
+    if (corner[0]) ca.rgba = corner[0];
+    if (corner[1]) cb.rgba = corner[1];
+    if (corner[2]) cc.rgba = corner[2];
+  }
   mSink.addTriangle(ca, cb, cc);
 }
 
-void PlyParser::emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, bool accumulate) {
+void PlyParser::emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, const std::uint32_t* corner,
+                            bool accumulate) {
   if (n < 3) {
     if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);
     return;
   }
-  for (std::size_t k = 1; k + 1 < n; ++k) emitTriangle(idx[0], idx[k], idx[k + 1], faceColor, accumulate);
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    const std::uint32_t three[3] = {corner ? corner[0] : 0u, corner ? corner[k] : 0u, corner ? corner[k + 1] : 0u};
+    emitTriangle(idx[0], idx[k], idx[k + 1], faceColor, accumulate, corner ? three : nullptr);
+  }
 }
 
 void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
@@ -496,7 +538,9 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
   for (std::uint64_t f = 0; f < e.count; ++f) {
     double rgb[4] = {-1, -1, -1, -1};
     double scale[4] = {1, 1, 1, 1};
+    double texnumber = 0;
     mIndexScratch.clear();
+    mTexcoordScratch.clear();
     std::uint64_t listStart = 0;
     for (const auto& p : e.props) {
       if (&p == indices) {
@@ -523,7 +567,16 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
       if (p.isList) {
         const double count = readValue(p.countType);
         if (count < 0 || count > static_cast<double>(mIn.remaining()) + 1) fail("bad list length in element '" + e.name + "'");
-        for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(count); ++k) skipValue(p.type);
+        // MeshLab's per-corner texture coordinates: u v for each corner.
+        const bool texcoords = (p.name == "texcoord" || p.name == "texcoords") && !mTextureIds.empty() && !accumulate;
+        for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(count); ++k) {
+          if (texcoords) mTexcoordScratch.push_back(readValue(p.type));
+          else skipValue(p.type);
+        }
+        continue;
+      }
+      if (p.name == "texnumber") {
+        texnumber = readValue(p.type);
         continue;
       }
       const Role r = vertexRole(p.name);
@@ -545,8 +598,18 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
                            rgb[3] >= 0 ? unitToByte(static_cast<float>(rgb[3] / scale[3])) : 255);
       if (faceColor == 0) faceColor = packRgba(0, 0, 0, 0) | 1u;  // 0 means "none" below
     }
+    const std::uint32_t* corner = nullptr;
+    if (!strips && !mTexcoordScratch.empty() && mTexcoordScratch.size() == 2 * mIndexScratch.size() && texnumber >= 0 &&
+        texnumber < static_cast<double>(mTextureIds.size())) {
+      const int texture = mTextureIds[static_cast<std::size_t>(texnumber)];
+      mCornerScratch.assign(mIndexScratch.size(), 0u);
+      for (std::size_t k = 0; k < mIndexScratch.size(); ++k)
+        if (const auto texel = mTextures.sample(texture, mTexcoordScratch[2 * k], mTexcoordScratch[2 * k + 1], mSink))
+          mCornerScratch[k] = *texel;
+      corner = mCornerScratch.data();
+    }
     if (!strips) {
-      emitPolygon(mIndexScratch.data(), mIndexScratch.size(), faceColor, accumulate);
+      emitPolygon(mIndexScratch.data(), mIndexScratch.size(), faceColor, corner, accumulate);
     } else {
       // A strip: -1 restarts it; every other triangle is flipped to keep the winding.
       std::size_t run = 0;
@@ -621,7 +684,7 @@ void PlyParser::run() {
 
 void readPly(const std::filesystem::path& path, TriangleSink& sink, const PlyReadOptions& options) {
   BufferedReader in(path);
-  PlyParser(in, sink, options).run();
+  PlyParser(in, sink, options, path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path()).run();
 }
 
 void readPlyMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink,

@@ -1,9 +1,11 @@
 #include "../../support/PlyFixture.h"
+#include "../../support/StagedInput.h"
 #include "../../support/TestUtil.h"
 
 #include <fv/core/Error.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
+#include <fv/image/Image.h>
 #include <fv/stage/PlyReader.h>
 #include <fv/stage/Stager.h>
 
@@ -274,4 +276,46 @@ TEST(PlyReader, LargeVertexTablesSpillToAFileAndSurviveTrimming) {
   ASSERT_EQ(spilled.soup.triangles.size(), plain.soup.triangles.size());
   EXPECT_EQ(0, std::memcmp(spilled.soup.triangles.data(), plain.soup.triangles.data(),
                            plain.soup.triangles.size() * sizeof(fv::StagedTriangle)));
+}
+
+// Textured scans as MeshLab writes them: "comment TextureFile NAME" (one a
+// texnumber, in order), per-corner "texcoord" lists or per-vertex texture_u/v; the
+// texel is the corner's colour. A texture that does not read is a warning.
+TEST(PlyReader, TextureFilesColourCornersAndVertices) {
+  fv::test::ScratchDir d;
+  fv::Image tex(2, 2);
+  tex.at(0, 0) = {1, 0, 0, 1};  // top left
+  tex.at(1, 0) = {0, 1, 0, 1};
+  tex.at(0, 1) = {0, 0, 1, 1};  // bottom left
+  tex.at(1, 1) = {1, 1, 1, 1};
+  fv::writePng(d / "a.png", tex);
+  fv::Image grey(1, 1, {0.5f, 0.5f, 0.5f, 1});
+  fv::writePng(d / "b.png", grey);
+  const std::string head = "ply\nformat ascii 1.0\ncomment TextureFile a.png\ncomment TextureFile b.png\n"
+                           "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  fv::test::writeFile(d / "wedge.ply", head + "element face 2\nproperty list uchar int vertex_indices\n"
+                                              "property list uchar float texcoord\nproperty int texnumber\nend_header\n"
+                                              "0 0 0\n1 0 0\n0 1 0\n"
+                                              "3 0 1 2 6 0.25 0.75 0.75 0.75 0.25 0.25 0\n"
+                                              "3 0 1 2 6 0.25 0.75 0.75 0.75 0.25 0.25 1\n");
+  const fv::test::Staged w = fv::test::stage(d / "wedge.ply");
+  ASSERT_EQ(w.soup.triangles.size(), 2u);
+  EXPECT_EQ(w.soup.triangles[0].c[0], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(w.soup.triangles[0].c[1], fv::packRgba(0, 255, 0));
+  EXPECT_EQ(w.soup.triangles[0].c[2], fv::packRgba(0, 0, 255));
+  EXPECT_EQ(w.soup.triangles[1].c[1], fv::packRgba(128, 128, 128));  // texnumber 1
+  EXPECT_TRUE(w.warnings.empty());
+  fv::test::writeFile(d / "vertex.ply", head + "property float texture_u\nproperty float texture_v\n"
+                                               "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                               "0 0 0 0.75 0.25\n1 0 0 0.25 0.75\n0 1 0 0.75 0.75\n3 0 1 2\n");
+  const fv::test::Staged v = fv::test::stage(d / "vertex.ply");
+  ASSERT_EQ(v.soup.triangles.size(), 1u);
+  EXPECT_EQ(v.soup.triangles[0].c[0], fv::packRgba(255, 255, 255));
+  EXPECT_EQ(v.soup.triangles[0].c[1], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(v.soup.triangles[0].c[2], fv::packRgba(0, 255, 0));
+  std::filesystem::remove(d / "a.png");
+  const fv::test::Staged lost = fv::test::stage(d / "wedge.ply");
+  EXPECT_EQ(lost.soup.triangles[0].c[0], fv::kDefaultColor);
+  ASSERT_EQ(lost.warnings.size(), 1u);
+  EXPECT_NE(lost.warnings[0].find("a.png"), std::string::npos) << lost.warnings[0];
 }
