@@ -9,7 +9,12 @@
 #include <stb_image.h>
 #include <stb_image_write.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cstdint>
 #include <string>
 
@@ -94,16 +99,68 @@ Rgb8Image takeRgb8(unsigned char* data, int w, int h) {
 }
 }  // namespace
 
-Rgb8Image readRgb8(const std::filesystem::path& path) {
+namespace {
+// What a header may claim before anything is allocated for it: stb reserves
+// width x height x 3 bytes as the header says, and fills what the data lacks (a
+// 57-byte BMP claiming 20000 x 20000 pixels took 2.4 GB). Uncompressed formats must
+// hold about a byte a pixel, JPEG at least a bit an 8x8 block; PNG stb checks itself.
+void checkClaim(const std::string& name, int w, int h, std::uint64_t bytes, const unsigned char* head, std::size_t headBytes,
+                std::uint64_t maxBytes) {
+  const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
+  if (pixels * 3 > maxBytes)
+    throw errorInFile(name, "an image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the " +
+                                std::to_string(maxBytes >> 20) + " MB an image may take");
+  const bool jpeg = headBytes >= 2 && head[0] == 0xFF && head[1] == 0xD8;
+  const bool png = headBytes >= 4 && head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
+  const std::uint64_t least = png ? 0 : jpeg ? pixels / 512 : pixels / 8;
+  if (bytes < least)
+    throw errorInFile(name, "its header claims " + std::to_string(w) + " x " + std::to_string(h) + " pixels, more than its " +
+                                std::to_string(bytes) + " bytes can hold");
+}
+}  // namespace
+
+Rgb8Image readRgb8(const std::filesystem::path& path, std::uint64_t maxBytes) {
+  // O_NONBLOCK and a regular file only: a FIFO named as a texture waited forever.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw errorInFile(path.string(), "cannot open: " + lastSystemError());
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw errorInFile(path.string(), "not a regular file");
+  }
+  std::FILE* f = ::fdopen(fd, "rb");
+  if (!f) {
+    ::close(fd);
+    throw errorInFile(path.string(), "cannot open: " + lastSystemError());
+  }
   int w = 0, h = 0, n = 0;
-  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+  unsigned char head[4] = {};
+  const std::size_t headBytes = std::fread(head, 1, sizeof head, f);
+  std::rewind(f);
+  if (!stbi_info_from_file(f, &w, &h, &n)) {
+    const std::string why = stbi_failure_reason();
+    std::fclose(f);
+    throw errorInFile(path.string(), "cannot read the image: " + why);
+  }
+  try {
+    checkClaim(path.string(), w, h, static_cast<std::uint64_t>(st.st_size), head, headBytes, maxBytes);
+  } catch (...) {
+    std::fclose(f);
+    throw;
+  }
+  std::rewind(f);
+  unsigned char* data = stbi_load_from_file(f, &w, &h, &n, 3);
+  std::fclose(f);
   if (!data) throw errorInFile(path.string(), std::string("cannot read the image: ") + stbi_failure_reason());
   return takeRgb8(data, w, h);
 }
 
-Rgb8Image readRgb8Memory(const unsigned char* bytes, std::size_t size, const std::string& name) {
+Rgb8Image readRgb8Memory(const unsigned char* bytes, std::size_t size, const std::string& name, std::uint64_t maxBytes) {
   int w = 0, h = 0, n = 0;
   if (size > static_cast<std::size_t>(INT32_MAX)) throw errorInFile(name, "an embedded image over 2 GB");
+  if (!stbi_info_from_memory(bytes, static_cast<int>(size), &w, &h, &n))
+    throw errorInFile(name, std::string("cannot read the image: ") + stbi_failure_reason());
+  checkClaim(name, w, h, size, bytes, size, maxBytes);
   unsigned char* data = stbi_load_from_memory(bytes, static_cast<int>(size), &w, &h, &n, 3);
   if (!data) throw errorInFile(name, std::string("cannot read the image: ") + stbi_failure_reason());
   return takeRgb8(data, w, h);

@@ -16,12 +16,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
@@ -108,6 +110,13 @@ bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' ||
 std::string_view trimmed(std::string_view s) {
   while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
   while (!s.empty() && isBlank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// A line without its comment: from a '#' that begins a word (a file name may hold one).
+std::string_view withoutComment(std::string_view s) {
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s[i] == '#' && (i == 0 || isBlank(s[i - 1]))) return s.substr(0, i);
   return s;
 }
 
@@ -235,9 +244,16 @@ class ObjParser {
         if (mHasMaterial) mMaterial = it->second;
         // A material a later mtllib defines: its faces wait for the second pass,
         // when every mtllib has been read (faces emitted in the first pass would
-        // keep the default grey where the others took its colour).
-        if (first) mKnownInFirstPass.push_back(mHasMaterial);
-        mMaterialKnown = usemtls < mKnownInFirstPass.size() && mKnownInFirstPass[usemtls];
+        // keep the default grey where the others took its colour). One defined by
+        // then keeps that definition in the second pass too, for the faces waiting
+        // on their normals: a later mtllib may define it again, and the faces of one
+        // usemtl came out in two colours.
+        if (first) mUsed.push_back(mHasMaterial ? std::optional<ObjMaterial>(mMaterial) : std::nullopt);
+        mMaterialKnown = usemtls < mUsed.size() && mUsed[usemtls].has_value();
+        if (!first && mMaterialKnown) {
+          mHasMaterial = true;
+          mMaterial = *mUsed[usemtls];
+        }
         ++usemtls;
       } else if (key == "mtllib") {
         if (first) loadMaterials(argumentText());
@@ -485,21 +501,31 @@ class ObjParser {
             const std::size_t cr = std::min(line.find('\r', from), line.size());
             const std::string_view s = trimmed(std::string_view(line).substr(from, cr - from));
             from = cr + 1;
+            // Keywords in any case, as Assimp reads them (map_kd, KD).
+            const auto keyword = [&](std::string_view k) {
+              return s.size() > k.size() && isBlank(s[k.size()]) &&
+                     std::equal(k.begin(), k.end(), s.begin(), [](char a, char b) {
+                       return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+                     });
+            };
             if (s.rfind("newmtl", 0) == 0 && (s.size() == 6 || isBlank(s[6]))) {
               current = std::string(trimmed(s.substr(6)));
-            } else if (s.rfind("Kd", 0) == 0 && s.size() > 2 && isBlank(s[2]) && !current.empty()) {
+            } else if (keyword("Kd") && !current.empty()) {
               float c[3] = {0, 0, 0};
-              std::string_view rest = trimmed(s.substr(2));
+              std::string_view rest = trimmed(withoutComment(s.substr(2)));
+              int given = 0;
               for (float& x : c) {
                 std::size_t j = 0;
                 while (j < rest.size() && !isBlank(rest[j])) ++j;
                 double d = 0.0;
+                if (j > 0) ++given;
                 x = parseTextNumber(rest.substr(0, j), &d) ? static_cast<float>(d) : 0.0f;
                 rest = trimmed(rest.substr(j));
               }
+              if (given == 1) c[1] = c[2] = c[0];  // "Kd r": g and b are r (the MTL spec)
               mMaterials[current].kd = packRgba(unitToByte(c[0]), unitToByte(c[1]), unitToByte(c[2]));
-            } else if (s.rfind("map_Kd", 0) == 0 && s.size() > 6 && isBlank(s[6]) && !current.empty()) {
-              readTextureMap(trimmed(s.substr(6)), mtlDir, mMaterials[current]);
+            } else if (keyword("map_Kd") && !current.empty()) {
+              readTextureMap(trimmed(withoutComment(s.substr(6))), mtlDir, mMaterials[current]);
             }
           }
         }
@@ -565,7 +591,7 @@ class ObjParser {
   GrowingTable<NormalGroups> mGroups;    // only once a face without normals came
   std::unordered_map<std::string, ObjMaterial> mMaterials;
   TextureCache mTextures;
-  std::vector<bool> mKnownInFirstPass;  // per usemtl: its material was defined by then
+  std::vector<std::optional<ObjMaterial>> mUsed;  // per usemtl: its material as defined by then
   bool mHasMaterial = false, mMaterialKnown = true;
   ObjMaterial mMaterial;
   std::uint64_t mLine = 0, mLineNo = 0, mFaces = 0, mOthers = 0, mDeferred = 0, mFacesSinceTrim = 0;

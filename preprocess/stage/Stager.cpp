@@ -74,7 +74,14 @@ void Stager::anchor(const glm::dvec3& p) {
 void Stager::addInputVertices(std::uint64_t count) { mInputs.back().counts.vertices += count; }
 
 void Stager::warn(const std::string& message) {
-  if (std::find(mWarnings.begin(), mWarnings.end(), message) == mWarnings.end()) mWarnings.push_back(message);
+  if (mWarned.insert(message).second) mWarnings.push_back(message);
+}
+
+std::vector<std::string> Stager::warnings() const {
+  if (mWarnings.size() <= kMaxWarnings) return mWarnings;
+  std::vector<std::string> w(mWarnings.begin(), mWarnings.begin() + kMaxWarnings);
+  w.push_back(std::to_string(mWarnings.size() - kMaxWarnings) + " more warnings like these");
+  return w;
 }
 
 void Stager::addRejectedFace(DropReason reason) {
@@ -145,7 +152,7 @@ nlohmann::json Stager::summaryJson() const {
   j["inputs"] = std::move(inputs);
   j["bounds"] = {{"min", vec(boundsMin())}, {"max", vec(boundsMax())}};
   j["origin"] = vec(mOrigin);
-  j["warnings"] = mWarnings;
+  j["warnings"] = warnings();
   return j;
 }
 

@@ -8,25 +8,30 @@
 namespace fv {
 
 int TextureCache::add(const std::filesystem::path& path) {
-  for (std::size_t i = 0; i < mEntries.size(); ++i)
-    if (mEntries[i].path == path) return static_cast<int>(i);
-  mEntries.push_back({path, {}, {}, false, 0});
-  return static_cast<int>(mEntries.size() - 1);
+  const std::filesystem::path key = path.lexically_normal();
+  const auto [it, added] = mByName.try_emplace(key.string(), static_cast<int>(mEntries.size()));
+  if (added) mEntries.push_back({key, {}, {}, false, 0, 0});
+  return it->second;
 }
 
 int TextureCache::addEncoded(const std::string& name, const unsigned char* data, std::size_t size) {
-  for (std::size_t i = 0; i < mEntries.size(); ++i)
-    if (mEntries[i].path == name && !mEntries[i].encoded.empty()) return static_cast<int>(i);
-  mEntries.push_back({name, std::vector<unsigned char>(data, data + size), {}, size == 0, 0});
-  return static_cast<int>(mEntries.size() - 1);
+  const auto [it, added] = mByName.try_emplace("\x01" + name, static_cast<int>(mEntries.size()));  // apart from paths
+  if (added) mEntries.push_back({name, std::vector<unsigned char>(data, data + size), {}, size == 0, 0, 0});
+  return it->second;
 }
 
 const Rgb8Image* TextureCache::load(Entry& e, TriangleSink& sink) {
   e.lastUse = ++mClock;
   if (e.failed) return nullptr;
   if (!e.image.rgb.empty()) return &e.image;
+  if (++e.reads == 8 && !mThrashSaid) {
+    mThrashSaid = true;
+    sink.warn(e.path.string() + ": read 8 times: the model's textures are over the " + std::to_string(mBudget >> 20) +
+              " MB kept and its faces alternate among them, which is slow");
+  }
   try {
-    e.image = e.encoded.empty() ? readRgb8(e.path) : readRgb8Memory(e.encoded.data(), e.encoded.size(), e.path.string());
+    e.image = e.encoded.empty() ? readRgb8(e.path, mBudget)
+                                : readRgb8Memory(e.encoded.data(), e.encoded.size(), e.path.string(), mBudget);
   } catch (const Error& err) {
     e.failed = true;
     sink.warn(std::string(err.what()) + " (a texture: its faces take their material's colour)");

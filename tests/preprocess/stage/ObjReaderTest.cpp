@@ -10,6 +10,7 @@
 #include <fv/stage/Stager.h>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
@@ -311,4 +312,56 @@ TEST(ObjReader, TexturedMaterialsColourEachCorner) {
   // Between texel centres: the mean of the two.
   fv::test::writeFile(d / "h.obj", "mtllib m.mtl\n" + kSquare + "vt 0.5 0.75\nusemtl plain\nf 1/1 2/1 3/1\n");
   EXPECT_EQ(stage(d / "h.obj").soup.triangles[0].c[0], fv::packRgba(128, 128, 0));
+}
+
+// What textures in the wild do: a header claiming more than the file holds (stb
+// would allocate it: a 57-byte BMP of 20000 x 20000 took 2.4 GB; over 1 GB is refused anyway), a FIFO (fopen
+// waited for a writer), one file spelt three ways, a material a later mtllib
+// defines again, keywords in lower case, a comment after the name, "Kd r".
+TEST(ObjReader, TexturesAsTheyComeAreReadOrSaidOnce) {
+  fv::test::ScratchDir d;
+  std::string bmp = "BM";
+  const auto u32 = [&](std::uint32_t v) { bmp.append(reinterpret_cast<const char*>(&v), 4); };
+  const auto u16 = [&](std::uint16_t v) { bmp.append(reinterpret_cast<const char*>(&v), 2); };
+  u32(57), u16(0), u16(0), u32(54), u32(40), u32(16000), u32(16000), u16(1), u16(24), u32(0), u32(0), u32(0), u32(0), u32(0),
+      u32(0);
+  bmp += "abc";
+  fv::test::writeFile(d / "huge.bmp", bmp);
+  ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0600), 0);
+  fv::Image red(1, 1, {1, 0, 0, 1});
+  fv::writePng(d / "red.png", red);
+  std::filesystem::create_directories(d / "sub");
+  fv::test::writeFile(d / "m.mtl",
+                      "newmtl huge\nmap_Kd huge.bmp\nnewmtl fifo\nmap_Kd fifo.png\n"
+                      "newmtl a\nmap_Kd gone.png\nnewmtl b\nmap_Kd ./gone.png\nnewmtl c\nmap_Kd sub/../gone.png\n"
+                      "newmtl lower\nkd 0.5\nmap_kd red.png # a comment\n"
+                      "newmtl again\nmap_Kd red.png\n");
+  fv::test::writeFile(d / "n.mtl", "newmtl again\nKd 0 0 1\n");
+  std::string obj = "mtllib m.mtl\n" + kSquare + "vt 0.5 0.5\nvn 0 0 1\n";
+  for (const char* m : {"huge", "fifo", "a", "b", "c", "lower"}) obj += std::string("usemtl ") + m + "\nf 1/1/1 2/1/1 3/1/1\n";
+  obj += "usemtl again\nf 1/1/1 2/1/1 3/1/1\nf 1/1 2/1 3/1\nmtllib n.mtl\n";
+  fv::test::writeFile(d / "m.obj", obj);
+  const Staged s = stage(d / "m.obj");
+  ASSERT_EQ(s.soup.triangles.size(), 8u);
+  ASSERT_EQ(s.warnings.size(), 3u);
+  EXPECT_NE(s.warnings[0].find("huge.bmp: its header claims 16000 x 16000 pixels, more than its 57 bytes can hold"),
+            std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[1].find("fifo.png: not a regular file"), std::string::npos) << s.warnings[1];
+  EXPECT_NE(s.warnings[2].find("gone.png"), std::string::npos) << s.warnings[2];
+  EXPECT_EQ(s.soup.triangles[5].c[0], fv::packRgba(128, 0, 0));  // lower case, Kd 0.5 for all three, the comment cut
+  // "again" as defined when its faces came, in both passes (the second face waits
+  // for its normals): red, not red x blue.
+  EXPECT_EQ(s.soup.triangles[6].c[0], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(s.soup.triangles[7].c[0], fv::packRgba(255, 0, 0));
+  // Past twenty warnings, a count.
+  std::string many = "newmtl m\n", faces = kSquare + "vt 0 0\n";
+  for (int i = 0; i < 25; ++i) {
+    many += "newmtl t" + std::to_string(i) + "\nmap_Kd missing" + std::to_string(i) + ".png\n";
+    faces += "usemtl t" + std::to_string(i) + "\nf 1/1 2/1 3/1\n";
+  }
+  fv::test::writeFile(d / "many.mtl", many);
+  fv::test::writeFile(d / "many.obj", "mtllib many.mtl\n" + faces);
+  const Staged m = stage(d / "many.obj");
+  ASSERT_EQ(m.warnings.size(), 21u);
+  EXPECT_EQ(m.warnings.back(), "5 more warnings like these");
 }

@@ -5,6 +5,7 @@
 #include <glm/vec4.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,12 +33,15 @@ struct Rgb8Image {
   int width = 0, height = 0;
   std::vector<unsigned char> rgb;  // row-major from the top-left
 };
-// Any format stb_image reads (PNG, JPEG, TGA, BMP, PSD, GIF, HDR, PNM); throws
-// fv::Error with the path and the reason.
-Rgb8Image readRgb8(const std::filesystem::path& path);
+// Any format stb_image reads (PNG, JPEG, TGA, BMP, PSD, GIF, HDR, PNM), of a
+// regular file; throws fv::Error with the path and the reason, also for an image
+// over `maxBytes` as RGB or one whose header claims more pixels than its bytes can
+// hold (checked before anything is allocated).
+Rgb8Image readRgb8(const std::filesystem::path& path, std::uint64_t maxBytes = 1ull << 30);
 // The same from an encoded file in memory (a GLB's embedded texture); `name` is
 // what errors say.
-Rgb8Image readRgb8Memory(const unsigned char* data, std::size_t size, const std::string& name);
+Rgb8Image readRgb8Memory(const unsigned char* data, std::size_t size, const std::string& name,
+                         std::uint64_t maxBytes = 1ull << 30);
 // Box-filters a supersampled image down by an integer factor.
 Image downsample(const Image& image, int factor);
 

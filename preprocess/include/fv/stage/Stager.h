@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 namespace fv {
@@ -50,8 +51,10 @@ class Stager final : public TriangleSink {
   void addInputVertices(std::uint64_t count) override;
   void warn(const std::string& message) override;
   std::uint64_t vertexCount() const { return mTotals.vertices; }
-  // What the readers warned of, in order, each once.
-  const std::vector<std::string>& warnings() const { return mWarnings; }
+  // What the readers warned of, in order, each once: the first kMaxWarnings, then
+  // a line saying how many more.
+  static constexpr std::size_t kMaxWarnings = 20;
+  std::vector<std::string> warnings() const;
 
   // Finishes the store (commits a soup file).
   void finish();
@@ -74,6 +77,7 @@ class Stager final : public TriangleSink {
   std::vector<Input> mInputs;
   StageCounts mTotals;
   std::vector<std::string> mWarnings;
+  std::unordered_set<std::string> mWarned;
 };
 
 }  // namespace fv

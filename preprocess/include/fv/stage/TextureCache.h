@@ -2,8 +2,9 @@
 // The textures a model's materials name (OBJ's map_Kd), read when first sampled and
 // kept within a byte budget, the least recently used dropped first: a photogrammetry
 // scan names dozens of 8K textures, 192 MB each as RGB, and its faces come grouped
-// by material, so few are read twice. A texture that cannot be read is said once
-// (TriangleSink::warn) and samples as nothing.
+// by material, so few are read twice (one read again and again, faces alternating
+// among more than the budget holds, is said once). A texture that cannot be read
+// is said once (TriangleSink::warn) and samples as nothing.
 
 #include <fv/image/Image.h>
 #include <fv/stage/TriangleSink.h>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace fv {
@@ -19,7 +21,8 @@ namespace fv {
 class TextureCache {
  public:
   explicit TextureCache(std::uint64_t budgetBytes = 1ull << 30) : mBudget(budgetBytes) {}
-  // A texture's id for sample(); the same path gives the same id.
+  // A texture's id for sample(); the same file, however spelt (./a.png, sub/../a.png),
+  // gives the same id.
   int add(const std::filesystem::path& path);
   // An encoded image held by the model file (a GLB's), kept encoded until sampled;
   // `name` ("model.glb: texture 0") identifies it.
@@ -36,11 +39,14 @@ class TextureCache {
     Rgb8Image image;
     bool failed = false;
     std::uint64_t lastUse = 0;
+    int reads = 0;
   };
   const Rgb8Image* load(Entry& e, TriangleSink& sink);
 
   std::vector<Entry> mEntries;
+  std::unordered_map<std::string, int> mByName;  // path or embedded name: id
   std::uint64_t mBudget, mResident = 0, mClock = 0;
+  bool mThrashSaid = false;
 };
 
 }  // namespace fv
