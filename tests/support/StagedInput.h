@@ -1,6 +1,7 @@
 #pragma once
 // A model file staged into memory, as the readers' tests look at it.
 
+#include <fv/image/Image.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
 
@@ -24,6 +25,17 @@ inline Staged stage(const std::filesystem::path& path) {
   s.counts = stager.totals();
   s.warnings = stager.warnings();
   return s;
+}
+
+// The readers' texture tests' image: 2 x 2 texels, red top left, green top right,
+// blue bottom left, white bottom right.
+inline Image fourTexels() {
+  Image tex(2, 2);
+  tex.at(0, 0) = {1, 0, 0, 1};
+  tex.at(1, 0) = {0, 1, 0, 1};
+  tex.at(0, 1) = {0, 0, 1, 1};
+  tex.at(1, 1) = {1, 1, 1, 1};
+  return tex;
 }
 
 }  // namespace fv::test

@@ -81,11 +81,7 @@ std::string gltfTexturedTriangle(const std::string& image) {
 // colour; a texture that does not read is a warning, and the base colour.
 TEST(AssimpReader, GltfBaseColourTexture) {
   fv::test::ScratchDir d;
-  fv::Image tex(2, 2);
-  tex.at(0, 0) = {1, 0, 0, 1};  // top left
-  tex.at(1, 0) = {0, 1, 0, 1};
-  tex.at(0, 1) = {0, 0, 1, 1};
-  tex.at(1, 1) = {1, 1, 1, 1};
+  const fv::Image tex = fv::test::fourTexels();
   fv::writePng(d / "t.png", tex);
   fv::test::writeFile(d / "t.gltf", gltfTexturedTriangle("t.png"));
   Staged s = stage(d / "t.gltf");

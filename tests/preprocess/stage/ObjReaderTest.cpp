@@ -272,11 +272,7 @@ TEST(ObjReader, SpilledTablesReadTheSame) {
 // coordinates; a texture that does not read is a warning, and Kd.
 TEST(ObjReader, TexturedMaterialsColourEachCorner) {
   fv::test::ScratchDir d;
-  fv::Image tex(2, 2);
-  tex.at(0, 0) = {1, 0, 0, 1};  // top left
-  tex.at(1, 0) = {0, 1, 0, 1};
-  tex.at(0, 1) = {0, 0, 1, 1};  // bottom left
-  tex.at(1, 1) = {1, 1, 1, 1};
+  const fv::Image tex = fv::test::fourTexels();
   std::filesystem::create_directories(d / "maps");
   fv::writePng(d / "maps" / "t.png", tex);
   fv::test::writeFile(d / "m.mtl",

@@ -283,11 +283,7 @@ TEST(PlyReader, LargeVertexTablesSpillToAFileAndSurviveTrimming) {
 // texel is the corner's colour. A texture that does not read is a warning.
 TEST(PlyReader, TextureFilesColourCornersAndVertices) {
   fv::test::ScratchDir d;
-  fv::Image tex(2, 2);
-  tex.at(0, 0) = {1, 0, 0, 1};  // top left
-  tex.at(1, 0) = {0, 1, 0, 1};
-  tex.at(0, 1) = {0, 0, 1, 1};  // bottom left
-  tex.at(1, 1) = {1, 1, 1, 1};
+  const fv::Image tex = fv::test::fourTexels();
   fv::writePng(d / "a.png", tex);
   fv::Image grey(1, 1, {0.5f, 0.5f, 0.5f, 1});
   fv::writePng(d / "b.png", grey);
