@@ -97,23 +97,23 @@ Rgb8Image takeRgb8(unsigned char* data, int w, int h) {
   stbi_image_free(data);
   return img;
 }
-}  // namespace
 
-namespace {
 // What a header may claim before anything is allocated for it: stb reserves
 // width x height x 3 bytes as the header says, and fills what the data lacks (a
-// 57-byte BMP claiming 20000 x 20000 pixels took 2.4 GB). Uncompressed formats must
-// hold about a byte a pixel, JPEG at least a bit an 8x8 block; PNG stb checks itself.
+// 57-byte BMP claiming 20000 x 20000 pixels took 2.4 GB). Any image over maxBytes as
+// RGB is refused; an uncompressed one (BMP without RLE, PNM) must hold at least a
+// bit a pixel. Compressed formats may be far smaller than their pixels (a flat RLE
+// TGA is 32 pixels a byte): the cap bounds them.
 void checkClaim(const std::string& name, int w, int h, std::uint64_t bytes, const unsigned char* head, std::size_t headBytes,
                 std::uint64_t maxBytes) {
   const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
   if (pixels * 3 > maxBytes)
     throw errorInFile(name, "an image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the " +
                                 std::to_string(maxBytes >> 20) + " MB an image may take");
-  const bool jpeg = headBytes >= 2 && head[0] == 0xFF && head[1] == 0xD8;
-  const bool png = headBytes >= 4 && head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
-  const std::uint64_t least = png ? 0 : jpeg ? pixels / 512 : pixels / 8;
-  if (bytes < least)
+  const bool bmp = headBytes >= 34 && head[0] == 'B' && head[1] == 'M' &&
+                   (head[30] | head[31] << 8 | head[32] << 16 | std::uint32_t(head[33]) << 24) == 0;  // BI_RGB
+  const bool pnm = headBytes >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '6';
+  if ((bmp || pnm) && bytes < pixels / 8)
     throw errorInFile(name, "its header claims " + std::to_string(w) + " x " + std::to_string(h) + " pixels, more than its " +
                                 std::to_string(bytes) + " bytes can hold");
 }
@@ -134,7 +134,7 @@ Rgb8Image readRgb8(const std::filesystem::path& path, std::uint64_t maxBytes) {
     throw errorInFile(path.string(), "cannot open: " + lastSystemError());
   }
   int w = 0, h = 0, n = 0;
-  unsigned char head[4] = {};
+  unsigned char head[34] = {};
   const std::size_t headBytes = std::fread(head, 1, sizeof head, f);
   std::rewind(f);
   if (!stbi_info_from_file(f, &w, &h, &n)) {

@@ -82,13 +82,25 @@ class SceneWalker {
  private:
   // The material's base colour texture (glTF's baseColorTexture; Assimp files it as
   // base colour or diffuse), and the texture coordinate set it reads; -1 for none.
-  int textureOf(const aiMaterial* mat, unsigned* uvSet) {
+  // Its sampler's wrap modes into `wrap`; KHR_texture_transform is not applied
+  // (said once: Assimp changes its coordinates' frame, and the texels would move).
+  int textureOf(const aiMaterial* mat, unsigned* uvSet, TextureWrap wrap[2]) {
     if (!mat) return -1;
     for (const aiTextureType type : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
       aiString path;
       unsigned uv = 0;
-      if (mat->GetTextureCount(type) == 0 || mat->GetTexture(type, 0, &path, nullptr, &uv) != AI_SUCCESS) continue;
+      aiTextureMapMode modes[2] = {aiTextureMapMode_Wrap, aiTextureMapMode_Wrap};
+      if (mat->GetTextureCount(type) == 0 || mat->GetTexture(type, 0, &path, nullptr, &uv, nullptr, nullptr, modes) != AI_SUCCESS)
+        continue;
       *uvSet = uv;
+      for (int k = 0; k < 2; ++k)
+        wrap[k] = modes[k] == aiTextureMapMode_Clamp ? TextureWrap::Clamp
+                  : modes[k] == aiTextureMapMode_Mirror ? TextureWrap::Mirror
+                                                          : TextureWrap::Repeat;
+      aiUVTransform transform;
+      if (mat->Get(AI_MATKEY_UVTRANSFORM(type, 0), transform) == AI_SUCCESS &&
+          (transform.mTranslation != aiVector2D(0, 0) || transform.mScaling != aiVector2D(1, 1) || transform.mRotation != 0))
+        mSink.warn(mName + ": a texture transform (KHR_texture_transform) is not applied: its texels are taken untransformed");
       const std::string file = path.C_Str();
       if (const aiTexture* t = mScene.GetEmbeddedTexture(file.c_str())) {
         // Compressed (PNG, JPEG) when mHeight is 0; raw texels otherwise, which
@@ -97,7 +109,7 @@ class SceneWalker {
         return mTextures.addEncoded(mName + ": embedded texture " + file, reinterpret_cast<const unsigned char*>(t->pcData), t->mWidth);
       }
       if (mModelDir.empty() || file.empty()) return -1;
-      return mTextures.add(mModelDir / file);
+      return mTextures.add(findTextureFile(mModelDir, file));
     }
     return -1;
   }
@@ -111,9 +123,14 @@ class SceneWalker {
     const aiMaterial* mat = mesh.mMaterialIndex < mScene.mNumMaterials ? mScene.mMaterials[mesh.mMaterialIndex] : nullptr;
     const std::uint32_t base = materialColor(mat, &hasMaterialColor);
     unsigned uvSet = 0;
-    int texture = textureOf(mat, &uvSet);
+    TextureWrap wrap[2] = {TextureWrap::Repeat, TextureWrap::Repeat};
+    int texture = textureOf(mat, &uvSet, wrap);
     const aiVector3D* uvs = uvSet < AI_MAX_NUMBER_OF_TEXTURECOORDS ? mesh.mTextureCoords[uvSet] : nullptr;
-    if (!uvs) texture = -1;
+    if (texture >= 0 && !uvs) {
+      mSink.warn(mName + ": a mesh with a texture has no texture coordinates (TEXCOORD_" + std::to_string(uvSet) +
+                 "): its base colour alone is taken");
+      texture = -1;
+    }
     mSink.addInputVertices(mesh.mNumVertices);
     const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(world)));
     const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
@@ -162,14 +179,18 @@ class SceneWalker {
           const double len2 = glm::dot(wn, wn);
           if (std::isfinite(len2) && len2 > 1e-20) v[k].normal = octEncode(glm::vec3(wn));
         }
-        std::uint32_t c = hasMaterialColor ? base : kDefaultColor;
+        // base x texel x vertex colour (glTF's), each where there is one.
+        std::uint32_t surface = hasMaterialColor ? base : packRgba(255, 255, 255);
+        bool coloured = hasMaterialColor;
         if (texture >= 0)
-          if (const auto texel = mTextures.sample(texture, uvs[idx].x, uvs[idx].y, mSink))
-            c = modulateRgba(*texel, hasMaterialColor ? base : packRgba(255, 255, 255));
+          if (const auto texel = mTextures.sample(texture, uvs[idx].x, uvs[idx].y, mSink, wrap[0], wrap[1])) {
+            surface = modulateRgba(*texel, surface);
+            coloured = true;
+          }
+        std::uint32_t c = coloured ? surface : kDefaultColor;
         if (mesh.mColors[0]) {
           const aiColor4D& vc = mesh.mColors[0][idx];
-          const std::uint32_t vcol = packRgba(unitToByte(vc.r), unitToByte(vc.g), unitToByte(vc.b), unitToByte(vc.a));
-          c = hasMaterialColor ? modulateRgba(vcol, base) : vcol;
+          c = modulateRgba(packRgba(unitToByte(vc.r), unitToByte(vc.g), unitToByte(vc.b), unitToByte(vc.a)), surface);
         }
         v[k].rgba = c;
       }

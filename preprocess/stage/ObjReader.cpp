@@ -98,6 +98,7 @@ struct ObjMaterial {
   std::uint32_t kd = packRgba(255, 255, 255);
   int texture = -1;
   float scale[2] = {1.0f, 1.0f}, offset[2] = {0.0f, 0.0f};
+  TextureWrap wrap = TextureWrap::Repeat;  // -clamp on: Clamp
 };
 
 // Polygons of more corners than this are fanned, not ear-clipped (which is
@@ -464,7 +465,8 @@ class ObjParser {
           const ObjTexcoord& tc = mTexcoords[c.texcoord];
           const double tu = double(tc.uv[0]) * mMaterial.scale[0] + mMaterial.offset[0];
           const double tv = double(tc.uv[1]) * mMaterial.scale[1] + mMaterial.offset[1];
-          if (const auto texel = mTextures.sample(mMaterial.texture, tu, tv, mSink)) material = modulateRgba(*texel, mMaterial.kd);
+          if (const auto texel = mTextures.sample(mMaterial.texture, tu, tv, mSink, mMaterial.wrap, mMaterial.wrap))
+            material = modulateRgba(*texel, mMaterial.kd);
         }
         v[i].rgba = mHasMaterial ? (o.rgba ? modulateRgba(o.rgba, material) : material) : (o.rgba ? o.rgba : kDefaultColor);
       }
@@ -563,22 +565,15 @@ class ObjParser {
         }
         float* into = option == "-s" ? m.scale : option == "-o" ? m.offset : nullptr;
         if (into) into[0] = values[0], into[1] = values[1];
+      } else if (option == "-clamp") {
+        m.wrap = token() == "on" ? TextureWrap::Clamp : TextureWrap::Repeat;
       } else {
         const int count = option == "-mm" ? 2 : 1;
         for (int k = 0; k < count && !text.empty(); ++k) token();
       }
     }
     if (text.empty()) return;
-    std::string name(text);
-    std::filesystem::path path = mtlDir / name;
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) {
-      std::replace(name.begin(), name.end(), '\\', '/');
-      const std::filesystem::path leaf = std::filesystem::path(name).filename();
-      if (std::filesystem::exists(mtlDir / name, ec)) path = mtlDir / name;
-      else if (!leaf.empty() && std::filesystem::exists(mtlDir / leaf, ec)) path = mtlDir / leaf;
-    }
-    m.texture = mTextures.add(path);
+    m.texture = mTextures.add(findTextureFile(mtlDir, std::string(text)));
   }
 
   BufferedReader& mIn;

@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -173,6 +174,15 @@ class PlyParser {
   TextureCache mTextures;
   std::vector<double> mTexcoordScratch;
   std::vector<std::uint32_t> mCornerScratch;
+  // Per-vertex texture coordinates, kept when a face's texnumber may pick among
+  // several textures (with one, the vertex's colour is its texel at once).
+  std::optional<MappedArray<std::array<float, 2>>> mVertexUv;
+  bool mTexcoordsSaid = false;
+  void warnTexcoords(const std::string& why) {
+    if (mTexcoordsSaid) return;
+    mTexcoordsSaid = true;
+    mSink.warn(mIn.name() + ": " + why + ": those corners keep their colour");
+  }
   Encoding mEncoding = Encoding::Ascii;
   bool mInData = false;
   std::vector<Element> mElements;
@@ -270,7 +280,7 @@ void PlyParser::parseHeader() {
         std::string name;
         std::getline(ss, name);
         const std::size_t a = name.find_first_not_of(" \t"), b = name.find_last_not_of(" \t\r");
-        if (a != std::string::npos) mTextureIds.push_back(mTextures.add(mModelDir / name.substr(a, b - a + 1)));
+        if (a != std::string::npos) mTextureIds.push_back(mTextures.add(findTextureFile(mModelDir, name.substr(a, b - a + 1))));
       }
       continue;
     }
@@ -339,6 +349,7 @@ void PlyParser::trimMaybe() {
   mFacesSinceTrim = 0;
   if (mVertices) mVertices->trim();
   if (mNormalSums) mNormalSums->trim();
+  if (mVertexUv) mVertexUv->trim();
 }
 
 void PlyParser::readVertices(const Element& e) {
@@ -372,6 +383,7 @@ void PlyParser::readVertices(const Element& e) {
   (void)colorType;
 
   mVertices.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
+  if (hasTexcoords && mTextureIds.size() > 1) mVertexUv.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
   mSink.addInputVertices(e.count);
   const bool fixedBinary = mEncoding != Encoding::Ascii && plan.fixed();
   const std::size_t recordBytes = plan.fixedBytes();
@@ -448,9 +460,11 @@ void PlyParser::readVertices(const Element& e) {
     } else {
       sv.rgba = kDefaultColor;
     }
-    // Per-vertex texture coordinates: the first texture's texel is the vertex's colour.
-    if (hasTexcoords && !mTextureIds.empty())
+    // Per-vertex texture coordinates: with one texture, its texel is the vertex's
+    // colour; with several, the face's texnumber picks (readFaces).
+    if (hasTexcoords && mTextureIds.size() == 1)
       if (const auto texel = mTextures.sample(mTextureIds[0], v[10], v[11], mSink)) sv.rgba = *texel;
+    if (mVertexUv) (*mVertexUv)[i] = {static_cast<float>(v[10]), static_cast<float>(v[11])};
     if (++sinceTrim == (1u << 22)) {
       sinceTrim = 0;
       mVertices->trim();
@@ -599,14 +613,26 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
       if (faceColor == 0) faceColor = packRgba(0, 0, 0, 0) | 1u;  // 0 means "none" below
     }
     const std::uint32_t* corner = nullptr;
-    if (!strips && !mTexcoordScratch.empty() && mTexcoordScratch.size() == 2 * mIndexScratch.size() && texnumber >= 0 &&
-        texnumber < static_cast<double>(mTextureIds.size())) {
-      const int texture = mTextureIds[static_cast<std::size_t>(texnumber)];
-      mCornerScratch.assign(mIndexScratch.size(), 0u);
-      for (std::size_t k = 0; k < mIndexScratch.size(); ++k)
-        if (const auto texel = mTextures.sample(texture, mTexcoordScratch[2 * k], mTexcoordScratch[2 * k + 1], mSink))
-          mCornerScratch[k] = *texel;
-      corner = mCornerScratch.data();
+    const bool perCorner = !mTexcoordScratch.empty(), perVertex = mVertexUv.has_value() && !perCorner;
+    if (!accumulate && (perCorner || perVertex)) {
+      if (strips) {
+        warnTexcoords("texture coordinates on triangle strips are not read");
+      } else if (perCorner && mTexcoordScratch.size() != 2 * mIndexScratch.size()) {
+        warnTexcoords("face " + std::to_string(f) + " has " + std::to_string(mTexcoordScratch.size()) +
+                      " texture coordinates for " + std::to_string(mIndexScratch.size()) + " corners");
+      } else if (!(texnumber >= 0 && texnumber < static_cast<double>(mTextureIds.size()))) {
+        warnTexcoords("face " + std::to_string(f) + " has texnumber " + std::to_string(static_cast<long long>(texnumber)) +
+                      ", and the header names " + std::to_string(mTextureIds.size()) + " TextureFile(s)");
+      } else {
+        const int texture = mTextureIds[static_cast<std::size_t>(texnumber)];
+        mCornerScratch.assign(mIndexScratch.size(), 0u);
+        for (std::size_t k = 0; k < mIndexScratch.size(); ++k) {
+          const double u = perCorner ? mTexcoordScratch[2 * k] : (*mVertexUv)[mIndexScratch[k]][0];
+          const double v = perCorner ? mTexcoordScratch[2 * k + 1] : (*mVertexUv)[mIndexScratch[k]][1];
+          if (const auto texel = mTextures.sample(texture, u, v, mSink)) mCornerScratch[k] = *texel;
+        }
+        corner = mCornerScratch.data();
+      }
     }
     if (!strips) {
       emitPolygon(mIndexScratch.data(), mIndexScratch.size(), faceColor, corner, accumulate);

@@ -3,9 +3,37 @@
 #include <fv/core/Error.h>
 #include <fv/format/Color.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <string>
 
 namespace fv {
+
+std::filesystem::path findTextureFile(const std::filesystem::path& dir, const std::string& name) {
+  std::error_code ec;
+  const std::filesystem::path given = dir / name;
+  if (std::filesystem::exists(given, ec)) return given;
+  std::string slashed = name;
+  std::replace(slashed.begin(), slashed.end(), '\\', '/');
+  std::string decoded;
+  for (std::size_t i = 0; i < slashed.size(); ++i) {
+    const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
+    if (slashed[i] == '%' && i + 2 < slashed.size() && hex(slashed[i + 1]) && hex(slashed[i + 2])) {
+      decoded.push_back(static_cast<char>(std::stoi(slashed.substr(i + 1, 2), nullptr, 16)));
+      i += 2;
+    } else {
+      decoded.push_back(slashed[i]);
+    }
+  }
+  for (const std::string& n : {slashed, decoded})
+    if (std::filesystem::exists(dir / n, ec)) return dir / n;
+  for (const std::string& n : {slashed, decoded}) {
+    const std::filesystem::path leaf = std::filesystem::path(n).filename();
+    if (!leaf.empty() && std::filesystem::exists(dir / leaf, ec)) return dir / leaf;
+  }
+  return given;  // not there: its warning names it as the model does
+}
 
 int TextureCache::add(const std::filesystem::path& path) {
   const std::filesystem::path key = path.lexically_normal();
@@ -51,18 +79,30 @@ const Rgb8Image* TextureCache::load(Entry& e, TriangleSink& sink) {
   return &e.image;
 }
 
-std::optional<std::uint32_t> TextureCache::sample(int id, double u, double v, TriangleSink& sink) {
+std::optional<std::uint32_t> TextureCache::sample(int id, double u, double v, TriangleSink& sink, TextureWrap wrapU,
+                                                  TextureWrap wrapV) {
   if (id < 0 || static_cast<std::size_t>(id) >= mEntries.size()) return std::nullopt;
   const Rgb8Image* img = load(mEntries[static_cast<std::size_t>(id)], sink);
   if (!img || img->width <= 0 || img->height <= 0) return std::nullopt;
   if (!std::isfinite(u) || !std::isfinite(v)) return std::nullopt;
-  // Texel centres at half-integers; rows from the top, v from the bottom.
-  const double x = (u - std::floor(u)) * img->width - 0.5, y = (1.0 - (v - std::floor(v))) * img->height - 0.5;
+  // Texel centres at half-integers; rows from the top, v from the bottom. Repeat
+  // takes the fraction (so u = 1 blends the first and last columns, as GL_REPEAT
+  // does); clamp stops at the edge texels; mirror folds every other period.
+  const auto place = [](double t, TextureWrap w) {
+    if (w == TextureWrap::Repeat) return t - std::floor(t);
+    if (w == TextureWrap::Clamp) return std::clamp(t, 0.0, 1.0);
+    const double period = t - 2.0 * std::floor(t / 2.0);  // [0, 2)
+    return period <= 1.0 ? period : 2.0 - period;
+  };
+  const double x = place(u, wrapU) * img->width - 0.5, y = (1.0 - place(v, wrapV)) * img->height - 0.5;
   const double fx = std::floor(x), fy = std::floor(y);
   const double tx = x - fx, ty = y - fy;
-  const auto wrap = [](long long i, int n) { return static_cast<std::size_t>(((i % n) + n) % n); };
-  const std::size_t x0 = wrap(static_cast<long long>(fx), img->width), x1 = wrap(static_cast<long long>(fx) + 1, img->width);
-  const std::size_t y0 = wrap(static_cast<long long>(fy), img->height), y1 = wrap(static_cast<long long>(fy) + 1, img->height);
+  const auto index = [](long long i, int n, TextureWrap w) {
+    if (w == TextureWrap::Repeat) return static_cast<std::size_t>(((i % n) + n) % n);
+    return static_cast<std::size_t>(std::clamp<long long>(i, 0, n - 1));  // clamp and mirror: edge texels at the border
+  };
+  const std::size_t x0 = index(static_cast<long long>(fx), img->width, wrapU), x1 = index(static_cast<long long>(fx) + 1, img->width, wrapU);
+  const std::size_t y0 = index(static_cast<long long>(fy), img->height, wrapV), y1 = index(static_cast<long long>(fy) + 1, img->height, wrapV);
   const auto at = [&](std::size_t px, std::size_t py, int c) {
     return static_cast<double>(img->rgb[(py * static_cast<std::size_t>(img->width) + px) * 3 + static_cast<std::size_t>(c)]);
   };

@@ -55,24 +55,32 @@ std::string gltfTriangle() {
 
 // A triangle with texture coordinates at three texels' centres of a 2x2 texture,
 // its base colour half white.
-std::string gltfTexturedTriangle(const std::string& image) {
+// With `clamp`, its sampler clamps and the coordinates are the texture's corners;
+// with `colours`, COLOR_0 is white, grey and red.
+std::string gltfTexturedTriangle(const std::string& image, bool clamp = false, bool colours = false) {
   const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const float uv[6] = {0.25f, 0.25f, 0.75f, 0.25f, 0.25f, 0.75f};
+  const float corners[6] = {0, 0, 1, 0, 0, 1};
+  const float rgb[9] = {1, 1, 1, 0.5f, 0.5f, 0.5f, 1, 0, 0};
   const std::uint16_t idx[4] = {0, 1, 2, 0};
   std::string bin(reinterpret_cast<const char*>(pos), 36);
-  bin.append(reinterpret_cast<const char*>(uv), 24);
+  bin.append(reinterpret_cast<const char*>(clamp ? corners : uv), 24);
+  bin.append(reinterpret_cast<const char*>(rgb), 36);
   bin.append(reinterpret_cast<const char*>(idx), 8);
   return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
 "materials":[{"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1],"baseColorTexture":{"index":0}}}],
-"textures":[{"source":0}],"images":[{"uri":")" + image + R"("}],
-"meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,"material":0}]}],
-"buffers":[{"byteLength":68,"uri":"data:application/octet-stream;base64,)" +
+"samplers":[{"wrapS":)" + std::string(clamp ? "33071" : "10497") + R"(,"wrapT":)" + (clamp ? "33071" : "10497") + R"(}],
+"textures":[{"source":0,"sampler":0}],"images":[{"uri":")" + image + R"("}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1)" + (colours ? R"(,"COLOR_0":2)" : "") +
+         R"(},"indices":3,"material":0}]}],
+"buffers":[{"byteLength":104,"uri":"data:application/octet-stream;base64,)" +
          base64(bin) + R"("}],
 "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":24},
-{"buffer":0,"byteOffset":60,"byteLength":6}],
+{"buffer":0,"byteOffset":60,"byteLength":36},{"buffer":0,"byteOffset":96,"byteLength":6}],
 "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
 {"bufferView":1,"componentType":5126,"count":3,"type":"VEC2"},
-{"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"}]})";
+{"bufferView":2,"componentType":5126,"count":3,"type":"VEC3"},
+{"bufferView":3,"componentType":5123,"count":3,"type":"SCALAR"}]})";
 }
 
 }  // namespace
@@ -97,6 +105,21 @@ TEST(AssimpReader, GltfBaseColourTexture) {
   EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(128, 128, 128));
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("nowhere.png"), std::string::npos) << s.warnings[0];
+  // Vertex colours multiply the texel; a clamping sampler keeps the corners' texels
+  // (repeating, u = 0 blends both edges); a URI's %20 is a blank.
+  fv::test::writeFile(d / "c.gltf", gltfTexturedTriangle("t.png", false, true));
+  s = stage(d / "c.gltf");
+  const auto rgb = [](std::uint32_t c) { return c & 0xFFFFFFu; };  // Assimp gives a VEC3 COLOR_0 alpha 0
+  EXPECT_EQ(rgb(s.soup.triangles[0].c[0]), rgb(fv::packRgba(128, 0, 0)));
+  EXPECT_EQ(rgb(s.soup.triangles[0].c[1]), rgb(fv::packRgba(0, 64, 0)));
+  EXPECT_EQ(rgb(s.soup.triangles[0].c[2]), rgb(fv::packRgba(0, 0, 0)));
+  std::filesystem::copy_file(d / "t.png", d / "my t.png");
+  fv::test::writeFile(d / "k.gltf", gltfTexturedTriangle("my%20t.png", true));
+  s = stage(d / "k.gltf");
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(128, 0, 0));
+  EXPECT_EQ(s.soup.triangles[0].c[1], fv::packRgba(0, 128, 0));
+  EXPECT_EQ(s.soup.triangles[0].c[2], fv::packRgba(0, 0, 128));
   // The same box with its texture beside it, in its .glb, and as a data URI: the
   // same colours, and not the untextured white.
   const std::filesystem::path models = "/usr/share/assimp/models/glTF2";

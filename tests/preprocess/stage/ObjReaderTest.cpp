@@ -349,6 +349,24 @@ TEST(ObjReader, TexturesAsTheyComeAreReadOrSaidOnce) {
   // for its normals): red, not red x blue.
   EXPECT_EQ(s.soup.triangles[6].c[0], fv::packRgba(255, 0, 0));
   EXPECT_EQ(s.soup.triangles[7].c[0], fv::packRgba(255, 0, 0));
+  // -clamp on: a corner at u = 0 is the first column's texel, not the blend of
+  // both edges; an RLE TGA far smaller than its pixels reads (only uncompressed
+  // formats must hold their pixels).
+  fv::writePng(d / "four.png", fv::test::fourTexels());
+  std::string tga = std::string("\0\0\x0a", 3) + std::string(9, '\0');
+  tga += std::string("\0\x02\0\x02\x18\x20", 6);  // 512 x 512, 24 bits, top-left first
+  for (int i = 0; i < 512 * 512 / 128; ++i) tga += std::string("\xff\x00\x80\x00", 4);  // 128 pixels of (0, 128, 0)
+  fv::test::writeFile(d / "flat.tga", tga);
+  fv::test::writeFile(d / "c.mtl", "newmtl clamp\nmap_Kd -clamp on four.png\nnewmtl tga\nmap_Kd flat.tga\n");
+  fv::test::writeFile(d / "c.obj", "mtllib c.mtl\n" + kSquare + "vt 0 1\nvt 1 1\nvt 0 0\n"
+                                   "usemtl clamp\nf 1/1 2/2 3/3\nusemtl tga\nf 1/1 2/2 3/3\n");
+  const Staged c = stage(d / "c.obj");
+  ASSERT_EQ(c.soup.triangles.size(), 2u);
+  EXPECT_TRUE(c.warnings.empty()) << c.warnings[0];
+  EXPECT_EQ(c.soup.triangles[0].c[0], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(c.soup.triangles[0].c[1], fv::packRgba(0, 255, 0));
+  EXPECT_EQ(c.soup.triangles[0].c[2], fv::packRgba(0, 0, 255));
+  EXPECT_EQ(c.soup.triangles[1].c[0], fv::packRgba(0, 128, 0));
   // Past twenty warnings, a count.
   std::string many = "newmtl m\n", faces = kSquare + "vt 0 0\n";
   for (int i = 0; i < 25; ++i) {

@@ -309,6 +309,18 @@ TEST(PlyReader, TextureFilesColourCornersAndVertices) {
   EXPECT_EQ(v.soup.triangles[0].c[0], fv::packRgba(255, 255, 255));
   EXPECT_EQ(v.soup.triangles[0].c[1], fv::packRgba(255, 0, 0));
   EXPECT_EQ(v.soup.triangles[0].c[2], fv::packRgba(0, 255, 0));
+  // With several textures, per-vertex coordinates read the face's texnumber's; one
+  // naming no texture is said, once.
+  fv::test::writeFile(d / "two.ply", head + "property float s\nproperty float t\n"
+                                            "element face 2\nproperty list uchar int vertex_indices\nproperty uchar texnumber\n"
+                                            "end_header\n0 0 0 0.75 0.25\n1 0 0 0.25 0.75\n0 1 0 0.75 0.75\n3 0 1 2 1\n3 0 1 2 7\n");
+  const fv::test::Staged two = fv::test::stage(d / "two.ply");
+  ASSERT_EQ(two.soup.triangles.size(), 2u);
+  EXPECT_EQ(two.soup.triangles[0].c[1], fv::packRgba(128, 128, 128));
+  EXPECT_EQ(two.soup.triangles[1].c[1], fv::kDefaultColor);
+  ASSERT_EQ(two.warnings.size(), 1u);
+  EXPECT_NE(two.warnings[0].find("face 1 has texnumber 7, and the header names 2 TextureFile(s)"), std::string::npos)
+      << two.warnings[0];
   std::filesystem::remove(d / "a.png");
   const fv::test::Staged lost = fv::test::stage(d / "wedge.ply");
   EXPECT_EQ(lost.soup.triangles[0].c[0], fv::kDefaultColor);

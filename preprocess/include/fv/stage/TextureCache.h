@@ -18,6 +18,14 @@
 
 namespace fv {
 
+// How a coordinate outside [0, 1] reads: glTF's sampler modes, OBJ's -clamp.
+enum class TextureWrap { Repeat, Clamp, Mirror };
+
+// Where a model's texture file is: `name` beside `dir`; else with '\\' read as '/'
+// and, as a glTF URI, %XX decoded; else by its file name alone beside `dir` (a path
+// from the machine that wrote the model, C:\\scans\\t.jpg).
+std::filesystem::path findTextureFile(const std::filesystem::path& dir, const std::string& name);
+
 class TextureCache {
  public:
   explicit TextureCache(std::uint64_t budgetBytes = 1ull << 30) : mBudget(budgetBytes) {}
@@ -27,9 +35,11 @@ class TextureCache {
   // An encoded image held by the model file (a GLB's), kept encoded until sampled;
   // `name` ("model.glb: texture 0") identifies it.
   int addEncoded(const std::string& name, const unsigned char* data, std::size_t size);
-  // The texel colour at (u, v), bilinear and repeating (v up, as OBJ has it); none
-  // when the texture cannot be read (`sink` hears why, once).
-  std::optional<std::uint32_t> sample(int id, double u, double v, TriangleSink& sink);
+  // The texel colour at (u, v), bilinear (v up, as OBJ has it), outside [0, 1] as
+  // `wrapU` and `wrapV` say; none when the texture cannot be read (`sink` hears
+  // why, once).
+  std::optional<std::uint32_t> sample(int id, double u, double v, TriangleSink& sink, TextureWrap wrapU = TextureWrap::Repeat,
+                                      TextureWrap wrapV = TextureWrap::Repeat);
   std::uint64_t residentBytes() const { return mResident; }
 
  private:
