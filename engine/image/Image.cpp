@@ -14,6 +14,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstring>
+#include <string_view>
 #include <cstdio>
 #include <cstdint>
 #include <string>
@@ -93,27 +95,33 @@ Rgb8Image takeRgb8(unsigned char* data, int w, int h) {
   Rgb8Image img;
   img.width = w;
   img.height = h;
-  img.rgb.assign(data, data + std::size_t(w) * std::size_t(h) * 3);
-  stbi_image_free(data);
+  img.rgb = PixelBuffer(data, std::size_t(w) * std::size_t(h) * 3, &stbi_image_free);
   return img;
 }
 
 // What a header may claim before anything is allocated for it: stb reserves
 // width x height x 3 bytes as the header says, and fills what the data lacks (a
 // 57-byte BMP claiming 20000 x 20000 pixels took 2.4 GB). Any image over maxBytes as
-// RGB is refused; an uncompressed one (BMP without RLE, PNM) must hold at least a
-// bit a pixel. Compressed formats may be far smaller than their pixels (a flat RLE
-// TGA is 32 pixels a byte): the cap bounds them.
+// RGB is refused; an uncompressed one (BMP without RLE, PNM, TGA of types 1-3) must
+// hold at least a bit a pixel. Compressed formats may be far smaller than their
+// pixels (a flat RLE TGA is 32 pixels a byte): the cap bounds them.
 void checkClaim(const std::string& name, int w, int h, std::uint64_t bytes, const unsigned char* head, std::size_t headBytes,
                 std::uint64_t maxBytes) {
   const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
   if (pixels * 3 > maxBytes)
     throw errorInFile(name, "an image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the " +
                                 std::to_string(maxBytes >> 20) + " MB an image may take");
-  const bool bmp = headBytes >= 34 && head[0] == 'B' && head[1] == 'M' &&
-                   (head[30] | head[31] << 8 | head[32] << 16 | std::uint32_t(head[33]) << 24) == 0;  // BI_RGB
+  const auto starts = [&](std::string_view magic) {
+    return headBytes >= magic.size() && std::memcmp(head, magic.data(), magic.size()) == 0;
+  };
+  const std::uint32_t bmpCompression = headBytes >= 34 ? head[30] | head[31] << 8 | head[32] << 16 | std::uint32_t(head[33]) << 24 : 0;
+  const bool bmp = starts("BM") && bmpCompression != 1 && bmpCompression != 2;  // all but RLE8 and RLE4
   const bool pnm = headBytes >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '6';
-  if ((bmp || pnm) && bytes < pixels / 8)
+  // TGA has no magic: what is none of stb's other formats and says type 1-3.
+  const bool other = starts("\x89PNG") || starts("\xFF\xD8") || starts("BM") || starts("GIF8") || starts("8BPS") ||
+                     starts("#?") || starts("PIC") || starts("\x53\x80\xF6\x34") || pnm;
+  const bool tga = !other && headBytes >= 3 && head[2] >= 1 && head[2] <= 3;
+  if ((bmp || pnm || tga) && bytes < pixels / 8)
     throw errorInFile(name, "its header claims " + std::to_string(w) + " x " + std::to_string(h) + " pixels, more than its " +
                                 std::to_string(bytes) + " bytes can hold");
 }

@@ -12,6 +12,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <sstream>
@@ -614,15 +615,20 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
     }
     const std::uint32_t* corner = nullptr;
     const bool perCorner = !mTexcoordScratch.empty(), perVertex = mVertexUv.has_value() && !perCorner;
+    int stripTexture = -1;
     if (!accumulate && (perCorner || perVertex)) {
-      if (strips) {
+      if (strips && perCorner) {
         warnTexcoords("texture coordinates on triangle strips are not read");
+      } else if (strips && texnumber >= 0 && texnumber < static_cast<double>(mTextureIds.size())) {
+        stripTexture = mTextureIds[static_cast<std::size_t>(texnumber)];  // per-vertex: each triangle's corners below
       } else if (perCorner && mTexcoordScratch.size() != 2 * mIndexScratch.size()) {
         warnTexcoords("face " + std::to_string(f) + " has " + std::to_string(mTexcoordScratch.size()) +
                       " texture coordinates for " + std::to_string(mIndexScratch.size()) + " corners");
       } else if (!(texnumber >= 0 && texnumber < static_cast<double>(mTextureIds.size()))) {
-        warnTexcoords("face " + std::to_string(f) + " has texnumber " + std::to_string(static_cast<long long>(texnumber)) +
-                      ", and the header names " + std::to_string(mTextureIds.size()) + " TextureFile(s)");
+        char shown[32];
+        std::snprintf(shown, sizeof shown, "%g", texnumber);
+        warnTexcoords("face " + std::to_string(f) + " has texnumber " + shown + ", and the header names " +
+                      std::to_string(mTextureIds.size()) + " TextureFile(s)");
       } else {
         const int texture = mTextureIds[static_cast<std::size_t>(texnumber)];
         mCornerScratch.assign(mIndexScratch.size(), 0u);
@@ -650,8 +656,15 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
           if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);  // strip stitching
           continue;
         }
-        if (run % 2 == 1) emitTriangle(a, b, c, faceColor, accumulate);
-        else emitTriangle(b, a, c, faceColor, accumulate);
+        const std::uint64_t first = run % 2 == 1 ? a : b, second = run % 2 == 1 ? b : a;
+        std::uint32_t three[3] = {0, 0, 0};
+        if (stripTexture >= 0) {
+          const std::uint64_t order[3] = {first, second, c};
+          for (int j = 0; j < 3; ++j)
+            if (const auto texel = mTextures.sample(stripTexture, (*mVertexUv)[order[j]][0], (*mVertexUv)[order[j]][1], mSink))
+              three[j] = *texel;
+        }
+        emitTriangle(first, second, c, faceColor, accumulate, stripTexture >= 0 ? three : nullptr);
       }
     }
     trimMaybe();

@@ -323,32 +323,36 @@ TEST(ObjReader, TexturesAsTheyComeAreReadOrSaidOnce) {
       u32(0);
   bmp += "abc";
   fv::test::writeFile(d / "huge.bmp", bmp);
+  const std::string hugeTga = std::string("\0\0\x02", 3) + std::string(9, '\0') + std::string("\x80\x3e\x80\x3e\x18\x20", 6) + "abcdefghijkl";
+  fv::test::writeFile(d / "huge.tga", hugeTga);  // uncompressed, 16000 x 16000 in 30 bytes
   ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0600), 0);
   fv::Image red(1, 1, {1, 0, 0, 1});
   fv::writePng(d / "red.png", red);
   std::filesystem::create_directories(d / "sub");
   fv::test::writeFile(d / "m.mtl",
-                      "newmtl huge\nmap_Kd huge.bmp\nnewmtl fifo\nmap_Kd fifo.png\n"
+                      "newmtl huge\nmap_Kd huge.bmp\nnewmtl hugetga\nmap_Kd huge.tga\nnewmtl fifo\nmap_Kd fifo.png\n"
                       "newmtl a\nmap_Kd gone.png\nnewmtl b\nmap_Kd ./gone.png\nnewmtl c\nmap_Kd sub/../gone.png\n"
                       "newmtl lower\nkd 0.5\nmap_kd red.png # a comment\n"
                       "newmtl again\nmap_Kd red.png\n");
   fv::test::writeFile(d / "n.mtl", "newmtl again\nKd 0 0 1\n");
   std::string obj = "mtllib m.mtl\n" + kSquare + "vt 0.5 0.5\nvn 0 0 1\n";
-  for (const char* m : {"huge", "fifo", "a", "b", "c", "lower"}) obj += std::string("usemtl ") + m + "\nf 1/1/1 2/1/1 3/1/1\n";
+  for (const char* m : {"huge", "hugetga", "fifo", "a", "b", "c", "lower"}) obj += std::string("usemtl ") + m + "\nf 1/1/1 2/1/1 3/1/1\n";
   obj += "usemtl again\nf 1/1/1 2/1/1 3/1/1\nf 1/1 2/1 3/1\nmtllib n.mtl\n";
   fv::test::writeFile(d / "m.obj", obj);
   const Staged s = stage(d / "m.obj");
-  ASSERT_EQ(s.soup.triangles.size(), 8u);
-  ASSERT_EQ(s.warnings.size(), 3u);
+  ASSERT_EQ(s.soup.triangles.size(), 9u);
+  ASSERT_EQ(s.warnings.size(), 4u);
   EXPECT_NE(s.warnings[0].find("huge.bmp: its header claims 16000 x 16000 pixels, more than its 57 bytes can hold"),
             std::string::npos) << s.warnings[0];
-  EXPECT_NE(s.warnings[1].find("fifo.png: not a regular file"), std::string::npos) << s.warnings[1];
-  EXPECT_NE(s.warnings[2].find("gone.png"), std::string::npos) << s.warnings[2];
-  EXPECT_EQ(s.soup.triangles[5].c[0], fv::packRgba(128, 0, 0));  // lower case, Kd 0.5 for all three, the comment cut
+  EXPECT_NE(s.warnings[1].find("huge.tga: its header claims 16000 x 16000 pixels, more than its 30 bytes can hold"),
+            std::string::npos) << s.warnings[1];
+  EXPECT_NE(s.warnings[2].find("fifo.png: not a regular file"), std::string::npos) << s.warnings[2];
+  EXPECT_NE(s.warnings[3].find("gone.png"), std::string::npos) << s.warnings[3];
+  EXPECT_EQ(s.soup.triangles[6].c[0], fv::packRgba(128, 0, 0));  // lower case, Kd 0.5 for all three, the comment cut
   // "again" as defined when its faces came, in both passes (the second face waits
   // for its normals): red, not red x blue.
-  EXPECT_EQ(s.soup.triangles[6].c[0], fv::packRgba(255, 0, 0));
   EXPECT_EQ(s.soup.triangles[7].c[0], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(s.soup.triangles[8].c[0], fv::packRgba(255, 0, 0));
   // -clamp on: a corner at u = 0 is the first column's texel, not the blend of
   // both edges; an RLE TGA far smaller than its pixels reads (only uncompressed
   // formats must hold their pixels).

@@ -321,6 +321,14 @@ TEST(PlyReader, TextureFilesColourCornersAndVertices) {
   ASSERT_EQ(two.warnings.size(), 1u);
   EXPECT_NE(two.warnings[0].find("face 1 has texnumber 7, and the header names 2 TextureFile(s)"), std::string::npos)
       << two.warnings[0];
+  // Triangle strips take per-vertex coordinates too.
+  fv::test::writeFile(d / "strip.ply", head + "property float s\nproperty float t\n"
+                                              "element tristrips 1\nproperty list uchar int vertex_indices\n"
+                                              "end_header\n0 0 0 0.75 0.25\n1 0 0 0.25 0.75\n0 1 0 0.75 0.75\n3 0 1 2\n");
+  const fv::test::Staged strip = fv::test::stage(d / "strip.ply");
+  ASSERT_EQ(strip.soup.triangles.size(), 1u);
+  EXPECT_EQ(strip.soup.triangles[0].c[0], fv::packRgba(255, 255, 255));
+  EXPECT_EQ(strip.soup.triangles[0].c[2], fv::packRgba(0, 255, 0));
   std::filesystem::remove(d / "a.png");
   const fv::test::Staged lost = fv::test::stage(d / "wedge.ply");
   EXPECT_EQ(lost.soup.triangles[0].c[0], fv::kDefaultColor);

@@ -6,6 +6,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,11 +29,26 @@ struct Image {
 void writePng(const std::filesystem::path& path, const Image& image);
 void writeExr(const std::filesystem::path& path, const Image& image);
 Image readPng(const std::filesystem::path& path);
+// The decoder's pixel buffer, held as it came: copied, an 8K texture's peak was twice
+// its 192 MB.
+class PixelBuffer {
+ public:
+  PixelBuffer() = default;
+  PixelBuffer(unsigned char* data, std::size_t size, void (*release)(void*)) : mData(data, release), mSize(size) {}
+  bool empty() const { return mSize == 0; }
+  std::size_t size() const { return mSize; }
+  const unsigned char& operator[](std::size_t i) const { return mData.get()[i]; }
+
+ private:
+  std::unique_ptr<unsigned char, void (*)(void*)> mData{nullptr, &std::free};
+  std::size_t mSize = 0;
+};
+
 // 8-bit RGB, as model textures are read: a quarter of Image's bytes, and an 8K
 // texture is 192 MB of it.
 struct Rgb8Image {
   int width = 0, height = 0;
-  std::vector<unsigned char> rgb;  // row-major from the top-left
+  PixelBuffer rgb;  // row-major from the top-left
 };
 // Any format stb_image reads (PNG, JPEG, TGA, BMP, PSD, GIF, HDR, PNM), of a
 // regular file; throws fv::Error with the path and the reason, also for an image
