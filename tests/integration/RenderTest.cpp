@@ -10,6 +10,7 @@
 
 #include <fv/build/ForestBuilder.h>
 #include <fv/format/ForestFiles.h>
+#include <fv/image/Image.h>
 #include <fv/image/ImageMetrics.h>
 #include <fv/cache/NodeStore.h>
 #include <fv/render/ForestRenderer.h>
@@ -26,6 +27,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -1428,6 +1430,63 @@ TEST(Render, BadInputFailsWithOneLine) {
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("tolerance"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  }
+}
+
+// A textured model end to end: its texture's colours reach the leaves and the
+// voxels, and show on screen (an OBJ grid, red on its left half and blue on its
+// right by a 2 x 1 texture, each over a tenth of the model's pixels in its framing
+// view, where the far half is the smaller; the same grid untextured shows neither).
+TEST(Render, ATexturedModelShowsItsTexture) {
+  fv::test::ScratchDir d;
+  fv::Image tex(2, 1);
+  tex.at(0, 0) = {1, 0, 0, 1};
+  tex.at(1, 0) = {0, 0, 1, 1};
+  fv::writePng(d / "halves.png", tex);
+  fv::test::writeFile(d / "t.mtl", "newmtl t\nmap_Kd -clamp on halves.png\n");
+  const int n = 60;
+  std::string grid;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double u = double(i) / n, v = double(j) / n;
+      grid += "v " + std::to_string(u * 2 - 1) + " " + std::to_string(v * 2 - 1) + " " + std::to_string(0.1 * std::sin(6 * u)) +
+              "\nvt " + std::to_string(u) + " " + std::to_string(v) + "\n";
+    }
+  std::string faces;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i + 1, b = a + 1, c = a + n + 1, e = c + 1;
+      const auto corner = [](int k) { return std::to_string(k) + "/" + std::to_string(k); };
+      faces += "f " + corner(a) + " " + corner(b) + " " + corner(e) + "\nf " + corner(a) + " " + corner(e) + " " + corner(c) + "\n";
+    }
+  fv::test::writeFile(d / "t.obj", "mtllib t.mtl\nusemtl t\n" + grid + faces);
+  fv::test::writeFile(d / "p.obj", grid + faces);
+  const auto shares = [&](const std::string& name, const std::string& tolerance) {
+    fv::ForestBuildOptions o;
+    o.params.leafTris = 256;
+    o.params.voxels = 1024;
+    o.params.rays = 16384;
+    fv::buildForest({d / (name + ".obj")}, d / (name + ".fvf"), o);
+    const fs::path png = d / (name + tolerance + ".png");
+    const auto r = runTool("farvoxels", {(d / (name + ".fvf")).string(), "--width", "256", "--height", "192", "--tolerance",
+                                         tolerance, "--screenshot", png.string()});
+    EXPECT_EQ(r.status, 0) << r.err;
+    const fv::Image img = fv::readPng(png);
+    int red = 0, blue = 0, lit = 0;
+    for (const glm::vec4& px : img.pixels) {
+      if (px.r + px.g + px.b < 0.35f) continue;  // the background
+      ++lit;
+      red += px.r > px.b + 0.2f && px.r > px.g + 0.2f;
+      blue += px.b > px.r + 0.2f && px.b > px.g + 0.2f;
+    }
+    return std::array<double, 2>{double(red) / std::max(lit, 1), double(blue) / std::max(lit, 1)};
+  };
+  for (const char* tolerance : {"1", "6"}) {  // leaves, then mostly voxels
+    SCOPED_TRACE(tolerance);
+    const auto textured = shares("t", tolerance), plain = shares("p", tolerance);
+    EXPECT_GT(textured[0], 0.1) << textured[0] << " " << textured[1];
+    EXPECT_GT(textured[1], 0.1) << textured[0] << " " << textured[1];
+    EXPECT_LT(plain[0] + plain[1], 0.01);
   }
 }
 
