@@ -12,6 +12,7 @@
 #include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/image/Image.h>
@@ -302,9 +303,7 @@ int main(int argc, char** argv) {
     if (!screenshot.empty()) {
       fv::checkOutputFile(screenshot);
       fv::refuseInsideForest(screenshot);
-      std::string ext = std::filesystem::path(screenshot).extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-      if (ext != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
+      if (fv::lowercaseExtension(screenshot) != ".png") throw fv::errorInFile(screenshot, "the screenshot must be a .png file");
     }
     checkFrameMemory(width, height, !frames.empty() || !screenshot.empty());
     fv::DriverOptions o;

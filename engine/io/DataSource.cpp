@@ -1,16 +1,12 @@
 #include <fv/io/DataSource.h>
 
-#include <algorithm>
-#include <cctype>
+#include <fv/core/Text.h>
 
 namespace fv {
 
 bool isRemoteLocation(const std::string& location) {
-  const auto startsWith = [&](const char* scheme) {
-    const std::size_t n = std::char_traits<char>::length(scheme);
-    return location.size() > n && std::equal(scheme, scheme + n, location.begin(), [](char a, char b) {
-             return a == std::tolower(static_cast<unsigned char>(b));
-           });
+  const auto startsWith = [&](std::string_view scheme) {
+    return location.size() > scheme.size() && startsWithIgnoringCase(location, scheme);
   };
   return startsWith("http://") || startsWith("https://");
 }

@@ -9,8 +9,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cctype>
-#include <filesystem>
 #include <mutex>
 #include <unordered_map>
 
@@ -97,13 +95,9 @@ std::unique_ptr<DataSource> openLocalDataSource(const std::string& directory) {
   // a path that is not there.
   struct stat st {};
   if (::stat(directory.c_str(), &st) != 0) throw errorInFile(directory, "no such forest: " + lastSystemError());
-  if (!S_ISDIR(st.st_mode)) {
-    std::string ext = std::filesystem::path(directory).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const bool model = ext == ".ply" || ext == ".obj" || ext == ".stl" || ext == ".off" || ext == ".gltf" || ext == ".glb";
-    throw errorInFile(directory, std::string("a file, not a forest (the directory fv-build writes)") +
-                                     (model ? "; build one from it with: fv-build " + directory + " -o NAME.fvf" : ""));
-  }
+  if (!S_ISDIR(st.st_mode))
+    throw errorInFile(directory, "a file, not a forest (the directory fv-build writes); build one from it with: fv-build " +
+                                     directory + " -o NAME.fvf");
   return std::make_unique<LocalDataSource>(directory);
 }
 

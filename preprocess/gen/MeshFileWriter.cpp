@@ -1,17 +1,15 @@
 #include <fv/gen/MeshFileWriter.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/gen/ObjWriter.h>
 #include <fv/gen/PlyWriter.h>
 #include <fv/gen/StlWriter.h>
 
-#include <cctype>
-
 namespace fv {
 
 std::unique_ptr<MeshFileWriter> makeMeshFileWriter(const std::filesystem::path& path, const MeshFileOptions& options) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowercaseExtension(path);
   if (ext == ".ply") return std::make_unique<PlyWriter>(path, options);
   if (ext == ".obj") return std::make_unique<ObjWriter>(path, options);
   if (ext == ".stl") return std::make_unique<StlWriter>(path, options);

@@ -1,6 +1,7 @@
 #include <fv/stage/BufferedReader.h>
 
 #include <fv/core/Error.h>
+#include <fv/stage/TextNumber.h>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -104,12 +105,6 @@ bool BufferedReader::readLine(std::string& out, std::size_t maxLength) {
   return true;
 }
 
-namespace {
-bool isWhite(std::uint8_t c, bool padding) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || (padding && (c == 0 || c == 0x1a));
-}
-}  // namespace
-
 std::string_view BufferedReader::nextToken() {
   // Skip white space, counting lines.
   for (;;) {
@@ -119,7 +114,7 @@ std::string_view BufferedReader::nextToken() {
     }
     const std::uint8_t c = mBuffer[mPos];
     if (c == '\n') ++mLine;
-    if (!isWhite(c, mPaddingIsBlank)) break;
+    if (!isTextBlank(c, mPaddingIsBlank)) break;
     ++mPos;
   }
   std::size_t len = 0;
@@ -129,7 +124,7 @@ std::string_view BufferedReader::nextToken() {
       if (mPos == mFill) break;
     }
     const std::uint8_t c = mBuffer[mPos];
-    if (isWhite(c, mPaddingIsBlank)) break;
+    if (isTextBlank(c, mPaddingIsBlank)) break;
     if (len == sizeof mToken) throw errorAtLine(mName, mLine, "token longer than 255 bytes");
     mToken[len++] = static_cast<char>(c);
     ++mPos;

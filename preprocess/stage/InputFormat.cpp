@@ -1,19 +1,18 @@
 #include <fv/stage/InputFormat.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/stage/AssimpReader.h>
 #include <fv/stage/ObjReader.h>
 #include <fv/stage/StlReader.h>
 
 #include <algorithm>
-#include <cctype>
 #include <fstream>
 
 namespace fv {
 
 std::string detectInputFormat(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::string ext = lowercaseExtension(path);
   if (!ext.empty()) ext.erase(0, 1);
   // A PLY file says so in its first line, whatever its name (a binary PLY named
   // .obj went to Assimp, which called it a bad OBJ). No other format starts so.

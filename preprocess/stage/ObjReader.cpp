@@ -1,6 +1,7 @@
 #include <fv/stage/ObjReader.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
@@ -16,7 +17,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -106,7 +106,7 @@ struct ObjMaterial {
 constexpr std::size_t kMaxEarClip = 256;
 
 // NUL and DOS's end-of-file mark (^Z) too: files end in them, and Assimp read past.
-bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v' || c == '\0' || c == '\x1a'; }
+bool isBlank(char c) { return isTextBlank(static_cast<unsigned char>(c), true); }
 
 std::string_view trimmed(std::string_view s) {
   while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
@@ -505,10 +505,7 @@ class ObjParser {
             from = cr + 1;
             // Keywords in any case, as Assimp reads them (map_kd, KD).
             const auto keyword = [&](std::string_view k) {
-              return s.size() > k.size() && isBlank(s[k.size()]) &&
-                     std::equal(k.begin(), k.end(), s.begin(), [](char a, char b) {
-                       return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
-                     });
+              return s.size() > k.size() && isBlank(s[k.size()]) && startsWithIgnoringCase(s, k);
             };
             if (s.rfind("newmtl", 0) == 0 && (s.size() == 6 || isBlank(s[6]))) {
               current = std::string(trimmed(s.substr(6)));

@@ -1,6 +1,7 @@
 #include <fv/stage/StlReader.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
@@ -34,15 +35,10 @@ float leFloat(const std::uint8_t* p) {
   return f;
 }
 
-bool isSpace(std::uint8_t c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
-
-bool sameWord(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(static_cast<unsigned char>(x)) == y; });
-}
+bool isSpace(std::uint8_t c) { return isTextBlank(c, false); }
 
 // NUL and DOS's end-of-file mark (^Z) pad some ASCII files' ends; Assimp read past.
-bool isPad(std::uint8_t c) { return c == 0 || c == 0x1a; }
+bool isPad(std::uint8_t c) { return isTextBlank(c, true) && !isSpace(c); }
 
 constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 
@@ -55,7 +51,7 @@ bool hasUtf8Bom(const std::uint8_t* p, std::size_t n) {
 bool beginsWithSolid(const std::uint8_t* p, std::size_t n) {
   std::size_t i = hasUtf8Bom(p, n) ? 3 : 0;
   while (i < n && isSpace(p[i])) ++i;
-  return n - i >= 5 && sameWord(std::string_view(reinterpret_cast<const char*>(p + i), 5), "solid");
+  return startsWithIgnoringCase(std::string_view(reinterpret_cast<const char*>(p + i), n - i), "solid");
 }
 
 // Where text stops, or npos: after its first line (a name may hold anything), no
@@ -168,19 +164,19 @@ class AsciiParser {
     for (;;) {
       t = token();
       if (t.empty()) break;  // no endsolid: what was read is the model
-      if (sameWord(t, "facet")) {
+      if (equalsIgnoringCase(t, "facet")) {
         readFacet();
         ++facets;
         inName = false;
-      } else if (sameWord(t, "endsolid")) {
+      } else if (equalsIgnoringCase(t, "endsolid")) {
         // Its name, then another solid, a facet outside any (a file of solids run
         // together), or the end; anything else (a second endsolid, a trailer) Assimp
         // read past, and so do we.
         skipName();
-        for (t = token(); !t.empty() && !isSolid(t) && !sameWord(t, "facet"); t = token()) {
+        for (t = token(); !t.empty() && !isSolid(t) && !equalsIgnoringCase(t, "facet"); t = token()) {
         }
         if (t.empty()) break;
-        if (sameWord(t, "facet")) {
+        if (equalsIgnoringCase(t, "facet")) {
           readFacet();
           ++facets;
           inName = false;
@@ -211,7 +207,7 @@ class AsciiParser {
   void expect(std::string_view word) {
     const std::string_view t = token();
     if (t.empty()) failAtEnd("'" + std::string(word) + "'");
-    if (!sameWord(t, word)) fail("expected '" + std::string(word) + "', found '" + shownToken(t) + "'");
+    if (!equalsIgnoringCase(t, word)) fail("expected '" + std::string(word) + "', found '" + shownToken(t) + "'");
   }
 
   double number() {
@@ -236,8 +232,8 @@ class AsciiParser {
     for (;;) {
       const std::string_view t = token();
       if (t.empty()) failAtEnd("'vertex' or 'endloop'");
-      if (sameWord(t, "endloop")) break;
-      if (!sameWord(t, "vertex")) fail("expected 'vertex' or 'endloop', found '" + shownToken(t) + "'");
+      if (equalsIgnoringCase(t, "endloop")) break;
+      if (!equalsIgnoringCase(t, "vertex")) fail("expected 'vertex' or 'endloop', found '" + shownToken(t) + "'");
       if (mCorners.size() == kMaxCorners) fail("a facet of more than " + std::to_string(kMaxCorners) + " vertices");
       mCorners.push_back(point());
     }
@@ -250,7 +246,7 @@ class AsciiParser {
   static constexpr std::size_t kMaxCorners = 1u << 16;
 
   // "solid", or a name run into it ("solidworks part").
-  static bool isSolid(std::string_view t) { return t.size() >= 5 && sameWord(t.substr(0, 5), "solid"); }
+  static bool isSolid(std::string_view t) { return startsWithIgnoringCase(t, "solid"); }
 
   // The rest of a solid's (or endsolid's) line, its name, which may hold any word
   // ("solid facet test"); false when no line end is near (a file on one line), and

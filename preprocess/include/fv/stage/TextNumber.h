@@ -1,6 +1,6 @@
 #pragma once
-// Numbers and tokens of the text formats (OBJ, ASCII STL), as their readers parse
-// them and as their error messages show them.
+// Numbers, blanks and tokens of the text formats (OBJ, ASCII STL and PLY), as their
+// readers parse them and as their error messages show them.
 
 #include <fv/core/Error.h>
 
@@ -11,6 +11,12 @@
 #include <string_view>
 
 namespace fv {
+
+// White space between tokens; with `padding`, NUL and DOS's end-of-file mark (^Z)
+// too, which pad some writers' files (Assimp read past them).
+inline bool isTextBlank(unsigned char c, bool padding) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || (padding && (c == 0 || c == 0x1a));
+}
 
 // A number with an optional '+', nan and inf; false when `t` is not one. Out of
 // range is not an error: overflow becomes infinity (a triangle the stager drops).
