@@ -14,11 +14,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstring>
-#include <string_view>
-#include <cstdio>
 #include <cstdint>
+#include <cstring>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace fv {
 namespace {
@@ -101,26 +101,26 @@ Rgb8Image takeRgb8(unsigned char* data, int w, int h) {
 
 // What a header may claim before anything is allocated for it: stb reserves
 // width x height x 3 bytes as the header says, and fills what the data lacks (a
-// 57-byte BMP claiming 20000 x 20000 pixels took 2.4 GB). Any image over maxBytes as
-// RGB is refused; an uncompressed one (BMP without RLE, PNM, TGA of types 1-3) must
-// hold at least a bit a pixel. Compressed formats may be far smaller than their
-// pixels (a flat RLE TGA is 32 pixels a byte): the cap bounds them.
-void checkClaim(const std::string& name, int w, int h, std::uint64_t bytes, const unsigned char* head, std::size_t headBytes,
-                std::uint64_t maxBytes) {
+// 57-byte BMP claiming 20000 x 20000 pixels took 2.4 GB). `head` is the file's
+// `bytes` bytes. Any image over maxBytes as RGB is refused; an uncompressed one
+// (BMP without RLE, PNM, TGA of types 1-3) must hold at least a bit a pixel.
+// Compressed formats may be far smaller than their pixels (a flat RLE TGA is 32
+// pixels a byte): the cap bounds them.
+void checkClaim(const std::string& name, int w, int h, const unsigned char* head, std::size_t bytes, std::uint64_t maxBytes) {
   const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
   if (pixels * 3 > maxBytes)
     throw errorInFile(name, "an image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the " +
                                 std::to_string(maxBytes >> 20) + " MB an image may take");
   const auto starts = [&](std::string_view magic) {
-    return headBytes >= magic.size() && std::memcmp(head, magic.data(), magic.size()) == 0;
+    return bytes >= magic.size() && std::memcmp(head, magic.data(), magic.size()) == 0;
   };
-  const std::uint32_t bmpCompression = headBytes >= 34 ? head[30] | head[31] << 8 | head[32] << 16 | std::uint32_t(head[33]) << 24 : 0;
+  const std::uint32_t bmpCompression = bytes >= 34 ? head[30] | head[31] << 8 | head[32] << 16 | std::uint32_t(head[33]) << 24 : 0;
   const bool bmp = starts("BM") && bmpCompression != 1 && bmpCompression != 2;  // all but RLE8 and RLE4
-  const bool pnm = headBytes >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '6';
+  const bool pnm = bytes >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '6';
   // TGA has no magic: what is none of stb's other formats and says type 1-3.
   const bool other = starts("\x89PNG") || starts("\xFF\xD8") || starts("BM") || starts("GIF8") || starts("8BPS") ||
                      starts("#?") || starts("PIC") || starts("\x53\x80\xF6\x34") || pnm;
-  const bool tga = !other && headBytes >= 3 && head[2] >= 1 && head[2] <= 3;
+  const bool tga = !other && bytes >= 3 && head[2] >= 1 && head[2] <= 3;
   if ((bmp || pnm || tga) && bytes < pixels / 8)
     throw errorInFile(name, "its header claims " + std::to_string(w) + " x " + std::to_string(h) + " pixels, more than its " +
                                 std::to_string(bytes) + " bytes can hold");
@@ -129,6 +129,7 @@ void checkClaim(const std::string& name, int w, int h, std::uint64_t bytes, cons
 
 Rgb8Image readRgb8(const std::filesystem::path& path, std::uint64_t maxBytes) {
   // O_NONBLOCK and a regular file only: a FIFO named as a texture waited forever.
+  // Read whole, then decoded as an embedded image is: one way through stb.
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw errorInFile(path.string(), "cannot open: " + lastSystemError());
   struct stat st {};
@@ -136,31 +137,24 @@ Rgb8Image readRgb8(const std::filesystem::path& path, std::uint64_t maxBytes) {
     ::close(fd);
     throw errorInFile(path.string(), "not a regular file");
   }
-  std::FILE* f = ::fdopen(fd, "rb");
-  if (!f) {
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size > maxBytes) {
     ::close(fd);
-    throw errorInFile(path.string(), "cannot open: " + lastSystemError());
+    throw errorInFile(path.string(), std::to_string(size >> 20) + " MB, over the " + std::to_string(maxBytes >> 20) +
+                                         " MB an image may take");
   }
-  int w = 0, h = 0, n = 0;
-  unsigned char head[34] = {};
-  const std::size_t headBytes = std::fread(head, 1, sizeof head, f);
-  std::rewind(f);
-  if (!stbi_info_from_file(f, &w, &h, &n)) {
-    const std::string why = stbi_failure_reason();
-    std::fclose(f);
-    throw errorInFile(path.string(), "cannot read the image: " + why);
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  for (std::size_t done = 0; done < bytes.size();) {
+    const ssize_t n = ::pread(fd, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
+    if (n <= 0) {
+      const std::string why = n == 0 ? std::string("the file shrank while being read") : lastSystemError();
+      ::close(fd);
+      throw errorInFile(path.string(), "read failed: " + why);
+    }
+    done += static_cast<std::size_t>(n);
   }
-  try {
-    checkClaim(path.string(), w, h, static_cast<std::uint64_t>(st.st_size), head, headBytes, maxBytes);
-  } catch (...) {
-    std::fclose(f);
-    throw;
-  }
-  std::rewind(f);
-  unsigned char* data = stbi_load_from_file(f, &w, &h, &n, 3);
-  std::fclose(f);
-  if (!data) throw errorInFile(path.string(), std::string("cannot read the image: ") + stbi_failure_reason());
-  return takeRgb8(data, w, h);
+  ::close(fd);
+  return readRgb8Memory(bytes.data(), bytes.size(), path.string(), maxBytes);
 }
 
 Rgb8Image readRgb8Memory(const unsigned char* bytes, std::size_t size, const std::string& name, std::uint64_t maxBytes) {
@@ -168,7 +162,7 @@ Rgb8Image readRgb8Memory(const unsigned char* bytes, std::size_t size, const std
   if (size > static_cast<std::size_t>(INT32_MAX)) throw errorInFile(name, "an embedded image over 2 GB");
   if (!stbi_info_from_memory(bytes, static_cast<int>(size), &w, &h, &n))
     throw errorInFile(name, std::string("cannot read the image: ") + stbi_failure_reason());
-  checkClaim(name, w, h, size, bytes, size, maxBytes);
+  checkClaim(name, w, h, bytes, size, maxBytes);
   unsigned char* data = stbi_load_from_memory(bytes, static_cast<int>(size), &w, &h, &n, 3);
   if (!data) throw errorInFile(name, std::string("cannot read the image: ") + stbi_failure_reason());
   return takeRgb8(data, w, h);

@@ -46,6 +46,8 @@ extern "C" void onStageSignal(int sig) {
   std::raise(sig);
 }
 
+void printWarning(const std::string& w) { std::fprintf(stderr, "fv-build: warning: %s\n", w.c_str()); }
+
 // Removes an output directory this run created, if the run fails.
 class CreatedDirGuard {
  public:
@@ -104,7 +106,7 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
   summary["soup_bytes"] = fs::file_size(soup);
   summary["seconds"] = fv::wallSeconds() - t0;
   summary["peak_rss_bytes"] = fv::peakRssBytes();
-  for (const std::string& w : stager.warnings()) std::fprintf(stderr, "fv-build: warning: %s\n", w.c_str());
+  for (const std::string& w : stager.warnings()) printWarning(w);
   fv::writeFileAtomically(outDir / "stage.json", summary.dump(2) + "\n");
   guard.keep();
   std::cout << summary.dump(2) << std::endl;
@@ -150,7 +152,7 @@ int main(int argc, char** argv) {
     o.report = report;
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
     o.cancel = &gCancel;
-    o.warn = [](const std::string& w) { std::fprintf(stderr, "fv-build: warning: %s\n", w.c_str()); };
+    o.warn = printWarning;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     // The terminal closed: the same, unless started under nohup (HUP ignored).

@@ -1,6 +1,7 @@
 #pragma once
 // A model file staged into memory, as the readers' tests look at it.
 
+#include <fv/core/Error.h>
 #include <fv/image/Image.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
@@ -25,6 +26,31 @@ inline Staged stage(const std::filesystem::path& path) {
   s.counts = stager.totals();
   s.warnings = stager.warnings();
   return s;
+}
+
+// What `read` (called with the stager) stages, as input `name` of `format`: the
+// readers' memory entry points.
+template <class Read>
+Staged stageWith(const std::string& name, const std::string& format, Read&& read) {
+  Staged s;
+  Stager stager(s.soup);
+  stager.beginInput(name, format);
+  read(stager);
+  stager.endInput();
+  s.counts = stager.totals();
+  s.warnings = stager.warnings();
+  return s;
+}
+
+// The message of the fv::Error `f` throws, or "" when it throws none.
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // The readers' texture tests' image: 2 x 2 texels, red top left, green top right,

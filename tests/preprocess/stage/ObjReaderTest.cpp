@@ -24,24 +24,11 @@ using fv::test::Staged;
 using fv::test::stage;
 
 Staged readMemory(const std::string& obj, const fv::ObjReadOptions& o = {}) {
-  Staged s;
-  fv::Stager stager(s.soup);
-  stager.beginInput("mem.obj", "obj");
-  fv::readObjMemory(obj.data(), obj.size(), "mem.obj", stager, o);
-  stager.endInput();
-  s.counts = stager.totals();
-  return s;
+  return fv::test::stageWith("mem.obj", "obj", [&](fv::Stager& s) { fv::readObjMemory(obj.data(), obj.size(), "mem.obj", s, o); });
 }
 
 // Error text of reading `obj`, or "" when it reads fine.
-std::string errorOf(const std::string& obj) {
-  try {
-    readMemory(obj);
-  } catch (const fv::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string errorOf(const std::string& obj) { return fv::test::errorOf([&] { readMemory(obj); }); }
 
 glm::vec3 position(const fv::StagedTriangle& t, int k) { return {t.p[k][0], t.p[k][1], t.p[k][2]}; }
 

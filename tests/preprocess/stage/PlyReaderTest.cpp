@@ -17,30 +17,14 @@ using fv::test::PlyFixture;
 
 namespace {
 
-struct Read {
-  fv::MemorySoup soup;
-  fv::StageCounts counts;
-};
+using Read = fv::test::Staged;
 
 Read readMemory(const std::string& data, const fv::PlyReadOptions& o = {}) {
-  Read r;
-  fv::Stager stager(r.soup);
-  stager.beginInput("mem.ply", "ply");
-  fv::readPlyMemory(data.data(), data.size(), "mem.ply", stager, o);
-  stager.endInput();
-  r.counts = stager.totals();
-  return r;
+  return fv::test::stageWith("mem.ply", "ply", [&](fv::Stager& s) { fv::readPlyMemory(data.data(), data.size(), "mem.ply", s, o); });
 }
 
 // Error text of reading `data`, or "" when it reads fine.
-std::string errorOf(const std::string& data) {
-  try {
-    readMemory(data);
-  } catch (const fv::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string errorOf(const std::string& data) { return fv::test::errorOf([&] { readMemory(data); }); }
 
 glm::dvec3 pos(const Read& r, std::size_t t, int k) {
   const auto& p = r.soup.triangles[t].p[k];

@@ -22,22 +22,11 @@
 
 namespace {
 
-struct Read {
-  fv::MemorySoup soup;
-  fv::StageCounts counts;
-  glm::dvec3 origin{0.0};
-};
+using Read = fv::test::Staged;
 
 template <class F>
 Read readWith(F&& reader) {
-  Read r;
-  fv::Stager stager(r.soup);
-  stager.beginInput("mem.stl", "stl");
-  reader(stager);
-  stager.endInput();
-  r.counts = stager.totals();
-  r.origin = stager.origin();
-  return r;
+  return fv::test::stageWith("mem.stl", "stl", reader);
 }
 
 Read readMemory(const std::string& stl) {
@@ -45,14 +34,7 @@ Read readMemory(const std::string& stl) {
 }
 
 // Error text of reading `stl`, or "" when it reads fine.
-std::string errorOf(const std::string& stl) {
-  try {
-    readMemory(stl);
-  } catch (const fv::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string errorOf(const std::string& stl) { return fv::test::errorOf([&] { readMemory(stl); }); }
 
 struct Facet {
   std::array<float, 3> n;
@@ -82,7 +64,7 @@ std::string binaryStl(const std::vector<Facet>& facets, std::string header = "bi
 }
 
 glm::dvec3 world(const Read& r, const fv::StagedTriangle& t, int k) {
-  return r.origin + glm::dvec3(t.p[k][0], t.p[k][1], t.p[k][2]);
+  return r.soup.origin() + glm::dvec3(t.p[k][0], t.p[k][1], t.p[k][2]);
 }
 
 glm::vec3 normal(const fv::StagedTriangle& t, int k) { return fv::octDecode(t.n[k]); }
@@ -171,7 +153,7 @@ TEST(StlReader, AsciiSolidsKeywordsPolygonsAndPrecision) {
   r = readMemory("solid far\nfacet normal 0 0 1\nouter loop\nvertex 10000000.25 0 0\nvertex 10000001.5 0 0\n"
                  "vertex 10000000.25 1.25 0\nendloop\nendfacet\nendsolid far\n");
   ASSERT_EQ(r.soup.triangles.size(), 1u);
-  EXPECT_EQ(r.origin, glm::dvec3(10000000.25, 0, 0));
+  EXPECT_EQ(r.soup.origin(), glm::dvec3(10000000.25, 0, 0));
   EXPECT_EQ(r.soup.triangles[0].p[1][0], 1.25f);
   EXPECT_EQ(r.soup.triangles[0].p[2][1], 1.25f);
 }
@@ -227,7 +209,7 @@ TEST(StlReader, NonFiniteVerticesAreDroppedAndDoNotAnchor) {
   for (auto& v : far.v) v[2] += 500;
   const Read r = readMemory(binaryStl({bad, far}));
   // The NaN facet's first finite vertex anchored the origin; the facet is dropped.
-  EXPECT_EQ(r.origin, glm::dvec3(1000, 0, 0));
+  EXPECT_EQ(r.soup.origin(), glm::dvec3(1000, 0, 0));
   ASSERT_EQ(r.soup.triangles.size(), 1u);
   EXPECT_EQ(r.counts.dropped[static_cast<int>(fv::DropReason::NonFinite)], 1u);
   EXPECT_EQ(world(r, r.soup.triangles[0], 0), glm::dvec3(0, 0, 500));

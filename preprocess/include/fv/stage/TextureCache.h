@@ -40,7 +40,6 @@ class TextureCache {
   // why, once).
   std::optional<std::uint32_t> sample(int id, double u, double v, TriangleSink& sink, TextureWrap wrapU = TextureWrap::Repeat,
                                       TextureWrap wrapV = TextureWrap::Repeat);
-  std::uint64_t residentBytes() const { return mResident; }
 
  private:
   struct Entry {
