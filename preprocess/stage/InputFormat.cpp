@@ -30,7 +30,8 @@ std::string detectInputFormat(const std::filesystem::path& path) {
                                        "' (expected .ply, .obj, .stl, .off, .gltf or .glb)");
 }
 
-void stageInput(const std::filesystem::path& path, Stager& stager, const PlyReadOptions& plyOptions) {
+void stageInput(const std::filesystem::path& path, Stager& stager, const PlyReadOptions& plyOptions,
+                const StlReadOptions& stlOptions) {
   const std::string format = detectInputFormat(path);
   stager.beginInput(path.string(), format);
   if (format == "ply") {
@@ -43,7 +44,7 @@ void stageInput(const std::filesystem::path& path, Stager& stager, const PlyRead
     o.facesPerTrim = plyOptions.facesPerTrim;
     readObj(path, stager, o);
   } else if (format == "stl") {
-    readStl(path, stager);  // streaming too, for the same reason
+    readStl(path, stager, stlOptions);  // streaming too, for the same reason
   } else {
     readWithAssimp(path, stager);
   }

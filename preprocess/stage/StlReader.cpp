@@ -6,6 +6,7 @@
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
 #include <fv/stage/TextNumber.h>
+#include <fv/stage/WeldingSink.h>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -314,14 +315,31 @@ void read(BufferedReader& in, TriangleSink& sink) {
 
 }  // namespace
 
-void readStl(const std::filesystem::path& path, TriangleSink& sink) {
-  BufferedReader in(path);
-  read(in, sink);
+void readStl(const std::filesystem::path& path, TriangleSink& sink, const StlReadOptions& options) {
+  if (options.facetNormals) {
+    BufferedReader in(path);
+    return read(in, sink);
+  }
+  WeldingSink weld(sink);
+  for (const bool second : {false, true}) {
+    if (second) weld.beginSecondPass();
+    BufferedReader in(path);
+    read(in, weld);
+  }
 }
 
-void readStlMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink) {
-  BufferedReader in(data, size, name);
-  read(in, sink);
+void readStlMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink,
+                   const StlReadOptions& options) {
+  if (options.facetNormals) {
+    BufferedReader in(data, size, name);
+    return read(in, sink);
+  }
+  WeldingSink weld(sink);
+  for (const bool second : {false, true}) {
+    if (second) weld.beginSecondPass();
+    BufferedReader in(data, size, name);
+    read(in, weld);
+  }
 }
 
 }  // namespace fv

@@ -75,7 +75,7 @@ class CreatedDirGuard {
   bool mKeep = false;
 };
 
-int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
+int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir, const fv::StlReadOptions& stl) {
   const double t0 = fv::wallSeconds();
   for (const auto& in : inputs) {
     std::error_code ec;
@@ -99,7 +99,7 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir) {
   fv::Stager stager(writer);
   fv::PlyReadOptions ply;
   ply.tempDir = outDir;
-  for (const auto& in : inputs) fv::stageInput(in, stager, ply);
+  for (const auto& in : inputs) fv::stageInput(in, stager, ply, stl);
   stager.finish();
   nlohmann::json summary = stager.summaryJson();
   summary["soup"] = soup.string();
@@ -119,7 +119,8 @@ int main(int argc, char** argv) {
   CLI::App app{"fv-build: stage triangle soups and build Far Voxels forests"};
   std::vector<std::string> inputs;
   std::string output, report;
-  bool stage = false, noOcclusion = false, occlusionStats = false, noStrips = false, noLeafLevels = false, quiet = false;
+  bool stage = false, noOcclusion = false, occlusionStats = false, noStrips = false, noLeafLevels = false, quiet = false,
+       stlFacetNormals = false;
   fv::BuildParams p;
   int threads = 0;
   app.add_option("inputs", inputs, "input models (.ply .obj .stl .off .gltf .glb)")->required();
@@ -136,11 +137,12 @@ int main(int argc, char** argv) {
   app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)");
   app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller");
   app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)");
+  app.add_flag("--stl-facet-normals", stlFacetNormals, "STL: light each facet by its own normal, flat, as the file has it (one pass, nothing held), instead of welding its corners by position for smooth normals with 60-degree creases (two passes, ~50 bytes per distinct position)");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--stage-only", stage, "only stage the inputs into OUT/soup.fvs and print a JSON summary");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-build")) return *status;
   try {
-    if (stage) return stageOnly(inputs, output);
+    if (stage) return stageOnly(inputs, output, fv::StlReadOptions{stlFacetNormals});
     if (p.chunkTris < p.leafTris) throw fv::Error("--chunk-tris must be at least --leaf-tris");
     p.occlusion = !noOcclusion;
     fv::ForestBuildOptions o;
@@ -149,6 +151,7 @@ int main(int argc, char** argv) {
     o.measureOcclusion = occlusionStats;
     o.strips = !noStrips;
     o.leafLevels = !noLeafLevels;
+    o.stlFacetNormals = stlFacetNormals;
     o.report = report;
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
     o.cancel = &gCancel;

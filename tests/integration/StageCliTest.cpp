@@ -5,13 +5,16 @@
 
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
+#include <fv/stage/StagedSoup.h>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <vector>
 
 using fv::test::runTool;
 
@@ -219,6 +222,58 @@ TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
   const auto r = runTool("fv-gen", {"scan", "--triangles", "100", "--offset", "1e7", "0", "0", "-o", (d / "far.stl").string()});
   expectOneLineError(r, "STL holds float positions");
   EXPECT_FALSE(std::filesystem::exists(d / "far.stl"));
+}
+
+namespace {
+std::vector<fv::StagedTriangle> soupOf(const std::filesystem::path& stagingDir) {
+  fv::SoupReader r(stagingDir / "soup.fvs");
+  std::vector<fv::StagedTriangle> t(r.count());
+  EXPECT_EQ(r.read(t.data(), t.size()), t.size());
+  return t;
+}
+double meanDegreesBetweenNormals(const std::vector<fv::StagedTriangle>& a, const std::vector<fv::StagedTriangle>& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const float c = glm::dot(fv::octDecode(a[i].n[k]), fv::octDecode(b[i].n[k]));
+      sum += std::acos(std::clamp(c, -1.0f, 1.0f)) * 180.0 / 3.14159265358979;
+    }
+  return sum / (3.0 * a.size());
+}
+}  // namespace
+
+// STL shares no vertices: fv-build welds its corners by position, so a scan saved as
+// STL is lit with the smooth normals its PLY has (fv-gen's, of the surface), and its
+// leaves weld (into a smaller forest, with coarser levels); --stl-facet-normals keeps
+// each facet's own, flat.
+TEST(StageCli, StlCornersAreWeldedForNormalsUnlessFacetNormalsAreAsked) {
+  fv::test::ScratchDir d;
+  for (const char* ext : {"ply", "stl"}) {
+    const auto g = runTool("fv-gen", {"scan", "--triangles", "20000", "--seed", "4", "-o", (d / (std::string("m.") + ext)).string(), "-q"});
+    ASSERT_EQ(g.status, 0) << g.err;
+  }
+  stage(d / "m.ply", d / "ply");
+  stage(d / "m.stl", d / "welded");
+  const auto r = runTool("fv-build", {"--stage-only", (d / "m.stl").string(), "-o", (d / "facets").string(), "--stl-facet-normals"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto ply = soupOf(d / "ply"), welded = soupOf(d / "welded"), facets = soupOf(d / "facets");
+  ASSERT_EQ(welded.size(), ply.size());
+  ASSERT_EQ(facets.size(), ply.size());
+  const double weldedOff = meanDegreesBetweenNormals(welded, ply), facetsOff = meanDegreesBetweenNormals(facets, ply);
+  // fv-gen's normals are the surface's, not the mesh's: measured 4.9 degrees welded,
+  // 11.1 flat.
+  EXPECT_LT(weldedOff, 0.5 * facetsOff);
+  std::uint64_t bytes[2] = {};
+  for (int f = 0; f < 2; ++f) {
+    const auto out = d / (f ? "f.fvf" : "w.fvf");
+    std::vector<std::string> args = {(d / "m.stl").string(), "-o", out.string(), "-q", "--voxels", "256", "--rays", "1024", "--leaf-tris", "1024"};
+    if (f) args.push_back("--stl-facet-normals");
+    const auto b = runTool("fv-build", args);
+    ASSERT_EQ(b.status, 0) << b.err;
+    bytes[f] = nlohmann::json::parse(fv::test::readFile(out / "build.json"))["bytes_on_disk"].get<std::uint64_t>();
+  }
+  // Measured 0.70 MB against 1.26 MB.
+  EXPECT_LT(bytes[0] * 4, bytes[1] * 3);
 }
 
 // A reader's warning (a texture that does not read) is said on stderr, by both

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
 
 #include <algorithm>
 #include <array>
@@ -29,9 +30,12 @@ Read readWith(F&& reader) {
   return fv::test::stageWith("mem.stl", "stl", reader);
 }
 
-Read readMemory(const std::string& stl) {
-  return readWith([&](fv::Stager& s) { fv::readStlMemory(stl.data(), stl.size(), "mem.stl", s); });
+Read readMemory(const std::string& stl, const fv::StlReadOptions& o = {}) {
+  return readWith([&](fv::Stager& s) { fv::readStlMemory(stl.data(), stl.size(), "mem.stl", s, o); });
 }
+
+// Each facet its own normal, as the file has it.
+constexpr fv::StlReadOptions kFacetNormals{true};
 
 // Error text of reading `stl`, or "" when it reads fine.
 std::string errorOf(const std::string& stl) { return fv::test::errorOf([&] { readMemory(stl); }); }
@@ -104,7 +108,7 @@ TEST(StlReader, ANormalAgainstTheWindingGivesWayToIt) {
   tilted.n = {0, 0.6f, 0.8f};  // 37 degrees off: kept as the file says
   Facet skewed = kUp;
   skewed.n = {0, 0.9f, 0.1f};  // 84 degrees off: not this facet's
-  const Read r = readMemory(binaryStl({down, tilted, skewed}));
+  const Read r = readMemory(binaryStl({down, tilted, skewed}), kFacetNormals);
   ASSERT_EQ(r.soup.triangles.size(), 3u);
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(normal(r.soup.triangles[0], k).z, 1.0f, 1e-3f);
@@ -261,7 +265,8 @@ TEST(StlReader, MalformedFilesAreOneLineErrors) {
 }
 
 // The files Debian ships with Assimp: the same triangles, normals and colours as
-// Assimp read them (which fv-build used for STL before).
+// Assimp read them (which fv-build used for STL before), with facet normals; welded,
+// the same triangles, and each corner's normal within 60 degrees of its facet's.
 TEST(StlReader, ReadsTheTestModelsAsAssimpDid) {
   const std::filesystem::path models = "/usr/share/assimp/models/STL";
   if (!std::filesystem::exists(models)) GTEST_SKIP() << "assimp-testmodels not installed";
@@ -270,9 +275,11 @@ TEST(StlReader, ReadsTheTestModelsAsAssimpDid) {
                            "triangle_with_two_solids.stl"}) {
     const auto path = models / name;
     if (!std::filesystem::exists(path)) continue;
-    const Read ours = readWith([&](fv::Stager& s) { fv::readStl(path, s); });
+    const Read ours = readWith([&](fv::Stager& s) { fv::readStl(path, s, kFacetNormals); });
     const Read theirs = readWith([&](fv::Stager& s) { fv::readWithAssimp(path, s); });
+    const Read welded = readWith([&](fv::Stager& s) { fv::readStl(path, s); });
     ASSERT_EQ(ours.soup.triangles.size(), theirs.soup.triangles.size()) << name;
+    ASSERT_EQ(welded.soup.triangles.size(), ours.soup.triangles.size()) << name;
     ASSERT_GT(ours.soup.triangles.size(), 0u) << name;
     for (std::size_t i = 0; i < ours.soup.triangles.size(); ++i)
       for (int k = 0; k < 3; ++k) {
@@ -283,6 +290,9 @@ TEST(StlReader, ReadsTheTestModelsAsAssimpDid) {
         const glm::vec3 wound = faceNormal(a);
         const glm::vec3 expected = glm::dot(normal(b, k), wound) > 0.0f ? normal(b, k) : wound;
         ASSERT_GT(glm::dot(normal(a, k), expected), 0.999f) << name << " triangle " << i;
+        const fv::StagedTriangle& w = welded.soup.triangles[i];
+        ASSERT_EQ(std::memcmp(w.p, a.p, sizeof w.p), 0) << name << " triangle " << i;
+        ASSERT_GE(glm::dot(normal(w, k), wound), 0.499f) << name << " triangle " << i;
         opposed += glm::dot(normal(b, k), wound) <= 0.0f;
         // Assimp gave STL without colours a white material; ours is the default grey
         // of every format.
@@ -292,4 +302,97 @@ TEST(StlReader, ReadsTheTestModelsAsAssimpDid) {
   }
   EXPECT_GE(compared, 4);
   EXPECT_GT(opposed, 1000);  // the spiders' normals
+}
+
+namespace {
+
+// A closed cylinder of `sides` facets round, radius 1 from z = 0 to 1, capped: its
+// sides smooth, its rims creases of 90 degrees.
+std::vector<Facet> cylinder(int sides) {
+  std::vector<Facet> f;
+  const auto at = [&](int i, float z) {
+    const double a = 2.0 * 3.14159265358979 * (i % sides) / sides;
+    return std::array<float, 3>{static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), z};
+  };
+  for (int i = 0; i < sides; ++i) {
+    f.push_back({{0, 0, 0}, {{at(i, 0), at(i + 1, 0), at(i + 1, 1)}}});
+    f.push_back({{0, 0, 0}, {{at(i, 0), at(i + 1, 1), at(i, 1)}}});
+    f.push_back({{0, 0, 0}, {{{0, 0, 1}, at(i, 1), at(i + 1, 1)}}});
+    f.push_back({{0, 0, 0}, {{{0, 0, 0}, at(i + 1, 0), at(i, 0)}}});
+  }
+  return f;
+}
+
+}  // namespace
+
+// STL shares no vertices: welded by position, a curved surface is lit smooth (each
+// corner the surface's normal there, not its facet's), its creases stay sharp, and
+// corners at one place on one side of a crease share one normal, so leaves weld.
+TEST(StlReader, CornersAtOnePositionAreWeldedForSmoothNormals) {
+  constexpr int kSides = 24;  // 15 degrees a facet
+  const std::string stl = binaryStl(cylinder(kSides));
+  const Read welded = readMemory(stl), flat = readMemory(stl, kFacetNormals);
+  ASSERT_EQ(welded.soup.triangles.size(), 4u * kSides);
+  ASSERT_EQ(flat.soup.triangles.size(), 4u * kSides);
+  float worstWelded = 1.0f, worstFlat = 1.0f;
+  for (std::size_t i = 0; i < welded.soup.triangles.size(); ++i) {
+    const auto &w = welded.soup.triangles[i], &f = flat.soup.triangles[i];
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3 p = world(welded, w, k);
+      if (i % 4 >= 2) {  // a cap: the rim is a crease, so the cap's own normal
+        EXPECT_GT(std::abs(normal(w, k).z), 0.9999f) << i;
+        continue;
+      }
+      const glm::vec3 radial = glm::normalize(glm::vec3(p.x, p.y, 0.0));
+      worstWelded = std::min(worstWelded, glm::dot(normal(w, k), radial));
+      worstFlat = std::min(worstFlat, glm::dot(normal(f, k), radial));
+    }
+  }
+  // Flat, a corner is 7.5 degrees off the surface; welded, the octahedral encoding's.
+  EXPECT_LT(worstFlat, std::cos(glm::radians(7.0f)));
+  EXPECT_GT(worstWelded, std::cos(glm::radians(0.5f)));
+  // The same position on the same side: the same normal, bit for bit.
+  const auto& t = welded.soup.triangles;
+  EXPECT_EQ(t[0].n[0], t[1].n[0]);  // the side's two facets at (1, 0, 0)
+  EXPECT_EQ(t[0].n[2], t[1].n[1]);  // and at the next corner up
+  EXPECT_NE(t[1].n[1], t[2].n[2]);  // the side's and the cap's there, across the rim
+  // ASCII welds as binary does, -0 as 0.
+  std::string ascii = "solid c\n";
+  for (const Facet& f : cylinder(kSides)) {
+    ascii += "facet normal 0 0 0\nouter loop\n";
+    for (const auto& v : f.v) {
+      ascii += "vertex";
+      for (float x : v) ascii += " " + std::string(x == 0.0f ? "-0" : std::to_string(x));
+      ascii += "\n";
+    }
+    ascii += "endloop\nendfacet\n";
+  }
+  const Read fromAscii = readMemory(ascii + "endsolid c\n");
+  ASSERT_EQ(fromAscii.soup.triangles.size(), t.size());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (int k = 0; k < 3; ++k) ASSERT_GT(glm::dot(normal(fromAscii.soup.triangles[i], k), normal(t[i], k)), 0.9999f) << i;
+}
+
+// Where many faces meet at a point, each side of every crease keeps its own normal:
+// a cube's corner (three groups), an octahedron's tip (four), a sheet seen from both
+// sides (the same positions wound both ways).
+TEST(StlReader, WeldedCreasesStaySharp) {
+  std::vector<Facet> f;
+  // An octahedron.
+  const std::array<std::array<float, 3>, 6> v{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
+  for (int x : {0, 1})
+    for (int y : {2, 3})
+      for (int z : {4, 5}) {
+        Facet t{{0, 0, 0}, {{v[x], v[y], v[z]}}};
+        const glm::vec3 a(v[x][0], v[x][1], v[x][2]), b(v[y][0], v[y][1], v[y][2]), c(v[z][0], v[z][1], v[z][2]);
+        if (glm::dot(glm::cross(b - a, c - a), a + b + c) < 0.0f) std::swap(t.v[1], t.v[2]);
+        f.push_back(t);
+      }
+  // A sheet at z = 5, both ways.
+  f.push_back({{0, 0, 0}, {{{0, 0, 5}, {1, 0, 5}, {0, 1, 5}}}});
+  f.push_back({{0, 0, 0}, {{{0, 0, 5}, {0, 1, 5}, {1, 0, 5}}}});
+  const Read r = readMemory(binaryStl(f));
+  ASSERT_EQ(r.soup.triangles.size(), f.size());
+  for (const auto& t : r.soup.triangles)
+    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(normal(t, k), faceNormal(t)), 0.9999f);
 }

@@ -25,6 +25,7 @@ struct ForestBuildOptions {
   bool measureOcclusion = false;          // count the voxels environment occlusion removes (re-traces occluded rays)
   bool strips = true;
   bool leafLevels = true;                 // coarser levels of each leaf (LeafSimplifier.h)
+  bool stlFacetNormals = false;           // STL: each facet its own normal, not welded (StlReader.h)
   std::filesystem::path report;           // also write build.json here (besides NAME.fvf/build.json)
   Progress::Mode progress = Progress::Mode::Off;
   const std::atomic<bool>* cancel = nullptr;

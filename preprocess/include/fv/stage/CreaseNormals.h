@@ -1,10 +1,11 @@
 #pragma once
-// Normals for a mesh that has none, by vertex index: a vertex's normal for a face is
-// the area-weighted average of the faces at that vertex within 60 degrees of the
-// group's first face (up to four groups a vertex: a cube's corner needs three, an
-// octahedron's four), so a CAD part's edges stay sharp and a scan's surface stays
-// smooth. Readers that stream add every face first (one pass), then ask for each
-// corner's normal (another). A mesh whose faces share no vertex gets flat normals.
+// Normals for a mesh that has none: a vertex's normal for a face is the weighted
+// average of the faces at that vertex within 60 degrees of the group's first face (up
+// to four groups a vertex: a cube's corner needs three, an octahedron's four), so a
+// CAD part's edges stay sharp and a scan's surface stays smooth. Readers that stream
+// add every face first (one pass), then ask for each corner's normal (another). By
+// vertex index here (NormalGroups); by position for soups, whose faces share no index
+// (WeldingSink.h), on the same groups.
 
 #include <glm/vec3.hpp>
 
@@ -16,17 +17,31 @@ inline constexpr int kNormalGroups = 4;
 // Faces meeting at under this angle share a normal.
 inline constexpr float kCreaseDeg = 60.0f;
 
-// Sums of the area-weighted normals of a vertex's groups (an unused group is zero),
-// and each group's first face's direction (octahedral).
-struct NormalGroups {
-  glm::vec3 sum[kNormalGroups];
-  std::uint32_t seed[kNormalGroups];
+// The sum of a group's weighted normals (zero: the group is unused) and its
+// first face's direction (octahedral).
+struct NormalGroup {
+  glm::vec3 sum;
+  std::uint32_t seed;
 };
 
-// Adds a face at the vertex; `area` is its normal times twice its area (finite, non-zero).
-void addToGroups(NormalGroups& g, const glm::vec3& area);
+// A vertex's groups, for readers that keep a table of them by index.
+struct NormalGroups {
+  NormalGroup group[kNormalGroups];
+};
+
+// Adds a face at a vertex of `count` groups (1 to kNormalGroups, unused ones zero);
+// `area` is its normal times its weight there, twice its area by index, its angle
+// at the vertex by position (finite, non-zero). False, and nothing
+// added, when the face wants a group of its own and all `count` are in use while
+// fewer than kNormalGroups: the caller gives the vertex more and asks again.
+bool addToGroups(NormalGroup* g, int count, const glm::vec3& area);
 // The vertex's normal for that face (octahedral): its group's; the face's own when
 // the vertex has none.
-std::uint32_t groupNormal(const NormalGroups& g, const glm::vec3& area);
+std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area);
+
+inline void addToGroups(NormalGroups& g, const glm::vec3& area) { addToGroups(g.group, kNormalGroups, area); }
+inline std::uint32_t groupNormal(const NormalGroups& g, const glm::vec3& area) {
+  return groupNormal(g.group, kNormalGroups, area);
+}
 
 }  // namespace fv

@@ -3,6 +3,7 @@
 
 #include <fv/stage/PlyReader.h>
 #include <fv/stage/Stager.h>
+#include <fv/stage/StlReader.h>
 
 #include <filesystem>
 #include <string>
@@ -13,6 +14,7 @@ namespace fv {
 std::string detectInputFormat(const std::filesystem::path& path);
 
 // Reads one input into the stager, between beginInput() and endInput().
-void stageInput(const std::filesystem::path& path, Stager& stager, const PlyReadOptions& plyOptions = {});
+void stageInput(const std::filesystem::path& path, Stager& stager, const PlyReadOptions& plyOptions = {},
+                const StlReadOptions& stlOptions = {});
 
 }  // namespace fv

@@ -1,7 +1,8 @@
 #pragma once
 // Streaming STL reader, binary and ASCII, for models too large for Assimp (which
 // holds the whole file, about 340 bytes a triangle: a 100M-triangle scan's 5 GB
-// binary STL would want 34 GB). Nothing but the read buffer is held.
+// binary STL would want 34 GB). Nothing but the read buffer and, for smooth
+// normals, a table of the distinct positions is held.
 //
 // Which kind a file is: binary when its size is exactly the 84-byte header plus 50
 // bytes for each triangle the header counts (whatever the header's text: SolidWorks
@@ -21,9 +22,12 @@
 // other words after an endsolid are skipped (Assimp did); a loop of more than three
 // vertices is fanned; NaN may be spelt as MSVC prints it (1.#QNAN).
 //
-// Normals: the file's facet normal for the facet's three corners (STL has no shared
-// vertices, so its models are flat-shaded, as the file says), where it is within 60
-// degrees of the facet's winding; a zero, non-finite or other one is the winding's.
+// Normals: STL shares no vertices, so by default the file is read twice, and the
+// corners at one position are welded for their normals (WeldingSink.h: smooth within
+// 60 degrees, a crease beyond), the file's own ignored. With facetNormals, once: the
+// file's facet normal for the facet's three corners (flat-shaded, as the file says),
+// where it is within 60 degrees of the facet's winding; a zero, non-finite or other
+// one is the winding's.
 //
 // Malformed input throws fv::Error naming the file and its line (ASCII) or byte
 // (binary): not an STL (neither kind, UTF-16 text), a size other than the binary
@@ -38,8 +42,16 @@
 
 namespace fv {
 
-void readStl(const std::filesystem::path& path, TriangleSink& sink);
+struct StlReadOptions {
+  // Keep each facet's own normal (one pass, nothing held but the read buffer)
+  // instead of welding corners for smooth normals (two passes, about 40-60 bytes per
+  // distinct position held).
+  bool facetNormals = false;
+};
+
+void readStl(const std::filesystem::path& path, TriangleSink& sink, const StlReadOptions& options = {});
 // The same on a memory block (fuzzing, tests); `name` appears in errors.
-void readStlMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink);
+void readStlMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink,
+                   const StlReadOptions& options = {});
 
 }  // namespace fv

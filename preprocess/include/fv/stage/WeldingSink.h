@@ -1,0 +1,74 @@
+#pragma once
+// Smooth normals for a soup, whose faces share no vertex (STL): the corners at one
+// position are taken for one vertex, and each gets the crease normal of
+// CreaseNormals.h over the faces there (weighted by their angles at the corner), so
+// a scan saved as STL is lit smooth, and its leaves weld (LeafBuilder welds by
+// position, normal and colour) and so simplify, while a CAD part keeps its edges.
+// Positions are compared as staged (floats relative to the origin), exactly, -0 as 0.
+//
+// A reader runs through it twice: the first pass only gathers each face at its
+// corners (nothing reaches `out` but the origin's anchor), the second passes every
+// triangle, rejected face, vertex count and warning on, the triangles with those
+// normals in place of theirs. A face of no area, or at a non-finite position, goes
+// on as it came (the stager drops it), as does a corner the first pass did not see
+// (the file changed between the passes).
+//
+// Memory: 16 bytes a slot of the position table, at most 70% full, and 16 bytes a
+// group (one a position, four where the surface creases): about 40-60 bytes per
+// distinct position, held until the sink is gone.
+
+#include <fv/stage/CreaseNormals.h>
+#include <fv/stage/TriangleSink.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace fv {
+
+class WeldingSink final : public TriangleSink {
+ public:
+  explicit WeldingSink(TriangleSink& out);
+
+  // Ends the first pass: from here on everything goes on to `out`.
+  void beginSecondPass() { mSecondPass = true; }
+  std::uint64_t positions() const { return mPositions; }
+  std::uint64_t bytes() const;
+
+  void anchor(const glm::dvec3& p) override { mOut.anchor(p); }
+  glm::dvec3 origin() const override { return mOut.origin(); }
+  void addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) override;
+  void addRejectedFace(DropReason reason) override {
+    if (mSecondPass) mOut.addRejectedFace(reason);
+  }
+  void addInputVertices(std::uint64_t count) override {
+    if (mSecondPass) mOut.addInputVertices(count);
+  }
+  void warn(const std::string& message) override {
+    if (mSecondPass) mOut.warn(message);
+  }
+
+ private:
+  struct Slot {
+    std::uint32_t key[3];
+    std::uint32_t groups;  // kEmpty, or the first group's index, kWide set for four groups
+  };
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+  static constexpr std::uint32_t kWide = 0x80000000u;
+  static constexpr unsigned kChunkBits = 20;  // groups are allocated 1M (16 MB) at a time
+
+  Slot* find(const float p[3], bool insert);
+  void grow();
+  NormalGroup* group(std::uint32_t index) { return &mChunks[index >> kChunkBits][index & ((1u << kChunkBits) - 1)]; }
+  std::uint32_t allocate(int count);
+  void gather(const float p[3], const glm::vec3& area);
+
+  TriangleSink& mOut;
+  bool mSecondPass = false;
+  std::vector<Slot> mSlots;
+  std::uint64_t mPositions = 0;
+  std::vector<std::unique_ptr<NormalGroup[]>> mChunks;
+  std::uint64_t mGroupsUsed = 0;
+};
+
+}  // namespace fv
