@@ -3,16 +3,16 @@
 
 fv_library(fv_stage
   SOURCES stage/StagedSoup.cpp stage/Stager.cpp stage/MappedArray.cpp stage/BufferedReader.cpp
-          stage/PlyReader.cpp stage/ObjReader.cpp stage/StlReader.cpp stage/TextureCache.cpp stage/CreaseNormals.cpp stage/WeldingSink.cpp stage/AssimpReader.cpp stage/InputFormat.cpp
+          stage/PlyReader.cpp stage/ObjReader.cpp stage/StlReader.cpp stage/TextureCache.cpp stage/CreaseNormals.cpp stage/WeldingSink.cpp stage/GltfReader.cpp stage/AssimpReader.cpp stage/InputFormat.cpp
   PUBLIC_DEPS fv_format fv_image nlohmann_json::nlohmann_json
   PRIVATE_DEPS assimp::assimp)
 target_include_directories(fv_stage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_library(fv_gen
-  SOURCES gen/MeshFileWriter.cpp gen/PlyWriter.cpp gen/ObjWriter.cpp gen/StlWriter.cpp gen/HardCaseInjector.cpp gen/Noise.cpp gen/MarchingCubes.cpp
+  SOURCES gen/MeshFileWriter.cpp gen/PlyWriter.cpp gen/ObjWriter.cpp gen/StlWriter.cpp gen/GlbWriter.cpp gen/HardCaseInjector.cpp gen/Noise.cpp gen/MarchingCubes.cpp
           gen/Generators.cpp gen/IsosurfaceGenerator.cpp gen/ScanGenerator.cpp gen/AssemblyGenerator.cpp
   PUBLIC_DEPS fv_format
-  PRIVATE_DEPS TBB::tbb)
+  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(fv_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_library(fv_build

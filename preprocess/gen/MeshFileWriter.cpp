@@ -2,6 +2,7 @@
 
 #include <fv/core/Error.h>
 #include <fv/core/Text.h>
+#include <fv/gen/GlbWriter.h>
 #include <fv/gen/ObjWriter.h>
 #include <fv/gen/PlyWriter.h>
 #include <fv/gen/StlWriter.h>
@@ -13,8 +14,9 @@ std::unique_ptr<MeshFileWriter> makeMeshFileWriter(const std::filesystem::path& 
   if (ext == ".ply") return std::make_unique<PlyWriter>(path, options);
   if (ext == ".obj") return std::make_unique<ObjWriter>(path, options);
   if (ext == ".stl") return std::make_unique<StlWriter>(path, options);
+  if (ext == ".glb") return std::make_unique<GlbWriter>(path, options);
   throw errorInFile(path.string(), "unsupported output format '" + path.extension().string() +
-                                       "' (PLY, OBJ or STL: name the output .ply, .obj or .stl)");
+                                       "' (PLY, OBJ, STL or glTF: name the output .ply, .obj, .stl or .glb)");
 }
 
 }  // namespace fv

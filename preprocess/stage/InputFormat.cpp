@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 #include <fv/core/Text.h>
 #include <fv/stage/AssimpReader.h>
+#include <fv/stage/GltfReader.h>
 #include <fv/stage/ObjReader.h>
 #include <fv/stage/StlReader.h>
 
@@ -45,6 +46,8 @@ void stageInput(const std::filesystem::path& path, Stager& stager, const PlyRead
     readObj(path, stager, o);
   } else if (format == "stl") {
     readStl(path, stager, stlOptions);  // streaming too, for the same reason
+  } else if (format == "gltf" || format == "glb") {
+    readGltf(path, stager);  // buffers mapped, not held (glTF 1.0 goes on to Assimp)
   } else {
     readWithAssimp(path, stager);
   }

@@ -11,7 +11,7 @@
 namespace fv {
 namespace {
 
-constexpr std::size_t kFirstSlots = 1u << 16;
+constexpr std::size_t kFirstSlots = 1u << 10;  // 16 KB: a small file costs little
 
 std::uint32_t keyOf(float v) {
   v += 0.0f;  // -0 as 0

@@ -1,7 +1,7 @@
-// fv-gen KIND --triangles N --seed S -o OUT.ply|.obj|.stl [--offset X Y Z]
+// fv-gen KIND --triangles N --seed S -o OUT.ply|.obj|.stl|.glb [--offset X Y Z]
 //        [--degenerate F] [--nonfinite F] [--threads T]
 // Writes a deterministic synthetic hard case as binary PLY with normals and colours,
-// or as OBJ or binary STL (the readers' benchmarks and tests).
+// or as OBJ, binary STL or binary glTF (the readers' benchmarks and tests).
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/CommandLine.h>
@@ -21,7 +21,7 @@
 #include <memory>
 
 int main(int argc, char** argv) {
-  CLI::App app{"fv-gen: deterministic synthetic hard cases for farvoxels, as binary PLY (or OBJ, or binary STL)"};
+  CLI::App app{"fv-gen: deterministic synthetic hard cases for farvoxels, as binary PLY (or OBJ, binary STL or GLB)"};
   std::string kind, output;
   std::uint64_t triangles = 1000000, seed = 1;
   std::vector<double> offset;
@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("kind", kind, "isosurface | assembly | scan")->required()->check(CLI::IsMember(fv::generatorKinds()));
   app.add_option("-n,--triangles", triangles, "number of triangles in the file (within 1%)")->check(CLI::Range(1ull, 4000000000ull));
   app.add_option("-s,--seed", seed, "random seed; the same seed gives the same bytes")->check(fv::cli::unsigned64());
-  app.add_option("-o,--output", output, "output path: .ply, .obj or .stl")->required();
+  app.add_option("-o,--output", output, "output path: .ply, .obj, .stl or .glb")->required();
   app.add_option("--offset", offset, "translate the model by X Y Z (written in double precision)")->expected(3);
   app.add_option("--degenerate", degenerate, "fraction of zero-area, collinear and duplicate triangles")->check(CLI::Range(0.0, 0.9));
   app.add_option("--nonfinite", nonfinite, "fraction of triangles with NaN or infinite vertices")->check(CLI::Range(0.0, 0.9));

@@ -62,17 +62,20 @@ TEST(StageCli, ReportsDroppedTrianglesByReason) {
   EXPECT_EQ(j["triangles_kept"].get<int>(), 100000 - 1000 - 3334 - 3333);
 }
 
+// PLY's double positions and a GLB's node translation (its positions float about it).
 TEST(StageCli, LargeOffsetIsKeptInDoublePrecision) {
   fv::test::ScratchDir d;
-  const auto ply = d / "far.ply";
-  ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "5000", "--offset", "1e7", "0", "-2e6", "-o", ply.string(), "-q"})
-                .status,
-            0);
-  const auto j = stage(ply, d / "st");
-  EXPECT_GT(j["bounds"]["min"][0].get<double>(), 1e7 - 80.0);
-  EXPECT_LT(j["bounds"]["min"][0].get<double>(), 1e7 - 60.0);
-  EXPECT_NEAR(j["bounds"]["min"][2].get<double>(), -2e6, 1e-3);
-  EXPECT_NEAR(j["bounds"]["max"][2].get<double>(), -2e6 + 260.0, 1e-3);
+  for (const char* name : {"far.ply", "far.glb"}) {
+    const auto ply = d / name;
+    ASSERT_EQ(runTool("fv-gen", {"scan", "--triangles", "5000", "--offset", "1e7", "0", "-2e6", "-o", ply.string(), "-q"})
+                  .status,
+              0);
+    const auto j = stage(ply, d / (std::string("st-") + name));
+    EXPECT_GT(j["bounds"]["min"][0].get<double>(), 1e7 - 80.0) << name;
+    EXPECT_LT(j["bounds"]["min"][0].get<double>(), 1e7 - 60.0) << name;
+    EXPECT_NEAR(j["bounds"]["min"][2].get<double>(), -2e6, 1e-3) << name;
+    EXPECT_NEAR(j["bounds"]["max"][2].get<double>(), -2e6 + 260.0, 1e-3) << name;
+  }
 }
 
 TEST(StageCli, BadInputFailsCleanlyAndLeavesNothing) {
@@ -186,14 +189,15 @@ TEST(StageCli, AnUnwritableReportKeepsThePreviousForest) {
   expectOneLineError(runTool("fv-build", {a.string(), "-o", "", "-q"}), "--output: the value is empty");
 }
 
-// fv-gen's OBJ and STL are its PLY's mesh: the same triangles in the same order; OBJ
-// with the same normals and colours, STL with its facets' normals and mean colours
-// in 5 bits. (The readers' figures in the README are measured on such files.)
+// fv-gen's OBJ, STL and GLB are its PLY's mesh: the same triangles in the same order;
+// OBJ and GLB with the same normals and colours, STL with its facets' mean colours in
+// 5 bits. (The readers' figures in the README are measured on such files.)
 TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
   fv::test::ScratchDir d;
   std::vector<fv::test::Staged> staged;
-  for (const char* ext : {"ply", "obj", "stl"}) {
-    const auto path = d / (std::string("m.") + ext);
+  const std::vector<std::string> exts = {"ply", "obj", "stl", "glb"};
+  for (const std::string& ext : exts) {
+    const auto path = d / ("m." + ext);
     const auto g = runTool("fv-gen", {"scan", "--triangles", "3000", "--seed", "4", "-o", path.string(), "-q"});
     ASSERT_EQ(g.status, 0) << g.err;
     staged.push_back(fv::test::stage(path));
@@ -206,7 +210,7 @@ TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
     for (std::size_t i = 0; i < ply.size(); ++i)
       for (int k = 0; k < 3; ++k) {
         for (int a = 0; a < 3; ++a) ASSERT_NEAR(other[i].p[k][a], ply[i].p[k][a], 1e-4f) << f << " " << i;
-        if (f == 1) {
+        if (exts[f] != "stl") {
           ASSERT_GT(glm::dot(fv::octDecode(other[i].n[k]), fv::octDecode(ply[i].n[k])), 0.9999f) << i;
           ASSERT_EQ(other[i].c[k], ply[i].c[k]) << i;
         } else {

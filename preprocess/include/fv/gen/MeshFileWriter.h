@@ -1,5 +1,5 @@
 #pragma once
-// A model file a generator's mesh is written to (PLY, OBJ or STL), assembled so that
+// A model file a generator's mesh is written to (PLY, OBJ, STL or GLB), assembled so that
 // an interrupted run leaves nothing at the output path (fv/core/AtomicFile.h).
 
 #include <fv/gen/MeshBuilder.h>
@@ -29,7 +29,7 @@ class MeshFileWriter : public MeshBuilder {
 };
 
 // By the path's extension, in any case: .ply (binary little-endian), .obj, .stl
-// (binary). Throws fv::Error naming the path for any other, and for a non-zero
+// (binary), .glb. Throws fv::Error naming the path for any other, and for a non-zero
 // offset in STL, whose float positions would lose the model to it.
 std::unique_ptr<MeshFileWriter> makeMeshFileWriter(const std::filesystem::path& path, const MeshFileOptions& options);
 

@@ -55,7 +55,7 @@ class WeldingSink final : public TriangleSink {
   };
   static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
   static constexpr std::uint32_t kWide = 0x80000000u;
-  static constexpr unsigned kChunkBits = 20;  // groups are allocated 1M (16 MB) at a time
+  static constexpr unsigned kChunkBits = 16;  // groups are allocated 64K (1 MB) at a time
 
   Slot* find(const float p[3], bool insert);
   void grow();

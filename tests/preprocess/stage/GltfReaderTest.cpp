@@ -1,0 +1,228 @@
+#include "../../support/StagedInput.h"
+#include "../../support/TestUtil.h"
+
+#include <fv/core/Error.h>
+#include <fv/format/Color.h>
+#include <fv/format/Octahedral.h>
+#include <fv/image/Image.h>
+#include <fv/stage/AssimpReader.h>
+#include <fv/stage/GltfReader.h>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+using fv::test::base64;
+using fv::test::Staged;
+
+Staged ours(const std::filesystem::path& p) {
+  return fv::test::stageWith(p.string(), "gltf", [&](fv::Stager& s) { fv::readGltf(p, s); });
+}
+Staged theirs(const std::filesystem::path& p) {
+  return fv::test::stageWith(p.string(), "gltf", [&](fv::Stager& s) { fv::readWithAssimp(p, s); });
+}
+Staged fromText(const std::string& gltf, const std::string& name = "mem.gltf") {
+  return fv::test::stageWith(name, "gltf", [&](fv::Stager& s) { fv::readGltfMemory(gltf.data(), gltf.size(), name, s); });
+}
+std::string errorOf(const std::string& gltf) {
+  return fv::test::errorOf([&] { fromText(gltf); });
+}
+
+glm::dvec3 world(const Staged& s, const fv::StagedTriangle& t, int k) {
+  return s.soup.origin() + glm::dvec3(t.p[k][0], t.p[k][1], t.p[k][2]);
+}
+glm::vec3 faceNormal(const fv::StagedTriangle& t) {
+  const auto p = [&](int k) { return glm::vec3(t.p[k][0], t.p[k][1], t.p[k][2]); };
+  return glm::normalize(glm::cross(p(1) - p(0), p(2) - p(0)));
+}
+
+template <class T>
+std::string bytesOf(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+// A glTF of one buffer (a data URI of `bin`), the given views, accessors, meshes
+// and nodes, its scene the first node.
+std::string gltfWith(const std::string& bin, const std::string& views, const std::string& accessors, const std::string& meshes,
+                     const std::string& nodes = R"([{"mesh": 0}])", const std::string& more = "") {
+  return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": )" + nodes +
+         R"(, "meshes": )" + meshes + R"(, "buffers": [{"byteLength": )" + std::to_string(bin.size()) +
+         R"(, "uri": "data:application/octet-stream;base64,)" + base64(bin) + R"("}], "bufferViews": )" + views +
+         R"(, "accessors": )" + accessors + more + "}";
+}
+
+}  // namespace
+
+// Debian's glTF test models (Assimp's), read by both: the same triangles (corner for
+// corner; a strip's or fan's may start at another corner), normals and colours,
+// except where this reader does better: KHR_texture_transform applied, an index past
+// its vertices an error (Assimp dropped that triangle). Where Assimp fails, this one
+// stages or fails with one line naming the file.
+TEST(GltfReader, ReadsTheTestModelsAsAssimpDoes) {
+  const std::filesystem::path models = "/usr/share/assimp/models/glTF2";
+  if (!std::filesystem::exists(models)) GTEST_SKIP() << "assimp-testmodels not installed";
+  int compared = 0, triangles = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(models)) {
+    const std::string ext = e.path().extension().string(), file = e.path().filename().string();
+    if (ext != ".gltf" && ext != ".glb") continue;
+    std::string mine, assimp;
+    Staged a, b;
+    try {
+      a = ours(e.path());
+    } catch (const fv::Error& x) {
+      mine = x.what();
+    }
+    try {
+      b = theirs(e.path());
+    } catch (const fv::Error& x) {
+      assimp = x.what();
+    }
+    if (!mine.empty()) {
+      EXPECT_EQ(mine.find('\n'), std::string::npos) << mine;
+      EXPECT_NE(mine.find(e.path().string()), std::string::npos) << mine;
+      EXPECT_TRUE(!assimp.empty() || file == "IndexOutOfRange.gltf") << mine;
+      continue;
+    }
+    if (!assimp.empty()) continue;
+    ASSERT_EQ(a.soup.triangles.size(), b.soup.triangles.size()) << e.path();
+    for (std::size_t i = 0; i < a.soup.triangles.size(); ++i) {
+      const auto &ta = a.soup.triangles[i], &tb = b.soup.triangles[i];
+      int turn = -1;
+      for (int r = 0; r < 3 && turn < 0; ++r) {
+        bool same = true;
+        for (int k = 0; k < 3; ++k) same &= glm::length(world(a, ta, k) - world(b, tb, (k + r) % 3)) <= 1e-5 * (1.0 + glm::length(world(b, tb, k)));
+        if (same) turn = r;
+      }
+      ASSERT_GE(turn, 0) << e.path() << " triangle " << i;
+      for (int k = 0; k < 3; ++k) {
+        const int j = (k + turn) % 3;
+        ASSERT_GT(glm::dot(fv::octDecode(ta.n[k]), fv::octDecode(tb.n[j])), 0.999f) << e.path() << " triangle " << i;
+        if (file != "TextureTransformTest.gltf")
+          ASSERT_EQ(ta.c[k] & 0xFFFFFFu, tb.c[j] & 0xFFFFFFu) << e.path() << " triangle " << i;  // Assimp: VEC3 colours alpha 0
+      }
+    }
+    ++compared;
+    triangles += static_cast<int>(a.soup.triangles.size());
+  }
+  EXPECT_GE(compared, 20);
+  EXPECT_GT(triangles, 250000);  // the Draco engine (through Assimp) and its GLB (read here), the clear-coat spheres
+}
+
+// KHR_texture_transform: the coordinates are offset, rotated and scaled before the
+// texel is taken (Assimp's were taken untransformed, with a warning).
+TEST(GltfReader, TextureTransformIsApplied) {
+  fv::test::ScratchDir d;
+  fv::writePng(d / "t.png", fv::test::fourTexels());  // red top left, green top right, blue bottom left, white
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0}, uv = {0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f};
+  const std::string bin = bytesOf(pos) + bytesOf(uv);
+  const auto withTransform = [&](const std::string& transform) {
+    return gltfWith(bin, R"([{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}])",
+                    R"([{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                        {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}])",
+                    R"([{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}])", R"([{"mesh": 0}])",
+                    R"(, "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": )" +
+                        transform + R"(}}}}], "textures": [{"source": 0}], "images": [{"uri": "t.png"}])");
+  };
+  const auto colourOf = [&](const std::string& transform) {
+    const std::string text = withTransform(transform);
+    const Staged s = fromText(text, (d / "t.gltf").string());
+    EXPECT_EQ(s.soup.triangles.size(), 1u);
+    return s.soup.triangles.empty() ? 0u : s.soup.triangles[0].c[0];
+  };
+  EXPECT_EQ(colourOf("{}"), fv::packRgba(255, 0, 0));                              // (0.25, 0.25): top left
+  EXPECT_EQ(colourOf(R"({"offset": [0.5, 0]})"), fv::packRgba(0, 255, 0));          // (0.75, 0.25): top right
+  EXPECT_EQ(colourOf(R"({"offset": [0, 0.5]})"), fv::packRgba(0, 0, 255));          // (0.25, 0.75): bottom left
+  EXPECT_EQ(colourOf(R"({"scale": [3, 3]})"), fv::packRgba(255, 255, 255));         // (0.75, 0.75)
+  // A quarter turn: (-0.25, 0.25), repeating to (0.75, 0.25).
+  EXPECT_EQ(colourOf(R"({"rotation": 1.5707963267948966})"), fv::packRgba(0, 255, 0));
+}
+
+// What the specification and KHR_mesh_quantization allow: positions as unsigned
+// shorts scaled by their node, colours as normalized bytes, a sparse accessor's
+// substitutions, strips and fans (each triangle facing the same way), and a
+// primitive without indices.
+TEST(GltfReader, QuantizedSparseStripsAndFans) {
+  // A unit square's four corners as 0..1000 in 16 bits, the node scaling by 1/1000.
+  const std::vector<std::uint16_t> pos = {0, 0, 0, 1000, 0, 0, 0, 1000, 0, 1000, 1000, 0};  // strip order
+  const std::vector<std::uint8_t> rgb = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
+  const std::vector<std::uint8_t> fan = {0, 1, 3, 2};
+  const std::vector<std::uint8_t> sparseIndex = {3, 0, 0, 0};  // one substitution, padded
+  const std::vector<std::uint16_t> sparseValue = {2000, 2000, 0, 0};
+  const std::string bin = bytesOf(pos) + bytesOf(rgb) + bytesOf(fan) + bytesOf(sparseIndex) + bytesOf(sparseValue);
+  const std::string views = R"([{"buffer": 0, "byteLength": 24}, {"buffer": 0, "byteOffset": 24, "byteLength": 12},
+    {"buffer": 0, "byteOffset": 36, "byteLength": 4}, {"buffer": 0, "byteOffset": 40, "byteLength": 4},
+    {"buffer": 0, "byteOffset": 44, "byteLength": 8}])";
+  const std::string accessors = R"([{"bufferView": 0, "componentType": 5123, "count": 4, "type": "VEC3"},
+    {"bufferView": 1, "componentType": 5121, "normalized": true, "count": 4, "type": "VEC3"},
+    {"bufferView": 2, "componentType": 5121, "count": 4, "type": "SCALAR"},
+    {"bufferView": 0, "componentType": 5123, "count": 4, "type": "VEC3",
+     "sparse": {"count": 1, "indices": {"bufferView": 3, "componentType": 5121}, "values": {"bufferView": 4}}}])";
+  const std::string meshes = R"([{"primitives": [{"attributes": {"POSITION": 0, "COLOR_0": 1}, "mode": 5},
+    {"attributes": {"POSITION": 0}, "indices": 2, "mode": 6}, {"attributes": {"POSITION": 3}, "mode": 5}]}])";
+  const Staged s = fromText(gltfWith(bin, views, accessors, meshes, R"([{"mesh": 0, "scale": [0.001, 0.001, 0.001]}])",
+                                     R"(, "extensionsRequired": ["KHR_mesh_quantization"], "extensionsUsed": ["KHR_mesh_quantization"])"));
+  ASSERT_EQ(s.soup.triangles.size(), 6u);
+  std::set<std::vector<double>> corners;
+  for (const auto& t : s.soup.triangles) {
+    EXPECT_GT(faceNormal(t).z, 0.999f);
+    for (int k = 0; k < 3; ++k) corners.insert({world(s, t, k).x, world(s, t, k).y});
+  }
+  // The strip's colours: its first corner red, the second green.
+  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(255, 0, 0));
+  EXPECT_EQ(s.soup.triangles[0].c[1], fv::packRgba(0, 255, 0));
+  EXPECT_EQ(s.soup.triangles[2].c[0], fv::packRgba(255, 255, 255));  // no material, no colour: glTF's white
+  // The sparse copy moved the last corner to (2, 2).
+  EXPECT_EQ(corners.count({2.0, 2.0}), 1u);
+  EXPECT_NEAR(world(s, s.soup.triangles[4], 0).x, 0.0, 1e-9);
+  EXPECT_NEAR(world(s, s.soup.triangles[0], 1).x, 1.0, 1e-6);  // 1000 x 0.001 (float positions)
+  EXPECT_EQ(s.counts.vertices, 12u);
+}
+
+// Malformed files are one line naming the file and what in it is wrong.
+TEST(GltfReader, MalformedFilesAreOneLineErrors) {
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::string bin = bytesOf(pos);
+  const std::string view = R"([{"buffer": 0, "byteLength": 36}])";
+  const std::string prim = R"([{"primitives": [{"attributes": {"POSITION": 0}}]}])";
+  const std::string acc = R"([{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}])";
+  EXPECT_EQ(errorOf(gltfWith(bin, view, acc, prim)), "");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {gltfWith(bin, view, R"([{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}])", prim), "accessor 0: 4 elements"},
+      {gltfWith(bin, R"([{"buffer": 0, "byteOffset": 8, "byteLength": 36}])", acc, prim), "buffer view 0 (bytes 8 to 44) runs past"},
+      {gltfWith(bin, view, acc, R"([{"primitives": [{"attributes": {"POSITION": 1}}]}])"), "refers to accessor 1, the file has 1"},
+      {gltfWith(bin, view, acc, R"([{"primitives": [{"attributes": {"NORMAL": 0}}]}])"), "has no POSITION"},
+      {gltfWith(bin, view, R"([{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC7"}])", prim), "no type glTF defines"},
+      {gltfWith(bin, view, acc, prim, R"([{"mesh": 0, "children": [0]}])"), "node 0 is reached twice"},
+      {gltfWith(bin, view, acc, R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])", R"([{"mesh": 0}])"),
+       "refers to accessor 1"},
+      {R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 100, "uri": "data:application/octet-stream;base64,AAAA"}],
+          "bufferViews": [{"buffer": 0, "byteLength": 36}], "accessors": )" + acc + R"(, "meshes": )" + prim + "}",
+       "buffer 0 says 100 bytes, its data holds 3"},
+      {R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": "nowhere.bin"}], "bufferViews": )" + view +
+           R"(, "accessors": )" + acc + R"(, "meshes": )" + prim + "}",
+       "cannot open its buffer"},
+      {"{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {", "its JSON does not parse"},
+      {std::string("glTF\x02\x00\x00\x00\x40\x00\x00\x00", 12) + std::string(8, '\0'), "the file has 20: truncated?"},
+      {std::string("glTF\x02\x00\x00\x00\x14\x00\x00\x00\x40\x00\x00\x00JSON", 20), "runs past the file's end"},
+  };
+  for (const auto& [text, expected] : bad) {
+    const std::string e = errorOf(text);
+    EXPECT_NE(e.find("mem.gltf"), std::string::npos) << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << expected << " | " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  // An index past the vertices: named with the accessor.
+  const std::vector<std::uint16_t> idx = {0, 1, 7, 0};
+  const std::string e = errorOf(gltfWith(bin + bytesOf(idx), R"([{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}])",
+                                         R"([{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                                             {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}])",
+                                         R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])"));
+  EXPECT_NE(e.find("accessor 1: index 7 of a primitive with 3 vertices"), std::string::npos) << e;
+}
