@@ -15,7 +15,7 @@ fv_library(fv_bench_support
   PRIVATE_DEPS meshoptimizer::meshoptimizer PkgConfig::STB)
 
 if(FV_FUZZ)
-  foreach(target PlyReaderFuzz ObjReaderFuzz StlReaderFuzz GltfReaderFuzz AssimpReaderFuzz)
+  foreach(target PlyReaderFuzz ObjReaderFuzz StlReaderFuzz GltfReaderFuzz OffReaderFuzz AssimpReaderFuzz)
     add_executable(${target} fuzz/${target}.cpp)
     fv_target_defaults(${target})
     target_link_libraries(${target} PRIVATE fv_stage)
@@ -42,8 +42,8 @@ fv_test(format_tests
   DEPS fv_format)
 fv_test(stage_tests
   SOURCES preprocess/stage/PlyReaderTest.cpp preprocess/stage/StagerTest.cpp preprocess/stage/StagedSoupTest.cpp
-          preprocess/stage/MappedArrayTest.cpp preprocess/stage/AssimpReaderTest.cpp
-          preprocess/stage/ObjReaderTest.cpp preprocess/stage/StlReaderTest.cpp preprocess/stage/GltfReaderTest.cpp
+          preprocess/stage/MappedArrayTest.cpp preprocess/stage/InputFormatTest.cpp
+          preprocess/stage/ObjReaderTest.cpp preprocess/stage/StlReaderTest.cpp preprocess/stage/GltfReaderTest.cpp preprocess/stage/OffReaderTest.cpp
   DEPS fv_stage)
 fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
 fv_test(runtime_tests

@@ -11,17 +11,30 @@ namespace {
 
 const float kCreaseCos = std::cos(kCreaseDeg * 3.14159265358979f / 180.0f);
 
-// The group whose first face's direction is nearest `unit`, and the cosine between
-// them; -1 when the vertex has no group yet. A group is chosen by its first face,
-// not by its running sum, so a face added to a group is later given that group's
-// normal, and a run of gently turning faces cannot drag a group round a crease.
-int nearestGroup(const NormalGroup* g, int count, const glm::vec3& unit, float* cosine) {
+// The first group (in the order they were made) whose first face's direction is
+// within the crease angle of `unit`, or -1. Chosen so, not as the nearest, a face is
+// given in the second pass the group it was added to in the first: groups made
+// after it come later in the order, and one made by it is within reach (its own
+// direction) where no earlier one was. The nearest would pick a later group whose
+// first face is nearer (faces 0, 50 and 98 degrees round a point: the 50 was added
+// to the first and then given the third's normal). A group is chosen by its first
+// face, not its running sum, so a run of gently turning faces cannot drag a group
+// round a crease.
+int firstWithin(const NormalGroup* g, int count, const glm::vec3& unit) {
+  for (int i = 0; i < count; ++i)
+    if (g[i].sum != glm::vec3(0.0f) && glm::dot(octDecode(g[i].seed), unit) >= kCreaseCos) return i;
+  return -1;
+}
+
+// The group whose first face's direction is nearest `unit`; -1 when the vertex has
+// none yet.
+int nearestGroup(const NormalGroup* g, int count, const glm::vec3& unit) {
   int best = -1;
-  *cosine = -2.0f;
+  float cosine = -2.0f;
   for (int i = 0; i < count; ++i) {
     if (g[i].sum == glm::vec3(0.0f)) continue;
     const float d = glm::dot(octDecode(g[i].seed), unit);
-    if (d > *cosine) *cosine = d, best = i;
+    if (d > cosine) cosine = d, best = i;
   }
   return best;
 }
@@ -30,10 +43,8 @@ int nearestGroup(const NormalGroup* g, int count, const glm::vec3& unit, float* 
 
 bool addToGroups(NormalGroup* g, int count, const glm::vec3& area) {
   const glm::vec3 unit = glm::normalize(area);
-  float cosine = 0.0f;
-  const int best = nearestGroup(g, count, unit, &cosine);
-  if (best >= 0 && cosine >= kCreaseCos) {
-    g[best].sum += area;
+  if (const int i = firstWithin(g, count, unit); i >= 0) {
+    g[i].sum += area;
     return true;
   }
   for (int i = 0; i < count; ++i)
@@ -43,18 +54,18 @@ bool addToGroups(NormalGroup* g, int count, const glm::vec3& area) {
       return true;
     }
   if (count < kNormalGroups) return false;
-  g[best].sum += area;  // more creases at one vertex than groups: the nearest takes it
+  g[nearestGroup(g, count, unit)].sum += area;  // more creases at one vertex than groups: the nearest takes it
   return true;
 }
 
 std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area) {
   const glm::vec3 unit = glm::normalize(area);
-  float cosine = 0.0f;
-  const int best = nearestGroup(g, count, unit, &cosine);
+  int i = firstWithin(g, count, unit);
+  if (i < 0) i = nearestGroup(g, count, unit);  // the groups were full when it came
   // A group's average may lie far from a member (faces 59 degrees either side of
   // its first are 118 apart): beyond the crease angle the face keeps its own.
-  if (best < 0 || glm::dot(glm::normalize(g[best].sum), unit) < kCreaseCos) return octEncode(area);
-  return octEncode(g[best].sum);
+  if (i < 0 || glm::dot(glm::normalize(g[i].sum), unit) < kCreaseCos) return octEncode(area);
+  return octEncode(g[i].sum);
 }
 
 }  // namespace fv

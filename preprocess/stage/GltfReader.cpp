@@ -4,6 +4,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/AssimpReader.h>
+#include <fv/stage/TextNumber.h>
 #include <fv/stage/TextureCache.h>
 
 #include <glm/geometric.hpp>
@@ -20,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -46,12 +48,12 @@ class MappedFile {
   MappedFile(const std::filesystem::path& path, const std::string& model, const std::string& what) {
     mFd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // a FIFO must not wait for a writer
     struct stat st {};
-    if (mFd < 0 || ::fstat(mFd, &st) != 0) throw errorInFile(model, "cannot open " + what + ": " + std::strerror(errno));
-    if (!S_ISREG(st.st_mode)) throw errorInFile(model, what + " is not a regular file");
+    if (mFd < 0 || ::fstat(mFd, &st) != 0) throw errorInFile(model, "cannot open " + printable(what) + ": " + std::strerror(errno));
+    if (!S_ISREG(st.st_mode)) throw errorInFile(model, printable(what) + " is not a regular file");
     mSize = static_cast<std::uint64_t>(st.st_size);
     if (mSize > 0) {
       void* p = ::mmap(nullptr, mSize, PROT_READ, MAP_PRIVATE, mFd, 0);
-      if (p == MAP_FAILED) throw errorInFile(model, "cannot map " + what + ": " + std::strerror(errno));
+      if (p == MAP_FAILED) throw errorInFile(model, "cannot map " + printable(what) + ": " + std::strerror(errno));
       mData = static_cast<const std::uint8_t*>(p);
     }
   }
@@ -114,13 +116,49 @@ std::optional<std::vector<std::uint8_t>> dataUri(const std::string& uri, const s
     else if (c == '+' || c == '-') v = 62;
     else if (c == '/' || c == '_') v = 63;
     else if (c == '=') break;
-    else throw errorInFile(model, what + ": a data URI with '" + std::string(1, c) + "' in its base64");
+    else if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;  // MIME wraps base64 in lines
+    else throw errorInFile(model, what + ": a data URI with " + printable(std::string(1, c)) + " (byte " +
+                           std::to_string(static_cast<unsigned char>(c)) + ") in its base64");
     acc = (acc << 6) | static_cast<unsigned>(v);
     bits += 6;
     if (bits >= 8) {
       bits -= 8;
       out.push_back(static_cast<std::uint8_t>(acc >> bits));
     }
+  }
+  return out;
+}
+
+// The length of the UTF-8 sequence at p (of n bytes left), 0 when it is not one.
+std::size_t utf8Length(const std::uint8_t* p, std::size_t n) {
+  const std::uint8_t c = p[0];
+  std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  if (len == 0 || len > n || (len == 2 && c < 0xC2)) return 0;
+  for (std::size_t k = 1; k < len; ++k)
+    if ((p[k] & 0xC0) != 0x80) return 0;
+  if (len == 3) {
+    const unsigned cp = (c & 0x0Fu) << 12 | (p[1] & 0x3Fu) << 6 | (p[2] & 0x3Fu);
+    if (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+  } else if (len == 4) {
+    const unsigned cp = (c & 0x07u) << 18 | (p[1] & 0x3Fu) << 12 | (p[2] & 0x3Fu) << 6 | (p[3] & 0x3Fu);
+    if (cp < 0x10000 || cp > 0x10FFFF) return 0;
+  }
+  return len;
+}
+
+// The JSON with every byte that is not UTF-8 made '?', or nothing when all are:
+// old exporters wrote names in Latin-1 ("W\xFCrfel"), which the parser refuses
+// wherever they are, and Assimp read. (Structure is ASCII, so only strings change.)
+std::optional<std::string> validUtf8(const std::uint8_t* p, std::size_t n) {
+  std::optional<std::string> out;
+  for (std::size_t i = 0; i < n;) {
+    const std::size_t len = utf8Length(p + i, n - i);
+    if (len == 0 && !out) out.emplace(reinterpret_cast<const char*>(p), i);
+    if (out) {
+      if (len == 0) out->push_back('?');
+      else out->append(reinterpret_cast<const char*>(p + i), len);
+    }
+    i += len == 0 ? 1 : len;
   }
   return out;
 }
@@ -225,27 +263,25 @@ class GltfParser {
       json = splitGlb(data, size);
     }
     try {
-      mRoot = Json::parse(json.data, json.data + json.size);
+      if (const auto fixed = validUtf8(json.data, json.size)) mRoot = Json::parse(*fixed);
+      else mRoot = Json::parse(json.data, json.data + json.size);
     } catch (const Json::exception& e) {  // a parse error, or a number out of range
-      throw errorInFile(mName, std::string("not glTF: its JSON does not parse (") + oneLine(e.what()) + ")");
+      throw errorInFile(mName, std::string("not glTF: its JSON does not parse (") + printable(e.what()) + ")");
     }
     if (!mRoot.is_object()) fail("not glTF: its JSON is not an object");
     if (isVersionOne()) return false;
     try {
       if (!extensionsRead()) return false;
       walk();
+      // As an OBJ or STL with no face is, an empty scene is no model.
+      if (mStaged == 0) fail("no triangle in its scene: not a model" + mWhyEmpty);
     } catch (const Json::exception& e) {
-      throw errorInFile(mName, "malformed glTF: " + oneLine(e.what()));
+      throw errorInFile(mName, "malformed glTF: " + printable(e.what()));
     }
     return true;
   }
 
  private:
-  static std::string oneLine(std::string s) {
-    for (char& c : s)
-      if (c == '\n' || c == '\r') c = ' ';
-    return s;
-  }
   [[noreturn]] void fail(const std::string& what) const { throw errorInFile(mName, what); }
 
   bool isVersionOne() const {
@@ -253,6 +289,22 @@ class GltfParser {
     if (asset == mRoot.end() || !asset->is_object()) return false;
     const auto v = asset->find("version");
     return v != asset->end() && v->is_string() && v->get<std::string>().rfind("1.", 0) == 0;
+  }
+
+  // A reference as an error shows it: a number as written, a string cut short,
+  // anything else by its kind (dumping a value nested 100,000 deep recursed off the
+  // stack, and a long one made a line of megabytes).
+  static std::string shown(const Json& j) {
+    if (j.is_number_unsigned()) return std::to_string(j.get<std::uint64_t>());
+    if (j.is_number_integer()) return std::to_string(j.get<std::int64_t>());
+    if (j.is_number_float()) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", j.get<double>());
+      return b;
+    }
+    if (j.is_string()) return "\"" + shownToken(j.get_ref<const std::string&>()) + "\"";
+    const std::string kind = j.type_name();
+    return (kind == "object" || kind == "array" ? "an " : "a ") + kind;
   }
 
   // "mesh" for "meshes", "accessor" for "accessors".
@@ -292,9 +344,9 @@ class GltfParser {
   const Json& item(const char* key, const Json& ref, const std::string& from) {
     const Json& a = array(key);
     if (!ref.is_number_unsigned() || ref.get<std::uint64_t>() >= a.size())
-      fail(from + " refers to " + singular(key) + " " + ref.dump() + ", the file has " + std::to_string(a.size()));
+      fail(from + " refers to " + singular(key) + " " + shown(ref) + ", the file has " + std::to_string(a.size()));
     const Json& o = a[ref.get<std::size_t>()];
-    if (!o.is_object()) fail(std::string(key) + "[" + ref.dump() + "] is not an object");
+    if (!o.is_object()) fail(std::string(key) + "[" + shown(ref) + "] is not an object");
     return o;
   }
   static double number(const Json& o, const char* key, double fallback) {
@@ -304,7 +356,7 @@ class GltfParser {
   std::uint64_t unsignedOf(const Json& o, const char* key, std::uint64_t fallback, const std::string& where) const {
     const auto it = o.find(key);
     if (it == o.end()) return fallback;
-    if (!it->is_number_unsigned()) fail(where + ": \"" + key + "\" is not a count: " + it->dump());
+    if (!it->is_number_unsigned()) fail(where + ": \"" + key + "\" is not a count: " + shown(*it));
     return it->get<std::uint64_t>();
   }
 
@@ -313,7 +365,7 @@ class GltfParser {
   bool extensionsRead() {
     static const char* kRead[] = {"KHR_texture_transform", "KHR_mesh_quantization", "KHR_materials_pbrSpecularGlossiness"};
     for (const Json& e : array("extensionsRequired")) {
-      const std::string name = e.is_string() ? e.get<std::string>() : e.dump();
+      const std::string name = e.is_string() ? e.get<std::string>() : std::string();
       if (std::find(std::begin(kRead), std::end(kRead), name) != std::end(kRead)) continue;
       if (name.rfind("KHR_materials_", 0) == 0 || name.rfind("KHR_lights", 0) == 0) continue;
       return false;
@@ -322,7 +374,7 @@ class GltfParser {
   }
 
   Bytes buffer(std::uint64_t i) {
-    if (i < mBuffers.size() && mBuffers[i].data) return mBuffers[i];
+    if (i < mBuffers.size() && mLoaded[i]) return mBuffers[i];
     const Json& b = item("buffers", Json(i), "a buffer view");
     const std::string where = "buffer " + std::to_string(i);
     const std::uint64_t length = unsignedOf(b, "byteLength", 0, where);
@@ -349,19 +401,21 @@ class GltfParser {
       fail(where + " says " + std::to_string(length) + " bytes, " + (uri == b.end() ? "the GLB holds " : "its data holds ") +
            std::to_string(bytes.size) + ": truncated?");
     bytes.size = length;
-    if (mBuffers.size() <= i) mBuffers.resize(i + 1);
+    if (mBuffers.size() <= i) mBuffers.resize(i + 1), mLoaded.resize(i + 1, false);
     mBuffers[i] = bytes;
+    mLoaded[i] = true;  // an empty one too: each view of it opened it again, a descriptor each
     return bytes;
   }
 
   // A buffer view's bytes and stride (0: none given).
   Bytes view(const Json& ref, const std::string& from, std::uint64_t* stride) {
     const Json& v = item("bufferViews", ref, from);
-    const std::string where = "buffer view " + ref.dump();
-    const Bytes b = buffer(unsignedOf(v, "buffer", ~0ull, where));
+    const std::string where = "buffer view " + shown(ref);
+    if (v.find("buffer") == v.end()) fail(where + " names no buffer");
+    const Bytes b = buffer(unsignedOf(v, "buffer", 0, where));
     const std::uint64_t offset = unsignedOf(v, "byteOffset", 0, where), length = unsignedOf(v, "byteLength", 0, where);
     if (offset > b.size || length > b.size - offset)
-      fail(where + " (bytes " + std::to_string(offset) + " to " + std::to_string(offset + length) + ") runs past its buffer's " +
+      fail(where + " (" + std::to_string(length) + " bytes from byte " + std::to_string(offset) + ") runs past its buffer's " +
            std::to_string(b.size));
     if (stride) *stride = unsignedOf(v, "byteStride", 0, where);
     return {b.data + offset, length};
@@ -370,7 +424,7 @@ class GltfParser {
   Accessor accessor(const Json& ref, const std::string& from) {
     const Json& a = item("accessors", ref, from);
     Accessor r;
-    r.where = "accessor " + ref.dump();
+    r.where = "accessor " + shown(ref);
     r.count = unsignedOf(a, "count", 0, r.where);
     r.componentType = static_cast<int>(unsignedOf(a, "componentType", 0, r.where));
     const auto type = a.find("type");
@@ -392,10 +446,12 @@ class GltfParser {
         fail(r.where + ": " + std::to_string(r.count) + " elements from byte " + std::to_string(offset) + " run past its view's " +
              std::to_string(v.size) + " bytes");
       r.base = v.data + offset;
-    } else if (r.count > kMaxZeros) {
-      // Without a view its elements are zeros: a few bytes of JSON would otherwise
-      // have fv-build stage 2^40 triangles of nothing.
-      fail(r.where + ": " + std::to_string(r.count) + " elements, and no buffer view to hold them");
+    } else if ((mZeros += r.count) > kMaxZeros) {
+      // Without a view its elements are zeros: a few bytes of JSON (one such accessor
+      // used by many primitives of many nodes) would otherwise have fv-build stage
+      // 10^11 triangles of nothing. Counted over the file, as used.
+      fail(r.where + ": " + std::to_string(r.count) + " elements, and no buffer view to hold them (more than " +
+           std::to_string(kMaxZeros) + " such in the file)");
     }
     if (const auto sparse = a.find("sparse"); sparse != a.end() && sparse->is_object()) {
       const std::uint64_t n = unsignedOf(*sparse, "count", 0, r.where + " (sparse)");
@@ -446,33 +502,36 @@ class GltfParser {
       m.wrap[1] = wrapOf(number(sampler, "wrapT", 10497));
     }
     const Json& image = item("images", *source, "a texture");
-    const std::string imageName = mName + ": image " + source->dump();
+    const std::string imageName = mName + ": image " + shown(*source);
     if (const auto uri = image.find("uri"); uri != image.end() && uri->is_string()) {
       const std::string u = uri->get<std::string>();
-      if (auto bytes = dataUri(u, mName, "image " + source->dump())) return mTextures.addEncoded(imageName, bytes->data(), bytes->size());
+      if (auto bytes = dataUri(u, mName, "image " + shown(*source))) return mTextures.addEncoded(imageName, bytes->data(), bytes->size());
       return mTextures.add(findTextureFile(mDir, u));
     }
     if (const auto bv = image.find("bufferView"); bv != image.end()) {
-      const Bytes b = view(*bv, "image " + source->dump(), nullptr);
+      const Bytes b = view(*bv, "image " + shown(*source), nullptr);
       return mTextures.addEncoded(imageName, b.data, b.size);
     }
-    fail("image " + source->dump() + " has neither a URI nor a buffer view");
+    fail("image " + shown(*source) + " has neither a URI nor a buffer view");
   }
 
   Material material(const Json& ref) {
-    const std::string where = "material " + ref.dump();
+    const std::string where = "material " + shown(ref);
     const Json& mat = item("materials", ref, "a primitive");
     Material m;
     const Json* info = nullptr;
     const Json* factor = nullptr;
-    if (const auto pbr = mat.find("pbrMetallicRoughness"); pbr != mat.end() && pbr->is_object()) {
+    // The specular-glossiness extension, where there is one, is the material; the
+    // metallic-roughness block its fallback (as that extension has it).
+    const Json* sg = nullptr;
+    if (const auto ext = mat.find("extensions"); ext != mat.end() && ext->is_object())
+      if (const auto e = ext->find("KHR_materials_pbrSpecularGlossiness"); e != ext->end() && e->is_object()) sg = &*e;
+    if (sg) {
+      if (const auto f = sg->find("diffuseFactor"); f != sg->end()) factor = &*f;
+      if (const auto t = sg->find("diffuseTexture"); t != sg->end() && t->is_object()) info = &*t;
+    } else if (const auto pbr = mat.find("pbrMetallicRoughness"); pbr != mat.end() && pbr->is_object()) {
       if (const auto f = pbr->find("baseColorFactor"); f != pbr->end()) factor = &*f;
       if (const auto t = pbr->find("baseColorTexture"); t != pbr->end() && t->is_object()) info = &*t;
-    } else if (const auto ext = mat.find("extensions"); ext != mat.end() && ext->is_object()) {
-      if (const auto sg = ext->find("KHR_materials_pbrSpecularGlossiness"); sg != ext->end() && sg->is_object()) {
-        if (const auto f = sg->find("diffuseFactor"); f != sg->end()) factor = &*f;
-        if (const auto t = sg->find("diffuseTexture"); t != sg->end() && t->is_object()) info = &*t;
-      }
     }
     if (factor) {
       if (!factor->is_array() || factor->size() != 4) fail(where + ": a base colour that is not four numbers");
@@ -494,12 +553,15 @@ class GltfParser {
             if (const auto v = tt->find(key); v != tt->end() && v->is_array() && v->size() == 2 && (*v)[0].is_number() && (*v)[1].is_number())
               out[0] = (*v)[0].get<double>(), out[1] = (*v)[1].get<double>();
           const double c = std::cos(rotation), s = std::sin(rotation);
-          // The extension's translation x rotation x scale, its rotation's columns
-          // (cos, sin) and (-sin, cos).
+          // The extension's translation x rotation x scale, the rotation counter-
+          // clockwise in its v-down coordinates: rows (cos, sin) and (-sin, cos), as
+          // its example (offset [0, 1], a quarter turn, scale 0.5: the lower left
+          // quadrant) and three.js have it. Its GLSL, read column by column, turns
+          // the other way.
           m.transform.m[0][0] = c * scale[0];
-          m.transform.m[0][1] = -s * scale[1];
+          m.transform.m[0][1] = s * scale[1];
           m.transform.m[0][2] = offset[0];
-          m.transform.m[1][0] = s * scale[0];
+          m.transform.m[1][0] = -s * scale[0];
           m.transform.m[1][1] = c * scale[1];
           m.transform.m[1][2] = offset[1];
           m.texCoord = static_cast<int>(unsignedOf(*tt, "texCoord", static_cast<std::uint64_t>(m.texCoord), where));
@@ -558,6 +620,7 @@ class GltfParser {
             if (k.is_number_unsigned() && k.get<std::uint64_t>() < nodes.size()) child[k.get<std::size_t>()] = true;
       for (std::size_t i = 0; i < nodes.size(); ++i)
         if (!child[i]) roots.push_back(i);
+      if (roots.empty()) mWhyEmpty = " (no scene, and no root node: every node is another's child)";
     } else {
       for (std::size_t m = 0; m < array("meshes").size(); ++m) emitMesh(Json(m), glm::dmat4(1.0));
       return;
@@ -593,9 +656,9 @@ class GltfParser {
   void emitMesh(const Json& ref, const glm::dmat4& world) {
     const Json& mesh = item("meshes", ref, "a node");
     const auto prims = mesh.find("primitives");
-    if (prims == mesh.end() || !prims->is_array()) fail("mesh " + ref.dump() + " has no primitives");
+    if (prims == mesh.end() || !prims->is_array()) fail("mesh " + shown(ref) + " has no primitives");
     for (std::size_t i = 0; i < prims->size(); ++i)
-      emitPrimitive((*prims)[i], "mesh " + ref.dump() + " primitive " + std::to_string(i), world);
+      emitPrimitive((*prims)[i], "mesh " + shown(ref) + " primitive " + std::to_string(i), world);
   }
 
   void emitPrimitive(const Json& prim, const std::string& where, const glm::dmat4& world) {
@@ -618,6 +681,7 @@ class GltfParser {
     if (mode < 4) {  // points and lines: dropped, each counted
       const std::uint64_t faces = mode == 0 ? n : mode == 1 ? n / 2 : mode == 2 ? (n >= 2 ? n : 0) : (n >= 2 ? n - 1 : 0);
       for (std::uint64_t f = 0; f < faces; ++f) mSink.addRejectedFace(DropReason::Degenerate);
+      mStaged += faces;
       return;
     }
     std::optional<Accessor> normal, colour, uv;
@@ -681,6 +745,7 @@ class GltfParser {
     const auto triangle = [&](std::uint64_t a, std::uint64_t b, std::uint64_t c) {
       if (++mSinceTrim == kTrianglesPerTrim) trim();
       const StageVertex va = stage(vertexOf(a)), vb = stage(vertexOf(b)), vc = stage(vertexOf(c));
+      ++mStaged;
       if (mirrored) mSink.addTriangle(va, vc, vb);
       else mSink.addTriangle(va, vb, vc);
     };
@@ -709,9 +774,13 @@ class GltfParser {
   std::filesystem::path mDir;
   const MappedFile* mFile;
   std::uint64_t mSinceTrim = 0;
+  std::uint64_t mZeros = 0;     // elements of accessors without views, as used
+  std::uint64_t mStaged = 0;    // triangles and dropped faces
+  std::string mWhyEmpty;
   Json mRoot;
   std::optional<Bytes> mGlbBin;
   std::vector<Bytes> mBuffers;
+  std::vector<bool> mLoaded;
   std::vector<std::unique_ptr<MappedFile>> mFiles;
   std::vector<std::vector<std::uint8_t>> mDecoded;
   TextureCache mTextures;

@@ -2,9 +2,9 @@
 
 #include <fv/core/Error.h>
 #include <fv/core/Text.h>
-#include <fv/stage/AssimpReader.h>
 #include <fv/stage/GltfReader.h>
 #include <fv/stage/ObjReader.h>
+#include <fv/stage/OffReader.h>
 #include <fv/stage/StlReader.h>
 
 #include <algorithm>
@@ -46,10 +46,13 @@ void stageInput(const std::filesystem::path& path, Stager& stager, const PlyRead
     readObj(path, stager, o);
   } else if (format == "stl") {
     readStl(path, stager, stlOptions);  // streaming too, for the same reason
-  } else if (format == "gltf" || format == "glb") {
-    readGltf(path, stager);  // buffers mapped, not held (glTF 1.0 goes on to Assimp)
-  } else {
-    readWithAssimp(path, stager);
+  } else if (format == "off") {
+    OffReadOptions o;  // streaming as well
+    o.tempDir = plyOptions.tempDir;
+    o.spillBytes = plyOptions.spillBytes;
+    readOff(path, stager, o);
+  } else {  // "gltf", "glb": buffers mapped, not held (glTF 1.0 goes on to Assimp)
+    readGltf(path, stager);
   }
   stager.endInput();
 }

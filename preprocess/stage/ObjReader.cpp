@@ -6,6 +6,7 @@
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
 #include <fv/stage/CreaseNormals.h>
+#include <fv/stage/PolygonTriangulator.h>
 #include <fv/stage/MappedArray.h>
 #include <fv/stage/TextNumber.h>
 #include <fv/stage/TextureCache.h>
@@ -100,10 +101,6 @@ struct ObjMaterial {
   float scale[2] = {1.0f, 1.0f}, offset[2] = {0.0f, 0.0f};
   TextureWrap wrap = TextureWrap::Repeat;  // -clamp on: Clamp
 };
-
-// Polygons of more corners than this are fanned, not ear-clipped (which is
-// quadratic in the corners).
-constexpr std::size_t kMaxEarClip = 256;
 
 // NUL and DOS's end-of-file mark (^Z) too: files end in them, and Assimp read past.
 bool isBlank(char c) { return isTextBlank(static_cast<unsigned char>(c), true); }
@@ -364,61 +361,11 @@ class ObjParser {
     return {v.p[0], v.p[1], v.p[2]};
   }
 
-  // The polygon's triangles, as corner indices, into mTriangles: ear-clipped in the
-  // plane of its Newell normal, so a concave polygon is covered once and facing one
-  // way (a fan from a corner beside a reflex one folds over itself); fanned when it
-  // has more than kMaxEarClip corners, or no ear is left (it crosses itself).
+  // The polygon's triangles, as corner indices, into mTriangles (PolygonTriangulator.h).
   void triangulate() {
-    const std::size_t n = mCorners.size();
-    mTriangles.clear();
-    const auto fan = [&](const std::vector<std::uint32_t>& ring) {
-      for (std::size_t k = 1; k + 1 < ring.size(); ++k) mTriangles.push_back({ring[0], ring[k], ring[k + 1]});
-    };
-    mRing.resize(n);
-    for (std::size_t i = 0; i < n; ++i) mRing[i] = static_cast<std::uint32_t>(i);
-    if (n == 3 || n > kMaxEarClip) return fan(mRing);
-    glm::dvec3 normal(0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const glm::dvec3 a = position(mCorners[i]), b = position(mCorners[(i + 1) % n]);
-      normal += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
-    }
-    const glm::dvec3 mag = glm::abs(normal);
-    const int axis = mag.x >= mag.y && mag.x >= mag.z ? 0 : (mag.y >= mag.z ? 1 : 2);
-    if (!(mag[axis] > 0.0) || !std::isfinite(mag[axis])) return fan(mRing);
-    // The plane's two other axes, in the order that keeps the polygon's turn.
-    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-    const double sign = normal[axis] > 0.0 ? 1.0 : -1.0;
-    mFlat.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const glm::dvec3 p = position(mCorners[i]);
-      mFlat[i] = {p[u], p[v] * sign};
-    }
-    const auto cross = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-      const glm::dvec2 ab = mFlat[b] - mFlat[a], ac = mFlat[c] - mFlat[a];
-      return ab.x * ac.y - ab.y * ac.x;
-    };
-    while (mRing.size() > 3) {
-      const std::size_t m = mRing.size();
-      bool clipped = false;
-      for (std::size_t j = 0; j < m && !clipped; ++j) {
-        const std::uint32_t a = mRing[(j + m - 1) % m], b = mRing[j], c = mRing[(j + 1) % m];
-        if (!(cross(a, b, c) > 0.0)) continue;  // reflex or flat: no ear
-        bool empty = true;
-        for (const std::uint32_t q : mRing) {
-          if (q == a || q == b || q == c || mFlat[q] == mFlat[a] || mFlat[q] == mFlat[b] || mFlat[q] == mFlat[c]) continue;
-          if (cross(a, b, q) >= 0.0 && cross(b, c, q) >= 0.0 && cross(c, a, q) >= 0.0) {
-            empty = false;
-            break;
-          }
-        }
-        if (!empty) continue;
-        mTriangles.push_back({a, b, c});
-        mRing.erase(mRing.begin() + static_cast<std::ptrdiff_t>(j));
-        clipped = true;
-      }
-      if (!clipped) break;
-    }
-    fan(mRing);
+    mPositions.resize(mCorners.size());
+    for (std::size_t i = 0; i < mCorners.size(); ++i) mPositions[i] = position(mCorners[i]);
+    mTriangles = &mTriangulator.triangulate(mPositions.data(), mPositions.size());
   }
 
   glm::vec3 area(const std::array<std::uint32_t, 3>& t) {
@@ -433,7 +380,7 @@ class ObjParser {
 
   // The face's triangles into the normal groups of their corners.
   void accumulate() {
-    for (const auto& t : mTriangles) {
+    for (const auto& t : *mTriangles) {
       const glm::vec3 a = area(t);
       if (!flat(a)) continue;
       for (const std::uint32_t k : t) {
@@ -445,7 +392,7 @@ class ObjParser {
   }
 
   void emit() {
-    for (const auto& t : mTriangles) {
+    for (const auto& t : *mTriangles) {
       const glm::vec3 a = area(t);
       StageVertex v[3];
       for (int i = 0; i < 3; ++i) {
@@ -592,9 +539,9 @@ class ObjParser {
   std::size_t mPiece = 0;
   std::vector<std::string_view> mTokens;
   std::vector<Corner> mCorners;
-  std::vector<std::uint32_t> mRing;
-  std::vector<glm::dvec2> mFlat;
-  std::vector<std::array<std::uint32_t, 3>> mTriangles;
+  PolygonTriangulator mTriangulator;
+  std::vector<glm::dvec3> mPositions;  // the face's corners'
+  const std::vector<std::array<std::uint32_t, 3>>* mTriangles = nullptr;
 };
 
 }  // namespace

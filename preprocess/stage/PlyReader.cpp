@@ -699,8 +699,9 @@ void PlyParser::run() {
       if (!mHaveNormals) {
         // Two passes: gather area-weighted vertex normals, then read the faces again.
         const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;
+        // Zeros already (MappedArray.h): clearing them made a 100M-triangle file's
+        // 600 MB of sums resident at once.
         mNormalSums.emplace(mVertices->size(), mOptions.tempDir, mOptions.spillBytes);
-        std::memset(static_cast<void*>(mNormalSums->data()), 0, mNormalSums->size() * sizeof(glm::vec3));
         readFaces(e, isStrip, true);
         for (std::uint64_t i = 0; i < mVertices->size(); ++i) {
           const glm::vec3 n = (*mNormalSums)[i];

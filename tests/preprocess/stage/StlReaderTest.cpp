@@ -396,3 +396,32 @@ TEST(StlReader, WeldedCreasesStaySharp) {
   for (const auto& t : r.soup.triangles)
     for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(normal(t, k), faceNormal(t)), 0.9999f);
 }
+
+// Each face is given the average of the faces it was grouped with, whatever their
+// order: three faces round a point at 0, 50 and 98 degrees (the middle one within 60
+// of both ends, the ends not). Choosing a face's group in the second pass as the
+// nearest first face gave the middle one, added to the first group, the third's
+// normal in one order.
+TEST(StlReader, EachFaceGetsTheNormalOfTheFacesItWasGroupedWith) {
+  std::array<Facet, 3> faces;
+  const float tilt[3] = {0.0f, 50.0f, 98.0f};
+  for (int i = 0; i < 3; ++i) {
+    const float t = glm::radians(tilt[i]);
+    const std::array<float, 3> e1{1, 0, 0}, e2{0, std::cos(t), -std::sin(t)};  // e1 x e2 = (0, sin t, cos t)
+    faces[i] = {{0, 0, 0}, {{{0, 0, 0}, e1, e2}}};
+  }
+  std::array<int, 3> order = {0, 1, 2};
+  do {
+    const Read r = readMemory(binaryStl({faces[order[0]], faces[order[1]], faces[order[2]]}));
+    ASSERT_EQ(r.soup.triangles.size(), 3u);
+    // At the apex (corner 0): faces given one normal are a group, and that normal is
+    // their mean (equal weights: each has a right angle there).
+    for (const auto& t : r.soup.triangles) {
+      glm::vec3 sum(0.0f);
+      for (const auto& u : r.soup.triangles)
+        if (u.n[0] == t.n[0]) sum += faceNormal(u);
+      EXPECT_GT(glm::dot(normal(t, 0), glm::normalize(sum)), 0.9999f) << order[0] << order[1] << order[2];
+      EXPECT_GT(glm::dot(normal(t, 0), faceNormal(t)), 0.5f);
+    }
+  } while (std::next_permutation(order.begin(), order.end()));
+}

@@ -1,8 +1,10 @@
 #pragma once
 // Normals for a mesh that has none: a vertex's normal for a face is the weighted
-// average of the faces at that vertex within 60 degrees of the group's first face (up
-// to four groups a vertex: a cube's corner needs three, an octahedron's four), so a
-// CAD part's edges stay sharp and a scan's surface stays smooth. Readers that stream
+// average of the faces at that vertex in its group: a face joins the first group
+// whose first face is within 60 degrees of it, or starts one (up to four groups a
+// vertex: a cube's corner needs three, an octahedron's four), so a CAD part's edges
+// stay sharp and a scan's surface stays smooth, and each face is given the average
+// of the faces it was grouped with. Readers that stream
 // add every face first (one pass), then ask for each corner's normal (another). By
 // vertex index here (NormalGroups); by position for soups, whose faces share no index
 // (WeldingSink.h), on the same groups.

@@ -3,7 +3,7 @@
 // large ones in an unlinked temporary file mapped shared, so trim() can drop their
 // pages from the resident set (the page cache keeps them) and a reader of a 100M-
 // triangle PLY stays within a fixed RSS. The file is unlinked at creation: a killed
-// process leaves nothing behind.
+// process leaves nothing behind. Either way an array starts as zeros, untouched.
 
 #include <cstddef>
 #include <cstdint>
