@@ -8,6 +8,7 @@
 #include <fv/stage/MappedArray.h>
 #include <fv/stage/PolygonTriangulator.h>
 #include <fv/stage/TextNumber.h>
+#include <fv/stage/WeldingSink.h>
 
 #include <glm/geometric.hpp>
 
@@ -17,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace fv {
@@ -34,13 +36,25 @@ constexpr std::uint32_t kNoColour = 0x00FFFFFFu;  // RGB white at alpha 0: no fi
 
 class OffParser {
  public:
-  OffParser(BufferedReader& in, TriangleSink& sink, const OffReadOptions& options) : mIn(in), mSink(sink), mOptions(options) {}
+  OffParser(BufferedReader& in, TriangleSink& sink, const OffReadOptions& options) : mIn(in), mSink(&sink), mOptions(options) {}
 
   void run() {
     if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
     header();
     readVertices();
     const std::uint64_t facesAt = mIn.offset(), facesLine = mIn.line();
+    if (!mHasNormals && mFaceCount > 0 && 2 * mVertexCount >= 5 * mFaceCount) {
+      // A soup (2.5 vertices a face or more: its faces share none), whose normals by
+      // index would be flat: welded by position instead (WeldingSink.h).
+      WeldingSink weld(*mSink);
+      TriangleSink* const out = std::exchange(mSink, &weld);
+      readFaces(false);
+      weld.beginSecondPass();
+      mIn.seek(facesAt, facesLine);
+      readFaces(false);
+      mSink = out;
+      return;
+    }
     if (!mHasNormals && mFaceCount > 0) {
       // First the faces' normals into their vertices' groups, then the faces again.
       mGroups.emplace(mVertexCount, mOptions.tempDir, mOptions.spillBytes);  // zeros: no groups yet
@@ -152,7 +166,7 @@ class OffParser {
   }
 
   void readVertices() {
-    mSink.addInputVertices(mVertexCount);
+    mSink->addInputVertices(mVertexCount);
     mVertices.emplace(std::max<std::uint64_t>(mVertexCount, 1), mOptions.tempDir, mOptions.spillBytes);
     const std::size_t coords = static_cast<std::size_t>(mDimension + (mHomogeneous ? 1 : 0));
     const std::size_t need = coords + (mHasNormals ? 3 : 0);
@@ -201,7 +215,7 @@ class OffParser {
         mCorners[k] = static_cast<std::uint64_t>(idx);
       }
       if (n < 3) {
-        if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);
+        if (!accumulate) mSink->addRejectedFace(DropReason::Degenerate);
         continue;
       }
       const std::optional<std::uint32_t> faceColour = colour(n + 1);
@@ -224,17 +238,17 @@ class OffParser {
         for (int i = 0; i < 3; ++i) {
           const OffVertex& v = (*mVertices)[mCorners[t[i]]];
           const glm::dvec3 p(v.p[0], v.p[1], v.p[2]);
-          if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink.anchor(p);
-          const glm::dvec3 rel = p - mSink.origin();
+          if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink->anchor(p);
+          const glm::dvec3 rel = p - mSink->origin();
           sv[i].p[0] = static_cast<float>(rel.x);
           sv[i].p[1] = static_cast<float>(rel.y);
           sv[i].p[2] = static_cast<float>(rel.z);
           if (mHasNormals) sv[i].normal = v.normal;
-          else if (flat) sv[i].normal = groupNormal((*mGroups)[mCorners[t[i]]], area);
-          else sv[i].normal = kNoNormal;  // a degenerate triangle, dropped by the stager
+          else if (flat && mGroups) sv[i].normal = groupNormal((*mGroups)[mCorners[t[i]]], area);
+          else sv[i].normal = kNoNormal;  // a soup's (welded), or a degenerate triangle's (dropped)
           sv[i].rgba = faceColour ? *faceColour : v.rgba != kNoColour ? v.rgba : kDefaultColor;
         }
-        mSink.addTriangle(sv[0], sv[1], sv[2]);
+        mSink->addTriangle(sv[0], sv[1], sv[2]);
       }
       if (((f + 1) & ((1u << 22) - 1)) == 0) {
         mVertices->trim();
@@ -244,7 +258,7 @@ class OffParser {
   }
 
   BufferedReader& mIn;
-  TriangleSink& mSink;
+  TriangleSink* mSink;  // the stager, or a WeldingSink in front of it for a soup
   const OffReadOptions& mOptions;
   bool mHasTexcoords = false, mHasColours = false, mHasNormals = false, mHomogeneous = false;
   int mDimension = 3;

@@ -4,8 +4,9 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
-#include <fv/stage/TextureCache.h>
 #include <fv/stage/MappedArray.h>
+#include <fv/stage/TextureCache.h>
+#include <fv/stage/WeldingSink.h>
 
 #include <glm/geometric.hpp>
 
@@ -16,6 +17,7 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace fv {
@@ -117,7 +119,7 @@ class PlyParser {
  public:
   // `modelDir`: where the file's textures are (none for a memory block).
   PlyParser(BufferedReader& in, TriangleSink& sink, const PlyReadOptions& options, std::filesystem::path modelDir = {})
-      : mIn(in), mSink(sink), mOptions(options), mModelDir(std::move(modelDir)) {}
+      : mIn(in), mSink(&sink), mOptions(options), mModelDir(std::move(modelDir)) {}
 
   void run();
 
@@ -167,7 +169,7 @@ class PlyParser {
   void skipValue(Scalar s);
 
   BufferedReader& mIn;
-  TriangleSink& mSink;
+  TriangleSink* mSink;  // the stager, or a WeldingSink in front of it for a soup
   const PlyReadOptions& mOptions;
   std::filesystem::path mModelDir;
   // "comment TextureFile NAME" lines (MeshLab's), in order: a face's texnumber picks one.
@@ -182,7 +184,7 @@ class PlyParser {
   void warnTexcoords(const std::string& why) {
     if (mTexcoordsSaid) return;
     mTexcoordsSaid = true;
-    mSink.warn(mIn.name() + ": " + why + ": those corners keep their colour");
+    mSink->warn(mIn.name() + ": " + why + ": those corners keep their colour");
   }
   Encoding mEncoding = Encoding::Ascii;
   bool mInData = false;
@@ -385,7 +387,7 @@ void PlyParser::readVertices(const Element& e) {
 
   mVertices.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
   if (hasTexcoords && mTextureIds.size() > 1) mVertexUv.emplace(e.count, mOptions.tempDir, mOptions.spillBytes);
-  mSink.addInputVertices(e.count);
+  mSink->addInputVertices(e.count);
   const bool fixedBinary = mEncoding != Encoding::Ascii && plan.fixed();
   const std::size_t recordBytes = plan.fixedBytes();
   const bool swap = mEncoding == Encoding::BinaryBig;
@@ -441,8 +443,8 @@ void PlyParser::readVertices(const Element& e) {
     }
     endRecord(e, i);
     if (!anchored && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])) {
-      mSink.anchor({v[0], v[1], v[2]});
-      origin = mSink.origin();
+      mSink->anchor({v[0], v[1], v[2]});
+      origin = mSink->origin();
       anchored = true;
     }
     StageVertex& sv = (*mVertices)[i];
@@ -464,7 +466,7 @@ void PlyParser::readVertices(const Element& e) {
     // Per-vertex texture coordinates: with one texture, its texel is the vertex's
     // colour; with several, the face's texnumber picks (readFaces).
     if (hasTexcoords && mTextureIds.size() == 1)
-      if (const auto texel = mTextures.sample(mTextureIds[0], v[10], v[11], mSink)) sv.rgba = *texel;
+      if (const auto texel = mTextures.sample(mTextureIds[0], v[10], v[11], *mSink)) sv.rgba = *texel;
     if (mVertexUv) (*mVertexUv)[i] = {static_cast<float>(v[10]), static_cast<float>(v[11])};
     if (++sinceTrim == (1u << 22)) {
       sinceTrim = 0;
@@ -511,7 +513,7 @@ void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, 
     return;
   }
   if (faceColor == 0 && !corner) {
-    mSink.addTriangle(va, vb, vc);
+    mSink->addTriangle(va, vb, vc);
     return;
   }
   StageVertex ca = va, cb = vb, cc = vc;
@@ -522,13 +524,13 @@ void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, 
     if (corner[1]) cb.rgba = corner[1];
     if (corner[2]) cc.rgba = corner[2];
   }
-  mSink.addTriangle(ca, cb, cc);
+  mSink->addTriangle(ca, cb, cc);
 }
 
 void PlyParser::emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, const std::uint32_t* corner,
                             bool accumulate) {
   if (n < 3) {
-    if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);
+    if (!accumulate) mSink->addRejectedFace(DropReason::Degenerate);
     return;
   }
   for (std::size_t k = 1; k + 1 < n; ++k) {
@@ -635,7 +637,7 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
         for (std::size_t k = 0; k < mIndexScratch.size(); ++k) {
           const double u = perCorner ? mTexcoordScratch[2 * k] : (*mVertexUv)[mIndexScratch[k]][0];
           const double v = perCorner ? mTexcoordScratch[2 * k + 1] : (*mVertexUv)[mIndexScratch[k]][1];
-          if (const auto texel = mTextures.sample(texture, u, v, mSink)) mCornerScratch[k] = *texel;
+          if (const auto texel = mTextures.sample(texture, u, v, *mSink)) mCornerScratch[k] = *texel;
         }
         corner = mCornerScratch.data();
       }
@@ -653,7 +655,7 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
         if (++run < 3) continue;
         const std::uint64_t a = mIndexScratch[k - 2], b = mIndexScratch[k - 1], c = mIndexScratch[k];
         if (a == b || b == c || a == c) {
-          if (!accumulate) mSink.addRejectedFace(DropReason::Degenerate);  // strip stitching
+          if (!accumulate) mSink->addRejectedFace(DropReason::Degenerate);  // strip stitching
           continue;
         }
         const std::uint64_t first = run % 2 == 1 ? a : b, second = run % 2 == 1 ? b : a;
@@ -661,7 +663,7 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
         if (stripTexture >= 0) {
           const std::uint64_t order[3] = {first, second, c};
           for (int j = 0; j < 3; ++j)
-            if (const auto texel = mTextures.sample(stripTexture, (*mVertexUv)[order[j]][0], (*mVertexUv)[order[j]][1], mSink))
+            if (const auto texel = mTextures.sample(stripTexture, (*mVertexUv)[order[j]][0], (*mVertexUv)[order[j]][1], *mSink))
               three[j] = *texel;
         }
         emitTriangle(first, second, c, faceColor, accumulate, stripTexture >= 0 ? three : nullptr);
@@ -696,6 +698,21 @@ void PlyParser::run() {
       readVertices(e);
     } else if ((isFace || isStrip) && e.count > 0) {
       if (!mVerticesRead) failAtLine(e.headerLine, "faces before vertices are not supported");
+      if (!mHaveNormals && isFace && 2 * mVertices->size() >= 5 * e.count) {
+        // A soup (2.5 vertices a face or more: its faces share none), whose normals
+        // by index would be flat: welded by position instead (WeldingSink.h), the
+        // faces read twice through it.
+        const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;
+        WeldingSink weld(*mSink);
+        TriangleSink* const out = std::exchange(mSink, &weld);
+        readFaces(e, isStrip, false);
+        weld.beginSecondPass();
+        mIn.seek(start, line);
+        mRecordEndLine = recordEnd;
+        readFaces(e, isStrip, false);
+        mSink = out;
+        continue;
+      }
       if (!mHaveNormals) {
         // Two passes: gather area-weighted vertex normals, then read the faces again.
         const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;

@@ -2,10 +2,16 @@
 // A model file staged into memory, as the readers' tests look at it.
 
 #include <fv/core/Error.h>
+#include <fv/format/Octahedral.h>
 #include <fv/image/Image.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
 
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -51,6 +57,44 @@ std::string errorOf(F&& f) {
     return e.what();
   }
   return "";
+}
+
+// A closed cylinder of `sides` facets round, radius 1 from z = 0 to 1, capped, as a
+// soup (each triangle its own corners, wound outwards): its sides smooth, its rims
+// creases of 90 degrees. Four triangles a side: two of the wall, one of each cap.
+using SoupTriangle = std::array<std::array<float, 3>, 3>;
+inline std::vector<SoupTriangle> soupCylinder(int sides) {
+  std::vector<SoupTriangle> f;
+  const auto at = [&](int i, float z) {
+    const double a = 2.0 * 3.14159265358979 * (i % sides) / sides;
+    return std::array<float, 3>{static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), z};
+  };
+  for (int i = 0; i < sides; ++i) {
+    f.push_back({at(i, 0), at(i + 1, 0), at(i + 1, 1)});
+    f.push_back({at(i, 0), at(i + 1, 1), at(i, 1)});
+    f.push_back({std::array<float, 3>{0, 0, 1}, at(i, 1), at(i + 1, 1)});
+    f.push_back({std::array<float, 3>{0, 0, 0}, at(i + 1, 0), at(i, 0)});
+  }
+  return f;
+}
+
+// The worst angle, in degrees, between a soup cylinder's wall corners' staged normals
+// and the surface's (radial); its caps' corners must keep the caps' own.
+inline double worstWallDegrees(const Staged& s) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < s.soup.triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const auto& t = s.soup.triangles[i];
+      const glm::vec3 normal = octDecode(t.n[k]);
+      if (i % 4 >= 2) {
+        worst = std::max(worst, std::acos(std::min(1.0, double(std::abs(normal.z)))) * 180.0 / 3.14159265358979);
+        continue;
+      }
+      const glm::dvec3 p = s.soup.origin() + glm::dvec3(t.p[k][0], t.p[k][1], t.p[k][2]);
+      const glm::vec3 radial = glm::normalize(glm::vec3(p.x, p.y, 0.0));
+      worst = std::max(worst, std::acos(std::min(1.0, double(glm::dot(normal, radial)))) * 180.0 / 3.14159265358979);
+    }
+  return worst;
 }
 
 // Base64, for data URIs (glTF's embedded buffers).

@@ -156,3 +156,19 @@ TEST(OffReader, MalformedFilesAreOneLineErrors) {
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   }
 }
+
+// A soup (its faces share no vertex, as naive marching cubes writes them) has no
+// normals by index but the faces' own: with 2.5 vertices a face or more, the corners
+// are welded by position instead, so a cylinder's wall is lit smooth and its rims
+// stay sharp; the same mesh sharing its vertices is read by index as before.
+TEST(OffReader, ASoupIsWeldedForItsNormals) {
+  const auto tris = fv::test::soupCylinder(24);  // 15 degrees a facet
+  std::string off = "OFF\n" + std::to_string(3 * tris.size()) + " " + std::to_string(tris.size()) + " 0\n";
+  for (const auto& t : tris)
+    for (const auto& v : t) off += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    off += "3 " + std::to_string(3 * i) + " " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + "\n";
+  const Staged s = fromText(off);
+  ASSERT_EQ(s.soup.triangles.size(), tris.size());
+  EXPECT_LT(fv::test::worstWallDegrees(s), 0.5);  // flat, a corner was 7.5 degrees off
+}

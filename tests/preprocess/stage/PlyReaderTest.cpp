@@ -319,3 +319,19 @@ TEST(PlyReader, TextureFilesColourCornersAndVertices) {
   ASSERT_EQ(lost.warnings.size(), 1u);
   EXPECT_NE(lost.warnings[0].find("a.png"), std::string::npos) << lost.warnings[0];
 }
+
+// A soup without normals (2.5 vertices a face or more) is welded by position for
+// them, as OFF is (OffReader.ASoupIsWeldedForItsNormals): by index it was flat.
+TEST(PlyReader, ASoupIsWeldedForItsNormals) {
+  const auto tris = fv::test::soupCylinder(24);
+  std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(3 * tris.size()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(tris.size()) +
+                    "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const auto& t : tris)
+    for (const auto& v : t) ply += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    ply += "3 " + std::to_string(3 * i) + " " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + "\n";
+  const Read r = readMemory(ply);
+  ASSERT_EQ(r.soup.triangles.size(), tris.size());
+  EXPECT_LT(fv::test::worstWallDegrees(r), 0.5);
+}

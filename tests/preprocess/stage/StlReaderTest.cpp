@@ -306,20 +306,9 @@ TEST(StlReader, ReadsTheTestModelsAsAssimpDid) {
 
 namespace {
 
-// A closed cylinder of `sides` facets round, radius 1 from z = 0 to 1, capped: its
-// sides smooth, its rims creases of 90 degrees.
 std::vector<Facet> cylinder(int sides) {
   std::vector<Facet> f;
-  const auto at = [&](int i, float z) {
-    const double a = 2.0 * 3.14159265358979 * (i % sides) / sides;
-    return std::array<float, 3>{static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), z};
-  };
-  for (int i = 0; i < sides; ++i) {
-    f.push_back({{0, 0, 0}, {{at(i, 0), at(i + 1, 0), at(i + 1, 1)}}});
-    f.push_back({{0, 0, 0}, {{at(i, 0), at(i + 1, 1), at(i, 1)}}});
-    f.push_back({{0, 0, 0}, {{{0, 0, 1}, at(i, 1), at(i + 1, 1)}}});
-    f.push_back({{0, 0, 0}, {{{0, 0, 0}, at(i + 1, 0), at(i, 0)}}});
-  }
+  for (const auto& t : fv::test::soupCylinder(sides)) f.push_back({{0, 0, 0}, t});
   return f;
 }
 
