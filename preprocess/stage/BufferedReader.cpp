@@ -90,13 +90,21 @@ bool BufferedReader::readLine(std::string& out, std::size_t maxLength) {
       if (mPos == mFill) break;  // end of input: last line without terminator
     }
     const std::uint8_t* start = mBuffer + mPos;
-    const auto* nl = static_cast<const std::uint8_t*>(std::memchr(start, '\n', mFill - mPos));
-    const std::size_t len = nl ? static_cast<std::size_t>(nl - start) : mFill - mPos;
+    const std::size_t avail = mFill - mPos;
+    const auto* nl = static_cast<const std::uint8_t*>(std::memchr(start, '\n', avail));
+    const auto* cr = mLoneCrEndsLine ? static_cast<const std::uint8_t*>(std::memchr(start, '\r', nl ? static_cast<std::size_t>(nl - start) : avail))
+                                     : nullptr;
+    const std::uint8_t* end = cr ? cr : nl;
+    const std::size_t len = end ? static_cast<std::size_t>(end - start) : avail;
     if (out.size() + len > maxLength) throw errorAtLine(mName, mLine, "line longer than " + std::to_string(maxLength) + " bytes");
     out.append(reinterpret_cast<const char*>(start), len);
     mPos += len;
-    if (nl) {
+    if (end) {
       ++mPos;
+      if (cr) {  // CRLF, or a CR alone
+        if (mPos == mFill) refill();
+        if (mPos < mFill && mBuffer[mPos] == '\n') ++mPos;
+      }
       break;
     }
   }

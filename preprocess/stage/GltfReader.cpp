@@ -1,6 +1,7 @@
 #include <fv/stage/GltfReader.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/AssimpReader.h>
@@ -81,20 +82,6 @@ struct Bytes {
   const std::uint8_t* data = nullptr;
   std::uint64_t size = 0;
 };
-
-std::string percentDecoded(const std::string& uri) {
-  std::string out;
-  for (std::size_t i = 0; i < uri.size(); ++i) {
-    const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
-    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) && hex(uri[i + 2])) {
-      out.push_back(static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
-      i += 2;
-    } else {
-      out.push_back(uri[i]);
-    }
-  }
-  return out;
-}
 
 // A data URI's bytes (base64 only, as glTF writers make them); nullopt when `uri`
 // is not a data URI.

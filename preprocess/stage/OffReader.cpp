@@ -40,6 +40,8 @@ class OffParser {
 
   void run() {
     if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
+    mIn.setLoneCrEndsLine(true);
+    if (const std::uint8_t* bom = mIn.peek(3); bom && std::memcmp(bom, "\xEF\xBB\xBF", 3) == 0) mIn.advance(3);
     header();
     readVertices();
     const std::uint64_t facesAt = mIn.offset(), facesLine = mIn.line();
@@ -103,8 +105,14 @@ class OffParser {
   void header() {
     if (!nextLine()) fail(mLineNo, "no header: not an OFF file");
     std::size_t next = 0;
-    const std::string_view word = mTokens[0];
-    if (const auto off = word.rfind("OFF"); off != std::string_view::npos && off + 3 == word.size()) {
+    std::string_view word = mTokens[0];
+    // ModelNet's files glue the vertex count to the keyword ("OFF490 518 0").
+    if (const auto off = word.find("OFF"); off != std::string_view::npos && off + 3 < word.size() &&
+                                           parseTextNumber(word.substr(off + 3), &mScratch)) {
+      mTokens.insert(mTokens.begin() + 1, word.substr(off + 3));
+      word = mTokens[0] = word.substr(0, off + 3);
+    }
+    if (const auto off = word.find("OFF"); off != std::string_view::npos && off + 3 == word.size()) {
       // [ST][C][N][4][n]OFF
       std::string_view prefix = word.substr(0, off);
       const auto take = [&](std::string_view p) {
@@ -138,16 +146,17 @@ class OffParser {
     if (mTokens.size() < next + 2) fail(mLineNo, "expected the vertex, face and edge counts");
     mVertexCount = count(mTokens[next], "vertex count");
     mFaceCount = count(mTokens[next + 1], "face count");
-    // A vertex takes at least 6 bytes ("0 0 0\n"), a face 4 ("1 0\n"): counts past
-    // what the file can hold are corruption, found before anything is allocated.
-    if (static_cast<double>(mVertexCount) * 6.0 + static_cast<double>(mFaceCount) * 4.0 > static_cast<double>(mIn.size()) + 1.0)
+    // A vertex takes at least 2 bytes ("0\n", of one dimension), a face 2 ("0\n"):
+    // counts past what the file can hold are corruption, found before anything is
+    // allocated.
+    if (static_cast<double>(mVertexCount) * 2.0 + static_cast<double>(mFaceCount) * 2.0 > static_cast<double>(mIn.size()) + 1.0)
       fail(mLineNo, "OFF header promises " + std::to_string(mVertexCount) + " vertices and " + std::to_string(mFaceCount) +
                         " faces, more than a " + std::to_string(mIn.size()) + "-byte file can hold");
   }
 
-  // A colour of 3 or 4 values from `first`: bytes when one is over 1 (MeshLab's),
-  // else from 0 to 1 (Geomview's); none for anything else (a colour map's index, or
-  // nothing).
+  // A colour of 3 or 4 values from `first`: bytes when one is over 1.5 (MeshLab's;
+  // the OBJ reader's rule), else from 0 to 1 (Geomview's); none for anything else (a
+  // colour map's index, or nothing).
   std::optional<std::uint32_t> colour(std::size_t first) const {
     const std::size_t n = mTokens.size() - first;
     if (n != 3 && n != 4) return std::nullopt;
@@ -155,7 +164,7 @@ class OffParser {
     bool bytes = false;
     for (std::size_t k = 0; k < n; ++k) {
       c[k] = number(mTokens[first + k]);
-      bytes |= c[k] > 1.0;
+      bytes |= c[k] > 1.5;
     }
     if (bytes)
       for (double& v : c) v = v / 255.0;

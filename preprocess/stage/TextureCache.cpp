@@ -1,6 +1,7 @@
 #include <fv/stage/TextureCache.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 #include <fv/format/Color.h>
 
 #include <algorithm>
@@ -16,16 +17,7 @@ std::filesystem::path findTextureFile(const std::filesystem::path& dir, const st
   if (std::filesystem::exists(given, ec)) return given;
   std::string slashed = name;
   std::replace(slashed.begin(), slashed.end(), '\\', '/');
-  std::string decoded;
-  for (std::size_t i = 0; i < slashed.size(); ++i) {
-    const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
-    if (slashed[i] == '%' && i + 2 < slashed.size() && hex(slashed[i + 1]) && hex(slashed[i + 2])) {
-      decoded.push_back(static_cast<char>(std::stoi(slashed.substr(i + 1, 2), nullptr, 16)));
-      i += 2;
-    } else {
-      decoded.push_back(slashed[i]);
-    }
-  }
+  const std::string decoded = percentDecoded(slashed);
   for (const std::string& n : {slashed, decoded})
     if (std::filesystem::exists(dir / n, ec)) return dir / n;
   for (const std::string& n : {slashed, decoded}) {

@@ -78,6 +78,17 @@ inline std::vector<SoupTriangle> soupCylinder(int sides) {
   return f;
 }
 
+// A soup's vertex lines ("x y z", three a triangle) and then its face lines ("3 a b
+// c"), as the text formats OFF and PLY have them after their headers.
+inline std::string soupVerticesThenFaces(const std::vector<SoupTriangle>& tris) {
+  std::string text;
+  for (const auto& t : tris)
+    for (const auto& v : t) text += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    text += "3 " + std::to_string(3 * i) + " " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + "\n";
+  return text;
+}
+
 // The worst angle, in degrees, between a soup cylinder's wall corners' staged normals
 // and the surface's (radial); its caps' corners must keep the caps' own.
 inline double worstWallDegrees(const Staged& s) {

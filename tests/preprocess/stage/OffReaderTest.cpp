@@ -129,6 +129,14 @@ TEST(OffReader, HeaderVariantsColoursAndPolygons) {
   EXPECT_EQ(s.soup.triangles[0].p[2][2], 0.0f);
   s = fromText("STCOFF\n3 1 0\n0 0 0 1 0 0 0.5 0.5\n1 0 0 1 0 0 0.5 0.5\n0 1 0 1 0 0 0.5 0.5\n3 0 1 2\n");
   EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(255, 0, 0));
+  // ModelNet's glued count, a UTF-8 byte order mark, lines ended by a CR alone, and
+  // a float colour a hair over 1 (bytes only beyond 1.5).
+  s = fromText("\xEF\xBB\xBFOFF3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2 1.0000001 0.5 0.25\r");
+  ASSERT_EQ(s.soup.triangles.size(), 1u);
+  EXPECT_EQ(s.soup.triangles[0].c[0], fv::packRgba(255, 128, 64));
+  EXPECT_EQ(fv::test::errorOf([] { fromText("OFF\r3 1 0\r0 0 0\r1 0 x\r"); }).find("line 4: expected a number, found 'x'") !=
+                std::string::npos,
+            true);
   // An L: concave, six corners, four triangles all facing +z.
   s = fromText("OFF\n6 1 0\n0 0 0\n2 0 0\n2 1 0\n1 1 0\n1 2 0\n0 2 0\n6 0 1 2 3 4 5\n");
   ASSERT_EQ(s.soup.triangles.size(), 4u);
@@ -164,10 +172,7 @@ TEST(OffReader, MalformedFilesAreOneLineErrors) {
 TEST(OffReader, ASoupIsWeldedForItsNormals) {
   const auto tris = fv::test::soupCylinder(24);  // 15 degrees a facet
   std::string off = "OFF\n" + std::to_string(3 * tris.size()) + " " + std::to_string(tris.size()) + " 0\n";
-  for (const auto& t : tris)
-    for (const auto& v : t) off += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
-  for (std::size_t i = 0; i < tris.size(); ++i)
-    off += "3 " + std::to_string(3 * i) + " " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + "\n";
+  off += fv::test::soupVerticesThenFaces(tris);
   const Staged s = fromText(off);
   ASSERT_EQ(s.soup.triangles.size(), tris.size());
   EXPECT_LT(fv::test::worstWallDegrees(s), 0.5);  // flat, a corner was 7.5 degrees off

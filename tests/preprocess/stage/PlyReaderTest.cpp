@@ -327,10 +327,7 @@ TEST(PlyReader, ASoupIsWeldedForItsNormals) {
   std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(3 * tris.size()) +
                     "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(tris.size()) +
                     "\nproperty list uchar int vertex_indices\nend_header\n";
-  for (const auto& t : tris)
-    for (const auto& v : t) ply += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
-  for (std::size_t i = 0; i < tris.size(); ++i)
-    ply += "3 " + std::to_string(3 * i) + " " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + "\n";
+  ply += fv::test::soupVerticesThenFaces(tris);
   const Read r = readMemory(ply);
   ASSERT_EQ(r.soup.triangles.size(), tris.size());
   EXPECT_LT(fv::test::worstWallDegrees(r), 0.5);

@@ -1,6 +1,6 @@
 #pragma once
 // Case-blind words and file extensions, as the tools and readers compare them
-// ("SOLID", ".PLY", "HTTPS://").
+// ("SOLID", ".PLY", "HTTPS://"), and a URI's escapes.
 
 #include <algorithm>
 #include <cctype>
@@ -25,6 +25,24 @@ inline std::string lowercaseExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
+}
+
+// A URI's %XX escapes decoded ("my%20scan.bin"); anything else as it is.
+inline std::string percentDecoded(std::string_view uri) {
+  const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
+  const auto value = [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : std::tolower(static_cast<unsigned char>(c)) - 'a' + 10;
+  };
+  std::string out;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) && hex(uri[i + 2])) {
+      out.push_back(static_cast<char>(value(uri[i + 1]) * 16 + value(uri[i + 2])));
+      i += 2;
+    } else {
+      out.push_back(uri[i]);
+    }
+  }
+  return out;
 }
 
 }  // namespace fv

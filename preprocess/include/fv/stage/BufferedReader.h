@@ -36,7 +36,8 @@ class BufferedReader {
   // Moves to an absolute offset; `line` is what line() reports there.
   void seek(std::uint64_t offset, std::uint64_t line);
 
-  // Text: the next line without its terminator ("\n" or "\r\n"); false at the end.
+  // Text: the next line without its terminator ("\n" or "\r\n", or "\r" alone with
+  // setLoneCrEndsLine); false at the end.
   // Lines longer than maxLength are an error (thrown as fv::Error).
   bool readLine(std::string& out, std::size_t maxLength = 4096);
   // Text: the next whitespace-separated token (<= 255 bytes); empty at the end.
@@ -44,6 +45,9 @@ class BufferedReader {
   // Whether nextToken() takes NUL and ^Z (DOS's end-of-file mark) for white space:
   // padding some writers leave at a text file's end.
   void setPaddingIsBlank(bool on) { mPaddingIsBlank = on; }
+  // Whether readLine() also ends a line at a CR alone (old Macs' text files), and
+  // counts it as one.
+  void setLoneCrEndsLine(bool on) { mLoneCrEndsLine = on; }
 
  private:
   void refill();
@@ -60,6 +64,7 @@ class BufferedReader {
   std::uint64_t mLine = 1;
   char mToken[256];
   bool mPaddingIsBlank = false;
+  bool mLoneCrEndsLine = false;
 };
 
 }  // namespace fv

@@ -10,14 +10,18 @@
 // z, w with 4, Ndim coordinates with n, the first three kept; then a normal with N,
 // a colour with C, texture coordinates with ST, skipped), then the faces: a corner
 // count, the corners' indices and an optional colour. A colour is three or four
-// numbers, bytes when one is over 1 (MeshLab writes them so), else from 0 to 1; a
-// lone integer (a colour map's index) is ignored. A face's colour wins over its vertices'; without either,
+// numbers, bytes when one is over 1.5 (MeshLab writes them so), else from 0 to 1;
+// a lone integer (a colour map's index) is ignored. A face's colour wins over its vertices'; without either,
 // the default grey. Polygons are ear-clipped (PolygonTriangulator.h). Normals, when
 // the file has none: CreaseNormals.h's by vertex index, which takes a second pass
-// over the faces. '#' starts a comment; blank lines are skipped.
+// over the faces; a soup (2.5 vertices a face or more, as naive marching cubes
+// writes them) is welded by position instead (WeldingSink.h). '#' starts a comment;
+// blank lines are skipped; LF, CRLF or a CR alone ends a line; a UTF-8 byte order
+// mark is skipped; a vertex count glued to the keyword ("OFF490 518 0", as in
+// ModelNet) is read.
 //
 // Malformed input throws fv::Error naming the file and line: counts the file cannot
-// hold (checked first: a vertex takes at least 6 bytes, a face 4), a bad number, a
+// hold (checked first: a vertex and a face take at least 2 bytes each), a bad number, a
 // vertex with fewer values than its header asks, a face with fewer indices than it
 // counts or an index past the vertices, a file that ends early, and binary OFF.
 
