@@ -240,7 +240,7 @@ class GltfParser {
       : mSink(sink), mName(std::move(name)), mDir(std::move(dir)), mFile(file) {}
 
   // Stages the model; false, with nothing staged, for one Assimp is to read: glTF
-  // 1.0, or a file that requires an extension read here (Draco compression, which
+  // 1.0, or a file that requires an extension not read here (Draco compression, which
   // Debian's Assimp decodes).
   bool run(const std::uint8_t* data, std::size_t size) {
     Bytes json{data, size};

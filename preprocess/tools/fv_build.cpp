@@ -79,7 +79,7 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir, co
   const double t0 = fv::wallSeconds();
   for (const auto& in : inputs) {
     std::error_code ec;
-    if (!fs::is_regular_file(in, ec)) throw fv::errorInFile(in, "no such file");
+    if (!fs::is_regular_file(in, ec)) throw fv::errorInFile(in, fs::exists(in, ec) ? "not a regular file" : "no such file");
     fv::detectInputFormat(in);  // fail on an unknown format before creating anything
   }
   std::error_code ec;

@@ -11,6 +11,8 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -97,6 +99,11 @@ TEST(StageCli, BadInputFailsCleanlyAndLeavesNothing) {
   expectOneLineError(runTool("fv-build", {"--stage-only", (d / "x.xyz").string(), "-o", (d / "o4").string()}),
                      "unsupported input format");
   EXPECT_FALSE(std::filesystem::exists(d / "o4"));
+  // A FIFO is not read (it would wait for a writer), and not called missing.
+  ASSERT_EQ(::mkfifo((d / "pipe.off").c_str(), 0600), 0);
+  expectOneLineError(runTool("fv-build", {"--stage-only", (d / "pipe.off").string(), "-o", (d / "o5").string()}),
+                     "pipe.off: not a regular file");
+  EXPECT_FALSE(std::filesystem::exists(d / "o5"));
 }
 
 TEST(StageCli, AFailedRunKeepsThePreviousOutput) {

@@ -14,18 +14,20 @@
 // the specification asks), COLOR_0 (VEC3 or VEC4) and the base colour's TEXCOORD_n,
 // in any component type the specification (and KHR_mesh_quantization) allows,
 // sparse accessors too. Colour: baseColorFactor (KHR_materials_pbrSpecularGlossiness'
-// diffuseFactor where that is all there is) x the baseColorTexture's texel at the
-// corner (bilinear; the sampler's wrap modes; KHR_texture_transform applied) x
-// COLOR_0, as bytes (no sRGB conversion, as before); no material is glTF's default,
-// white.
+// diffuseFactor where the material has that extension) x the baseColorTexture's
+// texel at the corner (bilinear; the sampler's wrap modes; KHR_texture_transform
+// applied, turning counter-clockwise in v-down coordinates) x COLOR_0, as bytes (no
+// sRGB conversion, as before); no material is glTF's default, white. Names in
+// Latin-1 (not UTF-8) are read, their bytes as '?'.
 //
 // A glTF 1.0 file goes to Assimp, which reads that version, as does one that
 // requires an extension not read here (Draco compression, which Debian's Assimp
-// decodes; a technique). Errors: malformed JSON, a reference to something that is
-// not there, an accessor or view past the end of its buffer, an index past its
-// vertices (Assimp dropped the triangle), a buffer file that is missing or shorter
-// than it says, and a node that is its own ancestor; each names
-// the file and what in it.
+// decodes; a technique). Errors: a scene with no triangle, malformed JSON, a
+// reference to something that is not there, an accessor or view past the end of its
+// buffer, an index past its vertices (Assimp dropped the triangle), a buffer file
+// that is missing or shorter than it says, more than 2^20 elements of accessors
+// without views (zeros) in all, and a node reached twice (its own ancestor, or a
+// child of two); each names the file and what in it, on one line.
 
 #include <fv/stage/TriangleSink.h>
 
