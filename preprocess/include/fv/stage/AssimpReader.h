@@ -1,9 +1,10 @@
 #pragma once
-// OFF and glTF 2.0 (.gltf/.glb) through Assimp (and OBJ or STL from memory, for the
-// fuzzer: fv-build reads those with ObjReader.h and StlReader.h): node transforms are
-// applied (normals by the inverse transpose, winding kept on mirrored nodes), base
-// colours and vertex colours become vertex RGBA. Assimp holds the whole file in
-// memory, so for models beyond a few million triangles PLY, OBJ or STL is the format.
+// Models through Assimp: what fv-build's own readers hand on (glTF 1.0, and glTF
+// requiring an extension GltfReader.h does not read, such as Draco compression),
+// and any format from memory for the fuzzer; the tests compare the own readers
+// with it. Node transforms are applied (normals by the inverse transpose, winding
+// kept on mirrored nodes), base colours and vertex colours become vertex RGBA.
+// Assimp holds the whole file in memory, about 340 bytes a triangle.
 
 #include <fv/stage/TriangleSink.h>
 
