@@ -6,10 +6,11 @@
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
 #include <fv/stage/CreaseNormals.h>
-#include <fv/stage/PolygonTriangulator.h>
 #include <fv/stage/MappedArray.h>
+#include <fv/stage/PolygonTriangulator.h>
 #include <fv/stage/TextNumber.h>
 #include <fv/stage/TextureCache.h>
+#include <fv/stage/WeldingSink.h>
 
 #include <glm/geometric.hpp>
 #include <glm/common.hpp>
@@ -27,6 +28,7 @@
 #include <optional>
 #include <string_view>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace fv {
@@ -132,20 +134,33 @@ bool ignoredStatement(std::string_view k) {
 class ObjParser {
  public:
   ObjParser(BufferedReader& in, TriangleSink& sink, const ObjReadOptions& options, std::filesystem::path materialDir)
-      : mIn(in), mSink(sink), mOptions(options), mMaterialDir(std::move(materialDir)), mVertices(options),
+      : mIn(in), mSink(&sink), mOptions(options), mMaterialDir(std::move(materialDir)), mVertices(options),
         mNormals(options), mTexcoords(options), mGroups(options) {}
 
   void run() {
     if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
     pass(true);
     if (mFaces == 0 && mOthers == 0) throw errorInFile(mIn.name(), "no face, line or point: not a model");
-    if (mDeferred > 0) {
+    if (mDeferred > 0 && 5 * mFirstVisits >= 4 * mCornerVisits && mCornerVisits > 0) {
+      // A soup: four corners in five at a vertex no other face without normals uses
+      // (its faces share none, and by index they would be flat). Welded by position
+      // instead (WeldingSink.h): the deferred faces once to gather, once to emit.
+      mSoup = true;
+      WeldingSink weld(*mSink);
+      TriangleSink* const out = std::exchange(mSink, &weld);
+      for (const bool second : {false, true}) {
+        if (second) weld.beginSecondPass();
+        mIn.seek(0, 1);
+        pass(false);
+      }
+      mSink = out;
+    } else if (mDeferred > 0) {
       // The faces without normals, again, now that every face has added to the
       // groups (and those under a material that a later mtllib defined).
       mIn.seek(0, 1);
       pass(false);
     }
-    mSink.addInputVertices(mVertices.size());
+    mSink->addInputVertices(mVertices.size());
   }
 
  private:
@@ -260,7 +275,7 @@ class ObjParser {
         const std::size_t n = mTokens.size() - 1, dropped = key == "l" ? (n > 1 ? n - 1 : 1) : std::max<std::size_t>(n, 1);
         if (first) {
           ++mOthers;
-          for (std::size_t i = 0; i < dropped; ++i) mSink.addRejectedFace(DropReason::Degenerate);
+          for (std::size_t i = 0; i < dropped; ++i) mSink->addRejectedFace(DropReason::Degenerate);
         }
       } else if (!ignoredStatement(key)) {
         fail("not an OBJ statement: '" + shownToken(key) + "'");
@@ -339,7 +354,7 @@ class ObjParser {
     }
     if (first) ++mFaces;
     if (mCorners.size() < 3) {
-      if (first) mSink.addRejectedFace(DropReason::Degenerate);
+      if (first) mSink->addRejectedFace(DropReason::Degenerate);
       return;
     }
     triangulate();
@@ -386,6 +401,8 @@ class ObjParser {
       for (const std::uint32_t k : t) {
         const std::uint64_t vertex = mCorners[k].vertex;
         if (vertex >= mGroups.size()) mGroups.resize(mVertices.size());
+        mFirstVisits += mGroups[vertex].group[0].sum == glm::vec3(0.0f);
+        ++mCornerVisits;
         addToGroups(mGroups[vertex], a);
       }
     }
@@ -399,25 +416,25 @@ class ObjParser {
         const Corner& c = mCorners[t[i]];
         const ObjVertex& o = mVertices[c.vertex];
         const glm::dvec3 p(o.p[0], o.p[1], o.p[2]);
-        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink.anchor(p);
-        const glm::dvec3 rel = p - mSink.origin();
+        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink->anchor(p);
+        const glm::dvec3 rel = p - mSink->origin();
         v[i].p[0] = static_cast<float>(rel.x);
         v[i].p[1] = static_cast<float>(rel.y);
         v[i].p[2] = static_cast<float>(rel.z);
         if (c.hasNormal) v[i].normal = mNormals[c.normal];
-        else if (!flat(a)) v[i].normal = kNoNormal;  // a degenerate triangle, dropped by the stager
+        else if (!flat(a) || mSoup) v[i].normal = kNoNormal;  // a degenerate triangle (dropped), or a soup's (welded)
         else v[i].normal = c.vertex < mGroups.size() ? groupNormal(mGroups[c.vertex], a) : octEncode(a);
         std::uint32_t material = mMaterial.kd;
         if (mHasMaterial && mMaterial.texture >= 0 && c.hasTexcoord) {
           const ObjTexcoord& tc = mTexcoords[c.texcoord];
           const double tu = double(tc.uv[0]) * mMaterial.scale[0] + mMaterial.offset[0];
           const double tv = double(tc.uv[1]) * mMaterial.scale[1] + mMaterial.offset[1];
-          if (const auto texel = mTextures.sample(mMaterial.texture, tu, tv, mSink, mMaterial.wrap, mMaterial.wrap))
+          if (const auto texel = mTextures.sample(mMaterial.texture, tu, tv, *mSink, mMaterial.wrap, mMaterial.wrap))
             material = modulateRgba(*texel, mMaterial.kd);
         }
         v[i].rgba = mHasMaterial ? (o.rgba ? modulateRgba(o.rgba, material) : material) : (o.rgba ? o.rgba : kDefaultColor);
       }
-      mSink.addTriangle(v[0], v[1], v[2]);
+      mSink->addTriangle(v[0], v[1], v[2]);
     }
   }
 
@@ -521,7 +538,7 @@ class ObjParser {
   }
 
   BufferedReader& mIn;
-  TriangleSink& mSink;
+  TriangleSink* mSink;  // the stager, or a WeldingSink in front of it for a soup
   const ObjReadOptions& mOptions;
   std::filesystem::path mMaterialDir;
   GrowingTable<ObjVertex> mVertices;
@@ -534,6 +551,10 @@ class ObjParser {
   bool mHasMaterial = false, mMaterialKnown = true;
   ObjMaterial mMaterial;
   std::uint64_t mLine = 0, mLineNo = 0, mFaces = 0, mOthers = 0, mDeferred = 0, mFacesSinceTrim = 0;
+  // Corners of faces without normals, and those at a vertex no such face had used
+  // before: nearly all of them in a soup, one in six in a mesh.
+  std::uint64_t mCornerVisits = 0, mFirstVisits = 0;
+  bool mSoup = false;
   std::string mText, mPart;
   std::vector<std::string> mPieces;  // the rest of a line split at lone CRs
   std::size_t mPiece = 0;

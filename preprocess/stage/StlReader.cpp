@@ -83,8 +83,9 @@ constexpr double kAgreeCos = 0.5;
 // agrees with the winding (within 60 degrees); else none, for the stager's, by the winding: the renderer
 // lights the face it sees by its winding, and some writers' normals all point the
 // other way (the trueSpace spider Debian ships with Assimp came out black).
+// Welding (`fileNormals` false), no corner has one: WeldingSink gives them theirs.
 void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, const glm::dvec3& fileNormal,
-               std::uint32_t rgba) {
+               std::uint32_t rgba, bool fileNormals) {
   if (corners < 3) {
     sink.addRejectedFace(DropReason::Degenerate);
     return;
@@ -92,7 +93,7 @@ void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, con
   std::uint32_t normal = kNoNormal;
   glm::dvec3 unit(0.0);
   const double len2 = glm::dot(fileNormal, fileNormal);
-  if (std::isfinite(len2) && len2 > 1e-30) {
+  if (fileNormals && std::isfinite(len2) && len2 > 1e-30) {
     unit = fileNormal / std::sqrt(len2);
     normal = octEncode(glm::vec3(unit));
   }
@@ -114,7 +115,7 @@ void emitFacet(TriangleSink& sink, const glm::dvec3* v, std::size_t corners, con
   }
 }
 
-void readBinary(BufferedReader& in, TriangleSink& sink, std::uint64_t count) {
+void readBinary(BufferedReader& in, TriangleSink& sink, std::uint64_t count, bool fileNormals) {
   const std::uint8_t* head = in.peek(kPreambleBytes);
   // Materialise Magics: "COLOR=" and four bytes in the header give the default colour
   // and turn the attribute word's meaning around.
@@ -144,7 +145,7 @@ void readBinary(BufferedReader& in, TriangleSink& sink, std::uint64_t count) {
         rgba = (attr & 0x8000u) ? objectColour : packRgba(fiveBitsToByte(lo), fiveBitsToByte(mid), fiveBitsToByte(hi));
       else if (attr & 0x8000u)
         rgba = packRgba(fiveBitsToByte(hi), fiveBitsToByte(mid), fiveBitsToByte(lo));
-      emitFacet(sink, v, 3, normal, rgba);
+      emitFacet(sink, v, 3, normal, rgba, fileNormals);
     }
     in.advance(n * kRecordBytes);
     done += n;
@@ -153,7 +154,7 @@ void readBinary(BufferedReader& in, TriangleSink& sink, std::uint64_t count) {
 
 class AsciiParser {
  public:
-  AsciiParser(BufferedReader& in, TriangleSink& sink) : mIn(in), mSink(sink) {}
+  AsciiParser(BufferedReader& in, TriangleSink& sink, bool fileNormals) : mIn(in), mSink(sink), mFileNormals(fileNormals) {}
 
   void run() {
     mIn.setPaddingIsBlank(true);
@@ -240,7 +241,7 @@ class AsciiParser {
     }
     expect("endfacet");
     mVertices += mCorners.size();
-    emitFacet(mSink, mCorners.data(), mCorners.size(), normal, kDefaultColor);
+    emitFacet(mSink, mCorners.data(), mCorners.size(), normal, kDefaultColor, mFileNormals);
   }
 
   // STL facets are triangles; polygons are fanned, up to this many corners.
@@ -274,9 +275,10 @@ class AsciiParser {
   std::vector<glm::dvec3> mCorners;
   std::uint64_t mVertices = 0;
   std::uint64_t mLastLine = 1;
+  bool mFileNormals;
 };
 
-void read(BufferedReader& in, TriangleSink& sink) {
+void read(BufferedReader& in, TriangleSink& sink, bool fileNormals) {
   const std::uint64_t size = in.size();
   if (size == 0) throw errorAtByte(in.name(), 0, "empty file");
   const std::uint8_t* head = in.peek(static_cast<std::size_t>(std::min<std::uint64_t>(size, kSniffBytes)));
@@ -285,13 +287,13 @@ void read(BufferedReader& in, TriangleSink& sink) {
   const std::uint64_t binaryBytes = kPreambleBytes + kRecordBytes * count;
   if (size >= kPreambleBytes && binaryBytes == size) {
     if (count == 0) throw errorAtByte(in.name(), kHeaderBytes, "binary STL header counts 0 triangles: not a model");
-    return readBinary(in, sink, count);
+    return readBinary(in, sink, count, fileNormals);
   }
   const std::size_t sniffed = static_cast<std::size_t>(std::min<std::uint64_t>(size, kSniffBytes));
   const std::size_t nonText = firstNonText(head, sniffed);
   const bool solid = beginsWithSolid(head, sniffed);
   if (solid && nonText == std::string_view::npos) {
-    AsciiParser(in, sink).run();
+    AsciiParser(in, sink, fileNormals).run();
     return;
   }
   if (sniffed >= 2 && ((head[0] == 0xFF && head[1] == 0xFE) || (head[0] == 0xFE && head[1] == 0xFF)))
@@ -318,13 +320,13 @@ void read(BufferedReader& in, TriangleSink& sink) {
 void readStl(const std::filesystem::path& path, TriangleSink& sink, const StlReadOptions& options) {
   if (options.facetNormals) {
     BufferedReader in(path);
-    return read(in, sink);
+    return read(in, sink, true);
   }
   WeldingSink weld(sink);
   for (const bool second : {false, true}) {
     if (second) weld.beginSecondPass();
     BufferedReader in(path);
-    read(in, weld);
+    read(in, weld, false);
   }
 }
 
@@ -332,13 +334,13 @@ void readStlMemory(const void* data, std::size_t size, const std::string& name, 
                    const StlReadOptions& options) {
   if (options.facetNormals) {
     BufferedReader in(data, size, name);
-    return read(in, sink);
+    return read(in, sink, true);
   }
   WeldingSink weld(sink);
   for (const bool second : {false, true}) {
     if (second) weld.beginSecondPass();
     BufferedReader in(data, size, name);
-    read(in, weld);
+    read(in, weld, false);
   }
 }
 

@@ -1,6 +1,7 @@
 #include <fv/stage/WeldingSink.h>
 
 #include <fv/core/Error.h>
+#include <fv/format/Octahedral.h>
 
 #include <glm/geometric.hpp>
 
@@ -107,14 +108,15 @@ void WeldingSink::gather(const float p[3], const glm::vec3& area) {
 
 void WeldingSink::addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) {
   const glm::vec3 area = areaOf(a, b, c);
+  const StageVertex* v[3] = {&a, &b, &c};
   if (!mSecondPass) {
     if (area == glm::vec3(0.0f)) return;
     // Weighted by the face's angle at the corner, not its area (Thürmer and
     // Wüthrich): a quad strip split into triangles one way weighs one side of each
     // vertex twice by area, which tilts a cylinder's normals by a third of a facet.
-    const StageVertex* v[3] = {&a, &b, &c};
     const glm::vec3 unit = glm::normalize(area);
     for (int k = 0; k < 3; ++k) {
+      if (v[k]->normal != kNoNormal) continue;  // the file's own: kept, and not counted
       const glm::vec3 p(v[k]->p[0], v[k]->p[1], v[k]->p[2]);
       const glm::vec3 e1 = glm::vec3(v[(k + 1) % 3]->p[0], v[(k + 1) % 3]->p[1], v[(k + 1) % 3]->p[2]) - p;
       const glm::vec3 e2 = glm::vec3(v[(k + 2) % 3]->p[0], v[(k + 2) % 3]->p[1], v[(k + 2) % 3]->p[2]) - p;
@@ -124,14 +126,15 @@ void WeldingSink::addTriangle(const StageVertex& a, const StageVertex& b, const 
     }
     return;
   }
-  StageVertex v[3] = {a, b, c};
+  StageVertex out[3] = {a, b, c};
   if (area != glm::vec3(0.0f))
-    for (StageVertex& corner : v)
-      if (const Slot* s = find(corner.p, false)) {
-        const bool wide = s->groups & kWide;
-        corner.normal = groupNormal(group(s->groups & ~kWide), wide ? kNormalGroups : 1, area);
-      }
-  mOut.addTriangle(v[0], v[1], v[2]);
+    for (StageVertex& corner : out)
+      if (corner.normal == kNoNormal)
+        if (const Slot* s = find(corner.p, false)) {
+          const bool wide = s->groups & kWide;
+          corner.normal = groupNormal(group(s->groups & ~kWide), wide ? kNormalGroups : 1, area);
+        }
+  mOut.addTriangle(out[0], out[1], out[2]);
 }
 
 }  // namespace fv

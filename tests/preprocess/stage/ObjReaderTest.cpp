@@ -370,3 +370,37 @@ TEST(ObjReader, TexturesAsTheyComeAreReadOrSaidOnce) {
   ASSERT_EQ(m.warnings.size(), 21u);
   EXPECT_EQ(m.warnings.back(), "5 more warnings like these");
 }
+
+// A soup without normals (each face its own vertices: four corners in five at a
+// vertex no other such face uses) is welded by position for them, as STL, PLY and
+// OFF soups are; a face with `vn`s among it keeps its own.
+TEST(ObjReader, ASoupIsWeldedForItsNormals) {
+  const auto tris = fv::test::soupCylinder(24);
+  std::string obj;
+  for (const auto& t : tris)
+    for (const auto& v : t) obj += "v " + std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    obj += "f " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + " " + std::to_string(3 * i + 3) + "\n";
+  obj += "vn 1 0 0\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf -3//1 -2//1 -1//1\n";  // a face with its own normals
+  const Staged r = readMemory(obj);
+  ASSERT_EQ(r.soup.triangles.size(), tris.size() + 1);
+  // The face with normals comes first (it waits for no second pass), then the soup.
+  Staged cylinder = r;
+  cylinder.soup.triangles.erase(cylinder.soup.triangles.begin());
+  EXPECT_LT(fv::test::worstWallDegrees(cylinder), 0.5);  // by index: flat, 7.5 degrees off
+  for (int k = 0; k < 3; ++k) EXPECT_GT(fv::octDecode(r.soup.triangles.front().n[k]).x, 0.999f);
+  // A texture that does not read is still said, though first tried in the pass
+  // that only gathers the soup's normals.
+  fv::test::ScratchDir d;
+  fv::test::writeFile(d / "m.mtl", "newmtl t\nmap_Kd nowhere.png\n");
+  std::string textured = "mtllib m.mtl\nusemtl t\nvt 0.5 0.5\n";
+  for (const auto& t : tris)
+    for (const auto& v : t) textured += "v " + std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    textured += "f " + std::to_string(3 * i + 1) + "/1 " + std::to_string(3 * i + 2) + "/1 " + std::to_string(3 * i + 3) + "/1\n";
+  fv::test::writeFile(d / "m.obj", textured);
+  const Staged t = fv::test::stage(d / "m.obj");
+  EXPECT_LT(fv::test::worstWallDegrees(t), 0.5);
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_NE(t.warnings[0].find("nowhere.png"), std::string::npos) << t.warnings[0];
+}

@@ -7,11 +7,12 @@
 // Positions are compared as staged (floats relative to the origin), exactly, -0 as 0.
 //
 // A reader runs through it twice: the first pass only gathers each face at its
-// corners (nothing reaches `out` but the origin's anchor), the second passes every
-// triangle, rejected face, vertex count and warning on, the triangles with those
-// normals in place of theirs. A face of no area, or at a non-finite position, goes
-// on as it came (the stager drops it), as does a corner the first pass did not see
-// (the file changed between the passes).
+// corners (nothing reaches `out` but the origin's anchor and warnings), the second
+// passes every triangle, rejected face and vertex count on, with those normals at the
+// corners that came without one (kNoNormal). A corner with a normal of its own (an
+// OBJ face with `vn`s among the soup) keeps it and is not counted. A face of no
+// area, or at a non-finite position, goes on as it came (the stager drops it), as
+// does a corner the first pass did not see (the file changed between the passes).
 //
 // Memory: 16 bytes a slot of the position table, at most 70% full, and 16 bytes a
 // group (one a position, four where the surface creases): about 40-60 bytes per
@@ -44,9 +45,9 @@ class WeldingSink final : public TriangleSink {
   void addInputVertices(std::uint64_t count) override {
     if (mSecondPass) mOut.addInputVertices(count);
   }
-  void warn(const std::string& message) override {
-    if (mSecondPass) mOut.warn(message);
-  }
+  // Said in either pass: a texture that fails in the first is not tried (nor said)
+  // again in the second; the stager says each warning once.
+  void warn(const std::string& message) override { mOut.warn(message); }
 
  private:
   struct Slot {
