@@ -45,23 +45,25 @@ class OffParser {
     header();
     readVertices();
     const std::uint64_t facesAt = mIn.offset(), facesLine = mIn.line();
-    if (!mHasNormals && mFaceCount > 0 && 2 * mVertexCount >= 5 * mFaceCount) {
-      // A soup (2.5 vertices a face or more: its faces share none), whose normals by
-      // index would be flat: welded by position instead (WeldingSink.h).
-      WeldingSink weld(*mSink);
-      TriangleSink* const out = std::exchange(mSink, &weld);
-      readFaces(false);
-      weld.beginSecondPass();
-      mIn.seek(facesAt, facesLine);
-      readFaces(false);
-      mSink = out;
-      return;
-    }
     if (!mHasNormals && mFaceCount > 0) {
       // First the faces' normals into their vertices' groups, then the faces again.
       mGroups.emplace(mVertexCount, mOptions.tempDir, mOptions.spillBytes);  // zeros: no groups yet
       readFaces(true);
       mIn.seek(facesAt, facesLine);
+      if (mCornerVisits > 0 && 5 * mFirstVisits >= 4 * mCornerVisits) {
+        // A soup (four corners in five at a vertex no other face has used: its faces
+        // share none), whose normals by index would be flat: welded by position
+        // instead (WeldingSink.h), the faces read twice through it.
+        mGroups.reset();
+        WeldingSink weld(*mSink);
+        TriangleSink* const out = std::exchange(mSink, &weld);
+        readFaces(false);
+        weld.beginSecondPass();
+        mIn.seek(facesAt, facesLine);
+        readFaces(false);
+        mSink = out;
+        return;
+      }
     }
     readFaces(false);
   }
@@ -240,7 +242,12 @@ class OffParser {
         const bool flat = std::isfinite(len2) && len2 > 0.0f;
         if (accumulate) {
           if (flat)
-            for (const std::uint32_t k : t) addToGroups((*mGroups)[mCorners[k]], area);
+            for (const std::uint32_t k : t) {
+              NormalGroups& g = (*mGroups)[mCorners[k]];
+              mFirstVisits += g.group[0].sum == glm::vec3(0.0f);
+              ++mCornerVisits;
+              addToGroups(g, area);
+            }
           continue;
         }
         StageVertex sv[3];
@@ -273,6 +280,9 @@ class OffParser {
   int mDimension = 3;
   std::uint64_t mVertexCount = 0, mFaceCount = 0;
   std::uint64_t mLineNo = 1, mLastLine = 1;  // the line read last, and the last with something on it
+  // Corners added to groups, and those at a vertex with none yet: nearly all of them
+  // in a soup, one in six in a mesh.
+  std::uint64_t mCornerVisits = 0, mFirstVisits = 0;
   double mScratch = 0.0;
   std::optional<MappedArray<OffVertex>> mVertices;
   std::optional<MappedArray<NormalGroups>> mGroups;

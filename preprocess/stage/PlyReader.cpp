@@ -191,6 +191,9 @@ class PlyParser {
   std::vector<Element> mElements;
   std::optional<MappedArray<StageVertex>> mVertices;
   std::optional<MappedArray<glm::vec3>> mNormalSums;  // only while normals are computed
+  // Corners summed into, and those at a vertex none had been summed into before:
+  // nearly all of them in a soup, one in six in a mesh.
+  std::uint64_t mCornerVisits = 0, mFirstVisits = 0;
   bool mVerticesRead = false;
   bool mHaveNormals = false;
   std::uint64_t mFacesSinceTrim = 0;
@@ -506,7 +509,9 @@ void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, 
   if (accumulate) {
     const glm::vec3 pa(va.p[0], va.p[1], va.p[2]), pb(vb.p[0], vb.p[1], vb.p[2]), pc(vc.p[0], vc.p[1], vc.p[2]);
     const glm::vec3 n = glm::cross(pb - pa, pc - pa);  // length = twice the area: area weighting
-    if (!std::isfinite(n.x + n.y + n.z)) return;
+    if (!std::isfinite(n.x + n.y + n.z) || n == glm::vec3(0.0f)) return;
+    for (const std::uint64_t v : {a, b, c}) mFirstVisits += (*mNormalSums)[v] == glm::vec3(0.0f);
+    mCornerVisits += 3;
     (*mNormalSums)[a] += n;
     (*mNormalSums)[b] += n;
     (*mNormalSums)[c] += n;
@@ -698,28 +703,30 @@ void PlyParser::run() {
       readVertices(e);
     } else if ((isFace || isStrip) && e.count > 0) {
       if (!mVerticesRead) failAtLine(e.headerLine, "faces before vertices are not supported");
-      if (!mHaveNormals && isFace && 2 * mVertices->size() >= 5 * e.count) {
-        // A soup (2.5 vertices a face or more: its faces share none), whose normals
-        // by index would be flat: welded by position instead (WeldingSink.h), the
-        // faces read twice through it.
-        const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;
-        WeldingSink weld(*mSink);
-        TriangleSink* const out = std::exchange(mSink, &weld);
-        readFaces(e, isStrip, false);
-        weld.beginSecondPass();
-        mIn.seek(start, line);
-        mRecordEndLine = recordEnd;
-        readFaces(e, isStrip, false);
-        mSink = out;
-        continue;
-      }
       if (!mHaveNormals) {
         // Two passes: gather area-weighted vertex normals, then read the faces again.
         const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;
         // Zeros already (MappedArray.h): clearing them made a 100M-triangle file's
         // 600 MB of sums resident at once.
         mNormalSums.emplace(mVertices->size(), mOptions.tempDir, mOptions.spillBytes);
+        mCornerVisits = mFirstVisits = 0;
         readFaces(e, isStrip, true);
+        if (mCornerVisits > 0 && 5 * mFirstVisits >= 4 * mCornerVisits) {
+          // A soup (four corners in five at a vertex no other face has used: its
+          // faces share none), whose normals by index would be flat: welded by
+          // position instead (WeldingSink.h), the faces read twice through it.
+          mNormalSums.reset();
+          WeldingSink weld(*mSink);
+          TriangleSink* const out = std::exchange(mSink, &weld);
+          for (const bool second : {false, true}) {
+            if (second) weld.beginSecondPass();
+            mIn.seek(start, line);
+            mRecordEndLine = recordEnd;
+            readFaces(e, isStrip, false);
+          }
+          mSink = out;
+          continue;
+        }
         for (std::uint64_t i = 0; i < mVertices->size(); ++i) {
           const glm::vec3 n = (*mNormalSums)[i];
           const float len2 = glm::dot(n, n);

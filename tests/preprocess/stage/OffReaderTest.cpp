@@ -166,9 +166,9 @@ TEST(OffReader, MalformedFilesAreOneLineErrors) {
 }
 
 // A soup (its faces share no vertex, as naive marching cubes writes them) has no
-// normals by index but the faces' own: with 2.5 vertices a face or more, the corners
-// are welded by position instead, so a cylinder's wall is lit smooth and its rims
-// stay sharp; the same mesh sharing its vertices is read by index as before.
+// normals by index but the faces' own: where four corners in five are at a vertex no
+// other face uses, the corners are welded by position instead, so a cylinder's wall
+// is lit smooth and its rims stay sharp.
 TEST(OffReader, ASoupIsWeldedForItsNormals) {
   const auto tris = fv::test::soupCylinder(24);  // 15 degrees a facet
   std::string off = "OFF\n" + std::to_string(3 * tris.size()) + " " + std::to_string(tris.size()) + " 0\n";

@@ -320,8 +320,9 @@ TEST(PlyReader, TextureFilesColourCornersAndVertices) {
   EXPECT_NE(lost.warnings[0].find("a.png"), std::string::npos) << lost.warnings[0];
 }
 
-// A soup without normals (2.5 vertices a face or more) is welded by position for
-// them, as OFF is (OffReader.ASoupIsWeldedForItsNormals): by index it was flat.
+// A soup without normals (four corners in five at a vertex no other face uses) is
+// welded by position for them, as OFF is (OffReader.ASoupIsWeldedForItsNormals): by
+// index it was flat.
 TEST(PlyReader, ASoupIsWeldedForItsNormals) {
   const auto tris = fv::test::soupCylinder(24);
   std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(3 * tris.size()) +
@@ -331,4 +332,19 @@ TEST(PlyReader, ASoupIsWeldedForItsNormals) {
   const Read r = readMemory(ply);
   ASSERT_EQ(r.soup.triangles.size(), tris.size());
   EXPECT_LT(fv::test::worstWallDegrees(r), 0.5);
+  // Vertices no face uses do not make a mesh a soup (the faces' corners are counted,
+  // not the vertices): a cube with 22 of them is shaded as the cube alone.
+  const auto cube = [](int unused) {
+    std::string c = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(8 + unused) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nelement face 12\n"
+                    "property list uchar int vertex_indices\nend_header\n";
+    c += "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
+    for (int i = 0; i < unused; ++i) c += "9 9 " + std::to_string(9 + i) + "\n";
+    c += "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+    return c;
+  };
+  const Read alone = readMemory(cube(0)), padded = readMemory(cube(22));
+  ASSERT_EQ(padded.soup.triangles.size(), 12u);
+  for (std::size_t i = 0; i < 12; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(padded.soup.triangles[i].n[k], alone.soup.triangles[i].n[k]) << i;
 }

@@ -14,8 +14,9 @@
 // a lone integer (a colour map's index) is ignored. A face's colour wins over its vertices'; without either,
 // the default grey. Polygons are ear-clipped (PolygonTriangulator.h). Normals, when
 // the file has none: CreaseNormals.h's by vertex index, which takes a second pass
-// over the faces; a soup (2.5 vertices a face or more, as naive marching cubes
-// writes them) is welded by position instead (WeldingSink.h). '#' starts a comment;
+// over the faces; a soup (four corners in five at a vertex no other face uses, as
+// naive marching cubes writes them) is welded by position instead (WeldingSink.h),
+// in two more passes. '#' starts a comment;
 // blank lines are skipped; LF, CRLF or a CR alone ends a line; a UTF-8 byte order
 // mark is skipped; a vertex count glued to the keyword ("OFF490 518 0", as in
 // ModelNet) is read.
