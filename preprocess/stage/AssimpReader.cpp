@@ -165,11 +165,7 @@ class SceneWalker {
         if (idx >= mesh.mNumVertices) throw Error("assimp returned a face index out of range");
         const aiVector3D& p = mesh.mVertices[idx];
         const glm::dvec3 wp = glm::dvec3(world * glm::dvec4(p.x, p.y, p.z, 1.0));
-        if (std::isfinite(wp.x) && std::isfinite(wp.y) && std::isfinite(wp.z)) mSink.anchor(wp);
-        const glm::dvec3 rel = wp - mSink.origin();
-        v[k].p[0] = static_cast<float>(rel.x);
-        v[k].p[1] = static_cast<float>(rel.y);
-        v[k].p[2] = static_cast<float>(rel.z);
+        stagePosition(mSink, wp, v[k].p);
         v[k].normal = kNoNormal;
         glm::dvec3 n(0.0);
         if (mesh.mNormals) n = glm::dvec3(mesh.mNormals[idx].x, mesh.mNormals[idx].y, mesh.mNormals[idx].z);

@@ -704,11 +704,7 @@ class GltfParser {
     const auto stage = [&](std::uint64_t v) {
       StageVertex s;
       const glm::dvec3 wp = glm::dvec3(world * glm::dvec4(pos.get(v, 0), pos.get(v, 1), pos.get(v, 2), 1.0));
-      if (std::isfinite(wp.x) && std::isfinite(wp.y) && std::isfinite(wp.z)) mSink.anchor(wp);
-      const glm::dvec3 rel = wp - mSink.origin();
-      s.p[0] = static_cast<float>(rel.x);
-      s.p[1] = static_cast<float>(rel.y);
-      s.p[2] = static_cast<float>(rel.z);
+      stagePosition(mSink, wp, s.p);
       s.normal = kNoNormal;
       if (normal) {
         const glm::dvec3 wn = normalMatrix * glm::dvec3(normal->get(v, 0), normal->get(v, 1), normal->get(v, 2));

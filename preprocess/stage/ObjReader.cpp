@@ -415,12 +415,7 @@ class ObjParser {
       for (int i = 0; i < 3; ++i) {
         const Corner& c = mCorners[t[i]];
         const ObjVertex& o = mVertices[c.vertex];
-        const glm::dvec3 p(o.p[0], o.p[1], o.p[2]);
-        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink->anchor(p);
-        const glm::dvec3 rel = p - mSink->origin();
-        v[i].p[0] = static_cast<float>(rel.x);
-        v[i].p[1] = static_cast<float>(rel.y);
-        v[i].p[2] = static_cast<float>(rel.z);
+        stagePosition(*mSink, glm::dvec3(o.p[0], o.p[1], o.p[2]), v[i].p);
         if (c.hasNormal) v[i].normal = mNormals[c.normal];
         else if (!flat(a) || mSoup) v[i].normal = kNoNormal;  // a degenerate triangle (dropped), or a soup's (welded)
         else v[i].normal = c.vertex < mGroups.size() ? groupNormal(mGroups[c.vertex], a) : octEncode(a);

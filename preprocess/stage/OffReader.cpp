@@ -253,12 +253,7 @@ class OffParser {
         StageVertex sv[3];
         for (int i = 0; i < 3; ++i) {
           const OffVertex& v = (*mVertices)[mCorners[t[i]]];
-          const glm::dvec3 p(v.p[0], v.p[1], v.p[2]);
-          if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) mSink->anchor(p);
-          const glm::dvec3 rel = p - mSink->origin();
-          sv[i].p[0] = static_cast<float>(rel.x);
-          sv[i].p[1] = static_cast<float>(rel.y);
-          sv[i].p[2] = static_cast<float>(rel.z);
+          stagePosition(*mSink, glm::dvec3(v.p[0], v.p[1], v.p[2]), sv[i].p);
           if (mHasNormals) sv[i].normal = v.normal;
           else if (flat && mGroups) sv[i].normal = groupNormal((*mGroups)[mCorners[t[i]]], area);
           else sv[i].normal = kNoNormal;  // a soup's (welded), or a degenerate triangle's (dropped)

@@ -5,6 +5,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -40,5 +41,15 @@ class TriangleSink {
   // cannot be read): one line, naming the file.
   virtual void warn(const std::string& message) { (void)message; }
 };
+
+// Sets `out` to `p` as staged: the sink's origin anchored by `p` where it is finite
+// (the first call that anchors wins), then `p` relative to it, in float.
+inline void stagePosition(TriangleSink& sink, const glm::dvec3& p, float out[3]) {
+  if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) sink.anchor(p);
+  const glm::dvec3 rel = p - sink.origin();
+  out[0] = static_cast<float>(rel.x);
+  out[1] = static_cast<float>(rel.y);
+  out[2] = static_cast<float>(rel.z);
+}
 
 }  // namespace fv
