@@ -1,5 +1,7 @@
 #include <fv/core/Error.h>
 
+#include <fv/core/Text.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -37,9 +39,7 @@ std::string printable(std::string_view text) {
   std::string shown;
   for (std::size_t i = 0; i < text.size();) {
     const auto b = static_cast<unsigned char>(text[i]);
-    std::size_t n = b < 0x80 ? 1 : (b >> 5) == 6 ? 2 : (b >> 4) == 14 ? 3 : (b >> 3) == 30 ? 4 : 0;
-    for (std::size_t k = 1; n > 1 && k < n; ++k)
-      if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) >> 6) != 2) n = 0;
+    std::size_t n = utf8SequenceLength(text, i);
     if (n == 1 && (b < 0x20 || b == 0x7F)) n = 0;
     if (n == 0) {
       char hex[5];

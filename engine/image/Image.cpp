@@ -2,6 +2,7 @@
 
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
+#include <fv/core/ReadFile.h>
 
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
@@ -9,9 +10,6 @@
 #include <stb_image.h>
 #include <stb_image_write.h>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -128,33 +126,10 @@ void checkClaim(const std::string& name, int w, int h, const unsigned char* head
 }  // namespace
 
 Rgb8Image readRgb8(const std::filesystem::path& path, std::uint64_t maxBytes) {
-  // O_NONBLOCK and a regular file only: a FIFO named as a texture waited forever.
-  // Read whole, then decoded as an embedded image is: one way through stb.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) throw errorInFile(path.string(), "cannot open: " + lastSystemError());
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw errorInFile(path.string(), "not a regular file");
-  }
-  const auto size = static_cast<std::uint64_t>(st.st_size);
-  if (size > maxBytes) {
-    ::close(fd);
-    throw errorInFile(path.string(), std::to_string(size >> 20) + " MB, over the " + std::to_string(maxBytes >> 20) +
-                                         " MB an image may take");
-  }
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
-  for (std::size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::pread(fd, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
-    if (n <= 0) {
-      const std::string why = n == 0 ? std::string("the file shrank while being read") : lastSystemError();
-      ::close(fd);
-      throw errorInFile(path.string(), "read failed: " + why);
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  ::close(fd);
-  return readRgb8Memory(bytes.data(), bytes.size(), path.string(), maxBytes);
+  // A regular file only (a FIFO named as a texture waited forever), read whole, then
+  // decoded as an embedded image is: one way through stb.
+  const std::string bytes = readSmallFile(path, maxBytes);
+  return readRgb8Memory(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), path.string(), maxBytes);
 }
 
 Rgb8Image readRgb8Memory(const unsigned char* bytes, std::size_t size, const std::string& name, std::uint64_t maxBytes) {

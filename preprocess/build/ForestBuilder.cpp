@@ -198,7 +198,7 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
     PlyReadOptions ply;
     ply.tempDir = work.path();
     for (const auto& in : inputs) {
-      stageInput(in, stager, ply, StlReadOptions{opt.stlFacetNormals});
+      stageInput(in, stager, ply, opt.stl);
       manifest.sources.push_back(hashSource(in));
       progress.advance();
     }

@@ -5,6 +5,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/AssimpReader.h>
+#include <fv/stage/LittleEndian.h>
 #include <fv/stage/TextNumber.h>
 #include <fv/stage/TextureCache.h>
 
@@ -38,9 +39,6 @@ constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF"
 constexpr std::uint32_t kChunkJson = 0x4E4F534A;
 constexpr std::uint32_t kChunkBin = 0x004E4942;
 
-std::uint32_t le32(const std::uint8_t* p) {
-  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
-}
 
 // A buffer file mapped read-only: its pages are the page cache's, read as touched.
 class MappedFile {
@@ -116,30 +114,14 @@ std::optional<std::vector<std::uint8_t>> dataUri(const std::string& uri, const s
   return out;
 }
 
-// The length of the UTF-8 sequence at p (of n bytes left), 0 when it is not one.
-std::size_t utf8Length(const std::uint8_t* p, std::size_t n) {
-  const std::uint8_t c = p[0];
-  std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
-  if (len == 0 || len > n || (len == 2 && c < 0xC2)) return 0;
-  for (std::size_t k = 1; k < len; ++k)
-    if ((p[k] & 0xC0) != 0x80) return 0;
-  if (len == 3) {
-    const unsigned cp = (c & 0x0Fu) << 12 | (p[1] & 0x3Fu) << 6 | (p[2] & 0x3Fu);
-    if (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
-  } else if (len == 4) {
-    const unsigned cp = (c & 0x07u) << 18 | (p[1] & 0x3Fu) << 12 | (p[2] & 0x3Fu) << 6 | (p[3] & 0x3Fu);
-    if (cp < 0x10000 || cp > 0x10FFFF) return 0;
-  }
-  return len;
-}
-
 // The JSON with every byte that is not UTF-8 made '?', or nothing when all are:
 // old exporters wrote names in Latin-1 ("W\xFCrfel"), which the parser refuses
 // wherever they are, and Assimp read. (Structure is ASCII, so only strings change.)
 std::optional<std::string> validUtf8(const std::uint8_t* p, std::size_t n) {
+  const std::string_view text(reinterpret_cast<const char*>(p), n);
   std::optional<std::string> out;
   for (std::size_t i = 0; i < n;) {
-    const std::size_t len = utf8Length(p + i, n - i);
+    const std::size_t len = utf8SequenceLength(text, i);
     if (len == 0 && !out) out.emplace(reinterpret_cast<const char*>(p), i);
     if (out) {
       if (len == 0) out->push_back('?');
@@ -244,8 +226,8 @@ class GltfParser {
   // Debian's Assimp decodes).
   bool run(const std::uint8_t* data, std::size_t size) {
     Bytes json{data, size};
-    if (size >= 4 && le32(data) == kGlbMagic) {
-      if (size >= 8 && le32(data + 4) == 1) return false;
+    if (size >= 4 && loadLe32(data) == kGlbMagic) {
+      if (size >= 8 && loadLe32(data + 4) == 1) return false;
       if (size < 12) fail("a GLB of " + std::to_string(size) + " bytes: truncated?");
       json = splitGlb(data, size);
     }
@@ -301,12 +283,12 @@ class GltfParser {
 
   // The JSON chunk of a GLB; its BIN chunk, if any, is buffer 0's bytes.
   Bytes splitGlb(const std::uint8_t* data, std::size_t size) {
-    const std::uint32_t version = le32(data + 4), length = le32(data + 8);
+    const std::uint32_t version = loadLe32(data + 4), length = loadLe32(data + 8);
     if (version != 2) fail("a GLB of version " + std::to_string(version) + ": only version 2 (glTF 2.0) is read");
     if (length > size) fail("its GLB header says " + std::to_string(length) + " bytes, the file has " + std::to_string(size) + ": truncated?");
     Bytes json;
     for (std::uint64_t at = 12; at + 8 <= length;) {
-      const std::uint32_t chunkLength = le32(data + at), type = le32(data + at + 4);
+      const std::uint32_t chunkLength = loadLe32(data + at), type = loadLe32(data + at + 4);
       if (at + 8 + chunkLength > length)
         throw errorAtByte(mName, at, "a GLB chunk of " + std::to_string(chunkLength) + " bytes runs past the file's end");
       const Bytes chunk{data + at + 8, chunkLength};
@@ -455,10 +437,15 @@ class GltfParser {
         const std::uint64_t ib = static_cast<std::uint64_t>(bytesOf(idxType));
         if (io > iv.size || n * ib > iv.size - io || vo > vv.size || n * elementBytes > vv.size - vo)
           fail(r.where + ": its sparse indices or values run past their views");
+        Accessor indices;  // read as any index accessor is
+        indices.base = iv.data + io;
+        indices.count = n;
+        indices.stride = ib;
+        indices.components = 1;
+        indices.componentType = idxType;
         r.sparseIndex.resize(n);
         for (std::uint64_t k = 0; k < n; ++k) {
-          const std::uint8_t* p = iv.data + io + k * ib;
-          std::uint64_t s = idxType == 5121 ? p[0] : idxType == 5123 ? (std::uint64_t(p[0]) | std::uint64_t(p[1]) << 8) : le32(p);
+          const std::uint64_t s = indices.index(k);
           if (s >= r.count) fail(r.where + ": sparse index " + std::to_string(s) + " of " + std::to_string(r.count) + " elements");
           if (k > 0 && s <= r.sparseIndex[k - 1]) fail(r.where + ": sparse indices not increasing");
           r.sparseIndex[k] = s;
@@ -774,7 +761,7 @@ void read(const std::uint8_t* data, std::size_t size, const std::string& name, c
           TriangleSink& sink, const std::filesystem::path* file, const MappedFile* mapping) {
   if (size == 0) throw errorAtByte(name, 0, "empty file");
   if (GltfParser(sink, name, dir, mapping).run(data, size)) return;
-  const bool glb = size >= 4 && le32(data) == kGlbMagic;
+  const bool glb = size >= 4 && loadLe32(data) == kGlbMagic;
   if (file) return readWithAssimp(*file, sink);
   readWithAssimpMemory(data, size, glb ? "glb" : "gltf", name, sink);
 }

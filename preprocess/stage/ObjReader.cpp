@@ -28,7 +28,6 @@
 #include <optional>
 #include <string_view>
 #include <unordered_map>
-#include <utility>
 #include <vector>
 
 namespace fv {
@@ -141,19 +140,14 @@ class ObjParser {
     if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
     pass(true);
     if (mFaces == 0 && mOthers == 0) throw errorInFile(mIn.name(), "no face, line or point: not a model");
-    if (mDeferred > 0 && 5 * mFirstVisits >= 4 * mCornerVisits && mCornerVisits > 0) {
-      // A soup: four corners in five at a vertex no other face without normals uses
-      // (its faces share none, and by index they would be flat). Welded by position
-      // instead (WeldingSink.h): the deferred faces once to gather, once to emit.
+    if (mDeferred > 0 && mSoupCount.soup()) {
+      // A soup (WeldingSink.h's SoupCount, over the faces without normals): welded
+      // by position instead, the deferred faces once to gather, once to emit.
       mSoup = true;
-      WeldingSink weld(*mSink);
-      TriangleSink* const out = std::exchange(mSink, &weld);
-      for (const bool second : {false, true}) {
-        if (second) weld.beginSecondPass();
+      throughWeldingSink(mSink, [&] {
         mIn.seek(0, 1);
         pass(false);
-      }
-      mSink = out;
+      });
     } else if (mDeferred > 0) {
       // The faces without normals, again, now that every face has added to the
       // groups (and those under a material that a later mtllib defined).
@@ -401,8 +395,7 @@ class ObjParser {
       for (const std::uint32_t k : t) {
         const std::uint64_t vertex = mCorners[k].vertex;
         if (vertex >= mGroups.size()) mGroups.resize(mVertices.size());
-        mFirstVisits += mGroups[vertex].group[0].sum == glm::vec3(0.0f);
-        ++mCornerVisits;
+        mSoupCount.add(mGroups[vertex].group[0].sum == glm::vec3(0.0f));
         addToGroups(mGroups[vertex], a);
       }
     }
@@ -546,9 +539,7 @@ class ObjParser {
   bool mHasMaterial = false, mMaterialKnown = true;
   ObjMaterial mMaterial;
   std::uint64_t mLine = 0, mLineNo = 0, mFaces = 0, mOthers = 0, mDeferred = 0, mFacesSinceTrim = 0;
-  // Corners of faces without normals, and those at a vertex no such face had used
-  // before: nearly all of them in a soup, one in six in a mesh.
-  std::uint64_t mCornerVisits = 0, mFirstVisits = 0;
+  SoupCount mSoupCount;  // over the faces without normals
   bool mSoup = false;
   std::string mText, mPart;
   std::vector<std::string> mPieces;  // the rest of a line split at lone CRs

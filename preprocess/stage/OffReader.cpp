@@ -18,7 +18,6 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace fv {
@@ -50,18 +49,14 @@ class OffParser {
       mGroups.emplace(mVertexCount, mOptions.tempDir, mOptions.spillBytes);  // zeros: no groups yet
       readFaces(true);
       mIn.seek(facesAt, facesLine);
-      if (mCornerVisits > 0 && 5 * mFirstVisits >= 4 * mCornerVisits) {
-        // A soup (four corners in five at a vertex no other face has used: its faces
-        // share none), whose normals by index would be flat: welded by position
-        // instead (WeldingSink.h), the faces read twice through it.
+      if (mSoupCount.soup()) {
+        // A soup (WeldingSink.h's SoupCount): welded by position instead, the faces
+        // read twice more through it.
         mGroups.reset();
-        WeldingSink weld(*mSink);
-        TriangleSink* const out = std::exchange(mSink, &weld);
-        readFaces(false);
-        weld.beginSecondPass();
-        mIn.seek(facesAt, facesLine);
-        readFaces(false);
-        mSink = out;
+        throughWeldingSink(mSink, [&] {
+          readFaces(false);
+          mIn.seek(facesAt, facesLine);
+        });
         return;
       }
     }
@@ -244,8 +239,7 @@ class OffParser {
           if (flat)
             for (const std::uint32_t k : t) {
               NormalGroups& g = (*mGroups)[mCorners[k]];
-              mFirstVisits += g.group[0].sum == glm::vec3(0.0f);
-              ++mCornerVisits;
+              mSoupCount.add(g.group[0].sum == glm::vec3(0.0f));
               addToGroups(g, area);
             }
           continue;
@@ -275,9 +269,7 @@ class OffParser {
   int mDimension = 3;
   std::uint64_t mVertexCount = 0, mFaceCount = 0;
   std::uint64_t mLineNo = 1, mLastLine = 1;  // the line read last, and the last with something on it
-  // Corners added to groups, and those at a vertex with none yet: nearly all of them
-  // in a soup, one in six in a mesh.
-  std::uint64_t mCornerVisits = 0, mFirstVisits = 0;
+  SoupCount mSoupCount;
   double mScratch = 0.0;
   std::optional<MappedArray<OffVertex>> mVertices;
   std::optional<MappedArray<NormalGroups>> mGroups;

@@ -17,7 +17,6 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
-#include <utility>
 #include <vector>
 
 namespace fv {
@@ -191,9 +190,7 @@ class PlyParser {
   std::vector<Element> mElements;
   std::optional<MappedArray<StageVertex>> mVertices;
   std::optional<MappedArray<glm::vec3>> mNormalSums;  // only while normals are computed
-  // Corners summed into, and those at a vertex none had been summed into before:
-  // nearly all of them in a soup, one in six in a mesh.
-  std::uint64_t mCornerVisits = 0, mFirstVisits = 0;
+  SoupCount mSoupCount;  // over the face element being summed
   bool mVerticesRead = false;
   bool mHaveNormals = false;
   std::uint64_t mFacesSinceTrim = 0;
@@ -510,8 +507,7 @@ void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, 
     const glm::vec3 pa(va.p[0], va.p[1], va.p[2]), pb(vb.p[0], vb.p[1], vb.p[2]), pc(vc.p[0], vc.p[1], vc.p[2]);
     const glm::vec3 n = glm::cross(pb - pa, pc - pa);  // length = twice the area: area weighting
     if (!std::isfinite(n.x + n.y + n.z) || n == glm::vec3(0.0f)) return;
-    for (const std::uint64_t v : {a, b, c}) mFirstVisits += (*mNormalSums)[v] == glm::vec3(0.0f);
-    mCornerVisits += 3;
+    for (const std::uint64_t v : {a, b, c}) mSoupCount.add((*mNormalSums)[v] == glm::vec3(0.0f));
     (*mNormalSums)[a] += n;
     (*mNormalSums)[b] += n;
     (*mNormalSums)[c] += n;
@@ -709,22 +705,17 @@ void PlyParser::run() {
         // Zeros already (MappedArray.h): clearing them made a 100M-triangle file's
         // 600 MB of sums resident at once.
         mNormalSums.emplace(mVertices->size(), mOptions.tempDir, mOptions.spillBytes);
-        mCornerVisits = mFirstVisits = 0;
+        mSoupCount = {};
         readFaces(e, isStrip, true);
-        if (mCornerVisits > 0 && 5 * mFirstVisits >= 4 * mCornerVisits) {
-          // A soup (four corners in five at a vertex no other face has used: its
-          // faces share none), whose normals by index would be flat: welded by
-          // position instead (WeldingSink.h), the faces read twice through it.
+        if (mSoupCount.soup()) {
+          // A soup (WeldingSink.h's SoupCount): welded by position instead, the
+          // faces read twice more through it.
           mNormalSums.reset();
-          WeldingSink weld(*mSink);
-          TriangleSink* const out = std::exchange(mSink, &weld);
-          for (const bool second : {false, true}) {
-            if (second) weld.beginSecondPass();
+          throughWeldingSink(mSink, [&] {
             mIn.seek(start, line);
             mRecordEndLine = recordEnd;
             readFaces(e, isStrip, false);
-          }
-          mSink = out;
+          });
           continue;
         }
         for (std::uint64_t i = 0; i < mVertices->size(); ++i) {

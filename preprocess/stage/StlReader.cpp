@@ -5,6 +5,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
+#include <fv/stage/LittleEndian.h>
 #include <fv/stage/TextNumber.h>
 #include <fv/stage/WeldingSink.h>
 
@@ -26,15 +27,6 @@ constexpr std::size_t kRecordBytes = 50;    // normal, three vertices, attribute
 // What is looked at to tell ASCII from binary.
 constexpr std::size_t kSniffBytes = 512;
 
-std::uint32_t le32(const std::uint8_t* p) {
-  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
-}
-float leFloat(const std::uint8_t* p) {
-  const std::uint32_t u = le32(p);
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
 
 bool isSpace(std::uint8_t c) { return isTextBlank(c, false); }
 
@@ -136,8 +128,8 @@ void readBinary(BufferedReader& in, TriangleSink& sink, std::uint64_t count, boo
     const std::uint8_t* p = in.peek(n * kRecordBytes);
     if (!p) throw errorAtByte(in.name(), in.offset(), "read failed: the file shrank while being read");
     for (std::uint64_t i = 0; i < n; ++i, p += kRecordBytes) {
-      const glm::dvec3 normal(leFloat(p), leFloat(p + 4), leFloat(p + 8));
-      for (int k = 0; k < 3; ++k) v[k] = glm::dvec3(leFloat(p + 12 + 12 * k), leFloat(p + 16 + 12 * k), leFloat(p + 20 + 12 * k));
+      const glm::dvec3 normal(loadLeFloat(p), loadLeFloat(p + 4), loadLeFloat(p + 8));
+      for (int k = 0; k < 3; ++k) v[k] = glm::dvec3(loadLeFloat(p + 12 + 12 * k), loadLeFloat(p + 16 + 12 * k), loadLeFloat(p + 20 + 12 * k));
       const unsigned attr = unsigned(p[48]) | unsigned(p[49]) << 8;
       const unsigned lo = attr & 31u, mid = (attr >> 5) & 31u, hi = (attr >> 10) & 31u;
       std::uint32_t rgba = kDefaultColor;
@@ -283,7 +275,7 @@ void read(BufferedReader& in, TriangleSink& sink, bool fileNormals) {
   if (size == 0) throw errorAtByte(in.name(), 0, "empty file");
   const std::uint8_t* head = in.peek(static_cast<std::size_t>(std::min<std::uint64_t>(size, kSniffBytes)));
   if (!head) throw errorAtByte(in.name(), 0, "read failed: the file shrank while being read");
-  const std::uint64_t count = size >= kPreambleBytes ? le32(head + kHeaderBytes) : 0;
+  const std::uint64_t count = size >= kPreambleBytes ? loadLe32(head + kHeaderBytes) : 0;
   const std::uint64_t binaryBytes = kPreambleBytes + kRecordBytes * count;
   if (size >= kPreambleBytes && binaryBytes == size) {
     if (count == 0) throw errorAtByte(in.name(), kHeaderBytes, "binary STL header counts 0 triangles: not a model");
@@ -322,12 +314,11 @@ void readStl(const std::filesystem::path& path, TriangleSink& sink, const StlRea
     BufferedReader in(path);
     return read(in, sink, true);
   }
-  WeldingSink weld(sink);
-  for (const bool second : {false, true}) {
-    if (second) weld.beginSecondPass();
+  TriangleSink* out = &sink;
+  throughWeldingSink(out, [&] {
     BufferedReader in(path);
-    read(in, weld, false);
-  }
+    read(in, *out, false);
+  });
 }
 
 void readStlMemory(const void* data, std::size_t size, const std::string& name, TriangleSink& sink,
@@ -336,12 +327,11 @@ void readStlMemory(const void* data, std::size_t size, const std::string& name, 
     BufferedReader in(data, size, name);
     return read(in, sink, true);
   }
-  WeldingSink weld(sink);
-  for (const bool second : {false, true}) {
-    if (second) weld.beginSecondPass();
+  TriangleSink* out = &sink;
+  throughWeldingSink(out, [&] {
     BufferedReader in(data, size, name);
-    read(in, weld, false);
-  }
+    read(in, *out, false);
+  });
 }
 
 }  // namespace fv

@@ -6,6 +6,7 @@
 #include <fv/core/Error.h>
 #include <fv/format/ForestManifest.h>
 #include <fv/core/ProcessStats.h>
+#include <fv/core/ReadFile.h>
 #include <fv/stage/InputFormat.h>
 #include <fv/stage/Stager.h>
 
@@ -78,8 +79,7 @@ class CreatedDirGuard {
 int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir, const fv::StlReadOptions& stl) {
   const double t0 = fv::wallSeconds();
   for (const auto& in : inputs) {
-    std::error_code ec;
-    if (!fs::is_regular_file(in, ec)) throw fv::errorInFile(in, fs::exists(in, ec) ? "not a regular file" : "no such file");
+    fv::regularFileSize(in);  // "no such file" or "not a regular file" (a FIFO would be waited on)
     fv::detectInputFormat(in);  // fail on an unknown format before creating anything
   }
   std::error_code ec;
@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
     o.measureOcclusion = occlusionStats;
     o.strips = !noStrips;
     o.leafLevels = !noLeafLevels;
-    o.stlFacetNormals = stlFacetNormals;
+    o.stl.facetNormals = stlFacetNormals;
     o.report = report;
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
     o.cancel = &gCancel;

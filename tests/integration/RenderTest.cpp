@@ -1461,12 +1461,12 @@ TEST(Render, ATexturedModelShowsItsTexture) {
     }
   fv::test::writeFile(d / "t.obj", "mtllib t.mtl\nusemtl t\n" + grid + faces);
   fv::test::writeFile(d / "p.obj", grid + faces);
+  fv::ForestBuildOptions o;
+  o.params.leafTris = 256;
+  o.params.voxels = 1024;
+  o.params.rays = 16384;
+  for (const char* name : {"t", "p"}) fv::buildForest({d / (std::string(name) + ".obj")}, d / (std::string(name) + ".fvf"), o);
   const auto shares = [&](const std::string& name, const std::string& tolerance) {
-    fv::ForestBuildOptions o;
-    o.params.leafTris = 256;
-    o.params.voxels = 1024;
-    o.params.rays = 16384;
-    fv::buildForest({d / (name + ".obj")}, d / (name + ".fvf"), o);
     const fs::path png = d / (name + tolerance + ".png");
     const auto r = runTool("farvoxels", {(d / (name + ".fvf")).string(), "--width", "256", "--height", "192", "--tolerance",
                                          tolerance, "--screenshot", png.string()});

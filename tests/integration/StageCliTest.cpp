@@ -102,7 +102,7 @@ TEST(StageCli, BadInputFailsCleanlyAndLeavesNothing) {
   // A FIFO is not read (it would wait for a writer), and not called missing.
   ASSERT_EQ(::mkfifo((d / "pipe.off").c_str(), 0600), 0);
   expectOneLineError(runTool("fv-build", {"--stage-only", (d / "pipe.off").string(), "-o", (d / "o5").string()}),
-                     "pipe.off: not a regular file");
+                     "pipe.off: cannot open: not a regular file");
   EXPECT_FALSE(std::filesystem::exists(d / "o5"));
 }
 

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -107,6 +108,10 @@ inline double worstWallDegrees(const Staged& s) {
     }
   return worst;
 }
+
+// A staged triangle's three corners' colours, to compare at once.
+using Corners = std::array<std::uint32_t, 3>;
+inline Corners cornerColours(const StagedTriangle& t) { return {t.c[0], t.c[1], t.c[2]}; }
 
 // Base64, for data URIs (glTF's embedded buffers).
 inline std::string base64(const std::string& in) {

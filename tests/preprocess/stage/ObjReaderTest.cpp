@@ -333,7 +333,7 @@ TEST(ObjReader, TexturesAsTheyComeAreReadOrSaidOnce) {
             std::string::npos) << s.warnings[0];
   EXPECT_NE(s.warnings[1].find("huge.tga: its header claims 16000 x 16000 pixels, more than its 30 bytes can hold"),
             std::string::npos) << s.warnings[1];
-  EXPECT_NE(s.warnings[2].find("fifo.png: not a regular file"), std::string::npos) << s.warnings[2];
+  EXPECT_NE(s.warnings[2].find("fifo.png: cannot open: not a regular file"), std::string::npos) << s.warnings[2];
   EXPECT_NE(s.warnings[3].find("gone.png"), std::string::npos) << s.warnings[3];
   EXPECT_EQ(s.soup.triangles[6].c[0], fv::packRgba(128, 0, 0));  // lower case, Kd 0.5 for all three, the comment cut
   // "again" as defined when its faces came, in both passes (the second face waits

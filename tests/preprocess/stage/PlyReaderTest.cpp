@@ -280,9 +280,8 @@ TEST(PlyReader, TextureFilesColourCornersAndVertices) {
                                               "3 0 1 2 6 0.25 0.75 0.75 0.75 0.25 0.25 1\n");
   const fv::test::Staged w = fv::test::stage(d / "wedge.ply");
   ASSERT_EQ(w.soup.triangles.size(), 2u);
-  EXPECT_EQ(w.soup.triangles[0].c[0], fv::packRgba(255, 0, 0));
-  EXPECT_EQ(w.soup.triangles[0].c[1], fv::packRgba(0, 255, 0));
-  EXPECT_EQ(w.soup.triangles[0].c[2], fv::packRgba(0, 0, 255));
+  EXPECT_EQ(fv::test::cornerColours(w.soup.triangles[0]),
+            (fv::test::Corners{fv::packRgba(255, 0, 0), fv::packRgba(0, 255, 0), fv::packRgba(0, 0, 255)}));
   EXPECT_EQ(w.soup.triangles[1].c[1], fv::packRgba(128, 128, 128));  // texnumber 1
   EXPECT_TRUE(w.warnings.empty());
   fv::test::writeFile(d / "vertex.ply", head + "property float texture_u\nproperty float texture_v\n"
@@ -290,9 +289,8 @@ TEST(PlyReader, TextureFilesColourCornersAndVertices) {
                                                "0 0 0 0.75 0.25\n1 0 0 0.25 0.75\n0 1 0 0.75 0.75\n3 0 1 2\n");
   const fv::test::Staged v = fv::test::stage(d / "vertex.ply");
   ASSERT_EQ(v.soup.triangles.size(), 1u);
-  EXPECT_EQ(v.soup.triangles[0].c[0], fv::packRgba(255, 255, 255));
-  EXPECT_EQ(v.soup.triangles[0].c[1], fv::packRgba(255, 0, 0));
-  EXPECT_EQ(v.soup.triangles[0].c[2], fv::packRgba(0, 255, 0));
+  EXPECT_EQ(fv::test::cornerColours(v.soup.triangles[0]),
+            (fv::test::Corners{fv::packRgba(255, 255, 255), fv::packRgba(255, 0, 0), fv::packRgba(0, 255, 0)}));
   // With several textures, per-vertex coordinates read the face's texnumber's; one
   // naming no texture is said, once.
   fv::test::writeFile(d / "two.ply", head + "property float s\nproperty float t\n"

@@ -323,23 +323,10 @@ TEST(StlReader, CornersAtOnePositionAreWeldedForSmoothNormals) {
   const Read welded = readMemory(stl), flat = readMemory(stl, kFacetNormals);
   ASSERT_EQ(welded.soup.triangles.size(), 4u * kSides);
   ASSERT_EQ(flat.soup.triangles.size(), 4u * kSides);
-  float worstWelded = 1.0f, worstFlat = 1.0f;
-  for (std::size_t i = 0; i < welded.soup.triangles.size(); ++i) {
-    const auto &w = welded.soup.triangles[i], &f = flat.soup.triangles[i];
-    for (int k = 0; k < 3; ++k) {
-      const glm::dvec3 p = world(welded, w, k);
-      if (i % 4 >= 2) {  // a cap: the rim is a crease, so the cap's own normal
-        EXPECT_GT(std::abs(normal(w, k).z), 0.9999f) << i;
-        continue;
-      }
-      const glm::vec3 radial = glm::normalize(glm::vec3(p.x, p.y, 0.0));
-      worstWelded = std::min(worstWelded, glm::dot(normal(w, k), radial));
-      worstFlat = std::min(worstFlat, glm::dot(normal(f, k), radial));
-    }
-  }
-  // Flat, a corner is 7.5 degrees off the surface; welded, the octahedral encoding's.
-  EXPECT_LT(worstFlat, std::cos(glm::radians(7.0f)));
-  EXPECT_GT(worstWelded, std::cos(glm::radians(0.5f)));
+  // Flat, a corner is 7.5 degrees off the surface; welded, the octahedral encoding's
+  // (the caps keep their own: the rims are creases).
+  EXPECT_GT(fv::test::worstWallDegrees(flat), 7.0);
+  EXPECT_LT(fv::test::worstWallDegrees(welded), 0.5);
   // The same position on the same side: the same normal, bit for bit.
   const auto& t = welded.soup.triangles;
   EXPECT_EQ(t[0].n[0], t[1].n[0]);  // the side's two facets at (1, 0, 0)

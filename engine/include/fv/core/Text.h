@@ -1,6 +1,6 @@
 #pragma once
 // Case-blind words and file extensions, as the tools and readers compare them
-// ("SOLID", ".PLY", "HTTPS://"), and a URI's escapes.
+// ("SOLID", ".PLY", "HTTPS://"), a URI's escapes, and UTF-8 sequences.
 
 #include <algorithm>
 #include <cctype>
@@ -25,6 +25,26 @@ inline std::string lowercaseExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
+}
+
+// The length of the UTF-8 sequence at `s[i]`, 0 when the bytes there are not one
+// (a stray continuation byte, a truncated, overlong or surrogate sequence, past
+// U+10FFFF).
+inline std::size_t utf8SequenceLength(std::string_view s, std::size_t i) {
+  const auto at = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
+  const unsigned c = at(0);
+  const std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  if (len == 0 || len > s.size() - i || (len == 2 && c < 0xC2)) return 0;
+  for (std::size_t k = 1; k < len; ++k)
+    if ((at(k) & 0xC0) != 0x80) return 0;
+  if (len == 3) {
+    const unsigned cp = (c & 0x0Fu) << 12 | (at(1) & 0x3Fu) << 6 | (at(2) & 0x3Fu);
+    if (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+  } else if (len == 4) {
+    const unsigned cp = (c & 0x07u) << 18 | (at(1) & 0x3Fu) << 12 | (at(2) & 0x3Fu) << 6 | (at(3) & 0x3Fu);
+    if (cp < 0x10000 || cp > 0x10FFFF) return 0;
+  }
+  return len;
 }
 
 // A URI's %XX escapes decoded ("my%20scan.bin"); anything else as it is.

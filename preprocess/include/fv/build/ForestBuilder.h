@@ -8,6 +8,7 @@
 #include <fv/build/Progress.h>
 #include <fv/build/TreeBuilder.h>
 #include <fv/format/ForestManifest.h>
+#include <fv/stage/StlReader.h>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -25,7 +26,7 @@ struct ForestBuildOptions {
   bool measureOcclusion = false;          // count the voxels environment occlusion removes (re-traces occluded rays)
   bool strips = true;
   bool leafLevels = true;                 // coarser levels of each leaf (LeafSimplifier.h)
-  bool stlFacetNormals = false;           // STL: each facet its own normal, not welded (StlReader.h)
+  StlReadOptions stl;                     // STL: facet normals or welded (StlReader.h)
   std::filesystem::path report;           // also write build.json here (besides NAME.fvf/build.json)
   Progress::Mode progress = Progress::Mode::Off;
   const std::atomic<bool>* cancel = nullptr;

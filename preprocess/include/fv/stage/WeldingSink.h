@@ -23,6 +23,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace fv {
@@ -70,6 +72,36 @@ class WeldingSink final : public TriangleSink {
   std::uint64_t mPositions = 0;
   std::vector<std::unique_ptr<NormalGroup[]>> mChunks;
   std::uint64_t mGroupsUsed = 0;
+};
+
+// Runs a reader's pass twice through a WeldingSink in front of `*sink` (the reader's
+// own sink pointer, pointing at it meanwhile): once to gather, once to emit.
+template <class Pass>
+void throughWeldingSink(TriangleSink*& sink, Pass&& pass) {
+  WeldingSink weld(*sink);
+  TriangleSink* const out = std::exchange(sink, &weld);
+  struct Restore {
+    TriangleSink*& sink;
+    TriangleSink* out;
+    ~Restore() { sink = out; }
+  } restore{sink, out};
+  pass();
+  weld.beginSecondPass();
+  pass();
+}
+
+// Whether a mesh read by index is a soup, whose faces share no vertex (as naive
+// marching cubes writes them), so that its normals by index would be flat: counted
+// as the readers add faces to their vertices' normals, a corner at a vertex no face
+// had used counts as a first. Four corners in five are firsts in a soup, one in six
+// in a mesh; vertices no face uses do not count.
+struct SoupCount {
+  std::uint64_t corners = 0, firsts = 0;
+  void add(bool first) {
+    ++corners;
+    firsts += first;
+  }
+  bool soup() const { return corners > 0 && 5 * firsts >= 4 * corners; }
 };
 
 }  // namespace fv
