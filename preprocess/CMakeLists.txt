@@ -3,7 +3,7 @@
 
 fv_library(fv_stage
   SOURCES stage/StagedSoup.cpp stage/Stager.cpp stage/MappedArray.cpp stage/BufferedReader.cpp
-          stage/PlyReader.cpp stage/ObjReader.cpp stage/StlReader.cpp stage/TextureCache.cpp stage/CreaseNormals.cpp stage/WeldingSink.cpp stage/GltfReader.cpp stage/PolygonTriangulator.cpp stage/OffReader.cpp stage/AssimpReader.cpp stage/InputFormat.cpp
+          stage/PlyReader.cpp stage/ObjReader.cpp stage/StlReader.cpp stage/TextureCache.cpp stage/CreaseNormals.cpp stage/CreaseTable.cpp stage/WeldingSink.cpp stage/GltfReader.cpp stage/PolygonTriangulator.cpp stage/OffReader.cpp stage/AssimpReader.cpp stage/InputFormat.cpp
   PUBLIC_DEPS fv_format fv_image nlohmann_json::nlohmann_json
   PRIVATE_DEPS assimp::assimp)
 target_include_directories(fv_stage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -43,7 +43,7 @@ fv_test(format_tests
 fv_test(stage_tests
   SOURCES preprocess/stage/PlyReaderTest.cpp preprocess/stage/StagerTest.cpp preprocess/stage/StagedSoupTest.cpp
           preprocess/stage/MappedArrayTest.cpp preprocess/stage/InputFormatTest.cpp
-          preprocess/stage/ObjReaderTest.cpp preprocess/stage/StlReaderTest.cpp preprocess/stage/GltfReaderTest.cpp preprocess/stage/OffReaderTest.cpp
+          preprocess/stage/ObjReaderTest.cpp preprocess/stage/StlReaderTest.cpp preprocess/stage/GltfReaderTest.cpp preprocess/stage/OffReaderTest.cpp preprocess/stage/CreaseTableTest.cpp
   DEPS fv_stage)
 fv_test(gen_tests SOURCES preprocess/gen/MarchingCubesTest.cpp preprocess/gen/GeneratorsTest.cpp DEPS fv_gen)
 fv_test(runtime_tests

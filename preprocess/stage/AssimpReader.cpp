@@ -5,6 +5,7 @@
 #include <fv/format/Octahedral.h>
 #include <fv/stage/CreaseNormals.h>
 #include <fv/stage/InputFormat.h>
+#include <fv/stage/TextNumber.h>
 #include <fv/stage/TextureCache.h>
 
 #include <assimp/Importer.hpp>
@@ -221,14 +222,6 @@ void emitScene(const aiScene* scene, const std::string& name, const std::filesys
 // ("0 0 0\n"), each face 4 ("1 0\n"). Assimp also reads a face's indices without
 // checking them (one past the end is clamped to the last vertex, a negative one read
 // as 0): the faces are checked here first, so a bad one is an error naming its line.
-// A count as read (a double: it may be past any integer type), as a person writes it.
-std::string countText(double n) {
-  if (n < 9e15) return std::to_string(static_cast<long long>(n));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", n);
-  return buf;
-}
-
 void checkOff(const std::filesystem::path& path, std::uintmax_t size) {
   std::ifstream f(path, std::ios::binary);
   std::string line;

@@ -9,8 +9,6 @@
 namespace fv {
 namespace {
 
-const float kCreaseCos = std::cos(kCreaseDeg * 3.14159265358979f / 180.0f);
-
 // The first group (in the order they were made) whose first face's direction is
 // within the crease angle of `unit`, or -1. Chosen so, not as the nearest, a face is
 // given in the second pass the group it was added to in the first: groups made
@@ -42,7 +40,13 @@ int nearestGroup(const NormalGroup* g, int count, const glm::vec3& unit) {
 }  // namespace
 
 bool addToGroups(NormalGroup* g, int count, const glm::vec3& area) {
-  const glm::vec3 unit = glm::normalize(area);
+  return addToGroups(g, count, area, glm::normalize(area));
+}
+
+bool addToGroups(NormalGroup* g, int count, const glm::vec3& area, const glm::vec3& unit) {
+  // A face too small for its direction in float (an area of 1e-45 normalizes to
+  // NaN) belongs to no group and would start ones that nothing could join.
+  if (!std::isfinite(unit.x + unit.y + unit.z)) return true;
   if (const int i = firstWithin(g, count, unit); i >= 0) {
     g[i].sum += area;
     return true;
@@ -54,12 +58,16 @@ bool addToGroups(NormalGroup* g, int count, const glm::vec3& area) {
       return true;
     }
   if (count < kNormalGroups) return false;
-  g[nearestGroup(g, count, unit)].sum += area;  // more creases at one vertex than groups: the nearest takes it
+  // More creases at one vertex than groups: the nearest takes it.
+  if (const int i = nearestGroup(g, count, unit); i >= 0) g[i].sum += area;
   return true;
 }
 
 std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area) {
-  const glm::vec3 unit = glm::normalize(area);
+  return groupNormal(g, count, area, glm::normalize(area));
+}
+
+std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area, const glm::vec3& unit) {
   int i = firstWithin(g, count, unit);
   if (i < 0) i = nearestGroup(g, count, unit);  // the groups were full when it came
   // A group's average may lie far from a member (faces 59 degrees either side of

@@ -5,7 +5,8 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
-#include <fv/stage/CreaseNormals.h>
+#include <fv/stage/CreaseTable.h>
+#include <fv/stage/GrowingTable.h>
 #include <fv/stage/MappedArray.h>
 #include <fv/stage/PolygonTriangulator.h>
 #include <fv/stage/TextNumber.h>
@@ -34,48 +35,6 @@ namespace fv {
 namespace {
 
 constexpr std::size_t kMaxLine = 16u << 20;
-
-// A table that grows by doubling (OBJ gives no counts up front). New entries are
-// zero: MappedArray's memory is fresh anonymous or file pages.
-template <class T>
-class GrowingTable {
- public:
-  explicit GrowingTable(const ObjReadOptions& o) : mOptions(o) {}
-  std::uint64_t size() const { return mSize; }
-  T& operator[](std::uint64_t i) { return (*mArray)[i]; }
-  void resize(std::uint64_t n) {
-    if (n > capacity()) {
-      const std::uint64_t cap = std::max<std::uint64_t>({n, 4096, capacity() * 2});
-      auto next = std::make_unique<MappedArray<T>>(cap, mOptions.tempDir, mOptions.spillBytes);
-      // Copied a slice at a time, each slice's pages trimmed once written: the old
-      // table and the whole new one resident together were a 20M-triangle file's peak.
-      constexpr std::uint64_t kSlice = (64u << 20) / sizeof(T);
-      for (std::uint64_t at = 0; at < mSize; at += kSlice) {
-        const std::uint64_t count = std::min(kSlice, mSize - at);
-        std::memcpy(static_cast<void*>(next->data() + at), mArray->data() + at, count * sizeof(T));
-        next->trim();
-      }
-      mArray = std::move(next);
-    }
-    mSize = n;
-  }
-  void push(const T& v) {
-    resize(mSize + 1);
-    (*mArray)[mSize - 1] = v;
-    // A file's vertices usually all come before its faces: trimmed as they are read
-    // too, or the whole table would be resident before the first face.
-    if ((mSize & ((1u << 22) - 1)) == 0) trim();
-  }
-  void trim() {
-    if (mArray) mArray->trim();
-  }
-
- private:
-  std::uint64_t capacity() const { return mArray ? mArray->size() : 0; }
-  const ObjReadOptions& mOptions;
-  std::unique_ptr<MappedArray<T>> mArray;
-  std::uint64_t mSize = 0;
-};
 
 // A vertex as read, in double: the origin is anchored with the first vertex a face
 // uses (a stray vertex far away, unused, would otherwise take every used one's
@@ -133,8 +92,9 @@ bool ignoredStatement(std::string_view k) {
 class ObjParser {
  public:
   ObjParser(BufferedReader& in, TriangleSink& sink, const ObjReadOptions& options, std::filesystem::path materialDir)
-      : mIn(in), mSink(&sink), mOptions(options), mMaterialDir(std::move(materialDir)), mVertices(options),
-        mNormals(options), mTexcoords(options), mGroups(options) {}
+      : mIn(in), mSink(&sink), mOptions(options), mMaterialDir(std::move(materialDir)), mVertices(options.tempDir, options.spillBytes),
+        mNormals(options.tempDir, options.spillBytes), mTexcoords(options.tempDir, options.spillBytes),
+        mGroups(options.tempDir, options.spillBytes) {}
 
   void run() {
     if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
@@ -151,6 +111,7 @@ class ObjParser {
     } else if (mDeferred > 0) {
       // The faces without normals, again, now that every face has added to the
       // groups (and those under a material that a later mtllib defined).
+      mGroups.finish();
       mIn.seek(0, 1);
       pass(false);
     }
@@ -392,11 +353,12 @@ class ObjParser {
     for (const auto& t : *mTriangles) {
       const glm::vec3 a = area(t);
       if (!flat(a)) continue;
+      const glm::vec3 unit = glm::normalize(a);
+      mGroups.resize(mVertices.size());
       for (const std::uint32_t k : t) {
         const std::uint64_t vertex = mCorners[k].vertex;
-        if (vertex >= mGroups.size()) mGroups.resize(mVertices.size());
-        mSoupCount.add(mGroups[vertex].group[0].sum == glm::vec3(0.0f));
-        addToGroups(mGroups[vertex], a);
+        mSoupCount.add(!mGroups.used(vertex));
+        mGroups.add(vertex, a, unit);
       }
     }
   }
@@ -404,6 +366,7 @@ class ObjParser {
   void emit() {
     for (const auto& t : *mTriangles) {
       const glm::vec3 a = area(t);
+      const glm::vec3 unit = flat(a) ? glm::normalize(a) : glm::vec3(0.0f);
       StageVertex v[3];
       for (int i = 0; i < 3; ++i) {
         const Corner& c = mCorners[t[i]];
@@ -411,7 +374,7 @@ class ObjParser {
         stagePosition(*mSink, glm::dvec3(o.p[0], o.p[1], o.p[2]), v[i].p);
         if (c.hasNormal) v[i].normal = mNormals[c.normal];
         else if (!flat(a) || mSoup) v[i].normal = kNoNormal;  // a degenerate triangle (dropped), or a soup's (welded)
-        else v[i].normal = c.vertex < mGroups.size() ? groupNormal(mGroups[c.vertex], a) : octEncode(a);
+        else v[i].normal = c.vertex < mGroups.size() ? mGroups.normal(c.vertex, a, unit) : octEncode(a);
         std::uint32_t material = mMaterial.kd;
         if (mHasMaterial && mMaterial.texture >= 0 && c.hasTexcoord) {
           const ObjTexcoord& tc = mTexcoords[c.texcoord];
@@ -532,7 +495,7 @@ class ObjParser {
   GrowingTable<ObjVertex> mVertices;
   GrowingTable<std::uint32_t> mNormals;  // octahedral, or kNoNormal
   GrowingTable<ObjTexcoord> mTexcoords;
-  GrowingTable<NormalGroups> mGroups;    // only once a face without normals came
+  CreaseTable mGroups;                   // only once a face without normals came
   std::unordered_map<std::string, ObjMaterial> mMaterials;
   TextureCache mTextures;
   std::vector<std::optional<ObjMaterial>> mUsed;  // per usemtl: its material as defined by then

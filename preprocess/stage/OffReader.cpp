@@ -4,7 +4,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
-#include <fv/stage/CreaseNormals.h>
+#include <fv/stage/CreaseTable.h>
 #include <fv/stage/MappedArray.h>
 #include <fv/stage/PolygonTriangulator.h>
 #include <fv/stage/TextNumber.h>
@@ -46,8 +46,10 @@ class OffParser {
     const std::uint64_t facesAt = mIn.offset(), facesLine = mIn.line();
     if (!mHasNormals && mFaceCount > 0) {
       // First the faces' normals into their vertices' groups, then the faces again.
-      mGroups.emplace(mVertexCount, mOptions.tempDir, mOptions.spillBytes);  // zeros: no groups yet
+      mGroups.emplace(mOptions.tempDir, mOptions.spillBytes);
+      mGroups->resize(mVertexCount);
       readFaces(true);
+      mGroups->finish();
       mIn.seek(facesAt, facesLine);
       if (mSoupCount.soup()) {
         // A soup (WeldingSink.h's SoupCount): welded by position instead, the faces
@@ -235,12 +237,12 @@ class OffParser {
         const glm::vec3 area(glm::cross(mPositions[t[1]] - a, mPositions[t[2]] - a));
         const float len2 = glm::dot(area, area);
         const bool flat = std::isfinite(len2) && len2 > 0.0f;
+        const glm::vec3 unit = flat ? glm::normalize(area) : glm::vec3(0.0f);
         if (accumulate) {
           if (flat)
             for (const std::uint32_t k : t) {
-              NormalGroups& g = (*mGroups)[mCorners[k]];
-              mSoupCount.add(g.group[0].sum == glm::vec3(0.0f));
-              addToGroups(g, area);
+              mSoupCount.add(!mGroups->used(mCorners[k]));
+              mGroups->add(mCorners[k], area, unit);
             }
           continue;
         }
@@ -249,7 +251,7 @@ class OffParser {
           const OffVertex& v = (*mVertices)[mCorners[t[i]]];
           stagePosition(*mSink, glm::dvec3(v.p[0], v.p[1], v.p[2]), sv[i].p);
           if (mHasNormals) sv[i].normal = v.normal;
-          else if (flat && mGroups) sv[i].normal = groupNormal((*mGroups)[mCorners[t[i]]], area);
+          else if (flat && mGroups) sv[i].normal = mGroups->normal(mCorners[t[i]], area, unit);
           else sv[i].normal = kNoNormal;  // a soup's (welded), or a degenerate triangle's (dropped)
           sv[i].rgba = faceColour ? *faceColour : v.rgba != kNoColour ? v.rgba : kDefaultColor;
         }
@@ -272,7 +274,7 @@ class OffParser {
   SoupCount mSoupCount;
   double mScratch = 0.0;
   std::optional<MappedArray<OffVertex>> mVertices;
-  std::optional<MappedArray<NormalGroups>> mGroups;
+  std::optional<CreaseTable> mGroups;
   std::string mText;
   std::vector<std::string_view> mTokens;
   std::vector<std::uint64_t> mCorners;

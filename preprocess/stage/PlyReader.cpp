@@ -4,7 +4,9 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/BufferedReader.h>
+#include <fv/stage/CreaseTable.h>
 #include <fv/stage/MappedArray.h>
+#include <fv/stage/TextNumber.h>
 #include <fv/stage/TextureCache.h>
 #include <fv/stage/WeldingSink.h>
 
@@ -152,7 +154,8 @@ class PlyParser {
   void parseHeader();
   void readVertices(const Element& e);
   void skipElement(const Element& e);
-  // Pass over faces; with `accumulate` only area-weighted normals are gathered.
+  // Pass over faces; with `accumulate` only their area-weighted normals are gathered
+  // into the crease groups of their vertices.
   void readFaces(const Element& e, bool strips, bool accumulate);
   // `corner`: the polygon's corners' own colours (a texture's), or null.
   void emitPolygon(const std::uint64_t* idx, std::size_t n, std::uint32_t faceColor, const std::uint32_t* corner,
@@ -189,7 +192,7 @@ class PlyParser {
   bool mInData = false;
   std::vector<Element> mElements;
   std::optional<MappedArray<StageVertex>> mVertices;
-  std::optional<MappedArray<glm::vec3>> mNormalSums;  // only while normals are computed
+  std::optional<CreaseTable> mCreases;  // only while normals are computed
   SoupCount mSoupCount;  // over the face element being summed
   bool mVerticesRead = false;
   bool mHaveNormals = false;
@@ -351,7 +354,7 @@ void PlyParser::trimMaybe() {
   if (++mFacesSinceTrim < mOptions.facesPerTrim) return;
   mFacesSinceTrim = 0;
   if (mVertices) mVertices->trim();
-  if (mNormalSums) mNormalSums->trim();
+  if (mCreases) mCreases->trim();
   if (mVertexUv) mVertexUv->trim();
 }
 
@@ -503,21 +506,33 @@ void PlyParser::emitTriangle(std::uint64_t a, std::uint64_t b, std::uint64_t c, 
   const StageVertex& va = (*mVertices)[a];
   const StageVertex& vb = (*mVertices)[b];
   const StageVertex& vc = (*mVertices)[c];
-  if (accumulate) {
+  glm::vec3 area(0.0f), unit(0.0f);
+  if (mCreases) {
     const glm::vec3 pa(va.p[0], va.p[1], va.p[2]), pb(vb.p[0], vb.p[1], vb.p[2]), pc(vc.p[0], vc.p[1], vc.p[2]);
-    const glm::vec3 n = glm::cross(pb - pa, pc - pa);  // length = twice the area: area weighting
-    if (!std::isfinite(n.x + n.y + n.z) || n == glm::vec3(0.0f)) return;
-    for (const std::uint64_t v : {a, b, c}) mSoupCount.add((*mNormalSums)[v] == glm::vec3(0.0f));
-    (*mNormalSums)[a] += n;
-    (*mNormalSums)[b] += n;
-    (*mNormalSums)[c] += n;
+    area = glm::cross(pb - pa, pc - pa);  // length = twice the area: area weighting
+    if (!std::isfinite(area.x + area.y + area.z)) area = glm::vec3(0.0f);
+    if (area != glm::vec3(0.0f)) unit = glm::normalize(area);
+  }
+  if (accumulate) {
+    if (area == glm::vec3(0.0f)) return;
+    for (const std::uint64_t v : {a, b, c}) {
+      mSoupCount.add(!mCreases->used(v));
+      mCreases->add(v, area, unit);
+    }
     return;
   }
-  if (faceColor == 0 && !corner) {
+  if (faceColor == 0 && !corner && !mCreases) {
     mSink->addTriangle(va, vb, vc);
     return;
   }
   StageVertex ca = va, cb = vb, cc = vc;
+  if (area != glm::vec3(0.0f)) {
+    // The crease normal of each corner's group (a degenerate triangle keeps none:
+    // the stager drops it).
+    ca.normal = mCreases->normal(a, area, unit);
+    cb.normal = mCreases->normal(b, area, unit);
+    cc.normal = mCreases->normal(c, area, unit);
+  }
   if (faceColor != 0) ca.rgba = cb.rgba = cc.rgba = faceColor;
   if (corner) {
     // A texture's texel where the corner has one (0: none).
@@ -565,7 +580,7 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
         listStart = mIn.offset();
         const double count = readValue(p.countType);
         if (count < 0 || count > static_cast<double>(maxList))
-          fail("face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) + " vertices");
+          fail("face " + std::to_string(f) + " has " + countText(count) + " vertices");
         const auto n = static_cast<std::uint64_t>(count);
         if (n * scalarBytes(p.type) > mIn.remaining() + 1 && mEncoding != Encoding::Ascii)
           fail("truncated: face " + std::to_string(f) + " runs past the end of the file");
@@ -576,7 +591,7 @@ void PlyParser::readFaces(const Element& e, bool strips, bool accumulate) {
             continue;
           }
           if (v < 0 || v >= static_cast<double>(vertexCount))
-            fail("face " + std::to_string(f) + " refers to vertex " + std::to_string(static_cast<long long>(v)) +
+            fail("face " + std::to_string(f) + " refers to vertex " + countText(v) +
                  ", the file has " + std::to_string(vertexCount));
           mIndexScratch.push_back(static_cast<std::uint64_t>(v));
         }
@@ -700,17 +715,19 @@ void PlyParser::run() {
     } else if ((isFace || isStrip) && e.count > 0) {
       if (!mVerticesRead) failAtLine(e.headerLine, "faces before vertices are not supported");
       if (!mHaveNormals) {
-        // Two passes: gather area-weighted vertex normals, then read the faces again.
+        // Two passes: gather the faces' area-weighted normals into their vertices'
+        // crease groups (CreaseNormals.h, as OBJ and OFF), then read the faces again.
         const std::uint64_t start = mIn.offset(), line = mIn.line(), recordEnd = mRecordEndLine;
-        // Zeros already (MappedArray.h): clearing them made a 100M-triangle file's
-        // 600 MB of sums resident at once.
-        mNormalSums.emplace(mVertices->size(), mOptions.tempDir, mOptions.spillBytes);
+        // Zeros already (GrowingTable.h): clearing them made a 100M-triangle file's
+        // 600 MB of normal sums resident at once.
+        mCreases.emplace(mOptions.tempDir, mOptions.spillBytes);
+        mCreases->resize(mVertices->size());
         mSoupCount = {};
         readFaces(e, isStrip, true);
         if (mSoupCount.soup()) {
           // A soup (WeldingSink.h's SoupCount): welded by position instead, the
           // faces read twice more through it.
-          mNormalSums.reset();
+          mCreases.reset();
           throughWeldingSink(mSink, [&] {
             mIn.seek(start, line);
             mRecordEndLine = recordEnd;
@@ -718,16 +735,12 @@ void PlyParser::run() {
           });
           continue;
         }
-        for (std::uint64_t i = 0; i < mVertices->size(); ++i) {
-          const glm::vec3 n = (*mNormalSums)[i];
-          const float len2 = glm::dot(n, n);
-          if (std::isfinite(len2) && len2 > 0.0f) (*mVertices)[i].normal = octEncode(n);
-        }
-        mNormalSums.reset();
+        mCreases->finish();
         mIn.seek(start, line);
         mRecordEndLine = recordEnd;
       }
       readFaces(e, isStrip, false);
+      mCreases.reset();
     } else {
       skipElement(e);
     }

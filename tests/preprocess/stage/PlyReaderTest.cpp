@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
+
 #include <cstring>
 
 using fv::test::PlyFixture;
@@ -29,6 +31,17 @@ std::string errorOf(const std::string& data) { return fv::test::errorOf([&] { re
 glm::dvec3 pos(const Read& r, std::size_t t, int k) {
   const auto& p = r.soup.triangles[t].p[k];
   return r.soup.origin() + glm::dvec3(p[0], p[1], p[2]);
+}
+
+// A unit cube of 8 shared vertices and no normals, with `unused` vertices no face uses.
+std::string plyCube(int unused) {
+  std::string c = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(8 + unused) +
+                  "\nproperty float x\nproperty float y\nproperty float z\nelement face 12\n"
+                  "property list uchar int vertex_indices\nend_header\n";
+  c += "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
+  for (int i = 0; i < unused; ++i) c += "9 9 " + std::to_string(9 + i) + "\n";
+  c += "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+  return c;
 }
 
 }  // namespace
@@ -73,6 +86,32 @@ TEST(PlyReader, MissingNormalsAreComputedAreaWeighted) {
   // The square lies in z = 0, wound counter-clockwise seen from +z.
   EXPECT_GT(fv::octDecode(r.soup.triangles[0].n[0]).z, 0.999f);
   EXPECT_GT(std::fabs(fv::octDecode(r.soup.triangles[2].n[0]).x), 0.999f);
+}
+
+// By index, too, a mesh's normals are smooth only within the crease angle (as OBJ's
+// and OFF's): a CAD part saved without normals keeps its edges. Area-weighted
+// over all faces, the cube's corners pointed along its diagonals.
+TEST(PlyReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
+  const Read cube = readMemory(plyCube(0));
+  ASSERT_EQ(cube.soup.triangles.size(), 12u);
+  for (const auto& t : cube.soup.triangles) {
+    const glm::vec3 a(t.p[0][0], t.p[0][1], t.p[0][2]), b(t.p[1][0], t.p[1][1], t.p[1][2]), c(t.p[2][0], t.p[2][1], t.p[2][2]);
+    const glm::vec3 face = glm::normalize(glm::cross(b - a, c - a));
+    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), face), 0.999f);
+  }
+  // Two triangles folded by 10 degrees along their shared edge: one normal there.
+  const Read fold = readMemory(
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n0 1 0\n-1 0.5 0\n1 0.5 0.1763\n3 0 1 2\n3 1 0 3\n");
+  ASSERT_EQ(fold.soup.triangles.size(), 2u);
+  const auto normalAt = [](const fv::StagedTriangle& t, float y) {
+    for (int k = 0; k < 3; ++k)
+      if (t.p[k][0] == 0.0f && t.p[k][1] == y) return fv::octDecode(t.n[k]);
+    return glm::vec3(0.0f);
+  };
+  EXPECT_GT(glm::dot(normalAt(fold.soup.triangles[0], 0.0f), normalAt(fold.soup.triangles[1], 0.0f)), 0.9999f);
+  EXPECT_GT(glm::dot(normalAt(fold.soup.triangles[0], 1.0f), normalAt(fold.soup.triangles[1], 1.0f)), 0.9999f);
 }
 
 TEST(PlyReader, MissingColoursGetTheDefault) {
@@ -332,16 +371,7 @@ TEST(PlyReader, ASoupIsWeldedForItsNormals) {
   EXPECT_LT(fv::test::worstWallDegrees(r), 0.5);
   // Vertices no face uses do not make a mesh a soup (the faces' corners are counted,
   // not the vertices): a cube with 22 of them is shaded as the cube alone.
-  const auto cube = [](int unused) {
-    std::string c = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(8 + unused) +
-                    "\nproperty float x\nproperty float y\nproperty float z\nelement face 12\n"
-                    "property list uchar int vertex_indices\nend_header\n";
-    c += "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
-    for (int i = 0; i < unused; ++i) c += "9 9 " + std::to_string(9 + i) + "\n";
-    c += "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
-    return c;
-  };
-  const Read alone = readMemory(cube(0)), padded = readMemory(cube(22));
+  const Read alone = readMemory(plyCube(0)), padded = readMemory(plyCube(22));
   ASSERT_EQ(padded.soup.triangles.size(), 12u);
   for (std::size_t i = 0; i < 12; ++i)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(padded.soup.triangles[i].n[k], alone.soup.triangles[i].n[k]) << i;

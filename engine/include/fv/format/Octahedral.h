@@ -36,8 +36,12 @@ inline std::uint32_t octEncode(glm::vec3 n) {
 inline glm::vec3 octDecode(std::uint32_t packed) {
   const auto sx = static_cast<std::int16_t>(packed & 0xFFFFu);
   const auto sy = static_cast<std::int16_t>(packed >> 16);
-  float x = std::fmax(sx / 32767.0f, -1.0f);
-  float y = std::fmax(sy / 32767.0f, -1.0f);
+  // A comparison, not std::fmax, which is a library call here (it must mind NaNs;
+  // these are never NaN): the staging of a mesh without normals decodes every
+  // corner's group.
+  float x = sx / 32767.0f, y = sy / 32767.0f;
+  x = x < -1.0f ? -1.0f : x;
+  y = y < -1.0f ? -1.0f : y;
   const float z = 1.0f - std::fabs(x) - std::fabs(y);
   if (z < 0.0f) {
     const float ox = (1.0f - std::fabs(y)) * (x >= 0.0f ? 1.0f : -1.0f);

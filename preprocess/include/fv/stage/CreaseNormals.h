@@ -6,11 +6,15 @@
 // stay sharp and a scan's surface stays smooth, and each face is given the average
 // of the faces it was grouped with. Readers that stream
 // add every face first (one pass), then ask for each corner's normal (another). By
-// vertex index here (NormalGroups); by position for soups, whose faces share no index
-// (WeldingSink.h), on the same groups.
+// vertex index (NormalGroups, or compactly CreaseTable.h); by position for soups,
+// whose faces share no index (WeldingSink.h), on the same groups.
 
+#include <fv/format/Octahedral.h>
+
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <cstdint>
 
 namespace fv {
@@ -36,10 +40,27 @@ struct NormalGroups {
 // at the vertex by position (finite, non-zero). False, and nothing
 // added, when the face wants a group of its own and all `count` are in use while
 // fewer than kNormalGroups: the caller gives the vertex more and asks again.
+// `unit` is normalize(area), for callers that give one face to several vertices.
+bool addToGroups(NormalGroup* g, int count, const glm::vec3& area, const glm::vec3& unit);
 bool addToGroups(NormalGroup* g, int count, const glm::vec3& area);
 // The vertex's normal for that face (octahedral): its group's; the face's own when
 // the vertex has none.
+std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area, const glm::vec3& unit);
 std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area);
+// The normal a vertex of one group gives a face, from its group's normalized sum
+// and encoded normal (CreaseTable's finished slots): with one group, a face is
+// always given that group (it joined it), unless the average lies beyond the crease
+// angle from it; this is groupNormal(g, 1, ...) without its decoding.
+inline std::uint32_t oneGroupNormal(const glm::vec3& sumUnit, std::uint32_t encoded, const glm::vec3& area,
+                                    const glm::vec3& unit);
+
+inline const float kCreaseCos = std::cos(kCreaseDeg * 3.14159265358979f / 180.0f);
+
+inline std::uint32_t oneGroupNormal(const glm::vec3& sumUnit, std::uint32_t encoded, const glm::vec3& area,
+                                    const glm::vec3& unit) {
+  if (sumUnit == glm::vec3(0.0f)) return octEncode(area);  // no group: the face's own
+  return glm::dot(sumUnit, unit) < kCreaseCos ? octEncode(area) : encoded;
+}
 
 inline void addToGroups(NormalGroups& g, const glm::vec3& area) { addToGroups(g.group, kNormalGroups, area); }
 inline std::uint32_t groupNormal(const NormalGroups& g, const glm::vec3& area) {

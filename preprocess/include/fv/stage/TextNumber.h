@@ -6,6 +6,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <string_view>
@@ -44,6 +45,15 @@ inline bool parseTextNumber(std::string_view t, double* v) {
   char* stop = nullptr;
   *v = std::strtod(s.c_str(), &stop);
   return stop == s.c_str() + s.size();
+}
+
+// A count or index as read (a double: it may be past any integer type, or infinite),
+// as a person writes it.
+inline std::string countText(double n) {
+  if (std::fabs(n) < 9e15) return std::to_string(static_cast<long long>(n));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", n);
+  return buf;
 }
 
 // A token as an error message shows it: at most 40 bytes, printable (Error.h).
