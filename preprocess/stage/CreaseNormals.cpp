@@ -67,9 +67,13 @@ std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area
   return groupNormal(g, count, area, glm::normalize(area));
 }
 
+int groupOf(const NormalGroup* g, int count, const glm::vec3& unit) {
+  const int i = firstWithin(g, count, unit);
+  return i >= 0 ? i : nearestGroup(g, count, unit);  // the groups were full when it came
+}
+
 std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area, const glm::vec3& unit) {
-  int i = firstWithin(g, count, unit);
-  if (i < 0) i = nearestGroup(g, count, unit);  // the groups were full when it came
+  const int i = groupOf(g, count, unit);
   // A group's average may lie far from a member (faces 59 degrees either side of
   // its first are 118 apart): beyond the crease angle the face keeps its own.
   if (i < 0 || glm::dot(glm::normalize(g[i].sum), unit) < kCreaseCos) return octEncode(area);

@@ -1,12 +1,14 @@
 #include <fv/stage/WeldingSink.h>
 
 #include <fv/core/Error.h>
+#include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace fv {
@@ -41,12 +43,20 @@ glm::vec3 areaOf(const StageVertex& a, const StageVertex& b, const StageVertex& 
   return std::isfinite(len2) && len2 > 0.0f ? area : glm::vec3(0.0f);
 }
 
+// Whether a group's colour (0: none) is near enough a corner's to be taken for it.
+bool nearColour(std::uint32_t group, std::uint32_t corner) {
+  if (group == 0) return false;
+  for (int c = 0; c < 4; ++c)
+    if (std::abs(int(rgbaChannel(group, c)) - int(rgbaChannel(corner, c))) > kColourWeld) return false;
+  return true;
+}
+
 }  // namespace
 
 WeldingSink::WeldingSink(TriangleSink& out) : mOut(out), mSlots(kFirstSlots, Slot{{0, 0, 0}, kEmpty}) {}
 
 std::uint64_t WeldingSink::bytes() const {
-  return mSlots.size() * sizeof(Slot) + mChunks.size() * (sizeof(NormalGroup) << kChunkBits);
+  return mSlots.size() * sizeof(Slot) + mChunks.size() * ((sizeof(NormalGroup) + sizeof(std::uint32_t)) << kChunkBits);
 }
 
 WeldingSink::Slot* WeldingSink::find(const float p[3], bool insert) {
@@ -83,27 +93,32 @@ std::uint32_t WeldingSink::allocate(int count) {
   constexpr std::uint64_t chunk = 1ull << kChunkBits;
   if (mGroupsUsed % chunk + count > chunk) mGroupsUsed += chunk - mGroupsUsed % chunk;
   if (mGroupsUsed + count >= kWide) throw Error("too many distinct vertex positions to weld (2^31 normal groups)");
-  if (mGroupsUsed + count > mChunks.size() * chunk) mChunks.push_back(std::make_unique<NormalGroup[]>(chunk));
+  if (mGroupsUsed + count > mChunks.size() * chunk) {
+    mChunks.push_back(std::make_unique<NormalGroup[]>(chunk));
+    mColours.push_back(std::make_unique<std::uint32_t[]>(chunk));  // zeros: no colour yet
+  }
   const auto at = static_cast<std::uint32_t>(mGroupsUsed);
   mGroupsUsed += count;
   return at;
 }
 
-void WeldingSink::gather(const float p[3], const glm::vec3& area) {
+void WeldingSink::gather(const float p[3], const glm::vec3& area, std::uint32_t rgba) {
   if ((mPositions + 1) * 10 > mSlots.size() * 7) grow();
   Slot* s = find(p, true);
-  if (s->groups & kWide) {
-    addToGroups(group(s->groups & ~kWide), kNormalGroups, area);
-    return;
+  const glm::vec3 unit = glm::normalize(area);
+  if (!(s->groups & kWide) && !addToGroups(group(s->groups), 1, area, unit)) {
+    // A crease here: the vertex's group moves to four (the one left behind is not reused).
+    const std::uint32_t wide = allocate(kNormalGroups);
+    *group(wide) = *group(s->groups);
+    colour(wide) = colour(s->groups);
+    s->groups = wide | kWide;
   }
-  NormalGroup* g = group(s->groups);
-  if (addToGroups(g, 1, area)) return;
-  // A crease here: the vertex's group moves to four (the one left behind is not reused).
-  const std::uint32_t wide = allocate(kNormalGroups);
-  NormalGroup* w = group(wide);
-  w[0] = *g;
-  s->groups = wide | kWide;
-  addToGroups(w, kNormalGroups, area);
+  const std::uint32_t first = s->groups & ~kWide;
+  const int count = s->groups & kWide ? kNormalGroups : 1;
+  if (count == kNormalGroups) addToGroups(group(first), kNormalGroups, area, unit);
+  // The group it joined or began (the one it gets in the second pass) takes the
+  // colour of the first face to come.
+  if (const int i = groupOf(group(first), count, unit); i >= 0 && colour(first + i) == 0) colour(first + i) = rgba;
 }
 
 void WeldingSink::addTriangle(const StageVertex& a, const StageVertex& b, const StageVertex& c) {
@@ -122,18 +137,23 @@ void WeldingSink::addTriangle(const StageVertex& a, const StageVertex& b, const 
       const glm::vec3 e2 = glm::vec3(v[(k + 2) % 3]->p[0], v[(k + 2) % 3]->p[1], v[(k + 2) % 3]->p[2]) - p;
       const float angle = std::atan2(glm::length(glm::cross(e1, e2)), glm::dot(e1, e2));
       // A corner of no angle in float (a sliver's sharpest) still counts, a little.
-      gather(v[k]->p, unit * std::max(angle, 1e-6f));
+      gather(v[k]->p, unit * std::max(angle, 1e-6f), v[k]->rgba);
     }
     return;
   }
   StageVertex out[3] = {a, b, c};
-  if (area != glm::vec3(0.0f))
+  if (area != glm::vec3(0.0f)) {
+    const glm::vec3 unit = glm::normalize(area);
     for (StageVertex& corner : out)
       if (corner.normal == kNoNormal)
         if (const Slot* s = find(corner.p, false)) {
-          const bool wide = s->groups & kWide;
-          corner.normal = groupNormal(group(s->groups & ~kWide), wide ? kNormalGroups : 1, area);
+          const std::uint32_t first = s->groups & ~kWide;
+          const int count = s->groups & kWide ? kNormalGroups : 1;
+          corner.normal = groupNormal(group(first), count, area, unit);
+          if (const int i = groupOf(group(first), count, unit); i >= 0 && nearColour(colour(first + i), corner.rgba))
+            corner.rgba = colour(first + i);
         }
+  }
   mOut.addTriangle(out[0], out[1], out[2]);
 }
 

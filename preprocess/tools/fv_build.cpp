@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
   app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)");
   app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller");
   app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)");
-  app.add_flag("--stl-facet-normals", stlFacetNormals, "STL: light each facet by its own normal, flat, as the file has it (one pass, nothing held), instead of welding its corners by position for smooth normals with 60-degree creases (two passes, ~50 bytes per distinct position)");
+  app.add_flag("--stl-facet-normals", stlFacetNormals, "STL: light each facet by its own normal, flat, as the file has it (one pass, nothing held), instead of welding its corners by position for smooth normals with 60-degree creases (two passes, ~55 bytes per distinct position; near facet colours are made one there)");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--stage-only", stage, "only stage the inputs into OUT/soup.fvs and print a JSON summary");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-build")) return *status;

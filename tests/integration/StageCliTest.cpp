@@ -6,6 +6,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/Octahedral.h>
 #include <fv/stage/StagedSoup.h>
+#include <fv/stage/WeldingSink.h>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -198,7 +199,9 @@ TEST(StageCli, AnUnwritableReportKeepsThePreviousForest) {
 
 // fv-gen's OBJ, STL and GLB are its PLY's mesh: the same triangles in the same order;
 // OBJ and GLB with the same normals and colours, STL with its facets' mean colours in
-// 5 bits. (The readers' figures in the README are measured on such files.)
+// 5 bits (read with its facets' own colours; welded, a corner may take a neighbour's
+// within WeldingSink's kColourWeld). (The readers' figures in the README are measured
+// on such files.)
 TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
   fv::test::ScratchDir d;
   std::vector<fv::test::Staged> staged;
@@ -207,8 +210,9 @@ TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
     const auto path = d / ("m." + ext);
     const auto g = runTool("fv-gen", {"scan", "--triangles", "3000", "--seed", "4", "-o", path.string(), "-q"});
     ASSERT_EQ(g.status, 0) << g.err;
-    staged.push_back(fv::test::stage(path));
+    staged.push_back(fv::test::stage(path, fv::StlReadOptions{true}));
   }
+  const fv::test::Staged welded = fv::test::stage(d / "m.stl");
   const auto& ply = staged[0].soup.triangles;
   ASSERT_GT(ply.size(), 2900u);
   for (std::size_t f = 1; f < staged.size(); ++f) {
@@ -225,6 +229,8 @@ TEST(GenCli, WritesTheSameMeshAsPlyObjAndStl) {
             const unsigned sum = fv::rgbaChannel(ply[i].c[0], ch) + fv::rgbaChannel(ply[i].c[1], ch) + fv::rgbaChannel(ply[i].c[2], ch);
             const unsigned five = (sum * 31u + 382u) / 765u;
             ASSERT_EQ(fv::rgbaChannel(other[i].c[k], ch), (five * 255u + 15u) / 31u) << i;
+            ASSERT_LE(std::abs(int(fv::rgbaChannel(welded.soup.triangles[i].c[k], ch)) - int(fv::rgbaChannel(other[i].c[k], ch))),
+                      fv::kColourWeld) << i;
           }
         }
       }

@@ -26,10 +26,10 @@ struct Staged {
 };
 
 // Reads `path` as fv-build would (its format by content and extension).
-inline Staged stage(const std::filesystem::path& path) {
+inline Staged stage(const std::filesystem::path& path, const StlReadOptions& stl = {}) {
   Staged s;
   Stager stager(s.soup);
-  stageInput(path, stager);
+  stageInput(path, stager, {}, stl);
   s.counts = stager.totals();
   s.warnings = stager.warnings();
   return s;

@@ -154,8 +154,9 @@ TEST(GltfReader, ReadsTheTestModelsAsAssimpDoes) {
       for (int k = 0; k < 3; ++k) {
         const int j = (k + turn) % 3;
         ASSERT_GT(glm::dot(fv::octDecode(ta.n[k]), fv::octDecode(tb.n[j])), 0.999f) << e.path() << " triangle " << i;
-        if (file != "TextureTransformTest.gltf")
+        if (file != "TextureTransformTest.gltf") {
           ASSERT_EQ(ta.c[k] & 0xFFFFFFu, tb.c[j] & 0xFFFFFFu) << e.path() << " triangle " << i;  // Assimp: VEC3 colours alpha 0
+        }
       }
     }
     ++compared;

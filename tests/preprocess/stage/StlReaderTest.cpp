@@ -338,7 +338,10 @@ TEST(StlReader, CornersAtOnePositionAreWeldedForSmoothNormals) {
     ascii += "facet normal 0 0 0\nouter loop\n";
     for (const auto& v : f.v) {
       ascii += "vertex";
-      for (float x : v) ascii += " " + std::string(x == 0.0f ? "-0" : std::to_string(x));
+      for (float x : v) {
+        ascii += ' ';  // appended apart: GCC 12 warns falsely of " " + std::string(...) here
+        ascii += x == 0.0f ? std::string("-0") : std::to_string(x);
+      }
       ascii += "\n";
     }
     ascii += "endloop\nendfacet\n";
@@ -400,4 +403,44 @@ TEST(StlReader, EachFaceGetsTheNormalOfTheFacesItWasGroupedWith) {
       EXPECT_GT(glm::dot(normal(t, 0), faceNormal(t)), 0.5f);
     }
   } while (std::next_permutation(order.begin(), order.end()));
+}
+
+// A coloured STL's facets each have their own 15-bit colour, a step or two apart
+// across a scan's surface: welded, the corners at one position on one side of a
+// crease take one colour (their group's first facet's), so its leaves weld as its
+// PLY's do. Colours further apart (a CAD model's parts) stay their facets', and with
+// facet normals nothing is welded.
+TEST(StlReader, WeldedCornersTakeOneColourWhereTheFacetsNearlyAgree) {
+  std::vector<Facet> f = cylinder(24);
+  for (std::size_t i = 0; i < f.size(); ++i) f[i].attr = static_cast<std::uint16_t>(0x8000 | (20 + i % 2) << 10);  // red 20 or 21 of 31 (VisCAM)
+  const Read r = readMemory(binaryStl(f));
+  const auto key = [](const fv::StagedTriangle& t, int k) {
+    return std::array<float, 3>{t.p[k][0], t.p[k][1], t.p[k][2]};
+  };
+  std::size_t shared = 0, differing = 0;
+  for (const auto& t : r.soup.triangles)
+    for (int k = 0; k < 3; ++k)
+      for (const auto& u : r.soup.triangles)
+        for (int j = 0; j < 3; ++j)
+          if (&t != &u && key(t, k) == key(u, j) && t.n[k] == u.n[j]) {
+            ++shared;
+            differing += t.c[k] != u.c[j];
+          }
+  EXPECT_GT(shared, 300u);
+  EXPECT_EQ(differing, 0u);
+  // Read flat, the facets keep their two colours.
+  const Read flat = readMemory(binaryStl(f), kFacetNormals);
+  std::size_t reds[2] = {0, 0};
+  for (const auto& t : flat.soup.triangles) ++reds[t.c[0] == fv::packRgba((21 * 255 + 15) / 31, 0, 0)];
+  EXPECT_GT(reds[0], 0u);
+  EXPECT_GT(reds[1], 0u);
+  // Two coplanar facets sharing an edge, red and green: one normal there, two colours.
+  Facet red{{0, 0, 1}, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, 0x8000 | (31 << 10)};
+  Facet green{{0, 0, 1}, {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, 0x8000 | (31 << 5)};
+  const Read parts = readMemory(binaryStl({red, green}));
+  ASSERT_EQ(parts.soup.triangles.size(), 2u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(parts.soup.triangles[0].c[k], fv::packRgba(255, 0, 0));
+    EXPECT_EQ(parts.soup.triangles[1].c[k], fv::packRgba(0, 255, 0));
+  }
 }

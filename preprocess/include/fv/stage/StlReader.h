@@ -43,9 +43,9 @@
 namespace fv {
 
 struct StlReadOptions {
-  // Keep each facet's own normal (one pass, nothing held but the read buffer)
-  // instead of welding corners for smooth normals (two passes, about 40-60 bytes per
-  // distinct position held).
+  // Keep each facet's own normal and colour (one pass, nothing held but the read
+  // buffer) instead of welding corners for smooth normals and near colours (two
+  // passes, about 45-70 bytes per distinct position held: WeldingSink.h).
   bool facetNormals = false;
 };
 

@@ -5,6 +5,11 @@
 // a scan saved as STL is lit smooth, and its leaves weld (LeafBuilder welds by
 // position, normal and colour) and so simplify, while a CAD part keeps its edges.
 // Positions are compared as staged (floats relative to the origin), exactly, -0 as 0.
+// A welded corner also takes its group's colour (its first face's) when its own is
+// within kColourWeld of it in every channel: a coloured STL's facets, each of its own
+// 15-bit colour, differ by a step or two across a scan's surface, and corners that
+// differed so did not weld in the leaves either; distinct colours (a CAD model's
+// parts) stay apart.
 //
 // A reader runs through it twice: the first pass only gathers each face at its
 // corners (nothing reaches `out` but the origin's anchor and warnings), the second
@@ -14,8 +19,8 @@
 // area, or at a non-finite position, goes on as it came (the stager drops it), as
 // does a corner the first pass did not see (the file changed between the passes).
 //
-// Memory: 16 bytes a slot of the position table, at most 70% full, and 16 bytes a
-// group (one a position, four where the surface creases): about 40-60 bytes per
+// Memory: 16 bytes a slot of the position table, at most 70% full, and 20 bytes a
+// group (one a position, four where the surface creases): about 45-70 bytes per
 // distinct position, held until the sink is gone.
 
 #include <fv/stage/CreaseNormals.h>
@@ -28,6 +33,10 @@
 #include <vector>
 
 namespace fv {
+
+// Colours whose channels differ by at most this much are one colour to a weld: three
+// steps of STL's five bits a channel.
+inline constexpr int kColourWeld = 24;
 
 class WeldingSink final : public TriangleSink {
  public:
@@ -63,14 +72,17 @@ class WeldingSink final : public TriangleSink {
   Slot* find(const float p[3], bool insert);
   void grow();
   NormalGroup* group(std::uint32_t index) { return &mChunks[index >> kChunkBits][index & ((1u << kChunkBits) - 1)]; }
+  // A group's colour, its first face's corner's (0 before one came).
+  std::uint32_t& colour(std::uint32_t index) { return mColours[index >> kChunkBits][index & ((1u << kChunkBits) - 1)]; }
   std::uint32_t allocate(int count);
-  void gather(const float p[3], const glm::vec3& area);
+  void gather(const float p[3], const glm::vec3& area, std::uint32_t rgba);
 
   TriangleSink& mOut;
   bool mSecondPass = false;
   std::vector<Slot> mSlots;
   std::uint64_t mPositions = 0;
   std::vector<std::unique_ptr<NormalGroup[]>> mChunks;
+  std::vector<std::unique_ptr<std::uint32_t[]>> mColours;  // a chunk for each of mChunks
   std::uint64_t mGroupsUsed = 0;
 };
 
