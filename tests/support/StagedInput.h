@@ -109,6 +109,30 @@ inline double worstWallDegrees(const Staged& s) {
   return worst;
 }
 
+// A staged triangle's face normal (unit, by its winding).
+inline glm::vec3 faceNormal(const StagedTriangle& t) {
+  const auto p = [&](int k) { return glm::vec3(t.p[k][0], t.p[k][1], t.p[k][2]); };
+  return glm::normalize(glm::cross(p(1) - p(0), p(2) - p(0)));
+}
+
+// The staged normal of a triangle's corner at (x, y) (any z), or zero where it has none.
+inline glm::vec3 cornerNormalAt(const StagedTriangle& t, float x, float y) {
+  for (int k = 0; k < 3; ++k)
+    if (t.p[k][0] == x && t.p[k][1] == y) return octDecode(t.n[k]);
+  return glm::vec3(0.0f);
+}
+
+// The largest angle, in degrees, between a corner's staged normal and its face's.
+inline double worstFaceDegrees(const Staged& s) {
+  double worst = 0.0;
+  for (const auto& t : s.soup.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const double d = glm::dot(octDecode(t.n[k]), faceNormal(t));
+      worst = std::max(worst, std::acos(std::clamp(d, -1.0, 1.0)) * 180.0 / 3.14159265358979);
+    }
+  return worst;
+}
+
 // A staged triangle's three corners' colours, to compare at once.
 using Corners = std::array<std::uint32_t, 3>;
 inline Corners cornerColours(const StagedTriangle& t) { return {t.c[0], t.c[1], t.c[2]}; }

@@ -40,10 +40,7 @@ std::string errorOf(const std::string& gltf) {
 glm::dvec3 world(const Staged& s, const fv::StagedTriangle& t, int k) {
   return s.soup.origin() + glm::dvec3(t.p[k][0], t.p[k][1], t.p[k][2]);
 }
-glm::vec3 faceNormal(const fv::StagedTriangle& t) {
-  const auto p = [&](int k) { return glm::vec3(t.p[k][0], t.p[k][1], t.p[k][2]); };
-  return glm::normalize(glm::cross(p(1) - p(0), p(2) - p(0)));
-}
+using fv::test::faceNormal;
 
 template <class T>
 std::string bytesOf(const std::vector<T>& v) {

@@ -32,9 +32,7 @@ std::string errorOf(const std::string& obj) { return fv::test::errorOf([&] { rea
 
 glm::vec3 position(const fv::StagedTriangle& t, int k) { return {t.p[k][0], t.p[k][1], t.p[k][2]}; }
 
-glm::vec3 faceNormal(const fv::StagedTriangle& t) {
-  return glm::normalize(glm::cross(position(t, 1) - position(t, 0), position(t, 2) - position(t, 0)));
-}
+using fv::test::faceNormal;
 
 const std::string kSquare = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
 
@@ -64,19 +62,13 @@ TEST(ObjReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
   obj += "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
   const Staged cube = readMemory(obj);
   ASSERT_EQ(cube.soup.triangles.size(), 12u);
-  for (const auto& t : cube.soup.triangles)
-    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), faceNormal(t)), 0.999f);
+  EXPECT_LT(fv::test::worstFaceDegrees(cube), 0.1);
   // Two triangles folded by 10 degrees along their shared edge: one normal there,
   // between the two faces'.
   const Staged fold = readMemory("v 0 0 0\nv 0 1 0\nv -1 0.5 0\nv 1 0.5 0.1763\nf 1 2 3\nf 2 1 4\n");
   ASSERT_EQ(fold.soup.triangles.size(), 2u);
-  const auto normalAt = [](const fv::StagedTriangle& t, float y) {
-    for (int k = 0; k < 3; ++k)
-      if (t.p[k][0] == 0.0f && t.p[k][1] == y) return fv::octDecode(t.n[k]);
-    return glm::vec3(0.0f);
-  };
-  const glm::vec3 shared = normalAt(fold.soup.triangles[0], 0.0f);
-  EXPECT_GT(glm::dot(shared, normalAt(fold.soup.triangles[1], 0.0f)), 0.9999f);
+  const glm::vec3 shared = fv::test::cornerNormalAt(fold.soup.triangles[0], 0.0f, 0.0f);
+  EXPECT_GT(glm::dot(shared, fv::test::cornerNormalAt(fold.soup.triangles[1], 0.0f, 0.0f)), 0.9999f);
   EXPECT_LT(glm::dot(shared, faceNormal(fold.soup.triangles[0])), 0.9999f);
   EXPECT_GT(glm::dot(shared, faceNormal(fold.soup.triangles[0])), 0.99f);
 }

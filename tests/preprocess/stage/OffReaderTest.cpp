@@ -26,10 +26,7 @@ Staged fromText(const std::string& off) {
   return fv::test::stageWith("mem.off", "off", [&](fv::Stager& s) { fv::readOffMemory(off.data(), off.size(), "mem.off", s); });
 }
 
-glm::vec3 faceNormal(const fv::StagedTriangle& t) {
-  const auto p = [&](int k) { return glm::vec3(t.p[k][0], t.p[k][1], t.p[k][2]); };
-  return glm::normalize(glm::cross(p(1) - p(0), p(2) - p(0)));
-}
+using fv::test::faceNormal;
 
 }  // namespace
 
@@ -67,21 +64,12 @@ TEST(OffReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
   fv::test::writeFile(d / "cube.off", off);
   const Staged cube = stage(d / "cube.off");
   ASSERT_EQ(cube.soup.triangles.size(), 12u);
-  for (const auto& t : cube.soup.triangles) {
-    const glm::vec3 a(t.p[0][0], t.p[0][1], t.p[0][2]), b(t.p[1][0], t.p[1][1], t.p[1][2]), c(t.p[2][0], t.p[2][1], t.p[2][2]);
-    const glm::vec3 face = glm::normalize(glm::cross(b - a, c - a));
-    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), face), 0.999f);
-  }
+  EXPECT_LT(fv::test::worstFaceDegrees(cube), 0.1);
   // Two triangles folded by 10 degrees along their shared edge: one normal there.
   fv::test::writeFile(d / "fold.off", "OFF\n4 2 0\n0 0 0\n0 1 0\n-1 0.5 0\n1 0.5 0.1763\n3 0 1 2\n3 1 0 3\n");
   const Staged fold = stage(d / "fold.off");
   ASSERT_EQ(fold.soup.triangles.size(), 2u);
-  const auto normalAt = [](const fv::StagedTriangle& t, float y) {
-    for (int k = 0; k < 3; ++k)
-      if (t.p[k][0] == 0.0f && t.p[k][1] == y) return fv::octDecode(t.n[k]);
-    return glm::vec3(0.0f);
-  };
-  EXPECT_GT(glm::dot(normalAt(fold.soup.triangles[0], 0.0f), normalAt(fold.soup.triangles[1], 0.0f)), 0.9999f);
+  EXPECT_GT(glm::dot(fv::test::cornerNormalAt(fold.soup.triangles[0], 0.0f, 0.0f), fv::test::cornerNormalAt(fold.soup.triangles[1], 0.0f, 0.0f)), 0.9999f);
 }
 
 // Debian's OFF models: the triangles Assimp read, corner for corner (Wuson's are

@@ -94,24 +94,15 @@ TEST(PlyReader, MissingNormalsAreComputedAreaWeighted) {
 TEST(PlyReader, MissingNormalsAreSmoothOnlyWithinTheCreaseAngle) {
   const Read cube = readMemory(plyCube(0));
   ASSERT_EQ(cube.soup.triangles.size(), 12u);
-  for (const auto& t : cube.soup.triangles) {
-    const glm::vec3 a(t.p[0][0], t.p[0][1], t.p[0][2]), b(t.p[1][0], t.p[1][1], t.p[1][2]), c(t.p[2][0], t.p[2][1], t.p[2][2]);
-    const glm::vec3 face = glm::normalize(glm::cross(b - a, c - a));
-    for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(fv::octDecode(t.n[k]), face), 0.999f);
-  }
+  EXPECT_LT(fv::test::worstFaceDegrees(cube), 0.1);
   // Two triangles folded by 10 degrees along their shared edge: one normal there.
   const Read fold = readMemory(
       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
       "element face 2\nproperty list uchar int vertex_indices\nend_header\n"
       "0 0 0\n0 1 0\n-1 0.5 0\n1 0.5 0.1763\n3 0 1 2\n3 1 0 3\n");
   ASSERT_EQ(fold.soup.triangles.size(), 2u);
-  const auto normalAt = [](const fv::StagedTriangle& t, float y) {
-    for (int k = 0; k < 3; ++k)
-      if (t.p[k][0] == 0.0f && t.p[k][1] == y) return fv::octDecode(t.n[k]);
-    return glm::vec3(0.0f);
-  };
-  EXPECT_GT(glm::dot(normalAt(fold.soup.triangles[0], 0.0f), normalAt(fold.soup.triangles[1], 0.0f)), 0.9999f);
-  EXPECT_GT(glm::dot(normalAt(fold.soup.triangles[0], 1.0f), normalAt(fold.soup.triangles[1], 1.0f)), 0.9999f);
+  EXPECT_GT(glm::dot(fv::test::cornerNormalAt(fold.soup.triangles[0], 0.0f, 0.0f), fv::test::cornerNormalAt(fold.soup.triangles[1], 0.0f, 0.0f)), 0.9999f);
+  EXPECT_GT(glm::dot(fv::test::cornerNormalAt(fold.soup.triangles[0], 0.0f, 1.0f), fv::test::cornerNormalAt(fold.soup.triangles[1], 0.0f, 1.0f)), 0.9999f);
 }
 
 TEST(PlyReader, MissingColoursGetTheDefault) {

@@ -73,10 +73,7 @@ glm::dvec3 world(const Read& r, const fv::StagedTriangle& t, int k) {
 
 glm::vec3 normal(const fv::StagedTriangle& t, int k) { return fv::octDecode(t.n[k]); }
 
-glm::vec3 faceNormal(const fv::StagedTriangle& t) {
-  const auto p = [&](int k) { return glm::vec3(t.p[k][0], t.p[k][1], t.p[k][2]); };
-  return glm::normalize(glm::cross(p(1) - p(0), p(2) - p(0)));
-}
+using fv::test::faceNormal;
 
 const Facet kUp{{0, 0, 1}, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}};
 
