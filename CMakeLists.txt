@@ -29,6 +29,7 @@ find_package(CURL 7.85 REQUIRED)  # CURLOPT_PROTOCOLS_STR
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 add_subdirectory(engine)
 add_subdirectory(preprocess)

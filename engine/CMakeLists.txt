@@ -6,10 +6,10 @@ fv_library(fv_core
 target_include_directories(fv_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 fv_library(fv_format
-  SOURCES format/Checksum.cpp format/PayloadCodec.cpp format/TreeIndex.cpp format/ForestManifest.cpp
-          format/ForestFiles.cpp format/LeafClusters.cpp format/VoxelClusters.cpp
+  SOURCES format/Checksum.cpp format/PayloadCodec.cpp format/PayloadCompression.cpp format/TreeIndex.cpp
+          format/ForestManifest.cpp format/ForestFiles.cpp format/LeafClusters.cpp format/VoxelClusters.cpp
   PUBLIC_DEPS fv_core glm::glm
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::ZSTD)
 
 # Image files (PNG through stb, OpenEXR): frame export, references, tests.
 fv_library(fv_image

@@ -38,6 +38,7 @@ fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp engine/core/ErrorTest.
 fv_test(image_tests SOURCES engine/image/ImageMetricsTest.cpp engine/image/ImageFilesTest.cpp DEPS fv_image OpenEXR::OpenEXR)
 fv_test(format_tests
   SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp engine/format/PayloadCodecTest.cpp
+          engine/format/PayloadCompressionTest.cpp
           engine/format/LeafClustersTest.cpp engine/format/VoxelClustersTest.cpp engine/format/ForestManifestTest.cpp
   DEPS fv_format)
 fv_test(stage_tests

@@ -1,6 +1,7 @@
 #include <fv/cache/NodeStore.h>
 
 #include <fv/core/ProcessStats.h>
+#include <fv/format/PayloadCodec.h>
 
 #include <algorithm>
 #include <cmath>
@@ -31,7 +32,7 @@ NodeStoreFrameStats NodeStore::collect() {
     mRetry.erase(r.key);
     mFailingForests.erase(r.key >> 48);
     ++s.arrived;
-    s.bytesArrived += r.data->payload.size();
+    s.bytesArrived += r.data->readBytes;
     const std::uint64_t bytes = r.data->bytes();
     if (bytes > mRam.budget()) {
       tooLarge(r.key, bytes);
@@ -51,9 +52,10 @@ double NodeStore::nextRetrySeconds() const {
 FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes, bool evict) {
   // No more in flight than the cache could keep: what arrives without room is
   // thrown away (LruCache.h). Where the room is what limits, strictly: the one
-  // request let through whatever its size was read and thrown away every frame.
+  // request let through whatever its size was read and thrown away every frame. The
+  // room is counted in payloads as held (decompressed), the budget as read.
   const std::uint64_t room = evict ? mRam.roomBytes(budgetBytes) : mRam.budget() - std::min(mRam.budget(), mRam.bytes());
-  return room < budgetBytes || !evict ? mFetch.issue(std::min(room, budgetBytes), true) : mFetch.issue(budgetBytes);
+  return room < budgetBytes || !evict ? mFetch.issue(budgetBytes, true, room) : mFetch.issue(budgetBytes);
 }
 
 std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {
@@ -79,7 +81,8 @@ void NodeStore::request(const std::shared_ptr<Forest>& forest, std::uint32_t tre
   }
   // Known from the index before any read (the fetch budget, capped at the room the
   // cache has, would never let it through to be found out).
-  if (const std::uint64_t payload = forest->trees()[tree].nodes[node].payloadBytes; payload > mRam.budget()) {
+  // Raw: a compressed payload is held decompressed.
+  if (const std::uint64_t payload = rawPayloadBytes(forest->trees()[tree].nodes[node]); payload > mRam.budget()) {
     tooLarge(key, payload);
     return;
   }

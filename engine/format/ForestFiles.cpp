@@ -4,6 +4,7 @@
 #include <fv/core/ReadFile.h>
 #include <fv/format/Checksum.h>
 #include <fv/format/PayloadCodec.h>
+#include <fv/format/PayloadCompression.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -118,6 +119,7 @@ std::string readLocalPayload(const LocalForest& forest, std::uint32_t tree, std:
     return e.what();
   }
   ::close(fd);
+  if (std::string why = unpackPayload(r, out); !why.empty()) return why;
   return validatePayload(r, out.data(), out.size());
 }
 
@@ -138,7 +140,8 @@ void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& re
       } catch (const Error& e) {
         throw Error(std::string(e.what()) + " (tree " + std::to_string(k) + " node " + std::to_string(n) + ")");
       }
-      const std::string why = validatePayload(r, buf.data(), buf.size());
+      std::string why = unpackPayload(r, buf);
+      if (why.empty()) why = validatePayload(r, buf.data(), buf.size());
       if (!why.empty())
         throw Error(where + ": tree " + std::to_string(k) + " node " + std::to_string(n) + ": " + why);
       if (progress && (++done % 256 == 0)) progress(done, total);

@@ -103,9 +103,10 @@ std::vector<std::uint8_t> encodeInner(const InnerData& inner) {
 
 std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, LeafView* out) {
   if (!(r.flags & kNodeLeaf)) return "not a leaf";
-  if (size != r.payloadBytes) return "payload size " + std::to_string(size) + " != record " + std::to_string(r.payloadBytes);
+  const bool stored = !(r.flags & kNodeZstd);  // else unpacked, its stored bytes checked
+  if (stored && size != r.payloadBytes) return "payload size " + std::to_string(size) + " != record " + std::to_string(r.payloadBytes);
   if (size < sizeof(LeafPayloadHeader)) return "payload shorter than its header";
-  if (crc32c(bytes, size) != r.payloadCrc) return "payload checksum mismatch";
+  if (stored && crc32c(bytes, size) != r.payloadCrc) return "payload checksum mismatch";
   LeafPayloadHeader h;
   std::memcpy(&h, bytes, sizeof h);
   if (h.magic != kLeafMagic) return "bad leaf payload magic";
@@ -170,9 +171,10 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
 
 std::string validateInnerPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, InnerView* out) {
   if (r.flags & kNodeLeaf) return "not an inner node";
-  if (size != r.payloadBytes) return "payload size " + std::to_string(size) + " != record " + std::to_string(r.payloadBytes);
+  const bool stored = !(r.flags & kNodeZstd);  // else unpacked, its stored bytes checked
+  if (stored && size != r.payloadBytes) return "payload size " + std::to_string(size) + " != record " + std::to_string(r.payloadBytes);
   if (size < sizeof(InnerPayloadHeader)) return "payload shorter than its header";
-  if (crc32c(bytes, size) != r.payloadCrc) return "payload checksum mismatch";
+  if (stored && crc32c(bytes, size) != r.payloadCrc) return "payload checksum mismatch";
   InnerPayloadHeader h;
   std::memcpy(&h, bytes, sizeof h);
   if (h.magic != kInnerMagic) return "bad inner payload magic";
@@ -184,6 +186,13 @@ std::string validateInnerPayload(const NodeRecord& r, const std::uint8_t* bytes,
   for (int c = 0; c < 3; ++c) at = classLayout(c, h.count[c], at, &v.cls[c]);
   if (out) *out = v;
   return {};
+}
+
+std::uint64_t rawPayloadBytes(const NodeRecord& r) {
+  if (!(r.flags & kNodeLeaf)) return innerPayloadBytes(r.count[0], r.count[1], r.count[2]);
+  const std::uint64_t indices = r.indexCount + leafLevelIndices(r);
+  if (indices > 0xFFFFFFFFull) return 0;
+  return leafPayloadBytes(r.vertexCount, static_cast<std::uint32_t>(indices), r.flags & kNodeIndex32);
 }
 
 std::string validatePayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size) {

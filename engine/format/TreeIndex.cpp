@@ -3,6 +3,7 @@
 #include <fv/core/Error.h>
 #include <fv/format/Checksum.h>
 #include <fv/format/PayloadCodec.h>
+#include <fv/format/PayloadCompression.h>
 
 #include <algorithm>
 #include <cmath>
@@ -82,7 +83,16 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
     if (i > 0 && r.level < t.nodes[i - 1].level) nodeError(name, i, "records are not in level order");
     maxLevel = std::max<std::uint32_t>(maxLevel, r.level);
     const bool leaf = r.flags & kNodeLeaf;
-    if (r.flags & ~std::uint16_t(kNodeLeaf | kNodeStrip | kNodeIndex32)) nodeError(name, i, "unknown flags");
+    if (r.flags & ~std::uint16_t(kNodeLeaf | kNodeStrip | kNodeIndex32 | kNodeZstd)) nodeError(name, i, "unknown flags");
+    if (h.version < 3 && (r.flags & kNodeZstd)) nodeError(name, i, "a compressed payload in a version " + std::to_string(h.version) + " index");
+    // A compressed payload's raw size comes from the counts, checked below as a raw
+    // one's; what is stored is a padded frame, smaller by a bounded factor.
+    const bool compressed = r.flags & kNodeZstd;
+    const auto sizeDisagrees = [&](std::uint64_t raw) {
+      if (!compressed) return r.payloadBytes != raw;
+      return raw == 0 || raw > 0xFFFFFFFFull || r.payloadBytes == 0 || r.payloadBytes % kPayloadAlignment != 0 ||
+             r.payloadBytes >= raw || raw > kMaxCompressionRatio * r.payloadBytes;
+    };
     // Payloads follow the data header back to back in record order (their sizes are
     // multiples of 8), so every byte of tree-K.dat is under some checksum.
     const std::uint64_t expected = i == 0 ? sizeof(DataHeader) : t.nodes[i - 1].payloadOffset + t.nodes[i - 1].payloadBytes;
@@ -94,14 +104,14 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
       if (r.child[0] != kNoNode || r.child[1] != kNoNode) nodeError(name, i, "leaf with children");
       if (r.count[0] || r.count[1] || r.count[2]) nodeError(name, i, "leaf with voxels");
       const std::uint64_t indices = r.indexCount + leafLevelIndices(r);
-      if (indices > 0xFFFFFFFFull || r.payloadBytes != leafPayloadBytes(r.vertexCount, static_cast<std::uint32_t>(indices), r.flags & kNodeIndex32))
+      if (indices > 0xFFFFFFFFull || sizeDisagrees(leafPayloadBytes(r.vertexCount, static_cast<std::uint32_t>(indices), r.flags & kNodeIndex32)))
         nodeError(name, i, "payload size does not match vertex and index counts");
       if (r.voxelSize != 0.0f) nodeError(name, i, "leaf with a voxel size");
     } else {
       if (r.child[0] == kNoNode) nodeError(name, i, "inner node without children");
       if (r.count[3] || r.vertexCount || r.indexCount || (r.flags & (kNodeStrip | kNodeIndex32)) || hasLeafLevelFields(r))
         nodeError(name, i, "inner node with triangles");
-      if (r.payloadBytes != innerPayloadBytes(r.count[0], r.count[1], r.count[2]))
+      if (sizeDisagrees(innerPayloadBytes(r.count[0], r.count[1], r.count[2])))
         nodeError(name, i, "payload size does not match voxel counts");
       if (!(r.voxelSize > 0.0f) || !std::isfinite(r.voxelSize)) nodeError(name, i, "bad voxel size");
       for (int c = 0; c < 2; ++c) {

@@ -4,6 +4,7 @@
 #include <fv/core/ProcessStats.h>
 
 #include <fv/format/LeafGrid.h>
+#include <fv/format/PayloadCompression.h>
 
 #include <glm/geometric.hpp>
 
@@ -59,8 +60,11 @@ std::string readChecked(const Forest& forest, std::uint32_t tree, std::uint32_t 
     if (readFailed) *readFailed = transient;
     return error + " (tree " + std::to_string(tree) + " node " + std::to_string(node) + ")";
   }
-  const std::string why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d.payload.data(), d.payload.size(), &d.leaf)
-                                                  : validateInnerPayload(rec, d.payload.data(), d.payload.size(), &d.inner);
+  d.readBytes = d.payload.size();
+  std::string why = unpackPayload(rec, d.payload);  // decompressed here, on the worker
+  if (why.empty())
+    why = (rec.flags & kNodeLeaf) ? validateLeafPayload(rec, d.payload.data(), d.payload.size(), &d.leaf)
+                                  : validateInnerPayload(rec, d.payload.data(), d.payload.size(), &d.inner);
   if (why.empty()) return "";
   return forest.source().location() + "/" + file + ": tree " + std::to_string(tree) + " node " + std::to_string(node) +
          ": " + why;
@@ -145,13 +149,14 @@ void FetchQueue::request(const std::shared_ptr<Forest>& forest, std::uint32_t tr
   if (mInFlight.count(key)) return;
   auto [it, fresh] = mRequests.try_emplace(key);
   if (fresh) {
-    it->second = Job{forest, key, tree, node, priority, forest->trees()[tree].nodes[node].payloadBytes};
+    const NodeRecord& r = forest->trees()[tree].nodes[node];
+    it->second = Job{forest, key, tree, node, priority, r.payloadBytes, rawPayloadBytes(r)};
   } else {
     it->second.priority = std::max(it->second.priority, priority);
   }
 }
 
-FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes, bool strict) {
+FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes, bool strict, std::uint64_t roomBytes) {
   FetchIssueStats s;
   s.requested = mRequests.size();
   std::vector<Job>& jobs = mIssuing;
@@ -162,16 +167,18 @@ FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes, bool strict) {
   std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) {
     return a.priority != b.priority ? a.priority > b.priority : a.key < b.key;
   });
-  std::uint64_t flying = mInFlightBytes.load();
+  std::uint64_t flying = mInFlightBytes.load(), flyingRaw = mInFlightRawBytes.load();
   {
     std::lock_guard<std::mutex> lock(mMutex);
     for (Job& j : jobs) {
       // Always let one request through, however large, so progress never stops.
-      if (flying + j.bytes > budgetBytes && (flying > 0 || strict)) {
+      if ((flying + j.bytes > budgetBytes || flyingRaw + j.rawBytes > roomBytes) && (flying > 0 || strict)) {
         ++s.dropped;
         continue;
       }
       flying += j.bytes;
+      flyingRaw += j.rawBytes;
+      mInFlightRawBytes += j.rawBytes;
       s.bytesIssued += j.bytes;
       ++s.issued;
       mInFlight.insert(j.key);
@@ -237,6 +244,7 @@ void FetchQueue::work(std::size_t slot) {
       mActive[slot].reset();
       mDone.push_back(std::move(r));
       mInFlightBytes -= job.bytes;
+      mInFlightRawBytes -= job.rawBytes;
     }
   }
 }

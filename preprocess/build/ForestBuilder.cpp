@@ -247,6 +247,7 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   to.params = opt.params;
   to.measureOcclusion = opt.measureOcclusion;
   to.strips = opt.strips;
+  to.compression = opt.compression;
   to.leafLevels = opt.leafLevels;
   to.cancel = opt.cancel;
   for (const ChunkFile& chunk : chunks) {

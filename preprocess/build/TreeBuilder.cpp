@@ -7,6 +7,7 @@
 #include <fv/format/Checksum.h>
 #include <fv/format/ForestFiles.h>
 #include <fv/format/LeafGrid.h>
+#include <fv/format/PayloadCompression.h>
 
 #include <tbb/parallel_for.h>
 
@@ -167,6 +168,11 @@ void buildTree(const std::vector<StagedTriangle>& tris, const glm::dvec3& soupOr
         r.count[2] = static_cast<std::uint32_t>(o.inner.data.k2.size());
         o.inner.data = InnerData{};
       }
+      if (opt.compression > 0)
+        if (std::vector<std::uint8_t> z = compressPayload(o.payload, opt.compression); !z.empty()) {
+          o.payload = std::move(z);
+          r.flags |= kNodeZstd;
+        }
       r.payloadBytes = static_cast<std::uint32_t>(o.payload.size());
       r.payloadCrc = crc32c(o.payload.data(), o.payload.size());
       progress.advance();

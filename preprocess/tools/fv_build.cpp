@@ -136,6 +136,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)");
   app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)");
   app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller");
+  int compression = 9;
+  app.add_option("--compression", compression, "zstd level of the node payloads, 1 (fastest) to 19 (smallest); 0 stores them raw")->check(CLI::Range(0, 19))->capture_default_str();
   app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)");
   app.add_flag("--stl-facet-normals", stlFacetNormals, "STL: light each facet by its own normal, flat, as the file has it (one pass, nothing held), instead of welding its corners by position for smooth normals with 60-degree creases (two passes, ~55 bytes per distinct position; near facet colours are made one there)");
   app.add_flag("-q,--quiet", quiet, "no progress output");
@@ -151,6 +153,7 @@ int main(int argc, char** argv) {
     o.measureOcclusion = occlusionStats;
     o.strips = !noStrips;
     o.leafLevels = !noLeafLevels;
+    o.compression = compression;
     o.stl.facetNormals = stlFacetNormals;
     o.report = report;
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();

@@ -5,6 +5,7 @@
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/format/ForestFiles.h>
+#include <fv/format/PayloadCodec.h>
 #include <fv/io/DataSource.h>
 #include <fv/io/Forest.h>
 
@@ -20,6 +21,7 @@ namespace {
 
 struct LevelRow {
   std::uint64_t nodes = 0, leaves = 0, prims[4] = {0, 0, 0, 0}, bytes = 0;
+  std::uint64_t rawBytes = 0, compressed = 0;  // payloads as held decompressed; those stored compressed
 };
 
 // A leaf level (LeafSimplifier.h) over the leaves that have it.
@@ -65,6 +67,8 @@ int main(int argc, char** argv) {
           x->leaves += (r.flags & fv::kNodeLeaf) ? 1 : 0;
           for (int c = 0; c < 4; ++c) x->prims[c] += r.count[c];
           x->bytes += r.payloadBytes;
+          x->rawBytes += fv::rawPayloadBytes(r);
+          x->compressed += (r.flags & fv::kNodeZstd) ? 1 : 0;
         }
       }
     const std::uint64_t repositoryBytes = remote ? remote->repositoryBytes() : local.totalBytes();
@@ -90,6 +94,9 @@ int main(int argc, char** argv) {
                       {"k1b", row.prims[1]}, {"k2", row.prims[2]}, {"triangles", row.prims[3]}, {"bytes", row.bytes}});
       j["levels"] = lv;
       j["nodes"] = total.nodes;
+      j["payload_bytes"] = total.bytes;
+      j["payload_raw_bytes"] = total.rawBytes;
+      j["payloads_compressed"] = total.compressed;
       j["leaves"] = total.leaves;
       j["primitives"] = {{"k1a", total.prims[0]}, {"k1b", total.prims[1]}, {"k2", total.prims[2]}, {"triangles", total.prims[3]}};
       nlohmann::json ll = nlohmann::json::array();
@@ -132,6 +139,9 @@ int main(int argc, char** argv) {
                   x.errorSum / double(x.leaves));
     }
     std::printf("\n  on disk   %.2f MB, %.1f MB per million input vertices\n", bytes / 1e6, mbPerMv);
+    std::printf("  payloads  %.2f MB as stored, %.2f MB raw; %llu of %llu nodes compressed (zstd)\n", double(total.bytes) / 1e6,
+                double(total.rawBytes) / 1e6, static_cast<unsigned long long>(total.compressed),
+                static_cast<unsigned long long>(total.nodes));
     if (verify) std::printf("  verify    ok: every record, payload and checksum\n");
     return 0;
   } catch (const std::exception& e) {

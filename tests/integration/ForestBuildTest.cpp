@@ -138,16 +138,53 @@ TEST(ForestBuild, BuildsVerifiesAndIsTheSameForAnyThreadCount) {
     EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
 }
 
+// Payloads are stored as zstd frames (PayloadCompression.h) and read back as the
+// very bytes a build with --compression 0 stores; every record but its payload
+// fields and flag is the same, and the compressed forest verifies.
+TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
+  fv::test::ScratchDir d;
+  const auto ply = generate(d, "scan", 20000);
+  auto o = smallOptions();
+  fv::buildForest({ply}, d / "z.fvf", o);
+  o.compression = 0;
+  fv::buildForest({ply}, d / "raw.fvf", o);
+  EXPECT_EQ(verifyError(d / "z.fvf"), "");
+  const fv::LocalForest z = fv::openLocalForest(d / "z.fvf"), raw = fv::openLocalForest(d / "raw.fvf");
+  ASSERT_EQ(z.trees.size(), raw.trees.size());
+  std::uint64_t storedZ = 0, storedRaw = 0, compressed = 0;
+  std::vector<std::uint8_t> a, b;
+  for (std::uint32_t t = 0; t < z.trees.size(); ++t) {
+    ASSERT_EQ(z.trees[t].nodes.size(), raw.trees[t].nodes.size());
+    for (std::uint32_t i = 0; i < z.trees[t].nodes.size(); ++i) {
+      const fv::NodeRecord& rz = z.trees[t].nodes[i];
+      const fv::NodeRecord& rr = raw.trees[t].nodes[i];
+      ASSERT_EQ(rr.flags & fv::kNodeZstd, 0);
+      compressed += (rz.flags & fv::kNodeZstd) != 0;
+      storedZ += rz.payloadBytes;
+      storedRaw += rr.payloadBytes;
+      EXPECT_EQ(rz.flags & ~fv::kNodeZstd, rr.flags);
+      EXPECT_EQ(fv::rawPayloadBytes(rz), rr.payloadBytes);
+      EXPECT_EQ(std::memcmp(rz.count, rr.count, sizeof rz.count), 0);
+      ASSERT_EQ(fv::readLocalPayload(z, t, i, a), "") << i;
+      ASSERT_EQ(fv::readLocalPayload(raw, t, i, b), "") << i;
+      ASSERT_EQ(a, b) << "tree " << t << " node " << i;
+    }
+  }
+  EXPECT_GT(compressed * 10, z.trees[0].nodes.size() * 9);  // nearly all shrink
+  EXPECT_LT(storedZ * 10, storedRaw * 9);
+}
+
 namespace {
 
 // A sphere's forest, leaves of about 400 triangles, at d / name.
-fs::path sphereForest(const fv::test::ScratchDir& d, const std::string& name, bool leafLevels = true) {
+fs::path sphereForest(const fv::test::ScratchDir& d, const std::string& name, bool leafLevels = true, int compression = 9) {
   fv::test::PlyFixture f;
   addSphere(f, {0, 0, 0}, 1.0, 24, 48, 200);
   const auto ply = writePly(d, "s.ply", f);
   auto o = smallOptions();
   o.params.leafTris = 400;
   o.leafLevels = leafLevels;
+  o.compression = compression;
   fv::buildForest({ply}, d / name, o);
   return d / name;
 }
@@ -676,7 +713,7 @@ TEST(ForestBuild, RealModelsBuildAndVerify) {
 // reserved, zero) load and verify; such a file with level fields set does not.
 TEST(ForestBuild, VersionOneForestsStillLoad) {
   fv::test::ScratchDir d;
-  const fs::path dir = sphereForest(d, "v1.fvf", false);
+  const fs::path dir = sphereForest(d, "v1.fvf", false, 0);  // version 1 had no compressed payloads
   // Rewrite both headers as version 1, and the manifest's checksum of the index.
   auto rewrite = [&](const std::function<void(fv::TreeIndex&)>& records) {
     const std::string idx = fv::test::readFile(dir / "tree-0.idx");

@@ -283,7 +283,9 @@ TEST(StageCli, StlCornersAreWeldedForNormalsUnlessFacetNormalsAreAsked) {
   std::uint64_t bytes[2] = {};
   for (int f = 0; f < 2; ++f) {
     const auto out = d / (f ? "f.fvf" : "w.fvf");
-    std::vector<std::string> args = {(d / "m.stl").string(), "-o", out.string(), "-q", "--voxels", "256", "--rays", "1024", "--leaf-tris", "1024"};
+    // Raw payloads: compression takes back some of what facet normals cost.
+    std::vector<std::string> args = {(d / "m.stl").string(), "-o", out.string(), "-q", "--voxels", "256", "--rays", "1024",
+                                     "--leaf-tris", "1024", "--compression", "0"};
     if (f) args.push_back("--stl-facet-normals");
     const auto b = runTool("fv-build", args);
     ASSERT_EQ(b.status, 0) << b.err;

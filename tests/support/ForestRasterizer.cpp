@@ -47,7 +47,7 @@ glm::vec3 unpackColor(std::uint32_t c) {
 void drawVoxels(Frame& f, const NodeRecord& r, const std::uint8_t* bytes, const glm::dvec3& origin, const Lighting& l,
                 const RasterOptions& o, RasterStats& st) {
   InnerView v;
-  if (!validateInnerPayload(r, bytes, r.payloadBytes, &v).empty()) return;
+  if (!validateInnerPayload(r, bytes, rawPayloadBytes(r), &v).empty()) return;
   const glm::dvec3 lo = origin + glm::dvec3(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
   const glm::dvec3 ext = glm::dvec3(r.boundsMax[0], r.boundsMax[1], r.boundsMax[2]) -
                          glm::dvec3(r.boundsMin[0], r.boundsMin[1], r.boundsMin[2]);
@@ -98,7 +98,7 @@ void drawVoxels(Frame& f, const NodeRecord& r, const std::uint8_t* bytes, const 
 void drawLeaf(Frame& f, const NodeRecord& r, const std::uint8_t* bytes, const glm::dvec3& origin, double step,
               const Lighting& l, const RasterOptions& o, RasterStats& st) {
   LeafView v;
-  if (!validateLeafPayload(r, bytes, r.payloadBytes, &v).empty()) return;
+  if (!validateLeafPayload(r, bytes, rawPayloadBytes(r), &v).empty()) return;
   std::vector<glm::dvec3> sp(v.vertexCount);
   std::vector<glm::dvec3> wp(v.vertexCount);
   std::vector<char> ok(v.vertexCount);

@@ -38,7 +38,7 @@ TEST(FetchQueue, FetchesCheckedPayloadsAsynchronously) {
   ASSERT_EQ(done.size(), nodes.size());
   for (const auto& r : done) {
     ASSERT_TRUE(r.data) << r.error;
-    EXPECT_EQ(r.data->payload.size(), nodes[r.data->node].payloadBytes);
+    EXPECT_EQ(r.data->payload.size(), fv::rawPayloadBytes(nodes[r.data->node]));  // unpacked
   }
   EXPECT_EQ(q.inFlight(), 0u);
   EXPECT_GT(q.bandwidth(), 0.0);

@@ -6,6 +6,7 @@
 #include <fv/build/ForestBuilder.h>
 #include <fv/cache/NodeStore.h>
 #include <fv/core/Error.h>
+#include <fv/format/PayloadCompression.h>
 #include <fv/io/FetchQueue.h>
 
 #include <gtest/gtest.h>
@@ -74,6 +75,7 @@ TEST(HttpDataSource, ReadsWhatTheLocalFilesHold) {
     for (const fv::FetchResult& r : q.drain()) {
       ASSERT_TRUE(r.data) << r.error;
       ASSERT_TRUE(local->read("tree-0.dat", nodes[r.data->node].payloadOffset, nodes[r.data->node].payloadBytes, a, &error));
+      ASSERT_EQ(fv::unpackPayload(nodes[r.data->node], a), "");  // the fetched one is held raw
       EXPECT_EQ(r.data->payload, a) << "node " << r.data->node;
       ++done;
     }

@@ -15,7 +15,8 @@ inline constexpr char kIndexMagic[8] = {'F', 'V', 'I', 'D', 'X', '\r', '\n', 0x1
 inline constexpr char kDataMagic[8] = {'F', 'V', 'D', 'A', 'T', '\r', '\n', 0x1A};
 // 2: leaves may carry coarser levels (NodeRecord::lodIndexCount). Version 1 files,
 // where those fields are zero, are read as they are.
-inline constexpr std::uint32_t kFormatVersion = 2;
+// 3: payloads may be zstd-compressed (kNodeZstd). Version 1 and 2 files have none.
+inline constexpr std::uint32_t kFormatVersion = 3;
 inline constexpr std::uint32_t kOldestFormatVersion = 1;
 inline constexpr int kMaxLeafLods = 3;
 inline constexpr std::uint32_t kNoNode = 0xFFFFFFFFu;
@@ -33,6 +34,10 @@ enum NodeFlags : std::uint16_t {
   kNodeLeaf = 1u << 0,         // payload holds triangles, no children
   kNodeStrip = 1u << 1,        // leaf indices are one strip with 0xFFFF restarts
   kNodeIndex32 = 1u << 2,      // leaf indices are 32-bit (more than 65535 vertices)
+  // The payload as stored is one zstd frame of the payload PayloadCodec.h lays out
+  // (its size known from the record's counts: rawPayloadBytes), zero-padded to a
+  // multiple of 8; payloadBytes and payloadCrc are the stored bytes' (version 3).
+  kNodeZstd = 1u << 3,
 };
 
 // tree-K.idx starts with this header, followed by nodeCount NodeRecords.
@@ -59,8 +64,8 @@ struct NodeRecord {
   std::uint32_t child[2];        // record indices of the children (kNoNode for none)
   std::uint32_t parent;          // record index of the parent (kNoNode for the root)
   std::uint64_t payloadOffset;   // byte offset of the payload in tree-K.dat
-  std::uint32_t payloadBytes;    // payload size in bytes
-  std::uint32_t payloadCrc;      // crc32c of the payload
+  std::uint32_t payloadBytes;    // payload size in bytes, as stored (compressed, with kNodeZstd)
+  std::uint32_t payloadCrc;      // crc32c of the payload as stored
   std::uint32_t count[4];        // primitives per PrimClass (K1a, K1b, K2 voxels; triangles)
   std::uint32_t vertexCount;     // leaf: vertices; inner: 0
   std::uint32_t indexCount;      // leaf: indices (list or strip); inner: 0

@@ -139,7 +139,9 @@ inline bool hasLeafLevelFields(const NodeRecord& r) {
 }
 
 // Checks size, CRC, header against the record, and every index below vertexCount.
-// Returns an empty string when the payload can be used, else what is wrong.
+// Returns an empty string when the payload can be used, else what is wrong. A
+// compressed record's payload (kNodeZstd) is given raw, after unpackPayload
+// (PayloadCompression.h), which checked its stored size and CRC.
 std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, LeafView* out);
 std::string validateInnerPayload(const NodeRecord& r, const std::uint8_t* bytes, std::size_t size, InnerView* out);
 // Either, by the record's leaf flag.
@@ -148,5 +150,8 @@ std::string validatePayload(const NodeRecord& r, const std::uint8_t* bytes, std:
 // Exact payload sizes, for both sides; a leaf's `indices` counts its levels' too.
 std::size_t leafPayloadBytes(std::uint32_t vertices, std::uint32_t indices, bool index32);
 std::size_t innerPayloadBytes(std::uint32_t k1a, std::uint32_t k1b, std::uint32_t k2);
+// The raw payload's size by the record's counts (its payloadBytes unless it is
+// compressed); 0 when the counts overflow.
+std::uint64_t rawPayloadBytes(const NodeRecord& r);
 
 }  // namespace fv

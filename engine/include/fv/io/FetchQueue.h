@@ -30,7 +30,8 @@ namespace fv {
 struct NodeData {
   std::uint64_t key = 0;
   std::uint32_t tree = 0, node = 0;
-  std::vector<std::uint8_t> payload;
+  std::vector<std::uint8_t> payload;  // raw (decompressed)
+  std::uint64_t readBytes = 0;        // as read: compressed, where it was stored so
   LeafView leaf;    // offsets, for leaves
   InnerView inner;  // offsets, for inner nodes
   // For the renderer's cluster culling, found here off the render thread.
@@ -65,9 +66,11 @@ class FetchQueue {
   // priority. Nodes already in flight are ignored.
   void request(const std::shared_ptr<Forest>& forest, std::uint32_t tree, std::uint32_t node, float priority);
   // Render thread, end of frame: issues requests in priority order until about
-  // budgetBytes of payload are in flight, and forgets the others. With nothing in
-  // flight the first goes whatever its size (progress never stops), unless `strict`.
-  FetchIssueStats issue(std::uint64_t budgetBytes, bool strict = false);
+  // budgetBytes of payload are in flight, as stored (what is read), and no more than
+  // roomBytes of it as it will be held (decompressed: PayloadCompression.h), and
+  // forgets the others. With nothing in flight the first goes whatever its size
+  // (progress never stops), unless `strict`.
+  FetchIssueStats issue(std::uint64_t budgetBytes, bool strict = false, std::uint64_t roomBytes = ~0ull);
   // Render thread: everything completed since the last call.
   std::vector<FetchResult> drain();
 
@@ -93,7 +96,8 @@ class FetchQueue {
     std::uint64_t key;
     std::uint32_t tree, node;
     float priority;
-    std::uint64_t bytes;
+    std::uint64_t bytes;     // as stored: what is read
+    std::uint64_t rawBytes;  // as held once decompressed
   };
   void work(std::size_t slot);
   // Stops and joins the workers, cancelling reads in flight.
@@ -108,6 +112,7 @@ class FetchQueue {
   std::vector<FetchResult> mDone;
   bool mStop = false;
   std::atomic<std::uint64_t> mInFlightBytes{0};  // of the jobs queued or being read
+  std::atomic<std::uint64_t> mInFlightRawBytes{0};  // the same, as they will be held
   double mBusySeconds = 0.0;
   std::uint64_t mBusyBytes = 0;
   std::vector<std::thread> mWorkers;

@@ -26,6 +26,7 @@ struct ForestBuildOptions {
   bool measureOcclusion = false;          // count the voxels environment occlusion removes (re-traces occluded rays)
   bool strips = true;
   bool leafLevels = true;                 // coarser levels of each leaf (LeafSimplifier.h)
+  int compression = 9;                    // zstd level of the payloads, 1-19 (PayloadCompression.h); 0: raw
   StlReadOptions stl;                     // STL: facet normals or welded (StlReader.h)
   std::filesystem::path report;           // also write build.json here (besides NAME.fvf/build.json)
   Progress::Mode progress = Progress::Mode::Off;

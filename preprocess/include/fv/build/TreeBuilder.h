@@ -21,6 +21,7 @@ struct TreeBuildOptions {
   bool measureOcclusion = false;
   bool strips = true;
   bool leafLevels = true;
+  int compression = 9;  // zstd level of the payloads (PayloadCompression.h); 0: stored raw
   const std::atomic<bool>* cancel = nullptr;  // checked between batches
 };
 

@@ -1,0 +1,33 @@
+#pragma once
+// Payloads compressed as stored (kNodeZstd, format version 3): the payload as
+// PayloadCodec.h lays it out, as one zstd frame, zero-padded to a multiple of 8 so
+// that payloads stay back to back and aligned in tree-K.dat. Leaves and voxels
+// compress by about a quarter (grid positions, octahedral normals, slowly varying
+// colours), which is that much less to read from disk or a server and to hold in a
+// page cache; the I/O workers decompress at several hundred MB/s a core, off the
+// render thread. The RAM and GPU caches hold payloads raw.
+
+#include <fv/format/ForestFormat.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fv {
+
+// No record may claim more raw bytes than this many times its stored ones (a forged
+// count must not make a reader allocate gigabytes for a few bytes of frame); fv-build's
+// payloads compress by less than 2.
+inline constexpr std::uint64_t kMaxCompressionRatio = 255;
+
+// `raw` as a zstd frame at `level` (1 to 19), zero-padded to a multiple of 8; empty
+// when that would not be smaller than `raw` (the payload is then stored raw).
+std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, int level);
+
+// A payload as read (the record's payloadBytes) made the raw payload: a compressed
+// record's stored size, CRC and frame are checked and the frame decompressed in
+// place; a raw record's bytes are left as they are (PayloadCodec.h's validate*
+// check those). "" or what is wrong.
+std::string unpackPayload(const NodeRecord& r, std::vector<std::uint8_t>& bytes);
+
+}  // namespace fv

@@ -1,0 +1,162 @@
+#include <fv/format/Checksum.h>
+#include <fv/format/PayloadCodec.h>
+#include <fv/format/PayloadCompression.h>
+#include <fv/format/TreeIndex.h>
+
+#include <gtest/gtest.h>
+
+#include <cstddef>
+#include <cstring>
+#include <random>
+
+namespace {
+
+// A leaf as fv-build makes them: grid positions along a surface, normals and colours
+// that vary slowly, a strip.
+fv::LeafData surfaceLeaf() {
+  fv::LeafData l;
+  for (std::uint32_t y = 0; y < 20; ++y)
+    for (std::uint32_t x = 0; x < 20; ++x) {
+      l.positions.push_back((std::uint64_t{x * 37} << 42) | (std::uint64_t{y * 41} << 21) | (x * y));
+      l.normals.push_back(0x7F000000u | (x << 8) | y);
+      l.colors.push_back(0xFF000000u | ((100 + x) << 16) | ((120 + y) << 8) | 90);
+    }
+  for (std::uint32_t y = 0; y + 1 < 20; ++y) {
+    for (std::uint32_t x = 0; x < 20; ++x) {
+      l.indices.push_back(y * 20 + x);
+      l.indices.push_back((y + 1) * 20 + x);
+    }
+    l.indices.push_back(fv::kStripRestart32);
+    l.triangles += 38;
+  }
+  l.indices.pop_back();
+  l.strip = true;
+  return l;
+}
+
+fv::NodeRecord leafRecord(const fv::LeafData& l, std::uint16_t flags, const std::vector<std::uint8_t>& stored) {
+  fv::NodeRecord r{};
+  r.flags = flags;
+  r.vertexCount = static_cast<std::uint32_t>(l.positions.size());
+  r.indexCount = static_cast<std::uint32_t>(l.indices.size());
+  r.count[3] = l.triangles;
+  r.payloadBytes = static_cast<std::uint32_t>(stored.size());
+  r.payloadCrc = fv::crc32c(stored.data(), stored.size());
+  return r;
+}
+
+}  // namespace
+
+TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
+  const fv::LeafData l = surfaceLeaf();
+  std::uint16_t flags = fv::kNodeLeaf;
+  const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
+  flags |= fv::kNodeLeaf;
+  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9);
+  ASSERT_FALSE(z.empty());
+  EXPECT_EQ(z.size() % 8, 0u);
+  EXPECT_LT(z.size(), raw.size() * 3 / 4);
+  const fv::NodeRecord r = leafRecord(l, flags | fv::kNodeZstd, z);
+  EXPECT_EQ(fv::rawPayloadBytes(r), raw.size());
+  std::vector<std::uint8_t> bytes = z;
+  ASSERT_EQ(fv::unpackPayload(r, bytes), "");
+  EXPECT_EQ(bytes, raw);
+  fv::LeafView v;
+  EXPECT_EQ(fv::validateLeafPayload(r, bytes.data(), bytes.size(), &v), "");
+  EXPECT_EQ(v.vertexCount, 400u);
+  // A raw record's bytes are left as they are.
+  const fv::NodeRecord plain = leafRecord(l, flags, raw);
+  bytes = raw;
+  EXPECT_EQ(fv::unpackPayload(plain, bytes), "");
+  EXPECT_EQ(bytes, raw);
+  // Inner payloads too.
+  fv::InnerData inner;
+  for (std::uint16_t i = 0; i < 300; ++i) inner.k1a.push_back({{i, std::uint16_t(2 * i), 7}, 0x40004000u, 0xFF808080u, 0xFF707070u});
+  const std::vector<std::uint8_t> rawInner = fv::encodeInner(inner), zi = fv::compressPayload(rawInner, 3);
+  ASSERT_FALSE(zi.empty());
+  fv::NodeRecord ri{};
+  ri.flags = fv::kNodeZstd;
+  ri.count[0] = 300;
+  ri.payloadBytes = static_cast<std::uint32_t>(zi.size());
+  ri.payloadCrc = fv::crc32c(zi.data(), zi.size());
+  bytes = zi;
+  ASSERT_EQ(fv::unpackPayload(ri, bytes), "");
+  EXPECT_EQ(bytes, rawInner);
+  EXPECT_EQ(fv::validateInnerPayload(ri, bytes.data(), bytes.size(), nullptr), "");
+  // What would not shrink is stored raw.
+  std::mt19937 rng(3);
+  std::vector<std::uint8_t> noise(64);
+  for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+  EXPECT_TRUE(fv::compressPayload(noise, 19).empty());
+}
+
+// Every way a stored frame can disagree with its record is a one-line error, before
+// anything is trusted or allocated by it.
+TEST(PayloadCompression, AFrameThatDisagreesWithItsRecordIsRefused) {
+  const fv::LeafData l = surfaceLeaf();
+  std::uint16_t flags = 0;
+  const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
+  flags |= fv::kNodeLeaf | fv::kNodeZstd;
+  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9);
+  const auto unpack = [](const fv::NodeRecord& r, std::vector<std::uint8_t> bytes) { return fv::unpackPayload(r, bytes); };
+  // A flipped byte: the stored checksum.
+  std::vector<std::uint8_t> flipped = z;
+  flipped[z.size() / 2] ^= 0x10;
+  EXPECT_EQ(unpack(leafRecord(l, flags, z), flipped), "payload checksum mismatch");
+  EXPECT_NE(unpack(leafRecord(l, flags, z), std::vector<std::uint8_t>(z.begin(), z.end() - 8)).find("payload size"), std::string::npos);
+  // Counts that say another size than the frame holds.
+  fv::NodeRecord more = leafRecord(l, flags, z);
+  ++more.vertexCount;
+  EXPECT_NE(unpack(more, z).find("the record's counts"), std::string::npos) << unpack(more, z);
+  // A frame followed by more than padding, or by padding that is not zero.
+  std::vector<std::uint8_t> longer = z;
+  longer.resize(z.size() + 8, 0);
+  EXPECT_EQ(unpack(leafRecord(l, flags, longer), longer), "bytes after the compressed payload's frame");
+  // Bytes that are no zstd frame.
+  std::vector<std::uint8_t> notFrame(z.size(), 0x55);
+  EXPECT_NE(unpack(leafRecord(l, flags, notFrame), notFrame).find("not a zstd frame"), std::string::npos);
+  // A record claiming far more raw bytes than any frame of this size holds.
+  fv::NodeRecord huge = leafRecord(l, flags, z);
+  huge.vertexCount = 1u << 30;
+  EXPECT_NE(unpack(huge, z).find("compressed payload of"), std::string::npos) << unpack(huge, z);
+}
+
+// A compressed record parses in a version 3 index and not in an older one, and its
+// stored size must be a multiple of 8 and smaller than the raw one.
+TEST(PayloadCompression, OnlyAVersion3IndexHoldsCompressedRecords) {
+  const fv::LeafData l = surfaceLeaf();
+  std::uint16_t flags = 0;
+  const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
+  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9);
+  fv::TreeIndex t;
+  t.header.quantStep = 0.01;
+  t.header.levelCount = 1;
+  fv::NodeRecord leaf = leafRecord(l, flags | fv::kNodeLeaf | fv::kNodeZstd, z);
+  leaf.parent = fv::kNoNode;
+  leaf.child[0] = leaf.child[1] = fv::kNoNode;
+  for (int a = 0; a < 3; ++a) leaf.boundsMax[a] = 1;
+  leaf.payloadOffset = sizeof(fv::DataHeader);
+  t.nodes = {leaf};
+  t.header.dataBytes = leaf.payloadOffset + leaf.payloadBytes;
+  const auto bytes = fv::serializeIndex(t);
+  EXPECT_NO_THROW(fv::parseIndex(bytes.data(), bytes.size(), "x.idx"));
+  std::vector<std::uint8_t> old = bytes;
+  fv::IndexHeader h;
+  std::memcpy(&h, old.data(), sizeof h);
+  h.version = 2;
+  h.headerCrc = fv::crc32c(&h, offsetof(fv::IndexHeader, headerCrc));
+  std::memcpy(old.data(), &h, sizeof h);
+  try {
+    fv::parseIndex(old.data(), old.size(), "x.idx");
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("a compressed payload in a version 2 index"), std::string::npos) << e.what();
+  }
+  for (const std::uint32_t stored : {std::uint32_t(z.size() - 4), std::uint32_t(raw.size()), 0u}) {
+    fv::TreeIndex u = t;
+    u.nodes[0].payloadBytes = stored;
+    u.header.dataBytes = leaf.payloadOffset + stored;
+    const auto ub = fv::serializeIndex(u);
+    EXPECT_THROW(fv::parseIndex(ub.data(), ub.size(), "x.idx"), std::exception) << stored;
+  }
+}
