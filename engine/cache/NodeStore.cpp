@@ -2,6 +2,7 @@
 
 #include <fv/core/ProcessStats.h>
 #include <fv/format/PayloadCodec.h>
+#include <fv/format/PayloadCompression.h>
 
 #include <algorithm>
 #include <cmath>
@@ -53,9 +54,11 @@ FetchIssueStats NodeStore::issue(std::uint64_t budgetBytes, bool evict) {
   // No more in flight than the cache could keep: what arrives without room is
   // thrown away (LruCache.h). Where the room is what limits, strictly: the one
   // request let through whatever its size was read and thrown away every frame. The
-  // room is counted in payloads as held (decompressed), the budget as read.
-  const std::uint64_t room = evict ? mRam.roomBytes(budgetBytes) : mRam.budget() - std::min(mRam.budget(), mRam.bytes());
-  return room < budgetBytes || !evict ? mFetch.issue(budgetBytes, true, room) : mFetch.issue(budgetBytes);
+  // budget counts payloads as read, the room as held (decompressed, up to
+  // kMaxCompressionRatio times more: counted that far).
+  const std::uint64_t rawEnough = budgetBytes > UINT64_MAX / kMaxCompressionRatio ? UINT64_MAX : budgetBytes * kMaxCompressionRatio;
+  const std::uint64_t room = evict ? mRam.roomBytes(rawEnough) : mRam.budget() - std::min(mRam.budget(), mRam.bytes());
+  return mFetch.issue(budgetBytes, room < budgetBytes || !evict, room);
 }
 
 std::shared_ptr<NodeData> NodeStore::get(const Forest& forest, std::uint32_t tree, std::uint32_t node) {

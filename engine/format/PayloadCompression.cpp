@@ -38,7 +38,7 @@ std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, 
   const std::size_t n = ZSTD_compressCCtx(c, out.data(), out.size(), raw.data(), raw.size(), level);
   if (ZSTD_isError(n)) return {};
   const std::size_t padded = (n + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
-  if (padded >= raw.size()) return {};
+  if (padded >= raw.size() || raw.size() > kMaxCompressionRatio * padded) return {};
   std::fill(out.begin() + static_cast<std::ptrdiff_t>(n), out.begin() + static_cast<std::ptrdiff_t>(padded), 0);
   out.resize(padded);
   return out;

@@ -172,7 +172,8 @@ FetchIssueStats FetchQueue::issue(std::uint64_t budgetBytes, bool strict, std::u
     std::lock_guard<std::mutex> lock(mMutex);
     for (Job& j : jobs) {
       // Always let one request through, however large, so progress never stops.
-      if ((flying + j.bytes > budgetBytes || flyingRaw + j.rawBytes > roomBytes) && (flying > 0 || strict)) {
+      // The room is a hard limit: what arrives without room is thrown away.
+      if (flyingRaw + j.rawBytes > roomBytes || (flying + j.bytes > budgetBytes && (flying > 0 || strict))) {
         ++s.dropped;
         continue;
       }

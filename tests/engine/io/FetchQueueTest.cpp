@@ -2,6 +2,7 @@
 
 #include <fv/build/ForestBuilder.h>
 #include <fv/cache/NodeStore.h>
+#include <fv/format/PayloadCodec.h>
 #include <fv/io/FetchQueue.h>
 
 #include <gtest/gtest.h>
@@ -95,6 +96,33 @@ TEST(FetchQueue, BudgetIssuesHighestPriorityFirstAndForgetsTheRest) {
   EXPECT_EQ(got, (std::set<std::uint32_t>{1, 4}));
   // Forgotten requests are not issued later unless asked again.
   EXPECT_EQ(q.issue(1ull << 30).issued, 0u);
+}
+
+// The room (the RAM cache's, in payloads as they are held) bounds what is issued
+// where the budget (in payloads as read) would let more through, and also the one
+// request that goes whatever its size: a compressed payload is held larger than it is
+// read, and one that arrives without room is thrown away.
+TEST(FetchQueue, TheRoomBoundsWhatIsHeldNotWhatIsRead) {
+  auto forest = fv::Forest::openLocal((forestDir() / "s.fvf").string());
+  fv::FetchQueue q(1);
+  const auto& nodes = forest->trees()[0].nodes;
+  ASSERT_GE(nodes.size(), 5u);
+  for (std::uint32_t n = 0; n < 5; ++n) ASSERT_TRUE(nodes[n].flags & fv::kNodeZstd) << n;
+  for (std::uint32_t n = 0; n < 5; ++n) q.request(forest, 0, n, float(n));
+  const std::uint64_t room = fv::rawPayloadBytes(nodes[4]) + fv::rawPayloadBytes(nodes[3]);
+  const auto s = q.issue(1ull << 30, false, room);
+  EXPECT_EQ(s.issued, 2u);
+  std::set<std::uint32_t> got;
+  for (const auto& r : waitFor(q, 2)) got.insert(r.data->node);
+  EXPECT_EQ(got, (std::set<std::uint32_t>{3, 4}));
+  // Nothing in flight: the first still needs its raw bytes of room, though its stored
+  // ones would fit.
+  q.request(forest, 0, 2, 1.0f);
+  ASSERT_LT(nodes[2].payloadBytes, fv::rawPayloadBytes(nodes[2]) - 1);
+  EXPECT_EQ(q.issue(1ull << 30, false, fv::rawPayloadBytes(nodes[2]) - 1).issued, 0u);
+  q.request(forest, 0, 2, 1.0f);
+  EXPECT_EQ(q.issue(1ull << 30, false, fv::rawPayloadBytes(nodes[2])).issued, 1u);
+  EXPECT_EQ(waitFor(q, 1).size(), 1u);
 }
 
 TEST(NodeStore, ACorruptPayloadIsLoggedOnceAndNeverAskedForAgain) {

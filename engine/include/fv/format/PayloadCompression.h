@@ -16,12 +16,14 @@
 namespace fv {
 
 // No record may claim more raw bytes than this many times its stored ones (a forged
-// count must not make a reader allocate gigabytes for a few bytes of frame); fv-build's
-// payloads compress by less than 2.
-inline constexpr std::uint64_t kMaxCompressionRatio = 255;
+// count must not make a reader allocate gigabytes for a few bytes of frame). fv-build's
+// payloads compress by 1.3-2 (a flat plane's voxel nodes by 3.7); one that would
+// compress by more is stored raw.
+inline constexpr std::uint64_t kMaxCompressionRatio = 32;
 
 // `raw` as a zstd frame at `level` (1 to 19), zero-padded to a multiple of 8; empty
-// when that would not be smaller than `raw` (the payload is then stored raw).
+// when that would not be smaller than `raw`, or smaller by more than
+// kMaxCompressionRatio (the payload is then stored raw).
 std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, int level);
 
 // A payload as read (the record's payloadBytes) made the raw payload: a compressed

@@ -68,8 +68,8 @@ class FetchQueue {
   // Render thread, end of frame: issues requests in priority order until about
   // budgetBytes of payload are in flight, as stored (what is read), and no more than
   // roomBytes of it as it will be held (decompressed: PayloadCompression.h), and
-  // forgets the others. With nothing in flight the first goes whatever its size
-  // (progress never stops), unless `strict`.
+  // forgets the others. With nothing in flight the first goes whatever its stored
+  // size (progress never stops), unless `strict`; never past roomBytes.
   FetchIssueStats issue(std::uint64_t budgetBytes, bool strict = false, std::uint64_t roomBytes = ~0ull);
   // Render thread: everything completed since the last call.
   std::vector<FetchResult> drain();
