@@ -6,6 +6,7 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -28,20 +29,77 @@ ZSTD_DCtx* decompressionContext() {
   return c.get();
 }
 
+// A leaf payload's streams after its header: `vertices` positions of 8 bytes,
+// normals and colours of 4, then indices of `indexBytes` to the end (with the
+// padding, a multiple of 8 like all before it). Each is turned into byte planes
+// (`toPlanes`) or back.
+void transposeLeafStreams(const std::uint8_t* src, std::uint8_t* dst, std::size_t size, std::uint64_t vertices,
+                          int indexBytes, bool toPlanes) {
+  std::memcpy(dst, src, sizeof(LeafPayloadHeader));
+  std::size_t at = sizeof(LeafPayloadHeader);
+  const auto stream = [&](std::size_t count, int width) {
+    for (std::size_t i = 0; i < count; ++i)
+      for (int k = 0; k < width; ++k) {
+        const std::size_t element = at + i * width + k, plane = at + k * count + i;
+        if (toPlanes) dst[plane] = src[element];
+        else dst[element] = src[plane];
+      }
+    at += count * width;
+  };
+  stream(vertices, 8);
+  stream(vertices, 4);
+  stream(vertices, 4);
+  stream((size - at) / indexBytes, indexBytes);
+}
+
+// Whether `raw` is a leaf payload whose streams can be laid out as planes: its own
+// header's counts, and the rest a whole number of indices.
+bool planable(const std::vector<std::uint8_t>& raw, std::uint64_t* vertices, int* indexBytes) {
+  if (raw.size() < sizeof(LeafPayloadHeader)) return false;
+  LeafPayloadHeader h;
+  std::memcpy(&h, raw.data(), sizeof h);
+  if (h.magic != kLeafMagic) return false;
+  *vertices = h.vertexCount;
+  *indexBytes = (h.flags & kNodeIndex32) ? 4 : 2;
+  const std::uint64_t streams = sizeof h + 16ull * h.vertexCount;
+  return streams <= raw.size() && (raw.size() - streams) % static_cast<std::uint64_t>(*indexBytes) == 0;
+}
+
 }  // namespace
 
-std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, int level) {
-  std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()) + kPayloadAlignment);
+std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, int level, std::uint16_t* flags) {
+  *flags = 0;
   ZSTD_CCtx* c = compressionContext();
   if (!c) return {};
   // One shot: the frame records the content size, which unpackPayload checks.
-  const std::size_t n = ZSTD_compressCCtx(c, out.data(), out.size(), raw.data(), raw.size(), level);
-  if (ZSTD_isError(n)) return {};
-  const std::size_t padded = (n + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
+  const auto frame = [&](const std::vector<std::uint8_t>& in) {
+    std::vector<std::uint8_t> out(ZSTD_compressBound(in.size()) + kPayloadAlignment);
+    const std::size_t n = ZSTD_compressCCtx(c, out.data(), out.size(), in.data(), in.size(), level);
+    if (ZSTD_isError(n)) return std::vector<std::uint8_t>();
+    out.resize(n);
+    return out;
+  };
+  std::vector<std::uint8_t> best = frame(raw);
+  // A leaf both ways, the smaller kept: byte planes shrink a scan's leaves by a
+  // fifth more and a CAD model's clipped ones by a little less.
+  std::uint64_t vertices = 0;
+  int indexBytes = 2;
+  bool planes = false;
+  if (planable(raw, &vertices, &indexBytes)) {
+    std::vector<std::uint8_t> planed(raw.size());
+    transposeLeafStreams(raw.data(), planed.data(), raw.size(), vertices, indexBytes, true);
+    std::vector<std::uint8_t> z = frame(planed);
+    if (!z.empty() && (best.empty() || z.size() < best.size())) {
+      best = std::move(z);
+      planes = true;
+    }
+  }
+  if (best.empty()) return {};
+  const std::size_t padded = (best.size() + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
   if (padded >= raw.size() || raw.size() > kMaxCompressionRatio * padded) return {};
-  std::fill(out.begin() + static_cast<std::ptrdiff_t>(n), out.begin() + static_cast<std::ptrdiff_t>(padded), 0);
-  out.resize(padded);
-  return out;
+  best.resize(padded, 0);
+  *flags = kNodeZstd | (planes ? kNodePlanes : 0);
+  return best;
 }
 
 std::string unpackPayload(const NodeRecord& r, std::vector<std::uint8_t>& bytes) {
@@ -69,6 +127,13 @@ std::string unpackPayload(const NodeRecord& r, std::vector<std::uint8_t>& bytes)
   const std::size_t n = ZSTD_decompressDCtx(d, out.data(), out.size(), bytes.data(), frame);
   if (ZSTD_isError(n)) return std::string("compressed payload does not decompress (") + ZSTD_getErrorName(n) + ")";
   if (n != raw) return "compressed payload decompresses to " + std::to_string(n) + " bytes, not " + std::to_string(raw);
+  if (r.flags & kNodePlanes) {
+    // The counts were checked against the raw size above (rawPayloadBytes): the
+    // streams fit.
+    bytes.resize(raw);
+    transposeLeafStreams(out.data(), bytes.data(), out.size(), r.vertexCount, (r.flags & kNodeIndex32) ? 4 : 2, false);
+    return {};
+  }
   bytes.swap(out);
   return {};
 }

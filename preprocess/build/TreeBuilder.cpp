@@ -168,11 +168,13 @@ void buildTree(const std::vector<StagedTriangle>& tris, const glm::dvec3& soupOr
         r.count[2] = static_cast<std::uint32_t>(o.inner.data.k2.size());
         o.inner.data = InnerData{};
       }
-      if (opt.compression > 0)
-        if (std::vector<std::uint8_t> z = compressPayload(o.payload, opt.compression); !z.empty()) {
+      if (opt.compression > 0) {
+        std::uint16_t how = 0;
+        if (std::vector<std::uint8_t> z = compressPayload(o.payload, opt.compression, &how); !z.empty()) {
           o.payload = std::move(z);
-          r.flags |= kNodeZstd;
+          r.flags |= how;
         }
+      }
       r.payloadBytes = static_cast<std::uint32_t>(o.payload.size());
       r.payloadCrc = crc32c(o.payload.data(), o.payload.size());
       progress.advance();

@@ -162,7 +162,8 @@ TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
       compressed += (rz.flags & fv::kNodeZstd) != 0;
       storedZ += rz.payloadBytes;
       storedRaw += rr.payloadBytes;
-      EXPECT_EQ(rz.flags & ~fv::kNodeZstd, rr.flags);
+      EXPECT_EQ(rz.flags & ~(fv::kNodeZstd | fv::kNodePlanes), rr.flags);
+      EXPECT_TRUE(!(rz.flags & fv::kNodePlanes) || (rz.flags & fv::kNodeLeaf));
       EXPECT_EQ(fv::rawPayloadBytes(rz), rr.payloadBytes);
       EXPECT_EQ(std::memcmp(rz.count, rr.count, sizeof rz.count), 0);
       ASSERT_EQ(fv::readLocalPayload(z, t, i, a), "") << i;

@@ -52,11 +52,13 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   std::uint16_t flags = fv::kNodeLeaf;
   const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
   flags |= fv::kNodeLeaf;
-  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9);
+  std::uint16_t how = 0;
+  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9, &how);
   ASSERT_FALSE(z.empty());
+  EXPECT_EQ(how, fv::kNodeZstd | fv::kNodePlanes);  // a leaf's streams as byte planes
   EXPECT_EQ(z.size() % 8, 0u);
   EXPECT_LT(z.size(), raw.size() * 3 / 4);
-  const fv::NodeRecord r = leafRecord(l, flags | fv::kNodeZstd, z);
+  const fv::NodeRecord r = leafRecord(l, flags | how, z);
   EXPECT_EQ(fv::rawPayloadBytes(r), raw.size());
   std::vector<std::uint8_t> bytes = z;
   ASSERT_EQ(fv::unpackPayload(r, bytes), "");
@@ -72,8 +74,9 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   // Inner payloads too.
   fv::InnerData inner;
   for (std::uint16_t i = 0; i < 300; ++i) inner.k1a.push_back({{i, std::uint16_t(2 * i), 7}, 0x40004000u, 0xFF808080u, 0xFF707070u});
-  const std::vector<std::uint8_t> rawInner = fv::encodeInner(inner), zi = fv::compressPayload(rawInner, 3);
+  const std::vector<std::uint8_t> rawInner = fv::encodeInner(inner), zi = fv::compressPayload(rawInner, 3, &how);
   ASSERT_FALSE(zi.empty());
+  EXPECT_EQ(how, fv::kNodeZstd);
   fv::NodeRecord ri{};
   ri.flags = fv::kNodeZstd;
   ri.count[0] = 300;
@@ -87,7 +90,27 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   std::mt19937 rng(3);
   std::vector<std::uint8_t> noise(64);
   for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
-  EXPECT_TRUE(fv::compressPayload(noise, 19).empty());
+  EXPECT_TRUE(fv::compressPayload(noise, 19, &how).empty());
+  EXPECT_EQ(how, 0);
+  // 32-bit indices are planed as 4-byte streams: a leaf of 70000 vertices.
+  fv::LeafData wide;
+  for (std::uint32_t i = 0; i < 70000; ++i) {  // a noisy cloud: it must not shrink past the readers' bound
+    wide.positions.push_back(std::uint64_t{rng()} << 20 | (rng() & 0xFFFFF));
+    wide.normals.push_back(rng());
+    wide.colors.push_back(0xFF000000u | (rng() & 0xFFFFFF));
+  }
+  for (std::uint32_t i = 0; i + 2 < 70000; i += 3) wide.indices.insert(wide.indices.end(), {i, i + 1, i + 2});
+  wide.triangles = static_cast<std::uint32_t>(wide.indices.size() / 3);
+  std::uint16_t wideFlags = 0;
+  const std::vector<std::uint8_t> rawWide = fv::encodeLeaf(wide, &wideFlags);
+  ASSERT_TRUE(wideFlags & fv::kNodeIndex32);
+  const std::vector<std::uint8_t> zw = fv::compressPayload(rawWide, 3, &how);
+  ASSERT_EQ(how, fv::kNodeZstd | fv::kNodePlanes);
+  bytes = zw;
+  const fv::NodeRecord rw = leafRecord(wide, wideFlags | fv::kNodeLeaf | how, zw);
+  ASSERT_EQ(fv::unpackPayload(rw, bytes), "");
+  EXPECT_EQ(bytes, rawWide);
+  EXPECT_EQ(fv::validateLeafPayload(rw, bytes.data(), bytes.size(), nullptr), "");
 }
 
 // Every way a stored frame can disagree with its record is a one-line error, before
@@ -96,8 +119,9 @@ TEST(PayloadCompression, AFrameThatDisagreesWithItsRecordIsRefused) {
   const fv::LeafData l = surfaceLeaf();
   std::uint16_t flags = 0;
   const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
-  flags |= fv::kNodeLeaf | fv::kNodeZstd;
-  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9);
+  std::uint16_t how = 0;
+  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9, &how);
+  flags |= fv::kNodeLeaf | how;
   const auto unpack = [](const fv::NodeRecord& r, std::vector<std::uint8_t> bytes) { return fv::unpackPayload(r, bytes); };
   // A flipped byte: the stored checksum.
   std::vector<std::uint8_t> flipped = z;
@@ -127,11 +151,12 @@ TEST(PayloadCompression, OnlyAVersion3IndexHoldsCompressedRecords) {
   const fv::LeafData l = surfaceLeaf();
   std::uint16_t flags = 0;
   const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
-  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9);
+  std::uint16_t how = 0;
+  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9, &how);
   fv::TreeIndex t;
   t.header.quantStep = 0.01;
   t.header.levelCount = 1;
-  fv::NodeRecord leaf = leafRecord(l, flags | fv::kNodeLeaf | fv::kNodeZstd, z);
+  fv::NodeRecord leaf = leafRecord(l, flags | fv::kNodeLeaf | how, z);
   leaf.parent = fv::kNoNode;
   leaf.child[0] = leaf.child[1] = fv::kNoNode;
   for (int a = 0; a < 3; ++a) leaf.boundsMax[a] = 1;
@@ -152,6 +177,11 @@ TEST(PayloadCompression, OnlyAVersion3IndexHoldsCompressedRecords) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("a compressed payload in a version 2 index"), std::string::npos) << e.what();
   }
+  // Byte planes only in a compressed leaf.
+  fv::TreeIndex planesRaw = t;
+  planesRaw.nodes[0].flags = static_cast<std::uint16_t>(planesRaw.nodes[0].flags & ~fv::kNodeZstd);
+  const auto pb = fv::serializeIndex(planesRaw);
+  EXPECT_THROW(fv::parseIndex(pb.data(), pb.size(), "x.idx"), std::exception);
   for (const std::uint32_t stored : {std::uint32_t(z.size() - 4), std::uint32_t(raw.size()), 0u}) {
     fv::TreeIndex u = t;
     u.nodes[0].payloadBytes = stored;

@@ -38,6 +38,10 @@ enum NodeFlags : std::uint16_t {
   // (its size known from the record's counts: rawPayloadBytes), zero-padded to a
   // multiple of 8; payloadBytes and payloadCrc are the stored bytes' (version 3).
   kNodeZstd = 1u << 3,
+  // With kNodeZstd, a leaf's: before compression each of its streams (positions,
+  // normals, colours, indices with the padding) was laid out as byte planes, all
+  // first bytes, then all second bytes and so on, which compresses a fifth smaller.
+  kNodePlanes = 1u << 4,
 };
 
 // tree-K.idx starts with this header, followed by nodeCount NodeRecords.
