@@ -73,7 +73,10 @@ int groupOf(const NormalGroup* g, int count, const glm::vec3& unit) {
 }
 
 std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area, const glm::vec3& unit) {
-  const int i = groupOf(g, count, unit);
+  return groupNormalAt(g, groupOf(g, count, unit), area, unit);
+}
+
+std::uint32_t groupNormalAt(const NormalGroup* g, int i, const glm::vec3& area, const glm::vec3& unit) {
   // A group's average may lie far from a member (faces 59 degrees either side of
   // its first are 118 apart): beyond the crease angle the face keeps its own.
   if (i < 0 || glm::dot(glm::normalize(g[i].sum), unit) < kCreaseCos) return octEncode(area);

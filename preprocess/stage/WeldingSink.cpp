@@ -149,9 +149,9 @@ void WeldingSink::addTriangle(const StageVertex& a, const StageVertex& b, const 
         if (const Slot* s = find(corner.p, false)) {
           const std::uint32_t first = s->groups & ~kWide;
           const int count = s->groups & kWide ? kNormalGroups : 1;
-          corner.normal = groupNormal(group(first), count, area, unit);
-          if (const int i = groupOf(group(first), count, unit); i >= 0 && nearColour(colour(first + i), corner.rgba))
-            corner.rgba = colour(first + i);
+          const int i = groupOf(group(first), count, unit);
+          corner.normal = groupNormalAt(group(first), i, area, unit);
+          if (i >= 0 && nearColour(colour(first + i), corner.rgba)) corner.rgba = colour(first + i);
         }
   }
   mOut.addTriangle(out[0], out[1], out[2]);

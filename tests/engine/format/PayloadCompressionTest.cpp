@@ -45,15 +45,27 @@ fv::NodeRecord leafRecord(const fv::LeafData& l, std::uint16_t flags, const std:
   return r;
 }
 
+// surfaceLeaf() encoded and compressed at level 9: its raw payload, the stored frame,
+// and the record flags of both (the leaf's own, and how it was compressed).
+struct CompressedLeaf {
+  fv::LeafData leaf = surfaceLeaf();
+  std::uint16_t flags = 0, how = 0;
+  std::vector<std::uint8_t> raw, z;
+  CompressedLeaf() {
+    raw = fv::encodeLeaf(leaf, &flags);
+    flags |= fv::kNodeLeaf;
+    z = fv::compressPayload(raw, 9, &how);
+  }
+};
+
 }  // namespace
 
 TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
-  const fv::LeafData l = surfaceLeaf();
-  std::uint16_t flags = fv::kNodeLeaf;
-  const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
-  flags |= fv::kNodeLeaf;
-  std::uint16_t how = 0;
-  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9, &how);
+  const CompressedLeaf c;
+  const fv::LeafData& l = c.leaf;
+  const std::uint16_t flags = c.flags;
+  std::uint16_t how = c.how;
+  const std::vector<std::uint8_t>&raw = c.raw, &z = c.z;
   ASSERT_FALSE(z.empty());
   EXPECT_EQ(how, fv::kNodeZstd | fv::kNodePlanes);  // a leaf's streams as byte planes
   EXPECT_EQ(z.size() % 8, 0u);
@@ -116,12 +128,10 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
 // Every way a stored frame can disagree with its record is a one-line error, before
 // anything is trusted or allocated by it.
 TEST(PayloadCompression, AFrameThatDisagreesWithItsRecordIsRefused) {
-  const fv::LeafData l = surfaceLeaf();
-  std::uint16_t flags = 0;
-  const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
-  std::uint16_t how = 0;
-  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9, &how);
-  flags |= fv::kNodeLeaf | how;
+  const CompressedLeaf c;
+  const fv::LeafData& l = c.leaf;
+  const std::uint16_t flags = c.flags | c.how;
+  const std::vector<std::uint8_t>& z = c.z;
   const auto unpack = [](const fv::NodeRecord& r, std::vector<std::uint8_t> bytes) { return fv::unpackPayload(r, bytes); };
   // A flipped byte: the stored checksum.
   std::vector<std::uint8_t> flipped = z;
@@ -148,15 +158,12 @@ TEST(PayloadCompression, AFrameThatDisagreesWithItsRecordIsRefused) {
 // A compressed record parses in a version 3 index and not in an older one, and its
 // stored size must be a multiple of 8 and smaller than the raw one.
 TEST(PayloadCompression, OnlyAVersion3IndexHoldsCompressedRecords) {
-  const fv::LeafData l = surfaceLeaf();
-  std::uint16_t flags = 0;
-  const std::vector<std::uint8_t> raw = fv::encodeLeaf(l, &flags);
-  std::uint16_t how = 0;
-  const std::vector<std::uint8_t> z = fv::compressPayload(raw, 9, &how);
+  const CompressedLeaf c;
+  const std::vector<std::uint8_t>&raw = c.raw, &z = c.z;
   fv::TreeIndex t;
   t.header.quantStep = 0.01;
   t.header.levelCount = 1;
-  fv::NodeRecord leaf = leafRecord(l, flags | fv::kNodeLeaf | how, z);
+  fv::NodeRecord leaf = leafRecord(c.leaf, c.flags | c.how, z);
   leaf.parent = fv::kNoNode;
   leaf.child[0] = leaf.child[1] = fv::kNoNode;
   for (int a = 0; a < 3; ++a) leaf.boundsMax[a] = 1;

@@ -49,6 +49,9 @@ std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area
 // The group a face of direction `unit` (normalized) belongs to once every face has
 // been added, the one whose normal groupNormal gives it; -1 when the vertex has none.
 int groupOf(const NormalGroup* g, int count, const glm::vec3& unit);
+// groupNormal for the face's group `i` (groupOf's, -1 for none), for a caller that
+// wants the group too.
+std::uint32_t groupNormalAt(const NormalGroup* g, int i, const glm::vec3& area, const glm::vec3& unit);
 std::uint32_t groupNormal(const NormalGroup* g, int count, const glm::vec3& area);
 // The normal a vertex of one group gives a face, from its group's normalized sum
 // and encoded normal (CreaseTable's finished slots): with one group, a face is
