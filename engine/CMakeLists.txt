@@ -8,8 +8,9 @@ target_include_directories(fv_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 fv_library(fv_format
   SOURCES format/Checksum.cpp format/PayloadCodec.cpp format/PayloadCompression.cpp format/TreeIndex.cpp
           format/ForestManifest.cpp format/ForestFiles.cpp format/LeafClusters.cpp format/VoxelClusters.cpp
+          format/LeafMeshCoding.cpp
   PUBLIC_DEPS fv_core glm::glm
-  PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::ZSTD)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::ZSTD meshoptimizer::meshoptimizer)
 
 # Image files (PNG through stb, OpenEXR): frame export, references, tests.
 fv_library(fv_image

@@ -21,6 +21,10 @@ if(FV_FUZZ)
     target_link_libraries(${target} PRIVATE fv_stage)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  add_executable(LeafCodingFuzz fuzz/LeafCodingFuzz.cpp)
+  fv_target_defaults(LeafCodingFuzz)
+  target_link_libraries(LeafCodingFuzz PRIVATE fv_format)
+  target_link_options(LeafCodingFuzz PRIVATE -fsanitize=fuzzer)
   return()
 endif()
 
@@ -38,7 +42,7 @@ fv_test(core_tests SOURCES engine/core/AtomicFileTest.cpp engine/core/ErrorTest.
 fv_test(image_tests SOURCES engine/image/ImageMetricsTest.cpp engine/image/ImageFilesTest.cpp DEPS fv_image OpenEXR::OpenEXR)
 fv_test(format_tests
   SOURCES engine/format/ChecksumTest.cpp engine/format/OctahedralTest.cpp engine/format/PayloadCodecTest.cpp
-          engine/format/PayloadCompressionTest.cpp
+          engine/format/PayloadCompressionTest.cpp engine/format/LeafMeshCodingTest.cpp
           engine/format/LeafClustersTest.cpp engine/format/VoxelClustersTest.cpp engine/format/ForestManifestTest.cpp
   DEPS fv_format)
 fv_test(stage_tests

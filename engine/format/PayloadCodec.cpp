@@ -78,6 +78,17 @@ std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags)
   return out;
 }
 
+void setLeafCounts(NodeRecord& r, const LeafData& leaf, std::uint16_t flags) {
+  r.flags = flags;
+  r.vertexCount = static_cast<std::uint32_t>(leaf.positions.size());
+  r.indexCount = static_cast<std::uint32_t>(leaf.indices.size());
+  r.count[int(PrimClass::Triangle)] = leaf.triangles;
+  for (int l = 0; l < kMaxLeafLods; ++l) {
+    r.lodIndexCount[l] = leaf.lodIndexCount[l];
+    r.lodError[l] = leaf.lodError[l];
+  }
+}
+
 std::vector<std::uint8_t> encodeInner(const InnerData& inner) {
   std::vector<std::uint8_t> out;
   const auto na = static_cast<std::uint32_t>(inner.k1a.size()), nb = static_cast<std::uint32_t>(inner.k1b.size()),

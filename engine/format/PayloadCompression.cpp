@@ -1,6 +1,7 @@
 #include <fv/format/PayloadCompression.h>
 
 #include <fv/format/Checksum.h>
+#include <fv/format/LeafMeshCoding.h>
 #include <fv/format/PayloadCodec.h>
 
 #include <zstd.h>
@@ -67,7 +68,8 @@ bool planable(const std::vector<std::uint8_t>& raw, std::uint64_t* vertices, int
 
 }  // namespace
 
-std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, int level, std::uint16_t* flags) {
+std::vector<std::uint8_t> compressPayload(const NodeRecord& r, const std::vector<std::uint8_t>& raw, int level,
+                                          std::uint16_t* flags) {
   *flags = 0;
   ZSTD_CCtx* c = compressionContext();
   if (!c) return {};
@@ -79,26 +81,38 @@ std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, 
     out.resize(n);
     return out;
   };
-  std::vector<std::uint8_t> best = frame(raw);
-  // A leaf both ways, the smaller kept: byte planes shrink a scan's leaves by a
-  // fifth more and a CAD model's clipped ones by a little less.
-  std::uint64_t vertices = 0;
-  int indexBytes = 2;
-  bool planes = false;
-  if (planable(raw, &vertices, &indexBytes)) {
-    std::vector<std::uint8_t> planed(raw.size());
-    transposeLeafStreams(raw.data(), planed.data(), raw.size(), vertices, indexBytes, true);
-    std::vector<std::uint8_t> z = frame(planed);
+  std::vector<std::uint8_t> best;
+  std::uint16_t how = kNodeZstd;
+  const auto keepIfSmaller = [&](std::vector<std::uint8_t> z, std::uint16_t f) {
     if (!z.empty() && (best.empty() || z.size() < best.size())) {
       best = std::move(z);
-      planes = true;
+      how = f;
+    }
+  };
+  // A leaf coded by meshoptimizer's codecs wherever it codes: tried three ways, coded
+  // was the smallest for every leaf of the 10M models (a third smaller than byte
+  // planes on the scan and the isosurface, a sixth on the assembly). A leaf that
+  // does not code both as byte planes (a fifth smaller than as laid out on scans) and
+  // as laid out (a CAD model's clipped leaves, now and then), the smaller kept.
+  std::uint64_t vertices = 0;
+  int indexBytes = 2;
+  if (r.flags & kNodeLeaf) {
+    if (const std::vector<std::uint8_t> coded = codeLeafMesh(r, raw); !coded.empty())
+      keepIfSmaller(frame(coded), kNodeZstd | kNodeMeshCoded);
+  }
+  if (best.empty()) {
+    best = frame(raw);
+    if ((r.flags & kNodeLeaf) && planable(raw, &vertices, &indexBytes)) {
+      std::vector<std::uint8_t> planed(raw.size());
+      transposeLeafStreams(raw.data(), planed.data(), raw.size(), vertices, indexBytes, true);
+      keepIfSmaller(frame(planed), kNodeZstd | kNodePlanes);
     }
   }
   if (best.empty()) return {};
   const std::size_t padded = (best.size() + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
   if (padded >= raw.size() || raw.size() > kMaxCompressionRatio * padded) return {};
   best.resize(padded, 0);
-  *flags = kNodeZstd | (planes ? kNodePlanes : 0);
+  *flags = how;
   return best;
 }
 
@@ -116,17 +130,27 @@ std::string unpackPayload(const NodeRecord& r, std::vector<std::uint8_t>& bytes)
       std::any_of(bytes.begin() + static_cast<std::ptrdiff_t>(frame), bytes.end(), [](std::uint8_t b) { return b != 0; }))
     return "bytes after the compressed payload's frame";
   const unsigned long long content = ZSTD_getFrameContentSize(bytes.data(), frame);
-  if (content != raw)
-    return "compressed payload holds " +
-           (content == ZSTD_CONTENTSIZE_UNKNOWN || content == ZSTD_CONTENTSIZE_ERROR ? std::string("an unknown size")
-                                                                                     : std::to_string(content) + " bytes") +
-           ", the record's counts " + std::to_string(raw);
+  // A coded leaf's frame holds its coding, never more than the raw size
+  // (codeLeafMesh); any other the raw payload itself.
+  const bool coded = r.flags & kNodeMeshCoded;
+  const bool known = content != ZSTD_CONTENTSIZE_UNKNOWN && content != ZSTD_CONTENTSIZE_ERROR;
+  if (!known || (coded ? content > raw : content != raw))
+    return "compressed payload holds " + (known ? std::to_string(content) + " bytes" : std::string("an unknown size")) +
+           ", the record's counts " + (coded ? "at most " : "") + std::to_string(raw);
   ZSTD_DCtx* d = decompressionContext();
   if (!d) return "no memory to decompress a payload";
-  std::vector<std::uint8_t> out(raw);
-  const std::size_t n = ZSTD_decompressDCtx(d, out.data(), out.size(), bytes.data(), frame);
+  // A coded leaf decompresses into this worker's scratch, kept, and decodes from there.
+  thread_local std::vector<std::uint8_t> scratch;
+  std::vector<std::uint8_t> out;
+  std::vector<std::uint8_t>& into = coded ? scratch : out;
+  into.resize(content);
+  const std::size_t n = ZSTD_decompressDCtx(d, into.data(), into.size(), bytes.data(), frame);
   if (ZSTD_isError(n)) return std::string("compressed payload does not decompress (") + ZSTD_getErrorName(n) + ")";
-  if (n != raw) return "compressed payload decompresses to " + std::to_string(n) + " bytes, not " + std::to_string(raw);
+  if (n != content) return "compressed payload decompresses to " + std::to_string(n) + " bytes, not " + std::to_string(content);
+  if (coded) {
+    bytes.assign(raw, 0);
+    return decodeLeafMesh(r, scratch.data(), n, bytes.data());
+  }
   if (r.flags & kNodePlanes) {
     // The counts were checked against the raw size above (rawPayloadBytes): the
     // streams fit.

@@ -83,10 +83,14 @@ TreeIndex parseIndex(const std::uint8_t* bytes, std::size_t size, const std::str
     if (i > 0 && r.level < t.nodes[i - 1].level) nodeError(name, i, "records are not in level order");
     maxLevel = std::max<std::uint32_t>(maxLevel, r.level);
     const bool leaf = r.flags & kNodeLeaf;
-    if (r.flags & ~std::uint16_t(kNodeLeaf | kNodeStrip | kNodeIndex32 | kNodeZstd | kNodePlanes)) nodeError(name, i, "unknown flags");
+    if (r.flags & ~std::uint16_t(kNodeLeaf | kNodeStrip | kNodeIndex32 | kNodeZstd | kNodePlanes | kNodeMeshCoded))
+      nodeError(name, i, "unknown flags");
     if ((r.flags & kNodePlanes) && !((r.flags & kNodeZstd) && (r.flags & kNodeLeaf)))
       nodeError(name, i, "byte planes in a payload that is not a compressed leaf's");
+    if ((r.flags & kNodeMeshCoded) && (!((r.flags & kNodeZstd) && (r.flags & kNodeLeaf)) || (r.flags & kNodePlanes)))
+      nodeError(name, i, "mesh coding in a payload that is not a compressed leaf's, or with byte planes");
     if (h.version < 3 && (r.flags & kNodeZstd)) nodeError(name, i, "a compressed payload in a version " + std::to_string(h.version) + " index");
+    if (h.version < 4 && (r.flags & kNodeMeshCoded)) nodeError(name, i, "a mesh-coded leaf in a version " + std::to_string(h.version) + " index");
     // A compressed payload's raw size comes from the counts, checked below as a raw
     // one's; what is stored is a padded frame, smaller by a bounded factor.
     const bool compressed = r.flags & kNodeZstd;

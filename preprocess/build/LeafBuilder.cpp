@@ -6,6 +6,7 @@
 #include <fv/format/Color.h>
 #include <fv/format/LeafClusters.h>
 #include <fv/format/LeafGrid.h>
+#include <fv/format/LeafMeshCoding.h>
 #include <fv/format/Octahedral.h>
 
 #include <meshoptimizer.h>
@@ -127,6 +128,10 @@ LeafResult buildLeaf(const LeafInput& in, const std::uint32_t* ids, std::size_t 
       leaf.strip = true;
     }
   }
+  // Triangles turned as the index codec gives them back, so that a leaf coded for
+  // storage (LeafMeshCoding.h) reads back as built, whatever --compression says.
+  if (!leaf.strip) rotateTrianglesAsCoded(leaf.indices);
+  rotateTrianglesAsCoded(leaf.lodIndices);
   for (std::uint64_t p : leaf.positions) out.bounds.grow(unpackLeafPosition(p, in.quantStep));
   return out;
 }

@@ -146,14 +146,7 @@ void buildTree(const std::vector<StagedTriangle>& tris, const glm::dvec3& soupOr
         if (leaf.data.positions.empty()) leaf.bounds = n.bounds;  // nothing survived: keep a valid box
         std::uint16_t flags = 0;
         o.payload = encodeLeaf(leaf.data, &flags);
-        r.flags = flags;
-        r.vertexCount = static_cast<std::uint32_t>(leaf.data.positions.size());
-        r.indexCount = static_cast<std::uint32_t>(leaf.data.indices.size());
-        r.count[int(PrimClass::Triangle)] = leaf.data.triangles;
-        for (int l = 0; l < kMaxLeafLods; ++l) {
-          r.lodIndexCount[l] = leaf.data.lodIndexCount[l];
-          r.lodError[l] = leaf.data.lodError[l];
-        }
+        setLeafCounts(r, leaf.data, flags);
         o.leafTriangles = leaf.data.triangles;
         storeBounds(leaf.bounds, r);
         o.leafSeconds = wallSeconds() - t0;
@@ -170,7 +163,7 @@ void buildTree(const std::vector<StagedTriangle>& tris, const glm::dvec3& soupOr
       }
       if (opt.compression > 0) {
         std::uint16_t how = 0;
-        if (std::vector<std::uint8_t> z = compressPayload(o.payload, opt.compression, &how); !z.empty()) {
+        if (std::vector<std::uint8_t> z = compressPayload(r, o.payload, opt.compression, &how); !z.empty()) {
           o.payload = std::move(z);
           r.flags |= how;
         }

@@ -22,6 +22,7 @@ namespace {
 struct LevelRow {
   std::uint64_t nodes = 0, leaves = 0, prims[4] = {0, 0, 0, 0}, bytes = 0;
   std::uint64_t rawBytes = 0, compressed = 0;  // payloads as held decompressed; those stored compressed
+  std::uint64_t meshCoded = 0, planes = 0;     // of those, leaves coded by meshoptimizer's codecs; as byte planes
 };
 
 // A leaf level (LeafSimplifier.h) over the leaves that have it.
@@ -69,6 +70,8 @@ int main(int argc, char** argv) {
           x->bytes += r.payloadBytes;
           x->rawBytes += fv::rawPayloadBytes(r);
           x->compressed += (r.flags & fv::kNodeZstd) ? 1 : 0;
+          x->meshCoded += (r.flags & fv::kNodeMeshCoded) ? 1 : 0;
+          x->planes += (r.flags & fv::kNodePlanes) ? 1 : 0;
         }
       }
     const std::uint64_t repositoryBytes = remote ? remote->repositoryBytes() : local.totalBytes();
@@ -97,6 +100,8 @@ int main(int argc, char** argv) {
       j["payload_bytes"] = total.bytes;
       j["payload_raw_bytes"] = total.rawBytes;
       j["payloads_compressed"] = total.compressed;
+      j["leaves_mesh_coded"] = total.meshCoded;
+      j["leaves_as_byte_planes"] = total.planes;
       j["leaves"] = total.leaves;
       j["primitives"] = {{"k1a", total.prims[0]}, {"k1b", total.prims[1]}, {"k2", total.prims[2]}, {"triangles", total.prims[3]}};
       nlohmann::json ll = nlohmann::json::array();
@@ -139,9 +144,13 @@ int main(int argc, char** argv) {
                   x.errorSum / double(x.leaves));
     }
     std::printf("\n  on disk   %.2f MB, %.1f MB per million input vertices\n", bytes / 1e6, mbPerMv);
-    std::printf("  payloads  %.2f MB as stored, %.2f MB raw; %llu of %llu nodes compressed (zstd)\n", double(total.bytes) / 1e6,
+    std::printf("  payloads  %.2f MB as stored, %.2f MB raw; %llu of %llu nodes compressed (zstd)", double(total.bytes) / 1e6,
                 double(total.rawBytes) / 1e6, static_cast<unsigned long long>(total.compressed),
                 static_cast<unsigned long long>(total.nodes));
+    if (total.leaves)
+      std::printf(", of %llu leaves %llu mesh-coded and %llu as byte planes", static_cast<unsigned long long>(total.leaves),
+                  static_cast<unsigned long long>(total.meshCoded), static_cast<unsigned long long>(total.planes));
+    std::printf("\n");
     if (verify) std::printf("  verify    ok: every record, payload and checksum\n");
     return 0;
   } catch (const std::exception& e) {

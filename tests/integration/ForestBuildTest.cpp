@@ -138,8 +138,9 @@ TEST(ForestBuild, BuildsVerifiesAndIsTheSameForAnyThreadCount) {
     EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
 }
 
-// Payloads are stored as zstd frames (PayloadCompression.h) and read back as the
-// very bytes a build with --compression 0 stores; every record but its payload
+// Payloads are stored as zstd frames (PayloadCompression.h), nearly every leaf coded
+// by meshoptimizer's codecs first (LeafMeshCoding.h), and read back as the very bytes
+// a build with --compression 0 stores; every record but its payload
 // fields and flag is the same, and the compressed forest verifies.
 TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
   fv::test::ScratchDir d;
@@ -151,7 +152,7 @@ TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
   EXPECT_EQ(verifyError(d / "z.fvf"), "");
   const fv::LocalForest z = fv::openLocalForest(d / "z.fvf"), raw = fv::openLocalForest(d / "raw.fvf");
   ASSERT_EQ(z.trees.size(), raw.trees.size());
-  std::uint64_t storedZ = 0, storedRaw = 0, compressed = 0;
+  std::uint64_t storedZ = 0, storedRaw = 0, compressed = 0, meshCoded = 0, leaves = 0;
   std::vector<std::uint8_t> a, b;
   for (std::uint32_t t = 0; t < z.trees.size(); ++t) {
     ASSERT_EQ(z.trees[t].nodes.size(), raw.trees[t].nodes.size());
@@ -162,8 +163,10 @@ TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
       compressed += (rz.flags & fv::kNodeZstd) != 0;
       storedZ += rz.payloadBytes;
       storedRaw += rr.payloadBytes;
-      EXPECT_EQ(rz.flags & ~(fv::kNodeZstd | fv::kNodePlanes), rr.flags);
-      EXPECT_TRUE(!(rz.flags & fv::kNodePlanes) || (rz.flags & fv::kNodeLeaf));
+      EXPECT_EQ(rz.flags & ~(fv::kNodeZstd | fv::kNodePlanes | fv::kNodeMeshCoded), rr.flags);
+      EXPECT_TRUE(!(rz.flags & (fv::kNodePlanes | fv::kNodeMeshCoded)) || (rz.flags & fv::kNodeLeaf));
+      meshCoded += (rz.flags & fv::kNodeMeshCoded) != 0;
+      leaves += (rz.flags & fv::kNodeLeaf) != 0;
       EXPECT_EQ(fv::rawPayloadBytes(rz), rr.payloadBytes);
       EXPECT_EQ(std::memcmp(rz.count, rr.count, sizeof rz.count), 0);
       ASSERT_EQ(fv::readLocalPayload(z, t, i, a), "") << i;
@@ -172,6 +175,7 @@ TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
     }
   }
   EXPECT_GT(compressed * 10, z.trees[0].nodes.size() * 9);  // nearly all shrink
+  EXPECT_GT(meshCoded * 10, leaves * 9);                    // a scan's leaves smallest coded
   EXPECT_LT(storedZ * 10, storedRaw * 9);
 }
 

@@ -1,4 +1,5 @@
 #include <fv/format/Checksum.h>
+#include <fv/format/LeafMeshCoding.h>
 #include <fv/format/PayloadCodec.h>
 #include <fv/format/PayloadCompression.h>
 #include <fv/format/TreeIndex.h>
@@ -8,6 +9,8 @@
 #include <cstddef>
 #include <cstring>
 #include <random>
+
+#include <zstd.h>
 
 namespace {
 
@@ -36,13 +39,19 @@ fv::LeafData surfaceLeaf() {
 
 fv::NodeRecord leafRecord(const fv::LeafData& l, std::uint16_t flags, const std::vector<std::uint8_t>& stored) {
   fv::NodeRecord r{};
-  r.flags = flags;
-  r.vertexCount = static_cast<std::uint32_t>(l.positions.size());
-  r.indexCount = static_cast<std::uint32_t>(l.indices.size());
-  r.count[3] = l.triangles;
+  fv::setLeafCounts(r, l, flags);
   r.payloadBytes = static_cast<std::uint32_t>(stored.size());
   r.payloadCrc = fv::crc32c(stored.data(), stored.size());
   return r;
+}
+
+// `bytes` as one zstd frame padded to 8: kNodeZstd's frame of a raw payload, or a
+// forged one around any content.
+std::vector<std::uint8_t> frameOf(const std::vector<std::uint8_t>& bytes) {
+  std::vector<std::uint8_t> z(ZSTD_compressBound(bytes.size()));
+  z.resize(ZSTD_compress(z.data(), z.size(), bytes.data(), bytes.size(), 3));
+  z.resize((z.size() + 7) / 8 * 8, 0);
+  return z;
 }
 
 // surfaceLeaf() encoded and compressed at level 9: its raw payload, the stored frame,
@@ -54,7 +63,7 @@ struct CompressedLeaf {
   CompressedLeaf() {
     raw = fv::encodeLeaf(leaf, &flags);
     flags |= fv::kNodeLeaf;
-    z = fv::compressPayload(raw, 9, &how);
+    z = fv::compressPayload(leafRecord(leaf, flags, {}), raw, 9, &how);
   }
 };
 
@@ -67,9 +76,9 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   std::uint16_t how = c.how;
   const std::vector<std::uint8_t>&raw = c.raw, &z = c.z;
   ASSERT_FALSE(z.empty());
-  EXPECT_EQ(how, fv::kNodeZstd | fv::kNodePlanes);  // a leaf's streams as byte planes
+  EXPECT_EQ(how, fv::kNodeZstd | fv::kNodeMeshCoded);  // a strip coded by the sequence codec
   EXPECT_EQ(z.size() % 8, 0u);
-  EXPECT_LT(z.size(), raw.size() * 3 / 4);
+  EXPECT_LT(z.size(), raw.size() / 2);
   const fv::NodeRecord r = leafRecord(l, flags | how, z);
   EXPECT_EQ(fv::rawPayloadBytes(r), raw.size());
   std::vector<std::uint8_t> bytes = z;
@@ -86,7 +95,7 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   // Inner payloads too.
   fv::InnerData inner;
   for (std::uint16_t i = 0; i < 300; ++i) inner.k1a.push_back({{i, std::uint16_t(2 * i), 7}, 0x40004000u, 0xFF808080u, 0xFF707070u});
-  const std::vector<std::uint8_t> rawInner = fv::encodeInner(inner), zi = fv::compressPayload(rawInner, 3, &how);
+  const std::vector<std::uint8_t> rawInner = fv::encodeInner(inner), zi = fv::compressPayload(fv::NodeRecord{}, rawInner, 3, &how);
   ASSERT_FALSE(zi.empty());
   EXPECT_EQ(how, fv::kNodeZstd);
   fv::NodeRecord ri{};
@@ -102,7 +111,7 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   std::mt19937 rng(3);
   std::vector<std::uint8_t> noise(64);
   for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
-  EXPECT_TRUE(fv::compressPayload(noise, 19, &how).empty());
+  EXPECT_TRUE(fv::compressPayload(fv::NodeRecord{}, noise, 19, &how).empty());
   EXPECT_EQ(how, 0);
   // 32-bit indices are planed as 4-byte streams: a leaf of 70000 vertices.
   fv::LeafData wide;
@@ -116,8 +125,8 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   std::uint16_t wideFlags = 0;
   const std::vector<std::uint8_t> rawWide = fv::encodeLeaf(wide, &wideFlags);
   ASSERT_TRUE(wideFlags & fv::kNodeIndex32);
-  const std::vector<std::uint8_t> zw = fv::compressPayload(rawWide, 3, &how);
-  ASSERT_EQ(how, fv::kNodeZstd | fv::kNodePlanes);
+  const std::vector<std::uint8_t> zw = fv::compressPayload(leafRecord(wide, wideFlags, {}), rawWide, 3, &how);
+  ASSERT_EQ(how & fv::kNodeZstd, fv::kNodeZstd);
   bytes = zw;
   const fv::NodeRecord rw = leafRecord(wide, wideFlags | fv::kNodeLeaf | how, zw);
   ASSERT_EQ(fv::unpackPayload(rw, bytes), "");
@@ -138,10 +147,24 @@ TEST(PayloadCompression, AFrameThatDisagreesWithItsRecordIsRefused) {
   flipped[z.size() / 2] ^= 0x10;
   EXPECT_EQ(unpack(leafRecord(l, flags, z), flipped), "payload checksum mismatch");
   EXPECT_NE(unpack(leafRecord(l, flags, z), std::vector<std::uint8_t>(z.begin(), z.end() - 8)).find("payload size"), std::string::npos);
-  // Counts that say another size than the frame holds.
-  fv::NodeRecord more = leafRecord(l, flags, z);
+  // Counts that say another size than the frame holds: a raw payload's frame must
+  // hold exactly the raw size, a coded leaf's at most that, and its streams what the
+  // counts say.
+  const std::vector<std::uint8_t> plain = frameOf(c.raw);
+  fv::NodeRecord more = leafRecord(l, c.flags | fv::kNodeZstd, plain);
   ++more.vertexCount;
-  EXPECT_NE(unpack(more, z).find("the record's counts"), std::string::npos) << unpack(more, z);
+  EXPECT_NE(unpack(more, plain).find("the record's counts"), std::string::npos) << unpack(more, plain);
+  fv::NodeRecord fewer = leafRecord(l, flags, z);
+  ASSERT_TRUE(flags & fv::kNodeMeshCoded);
+  --fewer.vertexCount;
+  std::vector<std::uint8_t> fewerBytes = z;  // decodes (the codec reads what it is asked for), then fails its check
+  ASSERT_EQ(fv::unpackPayload(fewer, fewerBytes), "");
+  EXPECT_EQ(fv::validateLeafPayload(fewer, fewerBytes.data(), fewerBytes.size(), nullptr), "leaf counts disagree with the record");
+  fv::NodeRecord tiny = leafRecord(l, flags, z);
+  tiny.vertexCount = 1;
+  tiny.indexCount = 3;
+  tiny.count[3] = 1;
+  EXPECT_NE(unpack(tiny, z).find("at most"), std::string::npos) << unpack(tiny, z);
   // A frame followed by more than padding, or by padding that is not zero.
   std::vector<std::uint8_t> longer = z;
   longer.resize(z.size() + 8, 0);
@@ -155,9 +178,10 @@ TEST(PayloadCompression, AFrameThatDisagreesWithItsRecordIsRefused) {
   EXPECT_NE(unpack(huge, z).find("compressed payload of"), std::string::npos) << unpack(huge, z);
 }
 
-// A compressed record parses in a version 3 index and not in an older one, and its
-// stored size must be a multiple of 8 and smaller than the raw one.
-TEST(PayloadCompression, OnlyAVersion3IndexHoldsCompressedRecords) {
+// A compressed record parses in a version 3 index and not in an older one, a
+// mesh-coded leaf only in a version 4 one, and a stored size must be a multiple of 8
+// and smaller than the raw one.
+TEST(PayloadCompression, OnlyARecentIndexHoldsCompressedRecords) {
   const CompressedLeaf c;
   const std::vector<std::uint8_t>&raw = c.raw, &z = c.z;
   fv::TreeIndex t;
@@ -172,23 +196,31 @@ TEST(PayloadCompression, OnlyAVersion3IndexHoldsCompressedRecords) {
   t.header.dataBytes = leaf.payloadOffset + leaf.payloadBytes;
   const auto bytes = fv::serializeIndex(t);
   EXPECT_NO_THROW(fv::parseIndex(bytes.data(), bytes.size(), "x.idx"));
-  std::vector<std::uint8_t> old = bytes;
-  fv::IndexHeader h;
-  std::memcpy(&h, old.data(), sizeof h);
-  h.version = 2;
-  h.headerCrc = fv::crc32c(&h, offsetof(fv::IndexHeader, headerCrc));
-  std::memcpy(old.data(), &h, sizeof h);
-  try {
-    fv::parseIndex(old.data(), old.size(), "x.idx");
-    FAIL();
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("a compressed payload in a version 2 index"), std::string::npos) << e.what();
+  const auto refusal = [](std::vector<std::uint8_t> index, std::uint32_t version) {
+    fv::IndexHeader ih;
+    std::memcpy(&ih, index.data(), sizeof ih);
+    ih.version = version;
+    ih.headerCrc = fv::crc32c(&ih, offsetof(fv::IndexHeader, headerCrc));
+    std::memcpy(index.data(), &ih, sizeof ih);
+    try {
+      fv::parseIndex(index.data(), index.size(), "x.idx");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ASSERT_TRUE(leaf.flags & fv::kNodeMeshCoded);
+  EXPECT_NE(refusal(bytes, 2).find("a compressed payload in a version 2 index"), std::string::npos) << refusal(bytes, 2);
+  EXPECT_NE(refusal(bytes, 3).find("a mesh-coded leaf in a version 3 index"), std::string::npos) << refusal(bytes, 3);
+  // Byte planes and mesh coding only in a compressed leaf, and not both.
+  for (const std::uint16_t f : {std::uint16_t(fv::kNodeLeaf | fv::kNodeStrip | fv::kNodePlanes),
+                                std::uint16_t(fv::kNodeLeaf | fv::kNodeStrip | fv::kNodeMeshCoded),
+                                std::uint16_t(fv::kNodeLeaf | fv::kNodeStrip | fv::kNodeZstd | fv::kNodePlanes | fv::kNodeMeshCoded)}) {
+    fv::TreeIndex u = t;
+    u.nodes[0].flags = f;
+    const auto ub = fv::serializeIndex(u);
+    EXPECT_THROW(fv::parseIndex(ub.data(), ub.size(), "x.idx"), std::exception) << f;
   }
-  // Byte planes only in a compressed leaf.
-  fv::TreeIndex planesRaw = t;
-  planesRaw.nodes[0].flags = static_cast<std::uint16_t>(planesRaw.nodes[0].flags & ~fv::kNodeZstd);
-  const auto pb = fv::serializeIndex(planesRaw);
-  EXPECT_THROW(fv::parseIndex(pb.data(), pb.size(), "x.idx"), std::exception);
   for (const std::uint32_t stored : {std::uint32_t(z.size() - 4), std::uint32_t(raw.size()), 0u}) {
     fv::TreeIndex u = t;
     u.nodes[0].payloadBytes = stored;

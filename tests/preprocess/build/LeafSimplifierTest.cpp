@@ -121,16 +121,9 @@ TEST_P(LeafLevelsPayload, RoundTripsAndBadCountsAreRefused) {
   std::uint16_t flags = 0;
   const std::vector<std::uint8_t> bytes = fv::encodeLeaf(leaf, &flags);
   fv::NodeRecord r{};
-  r.flags = flags;
-  r.vertexCount = static_cast<std::uint32_t>(leaf.positions.size());
-  r.indexCount = static_cast<std::uint32_t>(leaf.indices.size());
-  r.count[int(fv::PrimClass::Triangle)] = leaf.triangles;
+  fv::setLeafCounts(r, leaf, flags);
   r.payloadBytes = static_cast<std::uint32_t>(bytes.size());
   r.payloadCrc = fv::crc32c(bytes.data(), bytes.size());
-  for (int l = 0; l < fv::kMaxLeafLods; ++l) {
-    r.lodIndexCount[l] = leaf.lodIndexCount[l];
-    r.lodError[l] = leaf.lodError[l];
-  }
   fv::LeafView v;
   ASSERT_EQ(fv::validateLeafPayload(r, bytes.data(), bytes.size(), &v), "");
   ASSERT_EQ(v.index32, leaf.positions.size() > 65535);

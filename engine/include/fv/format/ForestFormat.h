@@ -16,7 +16,8 @@ inline constexpr char kDataMagic[8] = {'F', 'V', 'D', 'A', 'T', '\r', '\n', 0x1A
 // 2: leaves may carry coarser levels (NodeRecord::lodIndexCount). Version 1 files,
 // where those fields are zero, are read as they are.
 // 3: payloads may be zstd-compressed (kNodeZstd). Version 1 and 2 files have none.
-inline constexpr std::uint32_t kFormatVersion = 3;
+// 4: leaves may be coded by meshoptimizer's codecs before zstd (kNodeMeshCoded).
+inline constexpr std::uint32_t kFormatVersion = 4;
 inline constexpr std::uint32_t kOldestFormatVersion = 1;
 inline constexpr int kMaxLeafLods = 3;
 inline constexpr std::uint32_t kNoNode = 0xFFFFFFFFu;
@@ -42,6 +43,10 @@ enum NodeFlags : std::uint16_t {
   // normals, colours, indices with the padding) was laid out as byte planes, all
   // first bytes, then all second bytes and so on, which compresses a fifth smaller.
   kNodePlanes = 1u << 4,
+  // With kNodeZstd, a leaf's, not with kNodePlanes: the frame holds its streams coded
+  // by meshoptimizer's vertex and index codecs (LeafMeshCoding.h), at most its raw
+  // size (version 4).
+  kNodeMeshCoded = 1u << 5,
 };
 
 // tree-K.idx starts with this header, followed by nodeCount NodeRecords.

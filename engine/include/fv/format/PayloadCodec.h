@@ -70,8 +70,11 @@ struct InnerData {
 
 // Serializes; the record's flags say whether indices are 16 or 32 bit (decided here:
 // 32-bit only when there are more than 65535 vertices). The record's level fields
-// are the caller's to copy from LeafData.
+// are the caller's to copy from LeafData (setLeafCounts).
 std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags);
+// A leaf record's flags (encodeLeaf's), vertex, index and triangle counts and level
+// fields, from `leaf`; its payload fields, bounds and links are the caller's.
+void setLeafCounts(NodeRecord& r, const LeafData& leaf, std::uint16_t flags);
 std::vector<std::uint8_t> encodeInner(const InnerData& inner);
 
 // Views into a validated payload (pointers into the caller's bytes).

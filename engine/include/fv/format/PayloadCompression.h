@@ -3,7 +3,8 @@
 // PayloadCodec.h lays it out, as one zstd frame, zero-padded to a multiple of 8 so
 // that payloads stay back to back and aligned in tree-K.dat; a leaf's streams may
 // be laid out as byte planes first (kNodePlanes: the first bytes of every position,
-// then the second bytes, and so on), where that compresses smaller. Forests shrink by
+// then the second bytes, and so on) or coded by meshoptimizer's codecs
+// (kNodeMeshCoded, format version 4), where that compresses smaller. Forests shrink by
 // a third or more (grid positions, octahedral normals, slowly varying colours), that
 // much less to read from disk or a server and to hold in a page cache; the I/O
 // workers decompress at several hundred MB/s a core, off the render thread. The RAM
@@ -23,12 +24,14 @@ namespace fv {
 // compress by more is stored raw.
 inline constexpr std::uint64_t kMaxCompressionRatio = 32;
 
-// `raw` as a zstd frame at `level` (1 to 19), zero-padded to a multiple of 8; empty
-// when that would not be smaller than `raw`, or smaller by more than
-// kMaxCompressionRatio (the payload is then stored raw). A leaf's streams are
-// compressed as byte planes (kNodePlanes), and `flags` gets the record's flags for
-// what was done (kNodeZstd, kNodePlanes).
-std::vector<std::uint8_t> compressPayload(const std::vector<std::uint8_t>& raw, int level, std::uint16_t* flags);
+// `raw`, the payload of record `r` (its counts and flags), as a zstd frame at `level`
+// (1 to 19), zero-padded to a multiple of 8; empty when that would not be smaller
+// than `raw`, or smaller by more than kMaxCompressionRatio (the payload is then
+// stored raw). A leaf is also compressed coded (kNodeMeshCoded, LeafMeshCoding.h)
+// and as byte planes (kNodePlanes), and the smallest kept; `flags` gets the record's
+// flags for what was done (kNodeZstd and those).
+std::vector<std::uint8_t> compressPayload(const NodeRecord& r, const std::vector<std::uint8_t>& raw, int level,
+                                          std::uint16_t* flags);
 
 // A payload as read (the record's payloadBytes) made the raw payload: a compressed
 // record's stored size, CRC and frame are checked and the frame decompressed in
