@@ -18,7 +18,7 @@ target_include_directories(fv_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 fv_library(fv_build
   SOURCES build/TriangleClipper.cpp build/SahBsp.cpp build/LeafBuilder.cpp build/LeafSimplifier.cpp build/ClusterOrder.cpp build/VoxelGrid.cpp
           build/ChunkScene.cpp build/Sampler.cpp build/ShaderFit.cpp build/InnerNodeBuilder.cpp
-          build/Progress.cpp build/Chunker.cpp build/TreeBuilder.cpp build/ForestBuilder.cpp
+          build/Progress.cpp build/Chunker.cpp build/TreeBuilder.cpp build/ForestBuilder.cpp build/ForestOutput.cpp build/ForestRepacker.cpp
   PUBLIC_DEPS fv_stage fv_format embree TBB::tbb
   PRIVATE_DEPS meshoptimizer::meshoptimizer)
 target_include_directories(fv_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

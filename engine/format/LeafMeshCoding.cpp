@@ -82,6 +82,17 @@ std::vector<std::uint32_t> readIndices(const std::uint8_t* p, std::uint64_t coun
   return out;
 }
 
+void writeIndices(const std::vector<std::uint32_t>& indices, std::uint8_t* p, std::size_t width) {
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    if (width == 4) {
+      std::memcpy(p + k * 4, &indices[k], 4);
+    } else {
+      const auto s = static_cast<std::uint16_t>(indices[k]);
+      std::memcpy(p + k * 2, &s, 2);
+    }
+  }
+}
+
 }  // namespace
 
 void rotateTrianglesAsCoded(std::vector<std::uint32_t>& list) {
@@ -92,6 +103,18 @@ void rotateTrianglesAsCoded(std::vector<std::uint32_t>& list) {
   if (coded.empty()) return;
   std::vector<std::uint32_t> back(list.size());
   if (meshopt_decodeIndexBuffer(back.data(), back.size(), 4, coded.data(), coded.size()) == 0) list.swap(back);
+}
+
+void rotateLeafPayloadAsCoded(const NodeRecord& r, std::vector<std::uint8_t>& raw) {
+  if (!(r.flags & kNodeLeaf) || raw.size() != rawPayloadBytes(r)) return;
+  const RawLayout L(r);
+  const auto turn = [&](std::size_t at, std::uint64_t count) {
+    std::vector<std::uint32_t> list = readIndices(raw.data() + at, count, L.indexBytes);
+    rotateTrianglesAsCoded(list);
+    writeIndices(list, raw.data() + at, L.indexBytes);
+  };
+  if (!(r.flags & kNodeStrip)) turn(L.indices, L.ownIndices);
+  turn(L.indices + L.ownIndices * L.indexBytes, L.levelIndices);
 }
 
 std::vector<std::uint8_t> codeLeafMesh(const NodeRecord& r, const std::vector<std::uint8_t>& raw) {

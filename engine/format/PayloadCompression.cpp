@@ -83,25 +83,32 @@ std::vector<std::uint8_t> compressPayload(const NodeRecord& r, const std::vector
   };
   std::vector<std::uint8_t> best;
   std::uint16_t how = kNodeZstd;
+  // Kept only if smaller than the best so far and within what readers accept: smaller
+  // than raw once padded, and not by more than kMaxCompressionRatio (a flat, regular
+  // grid of a leaf codes 2,500 times smaller; as byte planes it stays within it).
   const auto keepIfSmaller = [&](std::vector<std::uint8_t> z, std::uint16_t f) {
-    if (!z.empty() && (best.empty() || z.size() < best.size())) {
+    const std::size_t padded = (z.size() + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
+    if (z.empty() || padded >= raw.size() || raw.size() > kMaxCompressionRatio * padded) return;
+    if (best.empty() || z.size() < best.size()) {
       best = std::move(z);
+      best.resize(padded, 0);
       how = f;
     }
   };
   // A leaf coded by meshoptimizer's codecs wherever it codes: tried three ways, coded
   // was the smallest for every leaf of the 10M models (a third smaller than byte
   // planes on the scan and the isosurface, a sixth on the assembly). A leaf that
-  // does not code both as byte planes (a fifth smaller than as laid out on scans) and
-  // as laid out (a CAD model's clipped leaves, now and then), the smaller kept.
-  std::uint64_t vertices = 0;
-  int indexBytes = 2;
+  // does not code (or codes too small) both as byte planes (a fifth smaller than as
+  // laid out on scans) and as laid out (a CAD model's clipped leaves, now and then),
+  // the smaller kept.
   if (r.flags & kNodeLeaf) {
     if (const std::vector<std::uint8_t> coded = codeLeafMesh(r, raw); !coded.empty())
       keepIfSmaller(frame(coded), kNodeZstd | kNodeMeshCoded);
   }
   if (best.empty()) {
-    best = frame(raw);
+    keepIfSmaller(frame(raw), kNodeZstd);
+    std::uint64_t vertices = 0;
+    int indexBytes = 2;
     if ((r.flags & kNodeLeaf) && planable(raw, &vertices, &indexBytes)) {
       std::vector<std::uint8_t> planed(raw.size());
       transposeLeafStreams(raw.data(), planed.data(), raw.size(), vertices, indexBytes, true);
@@ -109,9 +116,6 @@ std::vector<std::uint8_t> compressPayload(const NodeRecord& r, const std::vector
     }
   }
   if (best.empty()) return {};
-  const std::size_t padded = (best.size() + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
-  if (padded >= raw.size() || raw.size() > kMaxCompressionRatio * padded) return {};
-  best.resize(padded, 0);
   *flags = how;
   return best;
 }

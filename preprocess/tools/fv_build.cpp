@@ -1,7 +1,9 @@
 // fv-build INPUT... -o NAME.fvf [options]       build a Far Voxels forest
 // fv-build INPUT... -o DIR --stage-only         only stage, print a JSON summary
+// fv-build OLD.fvf -o NAME.fvf --repack         store a forest's payloads again
 
 #include <fv/build/ForestBuilder.h>
+#include <fv/build/ForestRepacker.h>
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/format/ForestManifest.h>
@@ -113,6 +115,25 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir, co
   return 0;
 }
 
+int repackOnly(const std::vector<std::string>& inputs, const fs::path& output, int compression, int threads, bool quiet) {
+  if (inputs.size() != 1) throw fv::Error("--repack takes one forest, not " + std::to_string(inputs.size()) + " inputs");
+  fv::ForestRepackOptions o;
+  o.compression = compression;
+  o.threads = threads;
+  o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
+  o.cancel = &gCancel;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  if (std::signal(SIGHUP, SIG_IGN) != SIG_IGN) std::signal(SIGHUP, onSignal);
+  const nlohmann::json r = fv::repackForest(inputs[0], output, o);
+  if (!quiet)
+    std::fprintf(stderr, "fv-build: %s: %llu nodes repacked, %.1f MB -> %.1f MB (%llu of %llu leaves mesh-coded) in %.1f s\n",
+                 output.c_str(), r["nodes"].get<unsigned long long>(), r["bytes_on_disk_before"].get<double>() / 1e6,
+                 r["bytes_on_disk"].get<double>() / 1e6, r["leaves_mesh_coded"].get<unsigned long long>(),
+                 r["leaves"].get<unsigned long long>(), r["seconds"].get<double>());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,28 +144,35 @@ int main(int argc, char** argv) {
        stlFacetNormals = false;
   fv::BuildParams p;
   int threads = 0;
-  app.add_option("inputs", inputs, "input models (.ply .obj .stl .off .gltf .glb)")->required();
+  app.add_option("inputs", inputs, "input models (.ply .obj .stl .off .gltf .glb), or with --repack one forest (NAME.fvf)")->required();
   app.add_option("-o,--output", output, "output forest NAME.fvf (a directory with --stage-only)")->required();
-  app.add_option("--leaf-tris", p.leafTris, "triangles per leaf, about (a node of more than 1.41x this is split; clipping adds some)")->check(CLI::Range(16u, 1u << 20))->capture_default_str();
-  app.add_option("--voxels", p.voxels, "voxels per inner node (about)")->check(CLI::Range(8u, 1u << 22))->capture_default_str();
-  app.add_option("--rays", p.rays, "sampling rays per inner node")->check(CLI::Range(256u, 1u << 28))->capture_default_str();
-  app.add_option("--theta-max", p.thetaMaxDeg, "largest angle a voxel may subtend, degrees")->check(CLI::Range(0.001, 45.0))->capture_default_str();
-  app.add_option("--chunk-tris", p.chunkTris, "triangles per tree (chunk) at most")->check(CLI::Range(1000ull, 4000000000ull))->capture_default_str();
+  // Options of a build, which a repack (nothing built) refuses.
+  std::vector<CLI::Option*> buildOnly;
+  buildOnly.push_back(app.add_option("--leaf-tris", p.leafTris, "triangles per leaf, about (a node of more than 1.41x this is split; clipping adds some)")->check(CLI::Range(16u, 1u << 20))->capture_default_str());
+  buildOnly.push_back(app.add_option("--voxels", p.voxels, "voxels per inner node (about)")->check(CLI::Range(8u, 1u << 22))->capture_default_str());
+  buildOnly.push_back(app.add_option("--rays", p.rays, "sampling rays per inner node")->check(CLI::Range(256u, 1u << 28))->capture_default_str());
+  buildOnly.push_back(app.add_option("--theta-max", p.thetaMaxDeg, "largest angle a voxel may subtend, degrees")->check(CLI::Range(0.001, 45.0))->capture_default_str());
+  buildOnly.push_back(app.add_option("--chunk-tris", p.chunkTris, "triangles per tree (chunk) at most")->check(CLI::Range(1000ull, 4000000000ull))->capture_default_str());
   app.add_option("-j,--threads", threads, "worker threads (0: all cores); the output does not depend on it")->check(fv::cli::nonNegative());
-  app.add_option("--seed", p.seed, "random seed of the sampling")->check(fv::cli::unsigned64())->capture_default_str();
-  app.add_option("--report", report, "also write the build report (JSON) to this file");
-  app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)");
-  app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)");
-  app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller");
+  buildOnly.push_back(app.add_option("--seed", p.seed, "random seed of the sampling")->check(fv::cli::unsigned64())->capture_default_str());
+  buildOnly.push_back(app.add_option("--report", report, "also write the build report (JSON) to this file"));
+  buildOnly.push_back(app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)"));
+  buildOnly.push_back(app.add_flag("--occlusion-stats", occlusionStats, "also count the voxels environment occlusion removes (re-traces occluded rays from the node box: about +25% time)"));
+  buildOnly.push_back(app.add_flag("--no-strips", noStrips, "store leaf triangles as lists even where strips are smaller"));
   int compression = 9;
   app.add_option("--compression", compression, "zstd level of the node payloads, 1 (fastest) to 19 (smallest); 0 stores them raw")->check(CLI::Range(0, 19))->capture_default_str();
-  app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)");
-  app.add_flag("--stl-facet-normals", stlFacetNormals, "STL: light each facet by its own normal, flat, as the file has it (one pass, nothing held), instead of welding its corners by position for smooth normals with 60-degree creases (two passes, ~55 bytes per distinct position; near facet colours are made one there)");
+  buildOnly.push_back(app.add_flag("--no-leaf-levels", noLeafLevels, "no coarser levels of the leaves (smaller files; the renderer then draws leaves as they are)"));
+  buildOnly.push_back(app.add_flag("--stl-facet-normals", stlFacetNormals, "STL: light each facet by its own normal, flat, as the file has it (one pass, nothing held), instead of welding its corners by position for smooth normals with 60-degree creases (two passes, ~55 bytes per distinct position; near facet colours are made one there)"));
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--stage-only", stage, "only stage the inputs into OUT/soup.fvs and print a JSON summary");
+  bool repack = false;
+  CLI::Option* repackFlag = app.add_flag("--repack", repack, "the input is a forest: store its payloads again as --compression says (an older release's forest made as small as a new build's, nothing rebuilt; the output may be the input, replaced once the new one is complete)");
+  for (CLI::Option* o : buildOnly) repackFlag->excludes(o);
+  repackFlag->excludes("--stage-only");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-build")) return *status;
   try {
     if (stage) return stageOnly(inputs, output, fv::StlReadOptions{stlFacetNormals});
+    if (repack) return repackOnly(inputs, output, compression, threads, quiet);
     if (p.chunkTris < p.leafTris) throw fv::Error("--chunk-tris must be at least --leaf-tris");
     p.occlusion = !noOcclusion;
     fv::ForestBuildOptions o;

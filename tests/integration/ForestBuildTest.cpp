@@ -138,17 +138,28 @@ TEST(ForestBuild, BuildsVerifiesAndIsTheSameForAnyThreadCount) {
     EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
 }
 
-// Payloads are stored as zstd frames (PayloadCompression.h), nearly every leaf coded
-// by meshoptimizer's codecs first (LeafMeshCoding.h), and read back as the very bytes
-// a build with --compression 0 stores; every record but its payload
-// fields and flag is the same, and the compressed forest verifies.
-TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
-  fv::test::ScratchDir d;
+namespace {
+
+// A 20K-triangle scan built twice at d: z.fvf with the default compression, raw.fvf
+// with --compression 0. Returns the model's path.
+fs::path compressedAndRawScan(const fv::test::ScratchDir& d) {
   const auto ply = generate(d, "scan", 20000);
   auto o = smallOptions();
   fv::buildForest({ply}, d / "z.fvf", o);
   o.compression = 0;
   fv::buildForest({ply}, d / "raw.fvf", o);
+  return ply;
+}
+
+}  // namespace
+
+// Payloads are stored as zstd frames (PayloadCompression.h), every leaf coded by
+// meshoptimizer's codecs first (LeafMeshCoding.h), and read back as the very bytes
+// a build with --compression 0 stores; every record but its payload
+// fields and flag is the same, and the compressed forest verifies.
+TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
+  fv::test::ScratchDir d;
+  const auto ply = compressedAndRawScan(d);
   EXPECT_EQ(verifyError(d / "z.fvf"), "");
   const fv::LocalForest z = fv::openLocalForest(d / "z.fvf"), raw = fv::openLocalForest(d / "raw.fvf");
   ASSERT_EQ(z.trees.size(), raw.trees.size());
@@ -175,7 +186,7 @@ TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
     }
   }
   EXPECT_GT(compressed * 10, z.trees[0].nodes.size() * 9);  // nearly all shrink
-  EXPECT_GT(meshCoded * 10, leaves * 9);                    // a scan's leaves smallest coded
+  EXPECT_EQ(meshCoded, leaves);  // every leaf the builder makes codes
   EXPECT_LT(storedZ * 10, storedRaw * 9);
 }
 
@@ -195,6 +206,56 @@ fs::path sphereForest(const fv::test::ScratchDir& d, const std::string& name, bo
 }
 
 }  // namespace
+
+// fv-build --repack stores a forest's payloads again: a raw build repacked is the
+// compressed build byte for byte, and repacked raw again (in place) the raw build;
+// the build's report is kept with its sizes updated; bad input is one line, and a
+// payload that fails its checks leaves the output as it was.
+TEST(ForestBuild, ARepackIsTheBuildOfThatCompression) {
+  fv::test::ScratchDir d;
+  const auto ply = compressedAndRawScan(d);
+  const auto same = [&](const fs::path& a, const fs::path& b) {
+    for (const char* f : {"tree-0.idx", "tree-0.dat"})
+      if (fv::test::readFile(a / f) != fv::test::readFile(b / f)) return false;
+    return true;
+  };
+  ASSERT_FALSE(same(d / "z.fvf", d / "raw.fvf"));
+  auto r = runTool("fv-build", {"--repack", (d / "raw.fvf").string(), "-o", (d / "rz.fvf").string(), "-q"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(same(d / "rz.fvf", d / "z.fvf"));
+  EXPECT_EQ(verifyError(d / "rz.fvf"), "");
+  const nlohmann::json report = nlohmann::json::parse(fv::test::readFile(d / "rz.fvf" / "build.json"));
+  EXPECT_EQ(report["triangles_read"], 20000);  // the build's own report, kept
+  EXPECT_EQ(report["bytes_on_disk"], report["repack"]["bytes_on_disk"]);
+  EXPECT_LT(report["repack"]["bytes_on_disk"].get<double>(), report["repack"]["bytes_on_disk_before"].get<double>());
+  EXPECT_EQ(report["repack"]["leaves_mesh_coded"], report["repack"]["leaves"]);
+  r = runTool("fv-build", {"--repack", (d / "rz.fvf").string(), "-o", (d / "rz.fvf").string(), "-q", "--compression", "0"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(same(d / "rz.fvf", d / "raw.fvf"));
+
+  for (const auto& [args, mention] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--repack", ply.string(), "-o", (d / "x.fvf").string()}, "not a forest directory"},
+           {{"--repack", (d / "z.fvf").string(), "-o", (d / "x.fvf").string(), "--leaf-tris", "100"}, "excludes"},
+           {{"--repack", (d / "z.fvf").string(), (d / "raw.fvf").string(), "-o", (d / "x.fvf").string()}, "one forest"},
+           {{"--repack", (d / "z.fvf").string(), "-o", (d / "z.fvf" / "in.fvf").string()}, "inside the forest"}}) {
+    r = runTool("fv-build", args);
+    EXPECT_EQ(r.status, 1) << mention;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d / "x.fvf"));
+  // A flipped payload byte: the node is named, the forest at the output kept.
+  std::string dat = fv::test::readFile(d / "raw.fvf" / "tree-0.dat");
+  dat[dat.size() / 2] = static_cast<char>(dat[dat.size() / 2] ^ 0x20);
+  fv::test::writeFile(d / "raw.fvf" / "tree-0.dat", dat);
+  const std::string kept = fv::test::readFile(d / "z.fvf" / "tree-0.dat");
+  r = runTool("fv-build", {"--repack", (d / "raw.fvf").string(), "-o", (d / "z.fvf").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("tree-0.dat: node "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("checksum mismatch"), std::string::npos) << r.err;
+  EXPECT_EQ(fv::test::readFile(d / "z.fvf" / "tree-0.dat"), kept);
+  for (const auto& e : fs::directory_iterator(d.path())) EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
+}
 
 TEST(ForestBuild, VerifyCatchesEverySingleFlippedByte) {
   fv::test::ScratchDir d;

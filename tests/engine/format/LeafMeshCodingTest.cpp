@@ -95,6 +95,22 @@ TEST(LeafMeshCoding, ATurnedLeafCodesAndComesBackByteForByte) {
   EXPECT_EQ(again.indices, turned.indices);
 }
 
+// An older builder's leaf, its payload turned in place, is the leaf as built now.
+TEST(LeafMeshCoding, ALeafPayloadTurnedInPlaceIsTheLeafBuiltTurned) {
+  Encoded old(gridLeaf(40, false));
+  const Encoded now(gridLeaf(40));
+  ASSERT_NE(old.raw, now.raw);
+  fv::rotateLeafPayloadAsCoded(old.record, old.raw);
+  EXPECT_EQ(old.raw, now.raw);
+  EXPECT_FALSE(fv::codeLeafMesh(old.record, old.raw).empty());
+  // A payload that does not match its record is left alone.
+  fv::NodeRecord other = old.record;
+  ++other.vertexCount;
+  std::vector<std::uint8_t> untouched = Encoded(gridLeaf(40, false)).raw;
+  fv::rotateLeafPayloadAsCoded(other, untouched);
+  EXPECT_EQ(untouched, Encoded(gridLeaf(40, false)).raw);
+}
+
 // A list the builder did not turn would come back turned: it is not coded (and so is
 // stored another way), rather than read back different.
 TEST(LeafMeshCoding, ALeafThatWouldNotComeBackTheSameIsNotCoded) {

@@ -37,6 +37,26 @@ fv::LeafData surfaceLeaf() {
   return l;
 }
 
+// A grid of n x n vertices, two triangles a quad as a list, not turned as the
+// builder turns them (so it does not code: an older builder's leaf); `flat`: all in
+// one plane with one normal and one colour (so it codes far too small).
+fv::LeafData gridListLeaf(std::uint32_t n, bool flat) {
+  fv::LeafData l;
+  for (std::uint32_t y = 0; y < n; ++y)
+    for (std::uint32_t x = 0; x < n; ++x) {
+      l.positions.push_back((std::uint64_t{flat ? 0 : x * y % 31} << 42) | (std::uint64_t{y * 10} << 21) | (x * 10));
+      l.normals.push_back(flat ? 0x7F000000u : 0x7F000000u | (x << 8) | y);
+      l.colors.push_back(flat ? 0xFF808080u : 0xFF000000u | ((100 + x % 64) << 16) | ((120 + y % 64) << 8) | 90);
+    }
+  for (std::uint32_t y = 0; y + 1 < n; ++y)
+    for (std::uint32_t x = 0; x + 1 < n; ++x) {
+      const std::uint32_t a = y * n + x, b = a + 1, c = a + n, d = c + 1;
+      l.indices.insert(l.indices.end(), {a, b, d, a, d, c});
+    }
+  l.triangles = static_cast<std::uint32_t>(l.indices.size() / 3);
+  return l;
+}
+
 fv::NodeRecord leafRecord(const fv::LeafData& l, std::uint16_t flags, const std::vector<std::uint8_t>& stored) {
   fv::NodeRecord r{};
   fv::setLeafCounts(r, l, flags);
@@ -113,7 +133,35 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
   EXPECT_TRUE(fv::compressPayload(fv::NodeRecord{}, noise, 19, &how).empty());
   EXPECT_EQ(how, 0);
-  // 32-bit indices are planed as 4-byte streams: a leaf of 70000 vertices.
+  // A leaf that does not code is compressed as byte planes.
+  const fv::LeafData unturned = gridListLeaf(30, false);
+  std::uint16_t listFlags = 0;
+  const std::vector<std::uint8_t> rawList = fv::encodeLeaf(unturned, &listFlags);
+  const std::vector<std::uint8_t> zl = fv::compressPayload(leafRecord(unturned, listFlags, {}), rawList, 9, &how);
+  ASSERT_EQ(how, fv::kNodeZstd | fv::kNodePlanes);
+  bytes = zl;
+  const fv::NodeRecord rl = leafRecord(unturned, listFlags | how, zl);
+  ASSERT_EQ(fv::unpackPayload(rl, bytes), "");
+  EXPECT_EQ(bytes, rawList);
+  EXPECT_EQ(fv::validateLeafPayload(rl, bytes.data(), bytes.size(), nullptr), "");
+  // A leaf that codes past the readers' bound (a flat, regular grid: 2,500 times) is
+  // compressed the other ways, within it, rather than stored raw.
+  fv::LeafData flat = gridListLeaf(128, true);
+  fv::rotateTrianglesAsCoded(flat.indices);
+  std::uint16_t flatFlags = 0;
+  const std::vector<std::uint8_t> rawFlat = fv::encodeLeaf(flat, &flatFlags);
+  const fv::NodeRecord flatRecord = leafRecord(flat, flatFlags, {});
+  const std::vector<std::uint8_t> coded = fv::codeLeafMesh(flatRecord, rawFlat);
+  ASSERT_FALSE(coded.empty());
+  const std::vector<std::uint8_t> zf = fv::compressPayload(flatRecord, rawFlat, 9, &how);
+  ASSERT_FALSE(zf.empty());
+  EXPECT_EQ(how & (fv::kNodeZstd | fv::kNodeMeshCoded), fv::kNodeZstd);
+  EXPECT_LE(rawFlat.size(), zf.size() * fv::kMaxCompressionRatio);
+  bytes = zf;
+  const fv::NodeRecord rf = leafRecord(flat, flatFlags | how, zf);
+  ASSERT_EQ(fv::unpackPayload(rf, bytes), "");
+  EXPECT_EQ(bytes, rawFlat);
+  // 32-bit indices: a leaf of 70000 vertices.
   fv::LeafData wide;
   for (std::uint32_t i = 0; i < 70000; ++i) {  // a noisy cloud: it must not shrink past the readers' bound
     wide.positions.push_back(std::uint64_t{rng()} << 20 | (rng() & 0xFFFFF));
@@ -126,7 +174,7 @@ TEST(PayloadCompression, ACompressedPayloadUnpacksToTheRawOne) {
   const std::vector<std::uint8_t> rawWide = fv::encodeLeaf(wide, &wideFlags);
   ASSERT_TRUE(wideFlags & fv::kNodeIndex32);
   const std::vector<std::uint8_t> zw = fv::compressPayload(leafRecord(wide, wideFlags, {}), rawWide, 3, &how);
-  ASSERT_EQ(how & fv::kNodeZstd, fv::kNodeZstd);
+  ASSERT_EQ(how, fv::kNodeZstd | fv::kNodeMeshCoded);  // disjoint triangles: nothing for the codec to turn
   bytes = zw;
   const fv::NodeRecord rw = leafRecord(wide, wideFlags | fv::kNodeLeaf | how, zw);
   ASSERT_EQ(fv::unpackPayload(rw, bytes), "");
@@ -213,14 +261,19 @@ TEST(PayloadCompression, OnlyARecentIndexHoldsCompressedRecords) {
   EXPECT_NE(refusal(bytes, 2).find("a compressed payload in a version 2 index"), std::string::npos) << refusal(bytes, 2);
   EXPECT_NE(refusal(bytes, 3).find("a mesh-coded leaf in a version 3 index"), std::string::npos) << refusal(bytes, 3);
   // Byte planes and mesh coding only in a compressed leaf, and not both.
-  for (const std::uint16_t f : {std::uint16_t(fv::kNodeLeaf | fv::kNodeStrip | fv::kNodePlanes),
-                                std::uint16_t(fv::kNodeLeaf | fv::kNodeStrip | fv::kNodeMeshCoded),
-                                std::uint16_t(fv::kNodeLeaf | fv::kNodeStrip | fv::kNodeZstd | fv::kNodePlanes | fv::kNodeMeshCoded)}) {
+  for (const auto& [f, mention] : std::vector<std::pair<int, std::string>>{
+           {fv::kNodeLeaf | fv::kNodeStrip | fv::kNodePlanes, "byte planes in a payload that is not a compressed leaf's"},
+           {fv::kNodeLeaf | fv::kNodeStrip | fv::kNodeMeshCoded, "mesh coding in a payload that is not a compressed leaf's"},
+           {fv::kNodeLeaf | fv::kNodeStrip | fv::kNodeZstd | fv::kNodePlanes | fv::kNodeMeshCoded, "or with byte planes"}}) {
     fv::TreeIndex u = t;
-    u.nodes[0].flags = f;
+    u.nodes[0].flags = static_cast<std::uint16_t>(f);
     const auto ub = fv::serializeIndex(u);
-    EXPECT_THROW(fv::parseIndex(ub.data(), ub.size(), "x.idx"), std::exception) << f;
+    EXPECT_NE(refusal(ub, fv::kFormatVersion).find(mention), std::string::npos) << refusal(ub, fv::kFormatVersion);
   }
+  // A version 3 index with compressed records that are not mesh-coded is read.
+  fv::TreeIndex v3 = t;
+  v3.nodes[0].flags = static_cast<std::uint16_t>((c.flags | fv::kNodeZstd | fv::kNodePlanes));
+  EXPECT_EQ(refusal(fv::serializeIndex(v3), 3), "");
   for (const std::uint32_t stored : {std::uint32_t(z.size() - 4), std::uint32_t(raw.size()), 0u}) {
     fv::TreeIndex u = t;
     u.nodes[0].payloadBytes = stored;

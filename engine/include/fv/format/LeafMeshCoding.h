@@ -2,12 +2,12 @@
 // A leaf's streams coded by meshoptimizer's vertex and index codecs before zstd
 // (kNodeMeshCoded, format version 4). zstd sees the raw streams as bytes; the codecs
 // know them as vertices and triangles: positions, normals and colours coded as deltas
-// from the vertex before (vertices are in first-use order, so neighbours), each
+// from the vertex before (vertices are in about first-use order, so neighbours), each
 // triangle list as edges and vertices shared with the triangles just before. The
 // scan's and the isosurface's 10M leaves come out a third smaller than zstd over
-// byte planes, the assembly's a sixth, and decode (and validate) at about 500 MB/s
-// a core on the I/O workers. Nothing of the raw payload changes: the
-// caches and the GPU see what they saw before.
+// byte planes, the assembly's a sixth, and decode (and validate) at about 500 MB/s a
+// core on the I/O workers. Nothing of the raw payload changes: the caches and the GPU
+// see what they saw before.
 //
 // Coded, inside the zstd frame: the leaf's LeafPayloadHeader as it is; the smallest
 // grid coordinate of its vertices per axis (u32[3]); the coded sizes (u32[5]) of
@@ -31,6 +31,11 @@ namespace fv {
 // builder turns a leaf's own list and its levels' (each as one list), so that coding
 // them loses nothing.
 void rotateTrianglesAsCoded(std::vector<std::uint32_t>& list);
+
+// The same for a raw leaf payload that record `r` describes (an older builder's leaf,
+// repacked): its own list (a strip stays as it is) and its levels' turned in place.
+// Nothing else changes; a payload that does not match `r` is left as it is.
+void rotateLeafPayloadAsCoded(const NodeRecord& r, std::vector<std::uint8_t>& raw);
 
 // `raw`, a leaf payload its record `r` describes (counts and flags), coded; empty when
 // it has no vertices, does not match `r`, is larger coded, or would not come back

@@ -27,9 +27,10 @@ inline constexpr std::uint64_t kMaxCompressionRatio = 32;
 // `raw`, the payload of record `r` (its counts and flags), as a zstd frame at `level`
 // (1 to 19), zero-padded to a multiple of 8; empty when that would not be smaller
 // than `raw`, or smaller by more than kMaxCompressionRatio (the payload is then
-// stored raw). A leaf is also compressed coded (kNodeMeshCoded, LeafMeshCoding.h)
-// and as byte planes (kNodePlanes), and the smallest kept; `flags` gets the record's
-// flags for what was done (kNodeZstd and those).
+// stored raw). A leaf is coded first (kNodeMeshCoded, LeafMeshCoding.h); one that
+// does not code, or codes past that bound, is compressed as byte planes
+// (kNodePlanes) and as laid out, the smaller kept. `flags` gets the record's flags
+// for what was done (kNodeZstd and those).
 std::vector<std::uint8_t> compressPayload(const NodeRecord& r, const std::vector<std::uint8_t>& raw, int level,
                                           std::uint16_t* flags);
 
