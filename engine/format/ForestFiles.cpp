@@ -37,7 +37,26 @@ void preadAll(int fd, void* out, std::size_t n, std::uint64_t offset, const std:
   }
 }
 
+void checkDataHeader(int fd, const std::string& path, std::uint32_t tree) {
+  DataHeader h;
+  preadAll(fd, &h, sizeof h, 0, path);
+  if (!validDataHeader(h, tree)) throw errorAtByte(path, 0, "bad data header");
+}
+
 }  // namespace
+
+void checkLocalDataHeader(const LocalForest& forest, std::uint32_t tree) {
+  const std::string path = (forest.dir / forest.manifest.trees.at(tree).datFile).string();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw errorInFile(path, "cannot open");
+  try {
+    checkDataHeader(fd, path, tree);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+}
 
 std::string treeIndexName(std::uint32_t tree) { return "tree-" + std::to_string(tree) + ".idx"; }
 std::string treeDataName(std::uint32_t tree) { return "tree-" + std::to_string(tree) + ".dat"; }
@@ -169,9 +188,7 @@ void verifyLocalForest(const LocalForest& f, const std::function<void(std::uint6
     file.fd = ::open(file.path.c_str(), O_RDONLY | O_CLOEXEC);
     file.tree = k;
     if (file.fd < 0) throw errorInFile(file.path, "cannot open");
-    DataHeader h;
-    preadAll(file.fd, &h, sizeof h, 0, file.path);
-    if (!validDataHeader(h, k)) throw errorAtByte(file.path, 0, "bad data header");
+    checkDataHeader(file.fd, file.path, k);
   };
   // A tree without nodes has no payload to read: its header is checked here.
   for (std::uint32_t k = 0; k < f.trees.size(); ++k)

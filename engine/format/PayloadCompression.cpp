@@ -89,7 +89,7 @@ std::vector<std::uint8_t> compressPayload(const NodeRecord& r, const std::vector
   const auto keepIfSmaller = [&](std::vector<std::uint8_t> z, std::uint16_t f) {
     const std::size_t padded = (z.size() + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
     if (z.empty() || padded >= raw.size() || raw.size() > kMaxCompressionRatio * padded) return;
-    if (best.empty() || z.size() < best.size()) {
+    if (best.empty() || padded < best.size()) {
       best = std::move(z);
       best.resize(padded, 0);
       how = f;

@@ -168,7 +168,7 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   manifest.inputVertices = inputVertices;
 
   const double tBuilt = wallSeconds();
-  writeFileAtomically(work.path() / "forest.json.pending", manifestToJson(manifest));
+  writeFileAtomically(work.pendingManifest(), manifestToJson(manifest));
 
   // The report.
   std::uint64_t bytes = 0;
@@ -221,9 +221,8 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   if (opt.cancel && opt.cancel->load()) throw BuildCancelled{};
 
   // forest.json appears last; then the directory goes into place.
-  fs::rename(work.path() / "forest.json.pending", work.path() / kManifestName);
   if (reportFile) reportFile->write(report.data(), report.size());
-  work.commit(output);
+  work.publish(output);
   if (reportFile) reportFile->commit();
   return r;
 }

@@ -63,7 +63,7 @@ void checkForestOutput(const fs::path& output) {
   for (const auto& e : fs::directory_iterator(output, ec))
     if (!isForestFile(e.path().filename().string()))
       throw errorInFile(output.string(), "holds " + e.path().filename().string() +
-                                             ", which is not part of the forest; move it out before rebuilding");
+                                             ", which is not part of the forest; move it out before replacing the forest");
   // The old forest is deleted once the new one is in place: found out first, not after the build.
   if (::access(output.c_str(), W_OK | X_OK) != 0)
     throw errorInFile(output.string(), "cannot replace: " + lastSystemError() + " (its files could not be removed)");
@@ -71,7 +71,7 @@ void checkForestOutput(const fs::path& output) {
 
 
 // Removes NAME.fvf.work-PID directories of builds that were killed.
-void removeStaleWorkDirs(const fs::path& output) {
+void removeStaleWorkDirs(const fs::path& output, const fs::path& keep) {
   std::error_code ec;
   const fs::path parent = output.parent_path().empty() ? fs::path(".") : output.parent_path();
   const std::string prefix = output.filename().string() + ".work-";
@@ -80,6 +80,7 @@ void removeStaleWorkDirs(const fs::path& output) {
     if (name.rfind(prefix, 0) != 0) continue;
     const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
     if (pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) continue;  // still running
+    if (!keep.empty() && fs::equivalent(e.path(), keep, ec)) continue;
     fs::remove_all(e.path(), ec);
   }
 }
@@ -99,7 +100,8 @@ ForestWorkDir::~ForestWorkDir() {
     std::fprintf(stderr, "fv-build: warning: %s: could not be removed (%s)\n", mPath.c_str(), ec.message().c_str());
 }
 
-void ForestWorkDir::commit(const fs::path& output) {
+void ForestWorkDir::publish(const fs::path& output) {
+  fs::rename(pendingManifest(), mPath / kManifestName);
   std::error_code ec;
   if (fs::exists(output, ec)) {
     if (::renameat2(AT_FDCWD, mPath.c_str(), AT_FDCWD, output.c_str(), RENAME_EXCHANGE) != 0)

@@ -38,10 +38,25 @@ nlohmann::json repackForest(const fs::path& inputArg, const fs::path& outputArg,
   const double t0 = wallSeconds();
   const fs::path output = resolveForestOutput(outputArg);
   const LocalForest in = openLocalForest(inputArg);  // forest.json and every index, checked
+  for (std::uint32_t t = 0; t < in.trees.size(); ++t) checkLocalDataHeader(in, t);
   checkForestOutput(output);
+  std::error_code ec;
+  // As a build that keeps no triangle: an empty forest never replaces another.
+  if (in.trees.empty() && isForestDirectory(output) && !fs::equivalent(in.dir, output, ec))
+    throw errorInFile(output.string(), "left as it was: " + inputArg.string() +
+                                           " holds no tree, and repacked it would replace this forest with an empty one");
+  // The build's report, read before any work: it goes on, with this repack added.
+  nlohmann::json build = nlohmann::json::object();
+  if (fs::is_regular_file(in.dir / "build.json", ec)) {
+    build = nlohmann::json::parse(readSmallFile(in.dir / "build.json"), nullptr, false);
+    if (build.is_discarded() || !build.is_object()) {
+      if (opt.warn) opt.warn((in.dir / "build.json").string() + " does not parse: the new one holds the repack's report only");
+      build = nlohmann::json::object();
+    }
+  }
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
-  removeStaleWorkDirs(output);
+  removeStaleWorkDirs(output, in.dir);
   ForestWorkDir work(output);
   Progress progress(opt.progress);
 
@@ -88,7 +103,7 @@ nlohmann::json repackForest(const fs::path& inputArg, const fs::path& outputArg,
     writer.finish(index, manifest.trees[t]);
     progress.done();
   }
-  writeFileAtomically(work.path() / "forest.json.pending", manifestToJson(manifest));
+  writeFileAtomically(work.pendingManifest(), manifestToJson(manifest));
 
   std::uint64_t before = in.totalBytes(), after = 0;
   for (const auto& t : manifest.trees) after += t.idxBytes + t.datBytes;
@@ -105,22 +120,17 @@ nlohmann::json repackForest(const fs::path& inputArg, const fs::path& outputArg,
   r["seconds"] = wallSeconds() - t0;
   r["threads"] = threads;
   r["peak_rss_bytes"] = peakRssBytes();
-  // The build's report stays what it was, but for the sizes, with this one beside it.
-  // A forest without one (or with one that does not parse) gets this alone.
-  nlohmann::json build;
-  std::error_code ec;
-  if (fs::is_regular_file(in.dir / "build.json", ec)) {
-    build = nlohmann::json::parse(readSmallFile(in.dir / "build.json"), nullptr, false);
-    if (build.is_discarded() || !build.is_object()) build = nlohmann::json::object();
-  }
+  // The build's report stays what it was but for where the forest is and its size;
+  // each repack adds its own to "repacks".
+  build["output"] = r["output"];
   build["bytes_on_disk"] = after;
   if (manifest.inputVertices)
     build["mb_per_million_input_vertices"] = double(after) / 1e6 / (double(manifest.inputVertices) / 1e6);
-  build["repack"] = r;
+  if (!build.contains("repacks") || !build["repacks"].is_array()) build["repacks"] = nlohmann::json::array();
+  build["repacks"].push_back(r);
   writeFileAtomically(work.path() / "build.json", build.dump(2) + "\n");
   if (opt.cancel && opt.cancel->load()) throw BuildCancelled{};
-  fs::rename(work.path() / "forest.json.pending", work.path() / kManifestName);
-  work.commit(output);
+  work.publish(output);
   return r;
 }
 

@@ -115,6 +115,13 @@ int stageOnly(const std::vector<std::string>& inputs, const fs::path& outDir, co
   return 0;
 }
 
+// Ctrl-C, TERM or HUP (unless started under nohup) cancel a build or a repack.
+void installCancelHandlers() {
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  if (std::signal(SIGHUP, SIG_IGN) != SIG_IGN) std::signal(SIGHUP, onSignal);
+}
+
 int repackOnly(const std::vector<std::string>& inputs, const fs::path& output, int compression, int threads, bool quiet) {
   if (inputs.size() != 1) throw fv::Error("--repack takes one forest, not " + std::to_string(inputs.size()) + " inputs");
   fv::ForestRepackOptions o;
@@ -122,9 +129,8 @@ int repackOnly(const std::vector<std::string>& inputs, const fs::path& output, i
   o.threads = threads;
   o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
   o.cancel = &gCancel;
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  if (std::signal(SIGHUP, SIG_IGN) != SIG_IGN) std::signal(SIGHUP, onSignal);
+  o.warn = printWarning;
+  installCancelHandlers();
   const nlohmann::json r = fv::repackForest(inputs[0], output, o);
   if (!quiet)
     std::fprintf(stderr, "fv-build: %s: %llu nodes repacked, %.1f MB -> %.1f MB (%llu of %llu leaves mesh-coded) in %.1f s\n",
@@ -137,7 +143,7 @@ int repackOnly(const std::vector<std::string>& inputs, const fs::path& output, i
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"fv-build: stage triangle soups and build Far Voxels forests"};
+  CLI::App app{"fv-build: stage triangle soups and build Far Voxels forests, or store a forest again (--repack)"};
   std::vector<std::string> inputs;
   std::string output, report;
   bool stage = false, noOcclusion = false, occlusionStats = false, noStrips = false, noLeafLevels = false, quiet = false,
@@ -187,10 +193,7 @@ int main(int argc, char** argv) {
     o.progress = quiet ? fv::Progress::Mode::Off : fv::Progress::detect();
     o.cancel = &gCancel;
     o.warn = printWarning;
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
-    // The terminal closed: the same, unless started under nohup (HUP ignored).
-    if (std::signal(SIGHUP, SIG_IGN) != SIG_IGN) std::signal(SIGHUP, onSignal);
+    installCancelHandlers();
     std::vector<fs::path> in(inputs.begin(), inputs.end());
     const nlohmann::json r = fv::buildForest(in, output, o);
     if (!quiet) {

@@ -226,9 +226,12 @@ TEST(ForestBuild, ARepackIsTheBuildOfThatCompression) {
   EXPECT_EQ(verifyError(d / "rz.fvf"), "");
   const nlohmann::json report = nlohmann::json::parse(fv::test::readFile(d / "rz.fvf" / "build.json"));
   EXPECT_EQ(report["triangles_read"], 20000);  // the build's own report, kept
-  EXPECT_EQ(report["bytes_on_disk"], report["repack"]["bytes_on_disk"]);
-  EXPECT_LT(report["repack"]["bytes_on_disk"].get<double>(), report["repack"]["bytes_on_disk_before"].get<double>());
-  EXPECT_EQ(report["repack"]["leaves_mesh_coded"], report["repack"]["leaves"]);
+  ASSERT_EQ(report["repacks"].size(), 1u);
+  const nlohmann::json& repack = report["repacks"][0];
+  EXPECT_EQ(report["bytes_on_disk"], repack["bytes_on_disk"]);
+  EXPECT_EQ(report["output"], repack["output"]);
+  EXPECT_LT(repack["bytes_on_disk"].get<double>(), repack["bytes_on_disk_before"].get<double>());
+  EXPECT_EQ(repack["leaves_mesh_coded"], repack["leaves"]);
   r = runTool("fv-build", {"--repack", (d / "rz.fvf").string(), "-o", (d / "rz.fvf").string(), "-q", "--compression", "0"});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(same(d / "rz.fvf", d / "raw.fvf"));
@@ -254,6 +257,29 @@ TEST(ForestBuild, ARepackIsTheBuildOfThatCompression) {
   EXPECT_NE(r.err.find("tree-0.dat: node "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("checksum mismatch"), std::string::npos) << r.err;
   EXPECT_EQ(fv::test::readFile(d / "z.fvf" / "tree-0.dat"), kept);
+  // A bad data header, though every payload is whole.
+  fs::copy(d / "z.fvf", d / "hd.fvf");
+  std::string header = fv::test::readFile(d / "hd.fvf" / "tree-0.dat");
+  header[0] = 'X';
+  fv::test::writeFile(d / "hd.fvf" / "tree-0.dat", header);
+  r = runTool("fv-build", {"--repack", (d / "hd.fvf").string(), "-o", (d / "hd2.fvf").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("bad data header"), std::string::npos) << r.err;
+  // An empty forest never replaces another, as a build that keeps nothing does not.
+  fv::test::writeFile(d / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                                       "property float z\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n");
+  fv::buildForest({d / "empty.ply"}, d / "e.fvf", smallOptions());
+  r = runTool("fv-build", {"--repack", (d / "e.fvf").string(), "-o", (d / "z.fvf").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("left as it was"), std::string::npos) << r.err;
+  EXPECT_EQ(fv::test::readFile(d / "z.fvf" / "tree-0.dat"), kept);
+  // An input named as a killed run's work directory is read, not swept up.
+  fs::copy(d / "z.fvf", d / "y.fvf.work-999999");
+  r = runTool("fv-build", {"--repack", (d / "y.fvf.work-999999").string(), "-o", (d / "y.fvf").string(), "-q"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "y.fvf.work-999999" / "forest.json"));
+  EXPECT_EQ(verifyError(d / "y.fvf"), "");
+  fs::remove_all(d / "y.fvf.work-999999");
   for (const auto& e : fs::directory_iterator(d.path())) EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
 }
 

@@ -49,6 +49,9 @@ struct LocalForest {
 // payloads). Throws fv::Error naming the file (and node) on the first problem.
 LocalForest openLocalForest(const std::filesystem::path& dir);
 
+// Checks tree `tree`'s data file header (magic, version, tree number, CRC); throws
+// fv::Error naming the file.
+void checkLocalDataHeader(const LocalForest& forest, std::uint32_t tree);
 // Reads one payload and validates it against its record; returns "" or what is wrong.
 std::string readLocalPayload(const LocalForest& forest, std::uint32_t tree, std::uint32_t node,
                              std::vector<std::uint8_t>& out);

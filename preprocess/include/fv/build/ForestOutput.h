@@ -3,7 +3,9 @@
 // user named it resolved, checked before any work, and a work directory beside it
 // (NAME.fvf.work-PID) that is moved into place only when the forest is complete, an
 // existing forest swapped out atomically (renameat2 RENAME_EXCHANGE) and removed
-// after. An interrupted run leaves no forest.json anywhere, so nothing partial loads.
+// after. forest.json is named in the work directory only when everything else is
+// there, so an interrupted run leaves nothing that loads in the output's place, and
+// the next run removes its work directory.
 
 #include <filesystem>
 
@@ -20,8 +22,9 @@ std::filesystem::path resolveForestOutput(const std::filesystem::path& output);
 // this user may replace.
 void checkForestOutput(const std::filesystem::path& output);
 
-// Removes NAME.fvf.work-PID directories of runs that were killed.
-void removeStaleWorkDirs(const std::filesystem::path& output);
+// Removes NAME.fvf.work-PID directories of runs that were killed, but never `keep`
+// (a repack's input, whatever its name).
+void removeStaleWorkDirs(const std::filesystem::path& output, const std::filesystem::path& keep = {});
 
 class ForestWorkDir {
  public:
@@ -30,8 +33,11 @@ class ForestWorkDir {
   ForestWorkDir(const ForestWorkDir&) = delete;
   ForestWorkDir& operator=(const ForestWorkDir&) = delete;
   const std::filesystem::path& path() const { return mPath; }
-  // The forest is complete: put it at `output`, replacing (atomically) what was there.
-  void commit(const std::filesystem::path& output);
+  // Where forest.json is written until publish() names it.
+  std::filesystem::path pendingManifest() const { return mPath / "forest.json.pending"; }
+  // The forest is complete: name its forest.json, then put it at `output`, replacing
+  // (atomically) what was there.
+  void publish(const std::filesystem::path& output);
 
  private:
   std::filesystem::path mPath;

@@ -7,7 +7,8 @@
 // the time it takes to read and compress it (minutes for 10^8 triangles, against
 // hours to build them again); the pictures are the same. The output may be the
 // input: it is replaced, atomically, only once the new forest is complete
-// (ForestOutput.h).
+// (ForestOutput.h). A repack's input is never swept up as a work directory left by a
+// killed run, whatever its name.
 
 #include <fv/build/Progress.h>
 
@@ -15,6 +16,8 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
+#include <string>
 
 namespace fv {
 
@@ -23,12 +26,15 @@ struct ForestRepackOptions {
   int threads = 0;      // 0: all cores
   Progress::Mode progress = Progress::Mode::Off;
   const std::atomic<bool>* cancel = nullptr;
+  std::function<void(const std::string&)> warn;  // told what is kept otherwise (a build.json that does not parse)
 };
 
 // Repacks the local forest `input` into `output`; returns the report, which is also
-// build.json's "repack" (the build's own report kept, its sizes updated). Throws
-// fv::Error naming the file, tree and node of the first payload that fails its
-// checks, BuildCancelled when cancelled; nothing is written in either case.
+// added to build.json's "repacks" (the build's own report kept, its place and size
+// updated). Throws fv::Error naming the data file and node of a payload that fails its
+// checks (with several threads, whichever is found first), or what else is wrong
+// (a bad data header, an empty forest over one that is not), BuildCancelled when
+// cancelled; nothing is written in either case.
 nlohmann::json repackForest(const std::filesystem::path& input, const std::filesystem::path& output,
                             const ForestRepackOptions& options);
 
