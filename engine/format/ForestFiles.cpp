@@ -37,6 +37,15 @@ void preadAll(int fd, void* out, std::size_t n, std::uint64_t offset, const std:
   }
 }
 
+DataHeader dataHeader(std::uint32_t tree, std::uint32_t version) {
+  DataHeader h{};
+  std::memcpy(h.magic, kDataMagic, sizeof h.magic);
+  h.version = version;
+  h.treeIndex = tree;
+  h.headerCrc = dataHeaderChecksum(h);
+  return h;
+}
+
 void checkDataHeader(int fd, const std::string& path, std::uint32_t tree) {
   DataHeader h;
   preadAll(fd, &h, sizeof h, 0, path);
@@ -63,11 +72,7 @@ std::string treeDataName(std::uint32_t tree) { return "tree-" + std::to_string(t
 
 TreeWriter::TreeWriter(const std::filesystem::path& dir, std::uint32_t tree)
     : mDir(dir), mTree(tree), mData(dir / treeDataName(tree)) {
-  DataHeader h{};
-  std::memcpy(h.magic, kDataMagic, sizeof h.magic);
-  h.version = kFormatVersion;
-  h.treeIndex = tree;
-  h.headerCrc = dataHeaderChecksum(h);
+  const DataHeader h = dataHeader(tree, kFormatVersion);  // the version set at finish()
   mData.write(&h, sizeof h);
 }
 
@@ -82,6 +87,10 @@ void TreeWriter::finish(TreeIndex& index, TreeInfo& info) {
   index.header.treeIndex = mTree;
   index.header.dataBytes = mData.size();
   const std::vector<std::uint8_t> idx = serializeIndex(index);
+  // The data file says the index's version: its header was written before anything
+  // said which payloads it would hold.
+  const DataHeader h = dataHeader(mTree, index.header.version);
+  mData.writeAt(0, &h, sizeof h);
   mData.commit();
   writeFileAtomically(mDir / treeIndexName(mTree), std::string(idx.begin(), idx.end()));
   info.index = mTree;

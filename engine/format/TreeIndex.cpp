@@ -20,10 +20,19 @@ bool validDataHeader(const DataHeader& h, std::uint32_t tree) {
          h.version <= kFormatVersion && h.treeIndex == tree && h.headerCrc == dataHeaderChecksum(h);
 }
 
+std::uint32_t oldestFormatVersionFor(const TreeIndex& index) {
+  std::uint32_t v = 2;  // leaf levels are written whether or not a leaf has any
+  for (const NodeRecord& r : index.nodes) {
+    if (r.flags & kNodeMeshCoded) return 4;
+    if (r.flags & kNodeZstd) v = 3;
+  }
+  return v;
+}
+
 std::vector<std::uint8_t> serializeIndex(TreeIndex& index) {
   IndexHeader& h = index.header;
   std::memcpy(h.magic, kIndexMagic, sizeof h.magic);
-  h.version = kFormatVersion;
+  h.version = oldestFormatVersionFor(index);
   h.headerBytes = sizeof(IndexHeader);
   h.recordBytes = sizeof(NodeRecord);
   h.nodeCount = static_cast<std::uint32_t>(index.nodes.size());

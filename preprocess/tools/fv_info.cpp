@@ -74,15 +74,14 @@ int main(int argc, char** argv) {
           x->planes += (r.flags & fv::kNodePlanes) ? 1 : 0;
         }
       }
-    // The index files' format versions, oldest first: a forest of an older release
-    // reads as it is, and `fv-build --repack` makes it what this release builds.
+    // The index files' format versions, oldest first (each the oldest that holds its
+    // tree: TreeIndex.h's oldestFormatVersionFor).
     std::string versions;
     std::vector<std::uint32_t> seen;
     for (const auto& t : trees)
       if (std::find(seen.begin(), seen.end(), t.header.version) == seen.end()) seen.push_back(t.header.version);
     std::sort(seen.begin(), seen.end());
     for (std::uint32_t v : seen) versions += (versions.empty() ? "" : ", ") + std::to_string(v);
-    const std::uint32_t oldest = seen.empty() ? fv::kFormatVersion : seen.front();
     const std::uint64_t repositoryBytes = remote ? remote->repositoryBytes() : local.totalBytes();
     const double bytes = double(repositoryBytes);
     const double mbPerMv = m.inputVertices ? bytes / 1e6 / (double(m.inputVertices) / 1e6) : 0.0;
@@ -138,8 +137,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(m.params.chunkTris), static_cast<unsigned long long>(m.params.seed),
                 m.params.occlusion ? "on" : "off");
     std::printf("  trees     %zu\n", trees.size());
-    std::printf("  format    version %s%s\n\n", versions.c_str(),
-                oldest < fv::kFormatVersion ? " (an earlier release's; fv-build --repack stores it as this one builds)" : "");
+    std::printf("  format    version %s\n\n", versions.c_str());
     std::printf("  %5s %8s %8s %10s %10s %10s %11s %12s\n", "level", "nodes", "leaves", "K1a", "K1b", "K2", "triangles", "bytes");
     auto line = [](const char* name, const LevelRow& r) {
       std::printf("  %5s %8llu %8llu %10llu %10llu %10llu %11llu %12llu\n", name, static_cast<unsigned long long>(r.nodes),

@@ -185,6 +185,17 @@ TEST(ForestBuild, PayloadsAreStoredCompressedAndReadAsTheRawOnes) {
       ASSERT_EQ(a, b) << "tree " << t << " node " << i;
     }
   }
+  // Each forest says the oldest version that holds it: a raw one is what earlier
+  // releases read (version 2), a coded one needs this release's (4); data files too.
+  EXPECT_EQ(raw.trees[0].header.version, 2u);
+  EXPECT_EQ(z.trees[0].header.version, 4u);
+  for (const auto& [forest, version] : {std::pair{&raw, 2u}, std::pair{&z, 4u}}) {
+    const std::string dat = fv::test::readFile(forest->dir / "tree-0.dat");
+    fv::DataHeader h;
+    std::memcpy(&h, dat.data(), sizeof h);
+    EXPECT_EQ(h.version, version);
+    EXPECT_TRUE(fv::validDataHeader(h, 0));
+  }
   EXPECT_GT(compressed * 10, z.trees[0].nodes.size() * 9);  // nearly all shrink
   EXPECT_EQ(meshCoded, leaves);  // every leaf the builder makes codes
   EXPECT_LT(storedZ * 10, storedRaw * 9);

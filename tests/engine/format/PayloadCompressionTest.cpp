@@ -258,6 +258,13 @@ TEST(PayloadCompression, OnlyARecentIndexHoldsCompressedRecords) {
     return std::string();
   };
   ASSERT_TRUE(leaf.flags & fv::kNodeMeshCoded);
+  // Written as the oldest version that holds the records.
+  EXPECT_EQ(t.header.version, 4u);
+  fv::TreeIndex planes = t, plain = t;
+  planes.nodes[0].flags = static_cast<std::uint16_t>(c.flags | fv::kNodeZstd | fv::kNodePlanes);
+  plain.nodes[0].flags = c.flags;
+  EXPECT_EQ(fv::oldestFormatVersionFor(planes), 3u);
+  EXPECT_EQ(fv::oldestFormatVersionFor(plain), 2u);
   EXPECT_NE(refusal(bytes, 2).find("a compressed payload in a version 2 index"), std::string::npos) << refusal(bytes, 2);
   EXPECT_NE(refusal(bytes, 3).find("a mesh-coded leaf in a version 3 index"), std::string::npos) << refusal(bytes, 3);
   // Byte planes and mesh coding only in a compressed leaf, and not both.

@@ -21,7 +21,12 @@ struct TreeIndex {
   bool isLeaf(std::uint32_t i) const { return nodes[i].flags & kNodeLeaf; }
 };
 
-// Fills magic, version, sizes and every CRC, then serializes header and records.
+// The oldest format version that holds every record of `index`: 4 with a mesh-coded
+// leaf, 3 with a compressed payload, else 2. Written as the files' version, so a
+// forest an earlier release could read (a raw one, say) stays readable by it.
+std::uint32_t oldestFormatVersionFor(const TreeIndex& index);
+// Fills magic, version (oldestFormatVersionFor), sizes and every CRC, then
+// serializes header and records.
 std::vector<std::uint8_t> serializeIndex(TreeIndex& index);
 
 // Parses and checks; throws fv::Error ("NAME: node N: what") on the first problem.
