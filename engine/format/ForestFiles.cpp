@@ -46,26 +46,34 @@ DataHeader dataHeader(std::uint32_t tree, std::uint32_t version) {
   return h;
 }
 
-void checkDataHeader(int fd, const std::string& path, std::uint32_t tree) {
-  DataHeader h;
-  preadAll(fd, &h, sizeof h, 0, path);
-  if (!validDataHeader(h, tree)) throw errorAtByte(path, 0, "bad data header");
-}
+// One tree's data file, open: its header is checked when it is opened.
+struct DataFile {
+  int fd = -1;
+  std::uint32_t tree = 0;
+  std::string path;
+  DataFile() = default;
+  DataFile(const DataFile&) = delete;
+  DataFile& operator=(const DataFile&) = delete;
+  ~DataFile() { close(); }
+  void close() {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+  void open(const LocalForest& f, std::uint32_t k) {
+    close();
+    path = (f.dir / f.manifest.trees.at(k).datFile).string();
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    tree = k;
+    if (fd < 0) throw errorInFile(path, "cannot open");
+    DataHeader h;
+    preadAll(fd, &h, sizeof h, 0, path);
+    if (!validDataHeader(h, k)) throw errorAtByte(path, 0, "bad data header");
+  }
+};
 
 }  // namespace
 
-void checkLocalDataHeader(const LocalForest& forest, std::uint32_t tree) {
-  const std::string path = (forest.dir / forest.manifest.trees.at(tree).datFile).string();
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw errorInFile(path, "cannot open");
-  try {
-    checkDataHeader(fd, path, tree);
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
-  ::close(fd);
-}
+void checkLocalDataHeader(const LocalForest& forest, std::uint32_t tree) { DataFile().open(forest, tree); }
 
 std::string treeIndexName(std::uint32_t tree) { return "tree-" + std::to_string(tree) + ".idx"; }
 std::string treeDataName(std::uint32_t tree) { return "tree-" + std::to_string(tree) + ".dat"; }
@@ -179,25 +187,11 @@ void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& re
 }
 
 void verifyLocalForest(const LocalForest& f, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
-  const std::filesystem::path& dir = f.dir;
   // One data file open at a time (a forest may have more trees than a process has
   // descriptors), each opened once: its header is checked when it is opened.
-  struct DataFile {
-    int fd = -1;
-    std::uint32_t tree = 0;
-    std::string path;
-    ~DataFile() {
-      if (fd >= 0) ::close(fd);
-    }
-  } file;
+  DataFile file;
   const auto openTree = [&](std::uint32_t k) {
-    if (file.fd >= 0 && file.tree == k) return;
-    if (file.fd >= 0) ::close(file.fd);
-    file.path = (dir / f.manifest.trees[k].datFile).string();
-    file.fd = ::open(file.path.c_str(), O_RDONLY | O_CLOEXEC);
-    file.tree = k;
-    if (file.fd < 0) throw errorInFile(file.path, "cannot open");
-    checkDataHeader(file.fd, file.path, k);
+    if (file.fd < 0 || file.tree != k) file.open(f, k);
   };
   // A tree without nodes has no payload to read: its header is checked here.
   for (std::uint32_t k = 0; k < f.trees.size(); ++k)

@@ -32,21 +32,15 @@ void pinCodecVersions() {
   });
 }
 
-// Where a leaf's streams lie in its raw payload, from its record.
-struct RawLayout {
+// A leaf's streams in its raw payload (leafStreams), with the counts its record gives.
+struct RawLayout : LeafStreams {
   std::uint32_t vertices = 0;
-  std::size_t indexBytes = 2;
   std::uint64_t ownIndices = 0, levelIndices = 0;
-  std::size_t positions = 0, normals = 0, colors = 0, indices = 0;
   explicit RawLayout(const NodeRecord& r)
-      : vertices(r.vertexCount),
-        indexBytes((r.flags & kNodeIndex32) ? 4 : 2),
+      : LeafStreams(leafStreams(r.vertexCount, r.flags & kNodeIndex32)),
+        vertices(r.vertexCount),
         ownIndices(r.indexCount),
-        levelIndices(leafLevelIndices(r)),
-        positions(sizeof(LeafPayloadHeader)),
-        normals(positions + std::size_t(vertices) * 8),
-        colors(normals + std::size_t(vertices) * 4),
-        indices(colors + std::size_t(vertices) * 4) {}
+        levelIndices(leafLevelIndices(r)) {}
 };
 
 void append(std::vector<std::uint8_t>& out, const std::vector<std::uint8_t>& part) {

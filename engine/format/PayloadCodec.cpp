@@ -38,8 +38,19 @@ std::size_t classLayout(int cls, std::uint32_t n, std::size_t at, VoxelStreams* 
 
 }  // namespace
 
+LeafStreams leafStreams(std::uint32_t vertexCount, bool index32) {
+  LeafStreams s;
+  s.positions = sizeof(LeafPayloadHeader);
+  s.normals = s.positions + std::size_t(vertexCount) * 8;
+  s.colors = s.normals + std::size_t(vertexCount) * 4;
+  s.indices = s.colors + std::size_t(vertexCount) * 4;
+  s.indexBytes = index32 ? 4 : 2;
+  return s;
+}
+
 std::size_t leafPayloadBytes(std::uint32_t v, std::uint32_t i, bool index32) {
-  return align(sizeof(LeafPayloadHeader) + std::size_t(v) * 16 + std::size_t(i) * (index32 ? 4 : 2), kPayloadAlignment);
+  const LeafStreams s = leafStreams(v, index32);
+  return align(s.indices + std::size_t(i) * s.indexBytes, kPayloadAlignment);
 }
 
 std::size_t innerPayloadBytes(std::uint32_t k1a, std::uint32_t k1b, std::uint32_t k2) {
@@ -145,10 +156,11 @@ std::string validateLeafPayload(const NodeRecord& r, const std::uint8_t* bytes, 
   v.indexCount = h.indexCount;
   v.strip = strip;
   v.index32 = index32;
-  v.positionsOffset = sizeof(LeafPayloadHeader);
-  v.normalsOffset = v.positionsOffset + std::size_t(h.vertexCount) * 8;
-  v.colorsOffset = v.normalsOffset + std::size_t(h.vertexCount) * 4;
-  v.indicesOffset = v.colorsOffset + std::size_t(h.vertexCount) * 4;
+  const LeafStreams streams = leafStreams(h.vertexCount, index32);
+  v.positionsOffset = streams.positions;
+  v.normalsOffset = streams.normals;
+  v.colorsOffset = streams.colors;
+  v.indicesOffset = streams.indices;
   v.positions = reinterpret_cast<const std::uint64_t*>(bytes + v.positionsOffset);
   v.normals = reinterpret_cast<const std::uint32_t*>(bytes + v.normalsOffset);
   v.colors = reinterpret_cast<const std::uint32_t*>(bytes + v.colorsOffset);

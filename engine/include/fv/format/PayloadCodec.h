@@ -77,6 +77,14 @@ std::vector<std::uint8_t> encodeLeaf(const LeafData& leaf, std::uint16_t* flags)
 void setLeafCounts(NodeRecord& r, const LeafData& leaf, std::uint16_t flags);
 std::vector<std::uint8_t> encodeInner(const InnerData& inner);
 
+// Where a leaf's streams start in its raw payload, by its vertex count and index
+// width: the one layout the builder writes, the readers check and the codecs code.
+struct LeafStreams {
+  std::size_t positions = 0, normals = 0, colors = 0, indices = 0;
+  std::size_t indexBytes = 2;
+};
+LeafStreams leafStreams(std::uint32_t vertexCount, bool index32);
+
 // Views into a validated payload (pointers into the caller's bytes).
 struct LeafView {
   std::uint32_t vertexCount = 0, indexCount = 0;
