@@ -264,14 +264,19 @@ int main(int argc, char** argv) {
   app.add_option("forests", forests, "forests to open (NAME.fvf), each an instance at the origin");
   app.add_option("--scene", scenePath, "scene file (JSON): forests with transforms");
   app.add_flag("--row", row, "stand the forests given on the command line side by side along x instead of all at the origin");
-  app.add_flag("--headless", headless, "no window: render --camera-path and write --out");
-  app.add_option("--camera-path", pathArg, "camera path (JSON) or 'orbit' (10 s around the scene)");
-  app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)");
-  app.add_option("--frames", frames, "headless: also write every frame")->check(CLI::IsMember({"png", "exr"}));
-  app.add_option("--fps", fps, "headless: frames per second of path time")->check(CLI::Range(1.0, 1000.0));
-  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(fv::cli::nonNegative());
-  app.add_option("--warmup", warmup, "headless: render the first view this often before recording")->check(fv::cli::nonNegative());
-  app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)");
+  CLI::Option* headlessFlag = app.add_flag("--headless", headless, "no window: render --camera-path and write --out");
+  // The bench mode's own options: the window and --screenshot would ignore them, so
+  // they are refused there rather than taken and dropped.
+  app.add_option("--camera-path", pathArg, "headless: camera path (JSON) or 'orbit' (10 s around the scene)")->needs(headlessFlag);
+  app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)")->needs(headlessFlag);
+  app.add_option("--frames", frames, "headless: also write every frame")->check(CLI::IsMember({"png", "exr"}))->needs(headlessFlag);
+  app.add_option("--fps", fps, "headless: frames per second of path time")->check(CLI::Range(1.0, 1000.0))->needs(headlessFlag);
+  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(fv::cli::nonNegative())->needs(headlessFlag);
+  app.add_option("--warmup", warmup, "headless: render the first view this often before recording")
+      ->check(fv::cli::nonNegative())
+      ->needs(headlessFlag);
+  app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)")
+      ->needs(headlessFlag);
   app.add_option("--width", width, "window or frame width, pixels")->check(CLI::Range(16, 16384));
   app.add_option("--height", height, "window or frame height, pixels")->check(CLI::Range(16, 16384));
   app.add_option("--tolerance", tolerance, "pixel tolerance (projected voxel size); 0 = full resolution")->check(CLI::Range(0.0, 1000.0));

@@ -60,6 +60,11 @@ std::string manifestToJson(const ForestManifest& m) {
   const BuildParams& p = m.params;
   j["build"] = {{"leaf_tris", p.leafTris}, {"voxels", p.voxels}, {"rays", p.rays}, {"theta_max_deg", p.thetaMaxDeg},
                 {"chunk_tris", p.chunkTris}, {"seed", p.seed}, {"occlusion", p.occlusion}};
+  if (m.choices.known) {
+    j["build"]["strips"] = m.choices.strips;
+    j["build"]["leaf_levels"] = m.choices.leafLevels;
+    j["build"]["stl_facet_normals"] = m.choices.stlFacetNormals;
+  }
   j["input_triangles"] = m.inputTriangles;
   j["input_vertices"] = m.inputVertices;
   j["bounds"] = {{"min", vec(m.boundsMin)}, {"max", vec(m.boundsMax)}};
@@ -110,6 +115,15 @@ ForestManifest manifestFromJson(const std::string& text, const std::string& name
     m.params.chunkTris = whole<std::uint64_t>(b, "chunk_tris");
     m.params.seed = whole<std::uint64_t>(b, "seed");
     m.params.occlusion = b.at("occlusion").get<bool>();
+    // An earlier release's forest has none of the three; a forest has all or none.
+    const int choices = int(b.contains("strips")) + int(b.contains("leaf_levels")) + int(b.contains("stl_facet_normals"));
+    if (choices != 0 && choices != 3) throw Error("'build' names some of strips, leaf_levels, stl_facet_normals but not all");
+    if (choices == 3) {
+      m.choices.known = true;
+      m.choices.strips = b.at("strips").get<bool>();
+      m.choices.leafLevels = b.at("leaf_levels").get<bool>();
+      m.choices.stlFacetNormals = b.at("stl_facet_normals").get<bool>();
+    }
     m.inputTriangles = whole<std::uint64_t>(j, "input_triangles");
     m.inputVertices = whole<std::uint64_t>(j, "input_vertices");
     m.boundsMin = toVec(j.at("bounds").at("min"));

@@ -91,6 +91,7 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   const fs::path soupPath = work.path() / "soup.fvs";
   ForestManifest manifest;
   manifest.params = opt.params;
+  manifest.choices = {true, opt.strips, opt.leafLevels, opt.stl.facetNormals};
   StageCounts counts;
   nlohmann::json stageSummary;
   std::uint64_t inputVertices = 0;
@@ -186,7 +187,9 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
   r["input_vertices"] = inputVertices;
   r["parameters"] = {{"leaf_tris", opt.params.leafTris}, {"voxels", opt.params.voxels}, {"rays", opt.params.rays},
                      {"theta_max_deg", opt.params.thetaMaxDeg}, {"chunk_tris", opt.params.chunkTris},
-                     {"seed", opt.params.seed}, {"occlusion", opt.params.occlusion}, {"threads", threads}};
+                     {"seed", opt.params.seed}, {"occlusion", opt.params.occlusion}, {"threads", threads},
+                     {"strips", opt.strips}, {"leaf_levels", opt.leafLevels}, {"stl_facet_normals", opt.stl.facetNormals},
+                     {"compression", opt.compression}};
   r["trees"] = manifest.trees.size();
   r["nodes"] = stats.nodes;
   r["leaves"] = stats.leaves;

@@ -175,6 +175,12 @@ int main(int argc, char** argv) {
   CLI::Option* repackFlag = app.add_flag("--repack", repack, "the input is a forest: store its payloads again as --compression says (an older release's forest made as small as a new build's, nothing rebuilt; the output may be the input, replaced once the new one is complete)");
   for (CLI::Option* o : buildOnly) repackFlag->excludes(o);
   repackFlag->excludes("--stage-only");
+  // Staging builds nothing and compresses nothing: an option it would ignore is refused.
+  CLI::Option* stageFlag = app.get_option("--stage-only");
+  for (CLI::Option* o : buildOnly)
+    if (o->get_name() != "--stl-facet-normals") stageFlag->excludes(o);
+  stageFlag->excludes("--compression");
+  stageFlag->excludes("--threads");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-build")) return *status;
   try {
     if (stage) return stageOnly(inputs, output, fv::StlReadOptions{stlFacetNormals});

@@ -98,6 +98,18 @@ int main(int argc, char** argv) {
       j["format_versions"] = seen;
       j["input_triangles"] = m.inputTriangles;
       j["input_vertices"] = m.inputVertices;
+      nlohmann::json sources = nlohmann::json::array();
+      for (const auto& src : m.sources) sources.push_back({{"path", src.path}, {"bytes", src.bytes}, {"crc32c", src.crc32c}});
+      j["sources"] = sources;
+      j["bounds"] = {{"min", {m.boundsMin.x, m.boundsMin.y, m.boundsMin.z}}, {"max", {m.boundsMax.x, m.boundsMax.y, m.boundsMax.z}}};
+      j["build"] = {{"leaf_tris", m.params.leafTris}, {"voxels", m.params.voxels}, {"rays", m.params.rays},
+                    {"theta_max_deg", m.params.thetaMaxDeg}, {"chunk_tris", m.params.chunkTris}, {"seed", m.params.seed},
+                    {"occlusion", m.params.occlusion}};
+      if (m.choices.known) {  // an earlier release's forest does not say
+        j["build"]["strips"] = m.choices.strips;
+        j["build"]["leaf_levels"] = m.choices.leafLevels;
+        j["build"]["stl_facet_normals"] = m.choices.stlFacetNormals;
+      }
       j["bytes"] = repositoryBytes;
       j["mb_per_million_input_vertices"] = mbPerMv;
       nlohmann::json lv = nlohmann::json::array();
@@ -136,6 +148,9 @@ int main(int argc, char** argv) {
                 m.params.leafTris, m.params.voxels, m.params.rays, m.params.thetaMaxDeg,
                 static_cast<unsigned long long>(m.params.chunkTris), static_cast<unsigned long long>(m.params.seed),
                 m.params.occlusion ? "on" : "off");
+    if (m.choices.known)
+      std::printf("            strips %s, leaf levels %s, STL facet normals %s\n", m.choices.strips ? "on" : "off",
+                  m.choices.leafLevels ? "on" : "off", m.choices.stlFacetNormals ? "on" : "off");
     std::printf("  trees     %zu\n", trees.size());
     std::printf("  format    version %s\n\n", versions.c_str());
     std::printf("  %5s %8s %8s %10s %10s %10s %11s %12s\n", "level", "nodes", "leaves", "K1a", "K1b", "K2", "triangles", "bytes");

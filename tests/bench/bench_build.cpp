@@ -9,6 +9,7 @@
 #include "../support/TestUtil.h"
 
 #include <fv/core/CommandLine.h>
+#include <fv/core/Error.h>
 #include <fv/build/ForestBuilder.h>
 #include <fv/gen/Generators.h>
 #include <fv/gen/PlyWriter.h>
@@ -16,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -61,11 +63,20 @@ int run(int argc, char** argv) {
   if (const auto status = fv::cli::parse(app, argc, argv, "bench_build")) return *status;
   for (const int s : {SIGINT, SIGTERM, SIGHUP})
     if (std::signal(s, SIG_IGN) != SIG_IGN) std::signal(s, onSignal);
+  // Every class checked before the table starts, so a misspelt one is the only output.
+  std::vector<std::string> kindList;
+  std::stringstream ks(kinds);
+  for (std::string kind; std::getline(ks, kind, ',');) {
+    const auto& known = fv::generatorKinds();
+    if (std::find(known.begin(), known.end(), kind) == known.end())
+      throw fv::Error("--kinds: unknown model class '" + kind + "' (isosurface, assembly or scan)");
+    kindList.push_back(kind);
+  }
+  if (kindList.empty()) throw fv::Error("--kinds: no model class given");
   fv::test::ScratchDir dir("fvbench");
   std::printf("%-11s %9s %8s %12s %7s %8s %6s %9s %8s %7s %8s %9s\n", "model", "triangles", "seconds", "tris/s/core",
               "MB/Mv", "peak MB", "bsp%", "sampling%", "fitting%", "leaves%", "writing%", "occl.rm%");
-  std::stringstream ks(kinds);
-  for (std::string kind; std::getline(ks, kind, ',');) {
+  for (const std::string& kind : kindList) {
     const auto ply = dir / (kind + ".ply");
     {
       fv::PlyWriter w(ply, {});

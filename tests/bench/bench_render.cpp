@@ -144,11 +144,14 @@ int main(int argc, char** argv) {
   int views = 3;
   app.add_option("--forest", forest, "the large forest (e.g. 10M triangles)")->required();
   app.add_option("--small", small, "the same class at a tenth of the triangles (output sensitivity)");
-  app.add_option("--flyin", flyin, "fly-in camera path for the cold-cache run (JSON; bounds space allowed)");
-  app.add_option("--frame-budget", frameBudget, "also fly in holding this frame time, ms (ToleranceGovernor)")
-      ->check(CLI::Range(0.0, 1e6));
+  CLI::Option* flyinOpt = app.add_option("--flyin", flyin, "fly-in camera path for the cold-cache run (JSON; bounds space allowed)");
+  // Each of these runs the fly-in another way: without one they would do nothing.
+  CLI::Option* budgetOpt = app.add_option("--frame-budget", frameBudget, "also fly in holding this frame time, ms (ToleranceGovernor)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->needs(flyinOpt);
   app.add_option("--max-tolerance", maxTolerance, "the coarsest tolerance the frame budget may use, px")
-      ->check(CLI::Range(0.01, 1000.0));
+      ->check(CLI::Range(0.01, 1000.0))
+      ->needs(budgetOpt);
   app.add_option("--distances", distances, "orbit distances, in multiples of the framing distance")->delimiter(',')->check(fv::cli::range(0.001, 1e6));
   app.add_option("--tolerance", tolerance, "pixel tolerance")->check(CLI::Range(0.01, 100.0));
   app.add_option("--width", s.width, "frame width, pixels")->check(CLI::Range(16, 16384));
@@ -160,12 +163,16 @@ int main(int argc, char** argv) {
   tuning.add(app);
   double httpLatency = -1.0, httpMbps = 0.0;
   int httpWorkers = 0;
-  app.add_option("--http-latency", httpLatency, "also fly in cold over HTTP from a server that waits this long before each response, ms")
-      ->check(CLI::Range(0.0, 10000.0));
+  CLI::Option* latencyOpt =
+      app.add_option("--http-latency", httpLatency, "also fly in cold over HTTP from a server that waits this long before each response, ms")
+          ->check(CLI::Range(0.0, 10000.0))
+          ->needs(flyinOpt);
   app.add_option("--http-mbps", httpMbps, "that server's link rate, Mbit/s shared by all responses; 0: unlimited")
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(CLI::Range(0.0, 1e6))
+      ->needs(latencyOpt);
   app.add_option("--http-io-workers", httpWorkers, "I/O workers for the fly-in over HTTP (0: the viewer's default for remote forests)")
-      ->check(CLI::Range(0, 64));
+      ->check(CLI::Range(0, 64))
+      ->needs(latencyOpt);
   app.add_option("--io-workers", s.options.ioWorkers, "threads that read, decode and check nodes")->check(CLI::Range(1, 64));
   bool renderThreadPages = false;
   app.add_flag("--render-thread-pages", renderThreadPages,

@@ -28,9 +28,10 @@ int main(int argc, char** argv) {
   std::vector<double> eye, target;
   app.add_option("forest", forest, "the forest (NAME.fvf)")->required();
   app.add_option("-o,--output", output, "output image (.png)")->required();
-  app.add_option("--tolerance", tolerance, "pixels (0: every leaf)")->check(fv::cli::nonNegative());
+  CLI::Option* toleranceOpt = app.add_option("--tolerance", tolerance, "pixels (0: every leaf)")->check(fv::cli::nonNegative());
   app.add_option("--level", level, "draw this level instead of a tolerance cut (and leaves above it; -1: the tolerance cut)")
-      ->check(CLI::Range(-1, 1 << 20));
+      ->check(CLI::Range(-1, 1 << 20))
+      ->excludes(toleranceOpt);
   app.add_flag("--classes", classes, "primitive classes: red K2, yellow K1, white triangles");
   int only = -1;
   app.add_option("--only-class", only, "draw only voxels of class 0 (K1a), 1 (K1b) or 2 (K2)")->check(CLI::Range(-1, 2));

@@ -169,6 +169,36 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
   EXPECT_TRUE(std::filesystem::is_empty(d.path())) << "a rejected run wrote something";
 }
 
+// An option the run would ignore is refused, not taken and dropped: build options
+// with --stage-only, the bench mode's options in the window, fv-raster's two cuts at
+// once, bench_render's fly-in variants without a fly-in, an unknown bench_build class
+// (once printed after the table's header).
+TEST(Cli, OptionsARunWouldIgnoreAreRefused) {
+  fv::test::ScratchDir d;
+  const std::string ply = (d / "m.ply").string(), out = (d / "out").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> runs = {
+      {{"fv-build", ply, "-o", out, "--stage-only", "--leaf-tris", "100"}, "--leaf-tris"},
+      {{"fv-build", ply, "-o", out, "--stage-only", "--compression", "3"}, "--compression"},
+      {{"fv-build", ply, "-o", out, "--stage-only", "--no-leaf-levels"}, "--no-leaf-levels"},
+      {{"farvoxels", "a.fvf", "--fps", "3"}, "--fps requires --headless"},
+      {{"farvoxels", "a.fvf", "--screenshot", (d / "s.png").string(), "--frames", "png"}, "--frames requires --headless"},
+      {{"farvoxels", "a.fvf", "--camera-path", "orbit"}, "--camera-path requires --headless"},
+      {{"fv-raster", "a.fvf", "-o", (d / "r.png").string(), "--tolerance", "2", "--level", "3"}, "--tolerance excludes --level"},
+      {{"bench_render", "--forest", "a.fvf", "--frame-budget", "100"}, "--frame-budget requires --flyin"},
+      {{"bench_render", "--forest", "a.fvf", "--http-latency", "5"}, "--http-latency requires --flyin"},
+      {{"bench_render", "--forest", "a.fvf", "--flyin", "p.json", "--http-mbps", "5"}, "--http-mbps requires --http-latency"},
+      {{"bench_build", "--kinds", "isosurface,teapot"}, "unknown model class 'teapot'"},
+  };
+  for (const auto& [argv, mention] : runs) {
+    const auto r = runTool(argv[0], std::vector<std::string>(argv.begin() + 1, argv.end()));
+    SCOPED_TRACE(argv[0]);
+    expectOneLineError(r, argv[0] + ": error: ");
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "");
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(d.path())) << "a rejected run wrote something";
+}
+
 // A report that cannot be written fails the build before it starts: the forest at
 // the output is the one that was there (it used to be replaced, then the report
 // failed).

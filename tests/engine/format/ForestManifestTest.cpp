@@ -65,6 +65,32 @@ TEST(ForestManifest, ReadsBackWhatItWrites) {
   EXPECT_EQ(errorOf(edited(text, nlohmann::json::json_pointer("/trees/0/leaves"), 2)), "");
 }
 
+// How the leaves were made (fv-build --no-strips, --no-leaf-levels,
+// --stl-facet-normals) reads back; an earlier release's manifest, without them,
+// reads as not saying; one naming some of them is damaged.
+TEST(ForestManifest, BuildChoicesReadBackAndAreAbsentFromEarlierForests) {
+  fv::ForestManifest built = oneTree();
+  built.choices = {true, false, true, true};
+  const std::string text = fv::manifestToJson(built);
+  const fv::ForestManifest m = fv::manifestFromJson(text, "forest.json");
+  EXPECT_TRUE(m.choices.known);
+  EXPECT_FALSE(m.choices.strips);
+  EXPECT_TRUE(m.choices.leafLevels);
+  EXPECT_TRUE(m.choices.stlFacetNormals);
+
+  const std::string earlier = fv::manifestToJson(oneTree());  // known = false: the keys are not written
+  EXPECT_EQ(nlohmann::json::parse(earlier)["build"].count("strips"), 0u);
+  EXPECT_FALSE(fv::manifestFromJson(earlier, "forest.json").choices.known);
+
+  nlohmann::json partial = nlohmann::json::parse(text);
+  partial["build"].erase("leaf_levels");
+  partial.erase("content_crc32c");
+  const std::string body = partial.dump();
+  partial["content_crc32c"] = fv::crc32c(body.data(), body.size());
+  EXPECT_NE(errorOf(partial.dump()).find("not all"), std::string::npos) << errorOf(partial.dump());
+  EXPECT_NE(errorOf(edited(text, nlohmann::json::json_pointer("/build/strips"), "yes")), "");
+}
+
 TEST(ForestManifest, ACountThatIsNoWholeNumberOrDoesNotFitIsRefused) {
   const std::string text = fv::manifestToJson(oneTree());
   using P = nlohmann::json::json_pointer;

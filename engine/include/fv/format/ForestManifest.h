@@ -33,6 +33,15 @@ struct BuildParams {
   bool occlusion = true;
 };
 
+// How the leaves were made, beyond BuildParams: recorded since format version 4's
+// releases; `known` is false for a forest an earlier release built, which said nothing.
+struct BuildChoices {
+  bool known = false;
+  bool strips = true;           // leaf triangles as strips where smaller (fv-build --no-strips)
+  bool leafLevels = true;       // coarser levels of the leaves (--no-leaf-levels)
+  bool stlFacetNormals = false; // STL facets lit flat by their own normals (--stl-facet-normals)
+};
+
 struct TreeInfo {
   std::uint32_t index = 0;
   std::string idxFile, datFile;
@@ -50,6 +59,7 @@ struct ForestManifest {
   std::uint32_t version = 1;
   std::vector<SourceFile> sources;
   BuildParams params;
+  BuildChoices choices;
   std::uint64_t inputTriangles = 0;  // kept after staging and de-duplication
   std::uint64_t inputVertices = 0;   // vertices of the input meshes
   glm::dvec3 boundsMin{0.0}, boundsMax{0.0};
