@@ -108,6 +108,16 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   double prims = 0, seconds = 0, projSum = 0, tolSum = 0;
   std::uint64_t voxelFrames = 0;  // frames that drew voxels: a leaf-only frame has no voxel size
   std::uint64_t done = 0;
+  // Redrawn in place on a terminal, a plain line every 5 s into a log; a line left
+  // open is ended before anything else is said (an error came after it on one line).
+  const bool terminal = ::isatty(STDERR_FILENO) == 1;
+  struct OpenLine {
+    bool open = false;
+    ~OpenLine() {
+      if (open) std::fputc('\n', stderr);
+    }
+  } line;
+  double lastLine = 0.0;
   for (std::uint64_t i = 0; i < frames && !stopSignalled(); ++i, ++done) {
     const double t = path.keys.front().t + double(i) / o.fps;
     FrameStats f = driver.frame(path.at(t, o.width, o.height), target);
@@ -135,11 +145,17 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
       if (o.frames == "exr") writeExr(o.out / name, img);
       else writePng(o.out / name, img);
     }
-    if (!o.quiet && (i % 30 == 0 || i + 1 == frames))
-      std::fprintf(stderr, "\rfarvoxels: frame %llu/%llu  %.1f ms  %llu primitives   ", static_cast<unsigned long long>(i + 1),
-                   static_cast<unsigned long long>(frames), f.ms, static_cast<unsigned long long>(f.primitives()));
+    const bool last = i + 1 == frames;
+    if (!o.quiet && (terminal ? i % 30 == 0 || last : wallSeconds() - lastLine >= 5.0 || last)) {
+      std::fprintf(stderr, "%sfarvoxels: frame %llu/%llu  %.1f ms  %llu primitives%s", terminal ? "\r" : "",
+                   static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(frames), f.ms,
+                   static_cast<unsigned long long>(f.primitives()), terminal ? "   " : "\n");
+      line.open = terminal;
+      lastLine = wallSeconds();
+    }
   }
-  if (!o.quiet) std::fprintf(stderr, "\n");
+  if (line.open) std::fputc('\n', stderr);
+  line.open = false;
   writeFileAtomically(o.out / "stats.csv", csv);
 
   s.frames = done;

@@ -5,6 +5,8 @@
 
 #include "FrameDriver.h"
 
+#include <fv/core/CommandLine.h>
+
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -43,7 +45,8 @@ struct RendererFlags {
         ->check(CLI::Range(0.0, 100.0));
     app.add_option("--query-batch", queryBatch,
                    "ask about an occlusion query the driver has not flushed only once this many primitives were drawn since "
-                   "the last flush; 0: after every node");
+                   "the last flush; 0: after every node")
+        ->check(fv::cli::range(0, 4294967295.0));
     app.add_option("--prefetch-levels", prefetchLevels,
                    "levels below a missing child to fetch ahead as well; 0: only the missing children (the paper)")
         ->check(CLI::Range(0, 8));

@@ -29,6 +29,10 @@
 
 namespace {
 
+// The largest frame side, --width and --height's bound (llvmpipe's and most GPUs'
+// largest texture).
+constexpr int kMaxFrameSide = 16384;
+
 struct Input {
   double lastX = 0, lastY = 0;
   bool lastLeft = false, lastRight = false;  // the buttons at the last frame
@@ -185,8 +189,12 @@ int runInteractive(fv::GlWindow& window, fv::FrameDriver& driver, const std::str
       continue;
     }
     if (still >= kStillFrames) continue;
-    target.resize(fw, fh);
-    const fv::FrameStats s = driver.frame(orbit.view(fw, fh), target);
+    // A window wider or taller than a frame may be (a desktop over several screens)
+    // is drawn at the largest frame of its shape and scaled up by the blit.
+    const double fit = std::min({1.0, double(kMaxFrameSide) / fw, double(kMaxFrameSide) / fh});
+    const int rw = std::max(1, int(fw * fit)), rh = std::max(1, int(fh * fit));
+    target.resize(rw, rh);
+    const fv::FrameStats s = driver.frame(orbit.view(rw, rh), target);
     target.blitToWindow(fw, fh);
     window.swap();
     shownW = fw, shownH = fh;
@@ -271,14 +279,14 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "headless: output directory (stats.csv, summary.json, frames)")->needs(headlessFlag);
   app.add_option("--frames", frames, "headless: also write every frame")->check(CLI::IsMember({"png", "exr"}))->needs(headlessFlag);
   app.add_option("--fps", fps, "headless: frames per second of path time")->check(CLI::Range(1.0, 1000.0))->needs(headlessFlag);
-  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(fv::cli::nonNegative())->needs(headlessFlag);
+  app.add_option("--max-frames", maxFrames, "headless: stop after this many frames")->check(fv::cli::range(1, fv::cli::kNoBound))->needs(headlessFlag);
   app.add_option("--warmup", warmup, "headless: render the first view this often before recording")
       ->check(fv::cli::nonNegative())
       ->needs(headlessFlag);
   app.add_flag("--settle", settle, "headless: render the first view until its cut is complete before recording (warm caches)")
       ->needs(headlessFlag);
-  app.add_option("--width", width, "window or frame width, pixels")->check(CLI::Range(16, 16384));
-  app.add_option("--height", height, "window or frame height, pixels")->check(CLI::Range(16, 16384));
+  app.add_option("--width", width, "window or frame width, pixels")->check(CLI::Range(16, kMaxFrameSide));
+  app.add_option("--height", height, "window or frame height, pixels")->check(CLI::Range(16, kMaxFrameSide));
   app.add_option("--tolerance", tolerance, "pixel tolerance (projected voxel size); 0 = full resolution")->check(CLI::Range(0.0, 1000.0));
   app.add_option("--frame-budget", frameBudget,
                  "hold frames to about this many ms by coarsening the tolerance (never below --tolerance); 0: off")
@@ -335,6 +343,9 @@ int main(int argc, char** argv) {
     if (scene.forests.size() == 0) throw fv::errorInFile(scenePath, "nothing to show: the scene has no instances");
     if (row) fv::layOutInRow(scene, added);
     fv::propagateTransforms(scene);
+    // Nothing here shows a hidden instance again: a scene of only those draws nothing.
+    if (fv::gatherInstances(scene).empty())
+      throw fv::errorInFile(scenePath, "nothing to show: every instance of the scene is \"visible\": false");
     // A scene's instances were checked as it loaded; a forest given by its path is
     // drawn where its own coordinates put it (or where --row moved it).
     for (const fv::Entity e : added) {

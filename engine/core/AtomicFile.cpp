@@ -10,9 +10,26 @@
 #include <cstring>
 
 namespace fv {
+namespace {
+
+// A symbolic link at the output names where the file goes: its target is written,
+// as a shell's `>` writes it, rather than the link replaced by a file (the user's
+// link was lost that way). Followed hop by hop, so a dangling link's target is
+// created too.
+std::filesystem::path followLinks(std::filesystem::path p) {
+  std::error_code ec;
+  for (int hop = 0; hop < 40 && std::filesystem::is_symlink(std::filesystem::symlink_status(p, ec)); ++hop) {
+    const std::filesystem::path to = std::filesystem::read_symlink(p, ec);
+    if (ec) break;
+    p = to.is_absolute() ? to : p.parent_path() / to;
+  }
+  return p;
+}
+
+}  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
-    : mPath(std::move(path)), mBufferCapacity(bufferBytes) {
+    : mPath(followLinks(std::move(path))), mBufferCapacity(bufferBytes) {
   mTempPath = mPath;
   mTempPath += ".tmp-" + std::to_string(::getpid());
   // An unnamed file in the output's directory, named only at commit(): a process

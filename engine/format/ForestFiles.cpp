@@ -138,6 +138,9 @@ LocalForest openLocalForest(const std::filesystem::path& dir) {
       throw errorInFile(idxPath.string(), "disagrees with forest.json (" + what + ")");
     f.trees.push_back(std::move(ti));
   }
+  // The data files' headers too (48 bytes each): a reader that then reads payloads
+  // by their records (fv-raster) never looked at them.
+  for (std::uint32_t t = 0; t < f.trees.size(); ++t) checkLocalDataHeader(f, t);
   return f;
 }
 

@@ -2,6 +2,7 @@
 
 #include <fv/core/Error.h>
 #include <fv/core/ReadFile.h>
+#include <fv/core/Text.h>
 #include <fv/format/Checksum.h>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +17,8 @@ namespace fv {
 namespace {
 
 using Json = nlohmann::json;
+
+constexpr std::size_t kMaxManifestDepth = 64;
 
 Json vec(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
 
@@ -92,6 +95,9 @@ std::string manifestToJson(const ForestManifest& m) {
 ForestManifest manifestFromJson(const std::string& text, const std::string& name) {
   // JSON text holds no NUL byte: a manifest padded with them is damaged.
   if (text.find('\0') != std::string::npos) throw errorInFile(name, "not a farvoxels forest manifest (binary data)");
+  // A manifest nests four deep; its checksum's dump() recurses through whatever it holds.
+  if (jsonNestingDepth(text) > kMaxManifestDepth)
+    throw errorInFile(name, "not a farvoxels forest manifest (nested more than " + std::to_string(kMaxManifestDepth) + " deep)");
   Json j;
   try {
     j = Json::parse(text);

@@ -4,11 +4,14 @@
 #include <fv/io/DataSource.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
+#include <fv/format/ForestManifest.h>
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <mutex>
 #include <unordered_map>
 
@@ -95,9 +98,20 @@ std::unique_ptr<DataSource> openLocalDataSource(const std::string& directory) {
   // a path that is not there.
   struct stat st {};
   if (::stat(directory.c_str(), &st) != 0) throw errorInFile(directory, "no such forest: " + lastSystemError());
-  if (!S_ISDIR(st.st_mode))
+  if (!S_ISDIR(st.st_mode)) {
+    const std::filesystem::path p(directory);
+    const std::filesystem::path parent = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(parent / kManifestName, ec))  // forest.json, tree-0.dat, ...
+      throw errorInFile(directory, "a file of the forest " + parent.string() + ": give the forest's directory");
+    const std::string ext = lowercaseExtension(p);
+    if (ext == ".json")
+      throw errorInFile(directory, "a file, not a forest (the directory fv-build writes); a scene file goes after --scene");
+    if (ext == ".png" || ext == ".exr" || ext == ".csv")
+      throw errorInFile(directory, "a file, not a forest (the directory fv-build writes)");
     throw errorInFile(directory, "a file, not a forest (the directory fv-build writes); build one from it with: fv-build " +
                                      directory + " -o NAME.fvf");
+  }
   return std::make_unique<LocalDataSource>(directory);
 }
 

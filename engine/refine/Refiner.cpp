@@ -15,7 +15,7 @@ constexpr double kLargestVoxelPx = 16384.0;  // for the statistics: a voxel that
 FrameCamera FrameCamera::from(const View& v) {
   FrameCamera c;
   c.view = v;
-  c.viewMatrix = glm::lookAt(v.eye, v.target, v.up);
+  c.viewMatrix = v.viewMatrix();
   const double t = std::tan(v.fovYDeg * 0.5 * 3.14159265358979323846 / 180.0);
   c.focalPx = v.height * 0.5 / t;
   // Planes through the eye (sides) and a near plane just in front of it; no far plane.

@@ -209,7 +209,7 @@ const ForestRenderer::TreeFrame& ForestRenderer::treeFrame(std::uint32_t instanc
   const IndexHeader& h = inst.forest->trees()[tree].header;
   const glm::dmat4 local = inst.world * glm::translate(glm::dmat4(1.0), glm::dvec3(h.origin[0], h.origin[1], h.origin[2]));
   const View& v = mCamera.view;
-  const glm::dmat4 rotation = glm::lookAt(glm::dvec3(0.0), v.target - v.eye, v.up);
+  const glm::dmat4 rotation = v.viewMatrix(false);
   const glm::dmat4 modelView = rotation * glm::translate(glm::dmat4(1.0), -v.eye) * local;
   TreeFrame f;
   f.modelView = glm::mat4(modelView);

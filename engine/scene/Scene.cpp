@@ -165,7 +165,12 @@ void sceneBounds(const std::vector<RenderInstance>& instances, glm::dvec3* lo, g
 
 std::shared_ptr<Forest> ForestLibrary::open(const std::string& location) {
   const bool remote = isRemoteLocation(location);
-  std::string key = remote ? location : std::filesystem::weakly_canonical(location).string();
+  std::string key = location;
+  if (!remote) {
+    std::error_code ec;  // a loop of links, a name too long: said as the forest's, not std::filesystem's
+    key = std::filesystem::weakly_canonical(location, ec).string();
+    if (ec) throw errorInFile(location, "cannot open: " + ec.message());
+  }
   while (remote && key.size() > 1 && key.back() == '/') key.pop_back();
   if (auto it = mOpen.find(key); it != mOpen.end())
     if (auto f = it->second.lock()) return f;
@@ -255,7 +260,7 @@ ParsedInstance parseInstance(const nlohmann::json& inst, const std::filesystem::
   if (src.find('\0') != std::string::npos) throw Error("\"forest\" holds a NUL character");
   ParsedInstance p;
   p.path = src;
-  if (p.path.is_relative() && !isRemoteLocation(src)) p.path = file.parent_path() / p.path;
+  if (p.path.is_relative() && !isUrl(src)) p.path = file.parent_path() / p.path;
   p.name = typedField<std::string>(inst, "name", locationName(src));
   p.transform.translate = vec3Field(inst, "translate", glm::dvec3(0.0));
   p.transform.rotateDeg = vec3Field(inst, "rotate_deg", glm::dvec3(0.0));
@@ -294,9 +299,9 @@ std::string placementProblem(const glm::dmat4& world, const Forest& forest) {
   if (size > 0.0 && far > kMostTimesItsSize * size) {
     char buf[160];
     std::snprintf(buf, sizeof buf,
-                  "it lies %.3g times its own size from the origin, where double precision cannot hold its detail "
+                  "it lies %s its own size from the origin, where double precision cannot hold its detail "
                   "(at most %.0g times)",
-                  far / size, kMostTimesItsSize);
+                  timesItsSize(far / size).c_str(), kMostTimesItsSize);
     return buf;
   }
   return {};

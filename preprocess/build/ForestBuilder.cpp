@@ -132,9 +132,9 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
     if (!(far <= kMostTimesItsSize * size)) {
       char why[200];
       std::snprintf(why, sizeof why,
-                    "not built: the model lies %.3g times its own size from the origin, where double precision cannot "
+                    "not built: the model lies %s its own size from the origin, where double precision cannot "
                     "hold its detail (at most %.0g times)",
-                    size > 0.0 ? far / size : INFINITY, kMostTimesItsSize);
+                    timesItsSize(size > 0.0 ? far / size : INFINITY).c_str(), kMostTimesItsSize);
       throw errorInFile(output.string(), why);
     }
   }

@@ -25,6 +25,28 @@ bool isForestFile(const std::string& name) {
   return name == kManifestName || name == "build.json" || std::regex_match(name, kTree);
 }
 
+// What a build or a repack leaves in its work directory when killed: the forest's
+// files, the staged soup and its chunks, the manifest not yet named, a file
+// AtomicFile had not yet named (NAME.tmp-PID, where O_TMPFILE is missing), a
+// spilled array between mkstemp and unlink; after the exchange, the old forest.
+bool isWorkDirFile(const std::string& name) {
+  static const std::regex kTemp(R"((.+)\.tmp-[0-9]+)");
+  static const std::regex kWork(R"((soup|chunk-[0-9]+)\.fvs|forest\.json\.pending|fv-array-......)");
+  std::smatch m;
+  const std::string base = std::regex_match(name, m, kTemp) ? m[1].str() : name;
+  return isForestFile(base) || std::regex_match(base, kWork);
+}
+
+// Whether `dir` is a work directory a run of ours left: a directory (not a link)
+// holding only such files. Anything else named like one is the user's and stays.
+bool isWorkDir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(dir, ec))) return false;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (!fs::is_regular_file(it->symlink_status(ec)) || !isWorkDirFile(it->path().filename().string())) return false;
+  return !ec;
+}
+
 }  // namespace
 
 fs::path resolveForestOutput(const fs::path& outputArg) {
@@ -78,9 +100,12 @@ void removeStaleWorkDirs(const fs::path& output, const fs::path& keep) {
   for (const auto& e : fs::directory_iterator(parent, ec)) {
     const std::string name = e.path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    const std::string digits = name.substr(prefix.size());
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::strtol(digits.c_str(), nullptr, 10);
     if (pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) continue;  // still running
     if (!keep.empty() && fs::equivalent(e.path(), keep, ec)) continue;
+    if (!isWorkDir(e.path())) continue;  // a file or directory of the user's, named like one
     fs::remove_all(e.path(), ec);
   }
 }
@@ -89,15 +114,26 @@ ForestWorkDir::ForestWorkDir(const fs::path& output) {
   mPath = output;
   mPath += ".work-" + std::to_string(::getpid());
   std::error_code ec;
+  // A dead run of this PID's leftovers go; what else is there is the user's.
+  if (fs::exists(fs::symlink_status(mPath, ec)) && !isWorkDir(mPath)) {
+    const fs::path p = mPath;
+    mPath.clear();
+    throw errorInFile(p.string(), "is in the way of the build's work directory and is not one; move it");
+  }
   fs::remove_all(mPath, ec);
+  for (fs::path p = fs::absolute(mPath, ec).parent_path(); !p.empty() && !fs::exists(fs::symlink_status(p, ec)) && p != p.root_path();
+       p = p.parent_path())
+    mMadeParents.push_back(p);
   fs::create_directories(mPath, ec);
   if (ec) throw errorInFile(mPath.string(), "cannot create: " + ec.message());
 }
 
 ForestWorkDir::~ForestWorkDir() {
   std::error_code ec;
-  if (!mPath.empty() && fs::remove_all(mPath, ec) == static_cast<std::uintmax_t>(-1))
+  if (mPath.empty()) return;  // published by a rename: the parents hold the forest
+  if (fs::remove_all(mPath, ec) == static_cast<std::uintmax_t>(-1))
     std::fprintf(stderr, "fv-build: warning: %s: could not be removed (%s)\n", mPath.c_str(), ec.message().c_str());
+  for (const fs::path& p : mMadeParents) fs::remove(p, ec);  // only while empty: never a forest or anything else
 }
 
 void ForestWorkDir::publish(const fs::path& output) {

@@ -6,6 +6,7 @@
 #include <fv/core/Error.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/core/ReadFile.h>
+#include <fv/core/Text.h>
 #include <fv/format/Checksum.h>
 #include <fv/format/ForestFiles.h>
 #include <fv/format/LeafMeshCoding.h>
@@ -37,8 +38,7 @@ constexpr std::uint16_t kStorageFlags = kNodeZstd | kNodePlanes | kNodeMeshCoded
 nlohmann::json repackForest(const fs::path& inputArg, const fs::path& outputArg, const ForestRepackOptions& opt) {
   const double t0 = wallSeconds();
   const fs::path output = resolveForestOutput(outputArg);
-  const LocalForest in = openLocalForest(inputArg);  // forest.json and every index, checked
-  for (std::uint32_t t = 0; t < in.trees.size(); ++t) checkLocalDataHeader(in, t);
+  const LocalForest in = openLocalForest(inputArg);  // forest.json, every index and data header, checked
   checkForestOutput(output);
   std::error_code ec;
   // As a build that keeps no triangle: an empty forest never replaces another.
@@ -48,7 +48,9 @@ nlohmann::json repackForest(const fs::path& inputArg, const fs::path& outputArg,
   // The build's report, read before any work: it goes on, with this repack added.
   nlohmann::json build = nlohmann::json::object();
   if (fs::is_regular_file(in.dir / "build.json", ec)) {
-    build = nlohmann::json::parse(readSmallFile(in.dir / "build.json"), nullptr, false);
+    // fv-build's report nests five deep; dump() below would recurse through any depth.
+    const std::string text = readSmallFile(in.dir / "build.json");
+    build = jsonNestingDepth(text) > 64 ? nlohmann::json(nullptr) : nlohmann::json::parse(text, nullptr, false);
     if (build.is_discarded() || !build.is_object()) {
       if (opt.warn) opt.warn((in.dir / "build.json").string() + " does not parse: the new one holds the repack's report only");
       build = nlohmann::json::object();

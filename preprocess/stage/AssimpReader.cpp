@@ -18,10 +18,16 @@
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 
+#include <fcntl.h>
 #include <pthread.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
+#include <csignal>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <cstdio>
 #include <fstream>
@@ -299,9 +305,81 @@ void onLargeStack(F&& f) {
   if (job.error) std::rethrow_exception(job.error);
 }
 
+// Takes the triangles of a trial import and keeps nothing.
+class DiscardingSink final : public TriangleSink {
+ public:
+  void anchor(const glm::dvec3& p) override {
+    if (!mAnchored) mOrigin = p, mAnchored = true;
+  }
+  glm::dvec3 origin() const override { return mOrigin; }
+  void addTriangle(const StageVertex&, const StageVertex&, const StageVertex&) override {}
+  void addRejectedFace(DropReason) override {}
+
+ private:
+  glm::dvec3 mOrigin{0.0};
+  bool mAnchored = false;
+};
+
+// Debian's Assimp is built with its assertions on, and a failed one aborts the
+// process (5.2.5 exports no way to set its handler); a glTF 1.0 accessor past the
+// end of its buffer view reached one, and a node that is its own child recursed
+// until even the 1 GiB stack ran out. Neither can be caught where it happens, so a
+// child process imports the file first, its triangles thrown away: when the child
+// dies of such a signal, that is the file's error, and the file is imported here
+// only after the child read it (or failed with an error, which the import here then
+// gives). Costs a second import, for the formats that go through Assimp at all
+// (glTF 1.0 and Draco-compressed glTF). Where fork fails, the import goes on here.
+// The child says it came through by a byte on a pipe, not by its exit status: under
+// AddressSanitizer a crash is an exit with status 1, not a signal.
+template <typename Trial>
+void refuseWhatCrashesAssimp(const std::string& name, Trial&& trial) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return;
+  std::fflush(nullptr);  // nothing buffered is written twice
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]), ::close(fds[1]);
+    return;
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    const int null = ::open("/dev/null", O_WRONLY);  // the assertion's own message is not the user's
+    if (null >= 0) ::dup2(null, STDERR_FILENO), ::dup2(null, STDOUT_FILENO);
+    try {
+      trial();
+    } catch (...) {
+    }
+    const char ok = 1;
+    [[maybe_unused]] const ssize_t n = ::write(fds[1], &ok, 1);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  char ok = 0;
+  ssize_t got = 0;
+  while ((got = ::read(fds[0], &ok, 1)) < 0 && errno == EINTR) {
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (got == 1) return;
+  const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  if (sig == SIGINT || sig == SIGTERM || sig == SIGHUP) return;  // the user's Ctrl-C: the import here honours it as before
+  const std::string how = sig ? ::strsignal(sig) : "exit status " + std::to_string(WEXITSTATUS(status));
+  throw errorInFile(name, "malformed: Assimp, which reads this format, crashed on it (" + how +
+                              "): an accessor past its buffer, a node that contains itself, or the like");
+}
+
 // One import, on a large stack: `read` has the importer read the file.
 template <typename Read>
 void import(const std::string& name, const std::filesystem::path& modelDir, TriangleSink& sink, Read&& read) {
+  refuseWhatCrashesAssimp(name, [&] {
+    onLargeStack([&] {
+      Assimp::Importer importer;
+      DiscardingSink nothing;
+      emitScene(read(importer), name, modelDir, importer, nothing);
+    });
+  });
   onLargeStack([&] {
     Assimp::Importer importer;
     emitScene(read(importer), name, modelDir, importer, sink);

@@ -271,7 +271,13 @@ void PlyParser::skipValue(Scalar s) {
 void PlyParser::parseHeader() {
   std::string line;
   if (mIn.size() == 0) throw errorAtByte(mIn.name(), 0, "empty file");
-  if (!mIn.readLine(line, 64) || line != "ply") throw errorAtByte(mIn.name(), 0, "not a PLY file (no 'ply' magic line)");
+  // A first line too long to be "ply" (binary data named .ply) is no PLY either.
+  bool magic = false;
+  try {
+    magic = mIn.readLine(line, 64) && line == "ply";
+  } catch (const Error&) {
+  }
+  if (!magic) throw errorAtByte(mIn.name(), 0, "not a PLY file (no 'ply' magic line)");
   bool haveFormat = false;
   for (;;) {
     const std::uint64_t lineNo = mIn.line();

@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
   buildOnly.push_back(app.add_option("--rays", p.rays, "sampling rays per inner node")->check(CLI::Range(256u, 1u << 28))->capture_default_str());
   buildOnly.push_back(app.add_option("--theta-max", p.thetaMaxDeg, "largest angle a voxel may subtend, degrees")->check(CLI::Range(0.001, 45.0))->capture_default_str());
   buildOnly.push_back(app.add_option("--chunk-tris", p.chunkTris, "triangles per tree (chunk) at most")->check(CLI::Range(1000ull, 4000000000ull))->capture_default_str());
-  app.add_option("-j,--threads", threads, "worker threads (0: all cores); the output does not depend on it")->check(fv::cli::nonNegative());
+  app.add_option("-j,--threads", threads, "worker threads (0: all cores); the output does not depend on it")->check(fv::cli::range(0, 1024));
   buildOnly.push_back(app.add_option("--seed", p.seed, "random seed of the sampling")->check(fv::cli::unsigned64())->capture_default_str());
   buildOnly.push_back(app.add_option("--report", report, "also write the build report (JSON) to this file"));
   buildOnly.push_back(app.add_flag("--no-occlusion", noOcclusion, "sample each node on its own, ignoring occluders outside it (the paper's comparison)"));

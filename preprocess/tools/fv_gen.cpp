@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--offset", offset, "translate the model by X Y Z (written in double precision)")->expected(3);
   app.add_option("--degenerate", degenerate, "fraction of zero-area, collinear and duplicate triangles")->check(CLI::Range(0.0, 0.9));
   app.add_option("--nonfinite", nonfinite, "fraction of triangles with NaN or infinite vertices")->check(CLI::Range(0.0, 0.9));
-  app.add_option("-j,--threads", threads, "worker threads (0: all cores)")->check(fv::cli::nonNegative());
+  app.add_option("-j,--threads", threads, "worker threads (0: all cores)")->check(fv::cli::range(0, 1024));
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-gen")) return *status;
   try {

@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
       std::printf("            strips %s, leaf levels %s, STL facet normals %s\n", m.choices.strips ? "on" : "off",
                   m.choices.leafLevels ? "on" : "off", m.choices.stlFacetNormals ? "on" : "off");
     std::printf("  trees     %zu\n", trees.size());
-    std::printf("  format    version %s\n\n", versions.c_str());
+    std::printf("  format    %s\n\n", versions.empty() ? "no tree, no version" : ("version " + versions).c_str());
     std::printf("  %5s %8s %8s %10s %10s %10s %11s %12s\n", "level", "nodes", "leaves", "K1a", "K1b", "K2", "triangles", "bytes");
     auto line = [](const char* name, const LevelRow& r) {
       std::printf("  %5s %8llu %8llu %10llu %10llu %10llu %11llu %12llu\n", name, static_cast<unsigned long long>(r.nodes),

@@ -72,6 +72,14 @@ struct Result {
 // directory is left as the previous run wrote it.
 struct Interrupted {};
 
+// Whether a progress line is open on stderr: ended before anything else is said.
+bool gLineOpen = false;
+
+void endLine() {
+  if (gLineOpen) std::fputc('\n', stderr);
+  gLineOpen = false;
+}
+
 class Progress {
  public:
   Progress(std::size_t total, bool quiet) : mTotal(std::max<std::size_t>(total, 1)), mQuiet(quiet) {}
@@ -83,10 +91,9 @@ class Progress {
     std::fprintf(stderr, "\r[%s%s] %3d%%  %-60.60s", std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), static_cast<int>(100 * mDone / mTotal), what.c_str());
     std::fflush(stderr);
+    gLineOpen = true;
   }
-  void finish() {
-    if (!mQuiet) std::fprintf(stderr, "\n");
-  }
+  void finish() { endLine(); }
 
  private:
   std::size_t mTotal, mDone = 0;
@@ -209,6 +216,7 @@ void moveInto(const fs::path& from, const fs::path& to) {
 void commitRun(const fs::path& stage, const std::string& out) {
   const fs::path images = fs::path(out) / "images";
   try {
+    fs::create_directories(images);
     std::set<std::string> fresh;
     for (const auto& e : fs::directory_iterator(stage / "images")) {
       moveInto(e.path(), images / e.path().filename());
@@ -270,6 +278,7 @@ int main(int argc, char** argv) {
 
   fs::path stage;  // this run's pictures and results until all are written
   bool committing = false;  // moving them into place: a failure keeps the rest there
+  bool madeOut = false;     // --out was made by this run (removed again, empty, when it fails)
   std::optional<fv::StopOnSignal> stop;
   try {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
@@ -305,7 +314,10 @@ int main(int argc, char** argv) {
     o.renderer.gpuBudgetBytes = static_cast<std::uint64_t>(gpuMb * 1048576.0);
     tuning.apply(o);
     o.renderer.pageContext = gl->sharedContext();
-    fv::FrameDriver driver(o, [](const std::string& m) { std::fprintf(stderr, "\nfv-bench: %s\n", m.c_str()); });
+    fv::FrameDriver driver(o, [](const std::string& m) {
+      endLine();
+      std::fprintf(stderr, "fv-bench: %s\n", m.c_str());
+    });
     fv::addForest(driver.scene(), driver.library(), forest);
     fv::propagateTransforms(driver.scene());
     glm::dvec3 lo, hi;
@@ -324,7 +336,8 @@ int main(int argc, char** argv) {
       cameraPaths.push_back(pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi));
     // Only once the inputs are known good: a failed run leaves no empty output behind.
     std::error_code ec;
-    fs::create_directories(fs::path(out) / "images", ec);
+    madeOut = !fs::exists(out, ec);
+    fs::create_directories(out, ec);  // images/ only when the run's pictures move in
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
     // From here on a signal stops the run at its next step (before, nothing was written).
     stop.emplace();
@@ -521,11 +534,15 @@ int main(int argc, char** argv) {
   } catch (const Interrupted&) {
     std::error_code ec;
     if (!stage.empty()) fs::remove_all(stage, ec);
-    std::fprintf(stderr, "\nfv-bench: interrupted; %s is as the previous run left it\n", out.c_str());
+    if (madeOut) fs::remove(out, ec);  // the run's own, and empty: as if never made
+    endLine();
+    std::fprintf(stderr, "fv-bench: interrupted; %s is as the previous run left it\n", out.c_str());
     return 130;
   } catch (const std::exception& e) {
     std::error_code ec;
     if (!stage.empty() && !committing) fs::remove_all(stage, ec);
+    if (madeOut && !committing) fs::remove(out, ec);
+    endLine();
     std::fprintf(stderr, "fv-bench: error: %s\n", e.what());
     return 1;
   }

@@ -728,8 +728,23 @@ TEST(ForestBuild, KillMinus9NeverLeavesALoadableForest) {
       EXPECT_FALSE(fs::exists(e.path() / "forest.json"));
       EXPECT_THROW(fv::openLocalForest(e.path()), fv::Error);
     }
-  // The next build sweeps the killed one's work directory away.
+  // The user's own things named like work directories: a report file, a directory
+  // with a file no run makes, one whose suffix is no process id. They stay.
+  fv::test::writeFile(d / "k.fvf.work-99999997", "{}");
+  const fs::path notes = d / "k.fvf.work-99999998" / "notes.txt", other = d / "k.fvf.work-abc" / "tree-0.idx";
+  fs::create_directories(notes.parent_path());
+  fs::create_directories(other.parent_path());
+  fv::test::writeFile(notes, "precious");
+  fv::test::writeFile(other, "mine");
+  // The next build sweeps the killed one's work directory away, and only that.
   ASSERT_EQ(runTool("fv-build", {ply.string(), "-o", out, "-q", "--voxels", "256", "--rays", "1024"}).status, 0);
+  EXPECT_FALSE(fs::exists(work));
+  EXPECT_EQ(fv::test::readFile(notes), "precious");
+  EXPECT_EQ(fv::test::readFile(other), "mine");
+  EXPECT_EQ(fv::test::readFile(d / "k.fvf.work-99999997"), "{}");
+  fs::remove_all(notes.parent_path());
+  fs::remove_all(other.parent_path());
+  fs::remove(d / "k.fvf.work-99999997");
   for (const auto& e : fs::directory_iterator(d.path()))
     EXPECT_EQ(e.path().string().find(".work-"), std::string::npos) << e.path();
   EXPECT_EQ(verifyError(d / "k.fvf"), "");
@@ -747,6 +762,15 @@ TEST(ForestBuild, BadArgumentsAndInputsFailCleanly) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("bad.ply"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "x.fvf"));
+  // The directories a failed build made for its output go with it.
+  r = runTool("fv-build", {(d / "bad.ply").string(), "-o", (d / "new" / "dir" / "x.fvf").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_FALSE(fs::exists(d / "new"));
+  // Binary data named .ply is no PLY (it was "line longer than 64 bytes").
+  fv::test::writeFile(d / "binary.ply", std::string(200, '\x01'));
+  r = runTool("fv-build", {(d / "binary.ply").string(), "-o", (d / "x.fvf").string()});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("not a PLY file"), std::string::npos) << r.err;
   // An empty value, and an output link to nothing: refused before any staging.
   const fs::path ply = generate(d, "scan", 2000);
   r = runTool("fv-build", {ply.string(), "-o", (d / "x.fvf").string(), "--report", ""});

@@ -1211,6 +1211,13 @@ TEST(Render, HeadlessOutputIsOneRunsAlone) {
   auto r = runTool("farvoxels", args(forest, {"--max-frames", "1"}));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("is a forest"), std::string::npos) << r.err;
+  // A scene of hidden instances only would draw nothing: said, not run.
+  fv::test::writeFile(d / "hidden.json", R"({"instances": [{"forest": ")" + forest.string() + R"(", "visible": false}]})");
+  r = runTool("farvoxels", {"--headless", "--scene", (d / "hidden.json").string(), "--camera-path", "orbit", "--out",
+                            (d / "hidden").string(), "-q"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("every instance of the scene is \"visible\": false"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "hidden"));
   EXPECT_EQ(runTool("fv-info", {"--verify", forest.string()}).status, 0);
 
   const fs::path out = d / "out";
@@ -1363,6 +1370,16 @@ TEST(Render, FvBenchKeepsWhatIsNotItsOwn) {
   EXPECT_EQ(fv::test::readFile(kept), keptBytes);
   EXPECT_FALSE(fs::exists(theirs));
   EXPECT_FALSE(fs::exists(d / "bench" / ".fv-bench-partial"));
+  // The same into an --out that did not exist: none is left (an empty images/ was).
+  const pid_t fresh = fv::test::startTool(
+      "fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--tolerances", "1,2,4", "--samples", "400",
+                   "--width", "160", "--height", "120", "--no-meshopt", "-q", "--camera-path", "orbit", "--out", (d / "new").string()});
+  ASSERT_NE(fresh, 0);
+  fv::test::waitUntil([&] { return fs::exists(d / "new" / ".fv-bench-partial" / "images" / "orbit-0-reference.png"); });
+  ::kill(fresh, SIGINT);
+  ASSERT_EQ(::waitpid(fresh, &status, 0), fresh);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130);
+  EXPECT_FALSE(fs::exists(d / "new"));
   // Not inside a forest: its next build would refuse it for holding them.
   r = runTool("fv-bench", {"--model", (d / "iso.ply").string(), "--forest", forest.string(), "--camera-path", "orbit",
                            "--samples", "1", "--width", "64", "--height", "48", "--no-meshopt", "-q", "--out",

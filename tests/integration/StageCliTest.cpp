@@ -141,7 +141,8 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> runs = {
       {{"fv-gen", "scan", "--degenerate", "nan", "-o", ply}, "--degenerate: 'nan' is not a finite number"},
       {{"fv-gen", "scan", "--offset", "nan", "0", "0", "-o", ply}, "--offset"},
-      {{"fv-gen", "scan", "--threads", "-1", "-o", ply}, "'-1' is not a number of at least 0"},
+      {{"fv-gen", "scan", "--threads", "-1", "-o", ply}, "'-1' is not a number from 0 to 1024"},
+      {{"fv-build", ply, "-o", out, "--threads", "1e9"}, "--threads: '1000000000' is not a number from 0 to 1024"},
       {{"fv-build", ply, "-o", out, "--theta-max", "nan"}, "--theta-max"},
       {{"fv-build", ply, "-o", out, "--bogus-flag"}, "--bogus-flag"},
       {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--fps", "nan"}, "--fps"},
@@ -153,8 +154,8 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreOneLineErrors) {
       {{"fv-build", ply, "-o", out, "--seed", "-1"}, "--seed: '-1' is not an integer from 0 to 18446744073709551615"},
       {{"fv-build", ply, "-o", out, "--seed", "18446744073709551616"}, "is not an integer"},
       {{"fv-gen", "scan", "--seed", "1.5e0", "-o", ply}, "is not an integer"},  // 1e3 is 1000
-      {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--max-frames", "-1"},
-       "--max-frames: '-1' is not a number of at least 0"},
+      {{"farvoxels", "--headless", "a.fvf", "--camera-path", "orbit", "--out", out, "--max-frames", "0"},
+       "--max-frames: '0' is not a number of at least 1"},
       // Outputs are checked before the work, not after it.
       {{"fv-gen", "scan", "-o", d.path().string()}, "is a directory"},
       {{"farvoxels", "a.fvf", "--screenshot", (d / "shot.jpg").string()}, "must be a .png"},

@@ -10,6 +10,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstring>
+
 TEST(AtomicFile, NothingAppearsUntilCommit) {
   fv::test::ScratchDir dir;
   const auto path = dir / "out.bin";
@@ -20,6 +22,27 @@ TEST(AtomicFile, NothingAppearsUntilCommit) {
     f.commit();
   }
   EXPECT_EQ(fv::test::readFile(path), "hello");
+}
+
+// A link at the output (a screenshot named through one) has its target written, a
+// dangling link's too, and the link stays: it used to be replaced by a file.
+TEST(AtomicFile, ALinkHasItsTargetWrittenAndStays) {
+  fv::test::ScratchDir dir;
+  std::filesystem::create_directories(dir / "real");
+  fv::test::writeFile(dir / "real" / "a.png", "old");
+  std::filesystem::create_symlink("real/a.png", dir / "link.png");            // relative to the link's directory
+  std::filesystem::create_symlink(dir / "link.png", dir / "link2.png");       // a link to a link
+  std::filesystem::create_symlink(dir / "real" / "b.png", dir / "dangling.png");
+  for (const char* name : {"link.png", "link2.png", "dangling.png"}) {
+    fv::AtomicFile f(dir / name);
+    f.write(name, std::strlen(name));
+    f.commit();
+  }
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "link.png"));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "link2.png"));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "dangling.png"));
+  EXPECT_EQ(fv::test::readFile(dir / "real" / "a.png"), "link2.png");
+  EXPECT_EQ(fv::test::readFile(dir / "real" / "b.png"), "dangling.png");
 }
 
 TEST(AtomicFile, AbandonedWriteKeepsTheOldFileAndLeavesNoTemporary) {

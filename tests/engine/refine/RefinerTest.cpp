@@ -6,10 +6,12 @@
 #include <fv/build/ForestBuilder.h>
 #include <fv/refine/Refiner.h>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -99,6 +101,26 @@ fv::View overview(const fv::Forest& f, double distance) {
 }
 
 }  // namespace
+
+// The view matrix is glm::lookAt's, also for an eye a hair from its target, which
+// cameraFrameProblem allows and glm's normalization of the squares made NaN (a
+// blank frame from a valid camera path).
+TEST(Refiner, TheViewMatrixIsLookAtsAndFiniteForATinyViewDistance) {
+  fv::View v;
+  v.eye = {3.0, -7.0, 2.0};
+  v.target = {0.5, 1.0, -1.0};
+  v.up = {0.1, 0.2, 1.0};
+  const glm::dmat4 a = fv::FrameCamera::from(v).viewMatrix, b = glm::lookAt(v.eye, v.target, v.up);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) EXPECT_NEAR(a[c][r], b[c][r], 1e-12) << c << " " << r;
+  v.eye = {0.0, 0.0, 0.0};
+  v.target = {1e-300, 0.0, 0.0};
+  ASSERT_EQ(v.problem(), "");
+  const glm::dmat4 m = fv::FrameCamera::from(v).viewMatrix;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) EXPECT_TRUE(std::isfinite(m[c][r])) << c << " " << r;
+  EXPECT_NEAR(m[0][2], -1.0, 1e-12);  // looking along +x
+}
 
 TEST(Refiner, StopsAtTheToleranceAndOnlyWhereChildrenAreResident) {
   auto forest = smallForest();

@@ -73,6 +73,11 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
   EXPECT_THROW(fv::loadScene("/dev/zero", *std::make_unique<fv::Scene>(), lib), fv::Error);
   EXPECT_THROW(fv::CameraPath::load("/dev/zero"), fv::Error);
   EXPECT_THROW(fv::CameraPath::load(d.path()), fv::Error);
+  std::filesystem::create_symlink("loop2", d / "loop1");
+  std::filesystem::create_symlink("loop1", d / "loop2");
+  std::filesystem::create_directories(d / "f.fvf");
+  fv::test::writeFile(d / "f.fvf" / "forest.json", "{}");
+  fv::test::writeFile(d / "other.json", "{}");
   for (const auto& [json, mention] : std::vector<std::pair<std::string, std::string>>{
            {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": 0}]})", "instance 0: tolerance_scale must be a number from 1e-06 to 1e+06"},
            {R"({"instances": [{"forest": "a.fvf", "tolerance_scale": -1}]})", "tolerance_scale must be a number from"},
@@ -95,7 +100,14 @@ TEST(Scene, BadSceneFilesFailWithTheFileNamed) {
            // parser's: the message comes without a line, not with a wrong one.
            {"{\"instances\": [{\"forest\": \"a.fvf\",\n \"\\u0073cale\": 2,\n \"scale\": 3},\n {\"forest\": \"a.fvf\",\n \"scale\": 1}]}",
             "s.json: \"scale\" is given twice in one object"},
-           {std::string(R"({"instances": [{"forest": "a.fvf\u0000junk"}]})"), "instance 0: \"forest\" holds a NUL character"}}) {
+           {std::string(R"({"instances": [{"forest": "a.fvf\u0000junk"}]})"), "instance 0: \"forest\" holds a NUL character"},
+           // A URL of another scheme is no path under the scene's directory.
+           {R"({"instances": [{"forest": "ftp://host/a.fvf"}]})", "ftp://host/a.fvf: a URL of a scheme not read here"},
+           // A loop of links is said as the forest's, not as std::filesystem's.
+           {R"({"instances": [{"forest": "loop1"}]})", "loop1: cannot open: Too many levels of symbolic links"},
+           // A forest's own file, a scene where a forest goes: what to give instead.
+           {R"({"instances": [{"forest": "f.fvf/forest.json"}]})", "a file of the forest"},
+           {R"({"instances": [{"forest": "other.json"}]})", "a scene file goes after --scene"}}) {
     fv::test::writeFile(d / "s.json", json);
     fv::Scene s;
     try {

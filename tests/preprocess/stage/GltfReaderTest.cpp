@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstring>
 #include <filesystem>
@@ -408,4 +409,22 @@ TEST(GltfReader, LeniencyAssimpHad) {
       "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}, )" + prims + "]}]}";
   const Staged s = fromText(many, (d / "many.gltf").string());
   EXPECT_EQ(s.soup.triangles.size(), 1u);
+}
+
+// glTF 1.0 goes through Assimp, whose assertions abort the process (Debian builds
+// it with them on, and 5.2.5 cannot be given a handler): an accessor past its
+// buffer view reached one. A child process imports such a file first, so it is a
+// one-line error here, and the file as it was still reads.
+TEST(GltfReader, AFileThatCrashesAssimpIsAnError) {
+  const std::filesystem::path box = "/usr/share/assimp/models/glTF/BoxTextured-glTF";
+  if (!std::filesystem::exists(box / "BoxTextured.gltf")) GTEST_SKIP() << "assimp-testmodels not installed";
+  fv::test::ScratchDir d;
+  for (const auto& e : std::filesystem::directory_iterator(box)) std::filesystem::copy_file(e.path(), d / e.path().filename());
+  EXPECT_GT(stage(d / "BoxTextured.gltf").soup.triangles.size(), 0u);
+  nlohmann::json g = nlohmann::json::parse(fv::test::readFile(d / "BoxTextured.gltf"));
+  for (auto& [id, accessor] : g["accessors"].items()) accessor["count"] = 1000000000;
+  fv::test::writeFile(d / "overrun.gltf", g.dump());
+  const std::string why = fv::test::errorOf([&] { stage(d / "overrun.gltf"); });
+  EXPECT_NE(why.find("overrun.gltf: malformed: Assimp, which reads this format, crashed on it"), std::string::npos) << why;
+  EXPECT_EQ(why.find('\n'), std::string::npos) << why;
 }

@@ -3,7 +3,8 @@
 // directory (O_TMPFILE; "PATH.tmp-PID" where there is none), and only commit()
 // names it "PATH.tmp-PID" and renames that over PATH. Destroying an uncommitted
 // AtomicFile drops it, so an error, an exception or (unnamed) a kill leaves whatever
-// was at PATH untouched and nothing beside it.
+// was at PATH untouched and nothing beside it. A PATH that is a symbolic link has
+// its target written; the link stays.
 
 #include <cstddef>
 #include <cstdint>

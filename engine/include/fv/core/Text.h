@@ -65,4 +65,26 @@ inline std::string percentDecoded(std::string_view uri) {
   return out;
 }
 
+// The deepest nesting of arrays and objects in a JSON text (brackets inside strings
+// not counted). nlohmann's parser takes any depth, but dump() and the checks that
+// walk a value recurse: a forest.json 200,000 brackets deep overflowed the stack.
+inline std::size_t jsonNestingDepth(std::string_view text) {
+  std::size_t depth = 0, deepest = 0;
+  bool inString = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (inString) {
+      if (c == '\\') ++i;
+      else if (c == '"') inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 }  // namespace fv

@@ -45,8 +45,8 @@ struct LocalForest {
   std::uint64_t totalBytes() const;
 };
 
-// Reads forest.json and every index, checking sizes, CRCs and structure (not the
-// payloads). Throws fv::Error naming the file (and node) on the first problem.
+// Reads forest.json and every index, checking sizes, CRCs and structure, and every
+// data file's header (not the payloads). Throws fv::Error naming the file (and node) on the first problem.
 LocalForest openLocalForest(const std::filesystem::path& dir);
 
 // Checks tree `tree`'s data file header (magic, version, tree number, CRC); throws

@@ -42,6 +42,9 @@ std::unique_ptr<DataSource> openHttpDataSource(const std::string& url);
 
 // Whether `location` is a URL ("http://", "https://"), not a path.
 bool isRemoteLocation(const std::string& location);
+// Whether `location` is a URL of any scheme ("ftp://..."): never a path, so never
+// resolved against a scene's directory; openDataSource refuses all but HTTP(S).
+bool isUrl(const std::string& location);
 // The source `location` names: a URL's, else a local directory's.
 std::unique_ptr<DataSource> openDataSource(const std::string& location);
 

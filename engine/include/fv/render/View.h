@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace fv {
@@ -23,6 +24,15 @@ constexpr double kFarthestCoordinate = 1e100;
 // of a double's 53 bits left for its detail (at 1e16 a 100-unit model moves in steps
 // of 2): fv-build builds no such forest and the renderer places no instance there.
 constexpr double kMostTimesItsSize = 1e15;
+
+// "it lies R times its own size from the origin, ... (at most 1e+15 times)", where R
+// just past the bound would print as the bound itself: "over 1e+15" then.
+inline std::string timesItsSize(double ratio) {
+  char r[32], bound[32];
+  std::snprintf(r, sizeof r, "%.3g", ratio);
+  std::snprintf(bound, sizeof bound, "%.3g", kMostTimesItsSize);
+  return std::string(ratio > kMostTimesItsSize && std::string(r) == bound ? "over " : "") + r + " times";
+}
 
 // The length of v without overflow or underflow in its squares (1e155 or 1e-300).
 inline double safeLength(const glm::dvec3& v) {
@@ -74,6 +84,16 @@ struct View {
   glm::dvec3 forward() const { return safeNormalize(target - eye); }
   glm::dvec3 right() const { return safeNormalize(glm::cross(forward(), safeNormalize(up))); }
   glm::dvec3 trueUp() const { return glm::cross(right(), forward()); }
+  // glm::lookAt(eye, target, up) from the frame above: glm's normalizes the squares
+  // as they are, and an eye 1e-300 from its target (a valid view) came out NaN, a
+  // blank frame. `withEye` false: the rotation alone (for eye-relative drawing).
+  glm::dmat4 viewMatrix(bool withEye = true) const {
+    const glm::dvec3 f = forward(), s = right(), u = trueUp();
+    glm::dmat4 m(1.0);
+    for (int i = 0; i < 3; ++i) m[i][0] = s[i], m[i][1] = u[i], m[i][2] = -f[i];
+    if (withEye) m[3][0] = -glm::dot(s, eye), m[3][1] = -glm::dot(u, eye), m[3][2] = glm::dot(f, eye);
+    return m;
+  }
   // World-space size of one pixel at distance d along the view axis.
   double pixelSizeAt(double d) const { return 2.0 * d * std::tan(fovYDeg * 0.5 * 3.14159265358979323846 / 180.0) / height; }
   // Direction through the image point (px, py), pixels from the top-left corner.

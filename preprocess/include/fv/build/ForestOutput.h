@@ -8,6 +8,7 @@
 // the next run removes its work directory.
 
 #include <filesystem>
+#include <vector>
 
 namespace fv {
 
@@ -23,7 +24,8 @@ std::filesystem::path resolveForestOutput(const std::filesystem::path& output);
 void checkForestOutput(const std::filesystem::path& output);
 
 // Removes NAME.fvf.work-PID directories of runs that were killed, but never `keep`
-// (a repack's input, whatever its name).
+// (a repack's input, whatever its name), nor anything so named that holds a file no
+// run of ours makes there, nor a file or a link (the user's, named like one).
 void removeStaleWorkDirs(const std::filesystem::path& output, const std::filesystem::path& keep = {});
 
 class ForestWorkDir {
@@ -41,6 +43,9 @@ class ForestWorkDir {
 
  private:
   std::filesystem::path mPath;
+  // Directories above the output that this run made, deepest first: removed again,
+  // when empty, by a run that failed (a bad input to -o new/dir/x.fvf left new/dir/).
+  std::vector<std::filesystem::path> mMadeParents;
 };
 
 }  // namespace fv
