@@ -24,6 +24,14 @@
 #include <regex>
 
 namespace fv {
+namespace {
+bool gProgressLineOpen = false;  // a progress line redrawn in place, not yet ended
+}  // namespace
+
+void endProgressLine() {
+  if (gProgressLineOpen) std::fputc('\n', stderr);
+  gProgressLineOpen = false;
+}
 
 namespace {
 
@@ -111,12 +119,9 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   // Redrawn in place on a terminal, a plain line every 5 s into a log; a line left
   // open is ended before anything else is said (an error came after it on one line).
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
-  struct OpenLine {
-    bool open = false;
-    ~OpenLine() {
-      if (open) std::fputc('\n', stderr);
-    }
-  } line;
+  struct EndsTheLine {
+    ~EndsTheLine() { endProgressLine(); }
+  } atExit;
   double lastLine = 0.0;
   for (std::uint64_t i = 0; i < frames && !stopSignalled(); ++i, ++done) {
     const double t = path.keys.front().t + double(i) / o.fps;
@@ -150,12 +155,11 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
       std::fprintf(stderr, "%sfarvoxels: frame %llu/%llu  %.1f ms  %llu primitives%s", terminal ? "\r" : "",
                    static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(frames), f.ms,
                    static_cast<unsigned long long>(f.primitives()), terminal ? "   " : "\n");
-      line.open = terminal;
+      gProgressLineOpen = terminal;
       lastLine = wallSeconds();
     }
   }
-  if (line.open) std::fputc('\n', stderr);
-  line.open = false;
+  endProgressLine();
   writeFileAtomically(o.out / "stats.csv", csv);
 
   s.frames = done;

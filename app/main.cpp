@@ -361,7 +361,10 @@ int main(int argc, char** argv) {
     else shown = std::make_unique<fv::GlWindow>(width, height, "farvoxels", true, glDebug);
     fv::GlContext& gl = shown ? static_cast<fv::GlContext&>(*shown) : *hidden;
     o.renderer.pageContext = gl.sharedContext();
-    fv::FrameDriver driver(o, [&](const std::string& m) { std::fprintf(stderr, "farvoxels: %s\n", m.c_str()); });
+    fv::FrameDriver driver(o, [&](const std::string& m) {
+      fv::endProgressLine();
+      std::fprintf(stderr, "farvoxels: %s\n", m.c_str());
+    });
     driver.scene() = std::move(scene);
     driver.library() = std::move(library);
     glm::dvec3 lo, hi;

@@ -16,11 +16,14 @@ namespace {
 // as a shell's `>` writes it, rather than the link replaced by a file (the user's
 // link was lost that way). Followed hop by hop, so a dangling link's target is
 // created too.
-std::filesystem::path followLinks(std::filesystem::path p) {
+std::filesystem::path followLinks(const std::filesystem::path& given) {
+  std::filesystem::path p = given;
   std::error_code ec;
-  for (int hop = 0; hop < 40 && std::filesystem::is_symlink(std::filesystem::symlink_status(p, ec)); ++hop) {
+  for (int hop = 0; std::filesystem::is_symlink(std::filesystem::symlink_status(p, ec)); ++hop) {
+    // A loop (a -> b -> a) would otherwise have a link of it replaced, one never named.
+    if (hop == 40) throw errorInFile(given.string(), "cannot create: too many levels of symbolic links");
     const std::filesystem::path to = std::filesystem::read_symlink(p, ec);
-    if (ec) break;
+    if (ec) throw errorInFile(given.string(), "cannot follow the symbolic link: " + ec.message());
     p = to.is_absolute() ? to : p.parent_path() / to;
   }
   return p;
@@ -29,7 +32,9 @@ std::filesystem::path followLinks(std::filesystem::path p) {
 }  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
-    : mPath(followLinks(std::move(path))), mBufferCapacity(bufferBytes) {
+    : mPath(followLinks(path)), mBufferCapacity(bufferBytes) {
+  // Messages name the path given, and the file written where a link led there.
+  mName = mPath == path ? path.string() : path.string() + " (a link to " + mPath.string() + ")";
   mTempPath = mPath;
   mTempPath += ".tmp-" + std::to_string(::getpid());
   // An unnamed file in the output's directory, named only at commit(): a process
@@ -43,7 +48,7 @@ AtomicFile::AtomicFile(std::filesystem::path path, std::size_t bufferBytes)
   // failed that way after its forest had replaced the old one). Its mode, with the
   // umask applied, is the unnamed file's too (older kernels applied none to it).
   const int named = ::open(mTempPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (named < 0) throw errorInFile(mPath.string(), "cannot create: " + lastSystemError());
+  if (named < 0) throw errorInFile(mName, "cannot create: " + lastSystemError());
   const std::filesystem::path dir = mPath.parent_path().empty() ? std::filesystem::path(".") : mPath.parent_path();
   if (::access("/proc/self/fd", X_OK) == 0) mFd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
   mUnnamed = mFd >= 0;
@@ -71,7 +76,7 @@ void AtomicFile::write(const void* data, std::size_t bytes) {
     std::size_t done = 0;
     while (done < bytes) {
       const ssize_t n = ::write(mFd, p + done, bytes - done);
-      if (n < 0) throw errorInFile(mPath.string(), "write failed: " + lastSystemError());
+      if (n < 0) throw errorInFile(mName, "write failed: " + lastSystemError());
       done += static_cast<std::size_t>(n);
     }
   } else {
@@ -84,7 +89,7 @@ void AtomicFile::flush() {
   std::size_t done = 0;
   while (done < mBuffer.size()) {
     const ssize_t n = ::write(mFd, mBuffer.data() + done, mBuffer.size() - done);
-    if (n < 0) throw errorInFile(mPath.string(), "write failed: " + lastSystemError());
+    if (n < 0) throw errorInFile(mName, "write failed: " + lastSystemError());
     done += static_cast<std::size_t>(n);
   }
   mBuffer.clear();
@@ -96,14 +101,14 @@ void AtomicFile::writeAt(std::uint64_t offset, const void* data, std::size_t byt
   std::size_t done = 0;
   while (done < bytes) {
     const ssize_t n = ::pwrite(mFd, p + done, bytes - done, static_cast<off_t>(offset + done));
-    if (n < 0) throw errorInFile(mPath.string(), "write failed: " + lastSystemError());
+    if (n < 0) throw errorInFile(mName, "write failed: " + lastSystemError());
     done += static_cast<std::size_t>(n);
   }
 }
 
 void AtomicFile::commit() {
   flush();
-  if (::fsync(mFd) != 0) throw errorInFile(mPath.string(), "fsync failed: " + lastSystemError());
+  if (::fsync(mFd) != 0) throw errorInFile(mName, "fsync failed: " + lastSystemError());
   if (mUnnamed) {
     // Named as the temporary first: linkat will not replace a file, rename will.
     ::unlink(mTempPath.c_str());  // one a killed run of the same pid left
@@ -111,14 +116,14 @@ void AtomicFile::commit() {
     if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, mTempPath.c_str(), AT_SYMLINK_FOLLOW) != 0) {
       const std::string why = lastSystemError();  // the second try's would hide it
       if (::linkat(mFd, "", AT_FDCWD, mTempPath.c_str(), AT_EMPTY_PATH) != 0)
-        throw errorInFile(mPath.string(), "cannot name the written file: " + why);
+        throw errorInFile(mName, "cannot name the written file: " + why);
     }
     mLinked = true;
   }
   ::close(mFd);
   mFd = -1;
   if (std::rename(mTempPath.c_str(), mPath.c_str()) != 0)
-    throw errorInFile(mPath.string(), "cannot rename into place: " + lastSystemError());
+    throw errorInFile(mName, "cannot rename into place: " + lastSystemError());
   mCommitted = true;
 }
 

@@ -10,6 +10,8 @@ namespace fv {
 std::uint64_t regularFileSize(const std::filesystem::path& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)  // a loop of links, a name too long
+    throw errorInFile(path.string(), "cannot open: " + ec.message());
   if (ec || !std::filesystem::exists(status)) throw errorInFile(path.string(), "cannot open: no such file");
   if (!std::filesystem::is_regular_file(status)) throw errorInFile(path.string(), "cannot open: not a regular file");
   const std::uint64_t size = std::filesystem::file_size(path, ec);

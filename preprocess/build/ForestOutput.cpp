@@ -125,7 +125,11 @@ ForestWorkDir::ForestWorkDir(const fs::path& output) {
        p = p.parent_path())
     mMadeParents.push_back(p);
   fs::create_directories(mPath, ec);
-  if (ec) throw errorInFile(mPath.string(), "cannot create: " + ec.message());
+  if (ec) {
+    std::error_code ignored;
+    for (const fs::path& p : mMadeParents) fs::remove(p, ignored);  // no destructor runs for a throwing constructor
+    throw errorInFile(mPath.string(), "cannot create: " + ec.message());
+  }
 }
 
 ForestWorkDir::~ForestWorkDir() {

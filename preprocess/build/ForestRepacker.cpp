@@ -50,9 +50,12 @@ nlohmann::json repackForest(const fs::path& inputArg, const fs::path& outputArg,
   if (fs::is_regular_file(in.dir / "build.json", ec)) {
     // fv-build's report nests five deep; dump() below would recurse through any depth.
     const std::string text = readSmallFile(in.dir / "build.json");
-    build = jsonNestingDepth(text) > 64 ? nlohmann::json(nullptr) : nlohmann::json::parse(text, nullptr, false);
+    const bool deep = jsonNestingDepth(text) > 64;
+    build = deep ? nlohmann::json(nullptr) : nlohmann::json::parse(text, nullptr, false);
     if (build.is_discarded() || !build.is_object()) {
-      if (opt.warn) opt.warn((in.dir / "build.json").string() + " does not parse: the new one holds the repack's report only");
+      if (opt.warn)
+        opt.warn((in.dir / "build.json").string() + (deep ? " nests more than 64 deep" : " does not parse") +
+                 ": the new one holds the repack's report only");
       build = nlohmann::json::object();
     }
   }

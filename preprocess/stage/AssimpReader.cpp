@@ -33,6 +33,7 @@
 #include <fstream>
 #include <sstream>
 #include <system_error>
+#include <unordered_set>
 #include <vector>
 
 namespace fv {
@@ -78,12 +79,15 @@ class SceneWalker {
       : mScene(scene), mSink(sink), mModelDir(std::move(modelDir)), mName(std::move(name)) {}
 
   void walk(const aiNode* node, const glm::dmat4& parent) {
+    // A node below itself would be walked for ever (the nodes on the way down).
+    if (!mOnPath.insert(node).second) throw errorInFile(mName, "malformed: a node contains itself");
     const glm::dmat4 world = parent * toGlm(node->mTransformation);
     for (unsigned i = 0; i < node->mNumMeshes; ++i) {
       const unsigned m = node->mMeshes[i];
       if (m < mScene.mNumMeshes) emitMesh(*mScene.mMeshes[m], world);
     }
     for (unsigned i = 0; i < node->mNumChildren; ++i) walk(node->mChildren[i], world);
+    mOnPath.erase(node);
   }
 
  private:
@@ -202,6 +206,7 @@ class SceneWalker {
   }
 
   const aiScene& mScene;
+  std::unordered_set<const aiNode*> mOnPath;
   TriangleSink& mSink;
   std::filesystem::path mModelDir;
   std::string mName;
@@ -305,34 +310,24 @@ void onLargeStack(F&& f) {
   if (job.error) std::rethrow_exception(job.error);
 }
 
-// Takes the triangles of a trial import and keeps nothing.
-class DiscardingSink final : public TriangleSink {
- public:
-  void anchor(const glm::dvec3& p) override {
-    if (!mAnchored) mOrigin = p, mAnchored = true;
-  }
-  glm::dvec3 origin() const override { return mOrigin; }
-  void addTriangle(const StageVertex&, const StageVertex&, const StageVertex&) override {}
-  void addRejectedFace(DropReason) override {}
-
- private:
-  glm::dvec3 mOrigin{0.0};
-  bool mAnchored = false;
-};
-
 // Debian's Assimp is built with its assertions on, and a failed one aborts the
 // process (5.2.5 exports no way to set its handler); a glTF 1.0 accessor past the
 // end of its buffer view reached one, and a node that is its own child recursed
 // until even the 1 GiB stack ran out. Neither can be caught where it happens, so a
-// child process imports the file first, its triangles thrown away: when the child
-// dies of such a signal, that is the file's error, and the file is imported here
-// only after the child read it (or failed with an error, which the import here then
-// gives). Costs a second import, for the formats that go through Assimp at all
-// (glTF 1.0 and Draco-compressed glTF). Where fork fails, the import goes on here.
-// The child says it came through by a byte on a pipe, not by its exit status: under
-// AddressSanitizer a crash is an exit with status 1, not a signal.
+// child process has Assimp read the file first (Assimp alone: a crash of ours is not
+// to be taken for the file's): when the child dies, that is the file's error, and the
+// file is imported here only after the child read it (or failed with an error, which
+// the import here then gives). Costs a second read, for the formats that go through
+// Assimp at all (glTF 1.0 and Draco-compressed glTF). Where fork fails, the import
+// goes on here. The child says it came through by a byte on a pipe, not by its exit
+// status: under AddressSanitizer a crash is an exit with status 1, not a signal.
+// Not under libFuzzer, whose handlers the child would inherit (it would write crash
+// files and hide what it found): there the fuzzer is to see the crash.
 template <typename Trial>
 void refuseWhatCrashesAssimp(const std::string& name, Trial&& trial) {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  return;
+#endif
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) return;
   std::fflush(nullptr);  // nothing buffered is written twice
@@ -343,6 +338,7 @@ void refuseWhatCrashesAssimp(const std::string& name, Trial&& trial) {
   }
   if (pid == 0) {
     ::close(fds[0]);
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);  // Ctrl-C ends the trial at once
     const int null = ::open("/dev/null", O_WRONLY);  // the assertion's own message is not the user's
     if (null >= 0) ::dup2(null, STDERR_FILENO), ::dup2(null, STDOUT_FILENO);
     try {
@@ -376,8 +372,7 @@ void import(const std::string& name, const std::filesystem::path& modelDir, Tria
   refuseWhatCrashesAssimp(name, [&] {
     onLargeStack([&] {
       Assimp::Importer importer;
-      DiscardingSink nothing;
-      emitScene(read(importer), name, modelDir, importer, nothing);
+      read(importer);
     });
   });
   onLargeStack([&] {

@@ -26,7 +26,9 @@ std::string detectInputFormat(const std::filesystem::path& path) {
     if (f && magic[0] == 'p' && magic[1] == 'l' && magic[2] == 'y' && (magic[3] == '\n' || magic[3] == '\r')) return "ply";
   }
   if (ext == "ply" || ext == "obj" || ext == "stl" || ext == "off" || ext == "gltf" || ext == "glb") return ext;
-  if (!std::filesystem::exists(path, ec)) throw errorInFile(path.string(), "cannot open: no such file");
+  if (!std::filesystem::exists(path, ec))
+    throw errorInFile(path.string(), ec && ec != std::errc::no_such_file_or_directory ? "cannot open: " + ec.message()
+                                                                                    : std::string("cannot open: no such file"));
   throw errorInFile(path.string(), "unsupported input format '" + path.extension().string() +
                                        "' (expected .ply, .obj, .stl, .off, .gltf or .glb)");
 }

@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
 
   fs::path stage;  // this run's pictures and results until all are written
   bool committing = false;  // moving them into place: a failure keeps the rest there
-  bool madeOut = false;     // --out was made by this run (removed again, empty, when it fails)
+  std::vector<fs::path> madeOut;  // --out and its parents this run made, deepest first (removed again, empty, when it fails)
   std::optional<fv::StopOnSignal> stop;
   try {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
@@ -336,7 +336,9 @@ int main(int argc, char** argv) {
       cameraPaths.push_back(pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi));
     // Only once the inputs are known good: a failed run leaves no empty output behind.
     std::error_code ec;
-    madeOut = !fs::exists(out, ec);
+    for (fs::path p = fs::absolute(out, ec); !p.empty() && p != p.root_path() && !fs::exists(fs::symlink_status(p, ec));
+         p = p.parent_path())
+      madeOut.push_back(p);
     fs::create_directories(out, ec);  // images/ only when the run's pictures move in
     if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
     // From here on a signal stops the run at its next step (before, nothing was written).
@@ -534,14 +536,15 @@ int main(int argc, char** argv) {
   } catch (const Interrupted&) {
     std::error_code ec;
     if (!stage.empty()) fs::remove_all(stage, ec);
-    if (madeOut) fs::remove(out, ec);  // the run's own, and empty: as if never made
+    for (const fs::path& p : madeOut) fs::remove(p, ec);  // the run's own, and empty: as if never made
     endLine();
     std::fprintf(stderr, "fv-bench: interrupted; %s is as the previous run left it\n", out.c_str());
     return 130;
   } catch (const std::exception& e) {
     std::error_code ec;
     if (!stage.empty() && !committing) fs::remove_all(stage, ec);
-    if (madeOut && !committing) fs::remove(out, ec);
+    if (!committing)
+      for (const fs::path& p : madeOut) fs::remove(p, ec);
     endLine();
     std::fprintf(stderr, "fv-bench: error: %s\n", e.what());
     return 1;

@@ -30,8 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "output image (.png)")->required();
   CLI::Option* toleranceOpt = app.add_option("--tolerance", tolerance, "pixels (0: every leaf)")->check(fv::cli::nonNegative());
   app.add_option("--level", level, "draw this level instead of a tolerance cut (and leaves above it; -1: the tolerance cut)")
-      ->check(CLI::Range(-1, 1 << 20))
-      ->excludes(toleranceOpt);
+      ->check(CLI::Range(-1, 1 << 20));
   app.add_flag("--classes", classes, "primitive classes: red K2, yellow K1, white triangles");
   int only = -1;
   app.add_option("--only-class", only, "draw only voxels of class 0 (K1a), 1 (K1b) or 2 (K2)")->check(CLI::Range(-1, 2));
@@ -46,6 +45,11 @@ int main(int argc, char** argv) {
   app.add_option("--compare", model, "also render MODEL with Embree (S x S rays per pixel) and print the image error");
   app.add_option("--supersample", supersample, "reference rays per pixel side")->check(CLI::Range(1, 16));
   if (const auto status = fv::cli::parse(app, argc, argv, "fv-raster")) return *status;
+  // One cut or the other: a level's would have the tolerance ignored (-1 is the tolerance cut).
+  if (level >= 0 && toleranceOpt->count() > 0) {
+    std::fprintf(stderr, "fv-raster: error: --tolerance and --level %d draw two different cuts: give one\n", level);
+    return 1;
+  }
   try {
     if (std::filesystem::path(output).extension() != ".png") throw fv::errorInFile(output, "the output must be a .png file");
     fv::checkOutputFile(output);

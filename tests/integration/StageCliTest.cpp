@@ -184,7 +184,7 @@ TEST(Cli, OptionsARunWouldIgnoreAreRefused) {
       {{"farvoxels", "a.fvf", "--fps", "3"}, "--fps requires --headless"},
       {{"farvoxels", "a.fvf", "--screenshot", (d / "s.png").string(), "--frames", "png"}, "--frames requires --headless"},
       {{"farvoxels", "a.fvf", "--camera-path", "orbit"}, "--camera-path requires --headless"},
-      {{"fv-raster", "a.fvf", "-o", (d / "r.png").string(), "--tolerance", "2", "--level", "3"}, "--tolerance excludes --level"},
+      {{"fv-raster", "a.fvf", "-o", (d / "r.png").string(), "--tolerance", "2", "--level", "3"}, "--tolerance and --level 3 draw two different cuts"},
       {{"bench_render", "--forest", "a.fvf", "--frame-budget", "100"}, "--frame-budget requires --flyin"},
       {{"bench_render", "--forest", "a.fvf", "--http-latency", "5"}, "--http-latency requires --flyin"},
       {{"bench_render", "--forest", "a.fvf", "--flyin", "p.json", "--http-mbps", "5"}, "--http-mbps requires --http-latency"},

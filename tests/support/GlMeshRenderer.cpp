@@ -59,7 +59,7 @@ double GlMeshRenderer::draw(const View& view, RenderTarget& target, const Lighti
   glClearDepth(0.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // Camera-relative in double, as the engine does (ForestRenderer::treeFrame).
-  const glm::dmat4 rotation = glm::lookAt(glm::dvec3(0.0), view.target - view.eye, view.up);
+  const glm::dmat4 rotation = view.viewMatrix(false);
   const glm::dmat4 local = glm::translate(glm::dmat4(1.0), mOrigin - view.eye);
   const glm::dmat4 mvp = reversedZProjection(view.fovYDeg, view.aspect(), std::max(mRadius * 1e-6, 1e-9)) * rotation * local;
   mProgram.use();

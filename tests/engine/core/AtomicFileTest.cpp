@@ -43,6 +43,17 @@ TEST(AtomicFile, ALinkHasItsTargetWrittenAndStays) {
   EXPECT_TRUE(std::filesystem::is_symlink(dir / "dangling.png"));
   EXPECT_EQ(fv::test::readFile(dir / "real" / "a.png"), "link2.png");
   EXPECT_EQ(fv::test::readFile(dir / "real" / "b.png"), "dangling.png");
+  // A loop of links is an error naming the path given; no link of it is replaced.
+  std::filesystem::create_symlink("loop-b", dir / "loop-a");
+  std::filesystem::create_symlink("loop-a", dir / "loop-b");
+  try {
+    fv::AtomicFile f(dir / "loop-a");
+    FAIL();
+  } catch (const fv::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("loop-a: cannot create: too many levels of symbolic links"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "loop-a"));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "loop-b"));
 }
 
 TEST(AtomicFile, AbandonedWriteKeepsTheOldFileAndLeavesNoTemporary) {

@@ -33,7 +33,8 @@ class AtomicFile {
  private:
   void flush();
 
-  std::filesystem::path mPath;
+  std::filesystem::path mPath;  // the file written: the path given, its links followed
+  std::string mName;            // for messages
   std::filesystem::path mTempPath;
   int mFd = -1;
   std::string mBuffer;
