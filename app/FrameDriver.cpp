@@ -46,7 +46,7 @@ std::string statsCsvRow(const FrameStats& s) {
   return b;
 }
 
-FrameDriver::FrameDriver(const DriverOptions& options, NodeStore::Log log) : mOptions(options) {
+FrameDriver::FrameDriver(const DriverOptions& options, NodeStore::Log log) : mOptions(options), mLog(log) {
   NodeStoreOptions so;
   so.ramBudgetBytes = options.ramBudgetBytes;
   so.ioWorkers = options.ioWorkers;
@@ -179,13 +179,26 @@ FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFr
   // nothing: it counts against a time limit instead, or a forest over HTTP would run
   // out of frames before its first nodes came.
   const double waitUntil = wallSeconds() + kSettleWaitSeconds;
+  double waitingSince = -1.0;
+  int waits = 0;
+  bool said = false;
   for (int i = 0; i < maxFrames && quiet < 3 && !(stop && stop->load());) {
     s = frame(view, target);
     quiet = s.settled() ? quiet + 1 : 0;
     if (s.pendingFetches > 0 && s.store.arrived == 0 && s.store.issued.issued == 0 && wallSeconds() < waitUntil) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      // Nothing changes until a read comes: the redraws back off to 50 ms apart (a
+      // stalled server's read kept both cores drawing the same frame for 60 s).
+      if (waitingSince < 0.0) waitingSince = wallSeconds();
+      if (!said && wallSeconds() - waitingSince > 5.0 && mLog) {
+        mLog("still waiting for " + std::to_string(s.pendingFetches) + " reads (a slow server?): the frame is written once they " +
+             "come, or after " + std::to_string(int(kSettleWaitSeconds)) + " s with what has come");
+        said = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::min(50, 2 << std::min(waits++, 5))));
       continue;
     }
+    waitingSince = -1.0;
+    waits = 0;
     ++i;
   }
   return s;

@@ -109,6 +109,7 @@ class FrameDriver {
   bool refinesCut() const;
 
   DriverOptions mOptions;
+  NodeStore::Log mLog;  // the node store's too
   Scene mScene;
   ForestLibrary mLibrary;
   std::unique_ptr<NodeStore> mStore;

@@ -5,9 +5,13 @@
 #include <fv/format/PayloadCompression.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 namespace fv {
+namespace {
+constexpr std::uint32_t kNamedSkips = 5;
+}  // namespace
 
 NodeStore::NodeStore(const NodeStoreOptions& o, Log log)
     : mRam(o.ramBudgetBytes), mFetch(o.ioWorkers), mLog(std::move(log)) {}
@@ -26,7 +30,14 @@ NodeStoreFrameStats NodeStore::collect() {
         if (mFailingForests.insert(r.key >> 48).second && mLog)
           mLog("a node could not be read, asking again later (and for this forest's others, not said again): " + r.error);
       } else if (mBad.insert(r.key).second && mLog) {
-        mLog("skipping a node: " + r.error);
+        // The first few nodes of a forest skipped for one reason are named (local
+        // damage is a node or two); past that, once, that more are.
+        std::string reason = std::to_string(r.key >> 48) + ":";
+        for (const char c : r.error)
+          if (!std::isdigit(static_cast<unsigned char>(c))) reason += c;
+        const std::uint32_t seen = mSkipReasons[reason]++;
+        if (seen < kNamedSkips) mLog("skipping a node: " + r.error);
+        else if (seen == kNamedSkips) mLog("skipping more nodes of this forest for the same reason, not said again: " + r.error);
       }
       continue;
     }

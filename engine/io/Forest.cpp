@@ -16,7 +16,11 @@ std::shared_ptr<Forest> Forest::open(std::unique_ptr<DataSource> source) {
   f->mId = nextId++;
   std::vector<std::uint8_t> bytes;
   std::string error;
-  if (!source->readAll(kManifestName, bytes, &error, kMaxTextInputBytes)) throw Error(error + " (not a complete forest?)");
+  if (!source->readAll(kManifestName, bytes, &error, kMaxTextInputBytes)) {
+    // Only a missing manifest is a hint of a forest not (yet) all there.
+    const bool missing = error.find("no such file") != std::string::npos || error.find("No such file") != std::string::npos;
+    throw Error(missing ? error + " (not a complete forest?)" : error);
+  }
   f->mManifest = manifestFromJson(std::string(bytes.begin(), bytes.end()), source->location() + "/" + kManifestName);
   for (const TreeInfo& t : f->mManifest.trees) {
     if (!source->readAll(t.idxFile, bytes, &error, t.idxBytes)) throw Error(error);  // a server's endless body ends

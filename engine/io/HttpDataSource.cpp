@@ -6,12 +6,14 @@
 #include <fv/io/DataSource.h>
 
 #include <fv/core/Error.h>
+#include <fv/core/Text.h>
 
 #include <curl/curl.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <thread>
@@ -59,6 +61,46 @@ std::size_t onData(char* data, std::size_t size, std::size_t count, void* user) 
   }
   sink->out->insert(sink->out->end(), data, data + bytes);
   return bytes;
+}
+
+// What the response's headers say that the body alone does not: which bytes it
+// holds, and whether it is encoded (gzip: the bytes on the wire are not the file's).
+struct Headers {
+  std::string contentRange, contentEncoding;
+};
+
+std::size_t onHeader(char* data, std::size_t size, std::size_t count, void* user) {
+  auto* h = static_cast<Headers*>(user);
+  const std::size_t bytes = size * count;
+  std::string line(data, bytes);
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+  const std::size_t colon = line.find(':');
+  if (line.rfind("HTTP/", 0) == 0) *h = Headers{};  // a redirect's headers before the answer's
+  if (colon == std::string::npos) return bytes;
+  std::string value = line.substr(colon + 1);
+  value.erase(0, value.find_first_not_of(" \t"));
+  const std::string key = line.substr(0, colon);
+  if (equalsIgnoringCase(key, "Content-Range")) h->contentRange = value;
+  if (equalsIgnoringCase(key, "Content-Encoding")) h->contentEncoding = value;
+  return bytes;
+}
+
+// What a 206's "Content-Range: bytes FIRST-LAST/TOTAL" says of a request for
+// [offset, offset + size): "" when it is those bytes, or those up to the file's end
+// (a server ends a range at the end of the file: `*end` is that end, else 0); else
+// what is wrong with it.
+std::string rangeProblem(const std::string& contentRange, std::uint64_t offset, std::size_t size, std::uint64_t* end) {
+  unsigned long long first = 0, last = 0, total = 0;
+  *end = 0;
+  const bool parsed = std::sscanf(contentRange.c_str(), "bytes %llu-%llu/%llu", &first, &last, &total) == 3;
+  const std::uint64_t want = offset + size - 1;
+  if (parsed && first == offset && last == want) return "";
+  if (parsed && first == offset && last < want && last + 1 == total) {
+    *end = total;
+    return "";
+  }
+  return "the server answered for bytes '" + contentRange + "' when asked for " + std::to_string(offset) + "-" +
+         std::to_string(want);
 }
 
 class HttpDataSource final : public DataSource {
@@ -154,6 +196,9 @@ class HttpDataSource final : public DataSource {
     curl_easy_setopt(h, CURLOPT_USERAGENT, "farvoxels");
     curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, onData);
     curl_easy_setopt(h, CURLOPT_WRITEDATA, &sink);
+    Headers headers;
+    curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, onHeader);
+    curl_easy_setopt(h, CURLOPT_HEADERDATA, &headers);
     curl_easy_setopt(h, CURLOPT_ERRORBUFFER, curlError);
     Progress progress{&mEpoch, epoch};
     curl_easy_setopt(h, CURLOPT_NOPROGRESS, 0L);
@@ -167,15 +212,31 @@ class HttpDataSource final : public DataSource {
     const CURLcode rc = curl_easy_perform(h);
     long status = 0;
     curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
-    give(h);
     const bool cutShort = rc == CURLE_WRITE_ERROR && sink.more;  // we ended it: enough bytes, or too many
+    // A connection is kept only after an answer that ended as it said it would: what
+    // a body shorter than its Content-Length left on one was read as the next
+    // answer's start ("Received HTTP/0.9"), and that node was given up.
+    const bool clean = rc == CURLE_OK && (!size || out.size() == size);
+    if (clean) give(h);
+    else curl_easy_cleanup(h);
     if (rc == CURLE_ABORTED_BY_CALLBACK) return fail("cancelled", false);
+    if (rc == CURLE_OUT_OF_MEMORY)  // libcurl's word for a response header over its 100 KB
+      return fail("the server's answer could not be read (libcurl: out of memory; a header too large?)", false);
     if (rc != CURLE_OK && !cutShort)  // the network's (refused, reset, timed out): it may answer later
-      return fail(curlError[0] ? curlError : curl_easy_strerror(rc), rc != CURLE_URL_MALFORMAT && rc != CURLE_UNSUPPORTED_PROTOCOL);
+      return fail(curlError[0] ? curlError : curl_easy_strerror(rc),
+                  rc != CURLE_URL_MALFORMAT && rc != CURLE_UNSUPPORTED_PROTOCOL && rc != CURLE_TOO_MANY_REDIRECTS);
     if (status == 404 || status == 410) return fail("no such file on the server (HTTP " + std::to_string(status) + ")", false);
-    if (status == 416) return fail("byte " + std::to_string(offset) + ": unexpected end of file (HTTP 416)", false);
-    if (status >= 500 || status == 408 || status == 429)
-      return fail("the server failed (HTTP " + std::to_string(status) + ")", true);
+    if (status == 401 || status == 403)
+      return fail("the server refuses it (HTTP " + std::to_string(status) + "; credentials go in the URL, user:password@host)", false);
+    if (status == 416)
+      return fail("byte " + std::to_string(offset) + ": unexpected end of file (the server has no bytes " + range + " of it, HTTP 416)",
+                  false);
+    if (status == 408 || status == 429) return fail("the server asks to be asked later (HTTP " + std::to_string(status) + ")", true);
+    if (status >= 500) return fail("the server failed (HTTP " + std::to_string(status) + ")", true);
+    if (!headers.contentEncoding.empty() && !equalsIgnoringCase(headers.contentEncoding, "identity"))
+      return fail("the server sent it encoded (Content-Encoding: " + headers.contentEncoding +
+                      "), not as the file's bytes, which ranges are read from; serve the forest's files as they are",
+                  false);
     if (size) {
       // A ranged read: 206 with exactly the bytes asked for. A server that ignores
       // ranges answers 200 with the whole file, which serves a read from its start
@@ -183,8 +244,16 @@ class HttpDataSource final : public DataSource {
       if (status == 200 && offset != 0)
         return fail("the server does not answer byte-range requests (HTTP Range), which streaming needs", false);
       if (status != 206 && status != 200) return fail("HTTP " + std::to_string(status), false);
+      std::uint64_t end = 0;
+      if (status == 206)
+        if (const std::string why = rangeProblem(headers.contentRange, offset, size, &end); !why.empty()) return fail(why, false);
+      if (end && out.size() == end - offset)  // the file ends inside the range
+        return fail("byte " + std::to_string(end) + ": unexpected end of file (the server's is " + std::to_string(end) + " bytes)",
+                    false);
       if (out.size() != size)
-        return fail("byte " + std::to_string(offset + out.size()) + ": unexpected end of file", false);
+        return fail("the server sent " + std::to_string(out.size()) + " of the " + std::to_string(size) + " bytes asked for (" +
+                        range + ")" + (sink.more ? " or more" : ""),
+                    out.size() < size);  // cut short: another try may get them all
       return true;
     }
     if (status != 200) return fail("HTTP " + std::to_string(status), false);

@@ -135,15 +135,16 @@ void HttpTestServer::serve(int fd) {
       if (name == "range") range = value;
       if (name == "connection" && lower(value) == "close") keepAlive = false;
     }
-    const auto reply = [&](const std::string& status, const std::string& headers, const std::string& body) {
+    const auto reply = [&](const std::string& status, const std::string& headers, const std::string& body,
+                           std::size_t shortBy = 0) {
       if (latencyMs > 0) {
         std::unique_lock<std::mutex> lock(mMutex);
         mStopped.wait_for(lock, std::chrono::milliseconds(latencyMs.load()), [this] { return mStopping.load(); });
       }
       waitForLink(body.size());
       // Head and body in one send: two would wait out the client's delayed ACK.
-      const std::string r = "HTTP/1.1 " + status + "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n" +
-                            headers + "\r\n" + body;
+      const std::string r = "HTTP/1.1 " + status + "\r\nContent-Length: " + std::to_string(body.size() - shortBy) + "\r\n" +
+                            (gzipEncoded ? "Content-Encoding: gzip\r\n" : "") + headers + "\r\n" + body;
       bodyBytes += body.size();
       return sendAll(fd, r.data(), r.size());
     };
@@ -175,9 +176,14 @@ void HttpTestServer::serve(int fd) {
         sent = reply("416 Range Not Satisfiable", "Content-Range: bytes */" + std::to_string(size) + "\r\n", "");
       } else {
         if (!(r >> b) || b >= size) b = size - 1;
+        const unsigned long long skew = static_cast<unsigned long long>(rangeSkew.load());
+        int shortNow = shortLengthNext.load();
+        while (shortNow > 0 && !shortLengthNext.compare_exchange_weak(shortNow, shortNow - 1)) {}
+        const bool cut = shortNow > 0 && b - a + 1 > 10;
         sent = reply("206 Partial Content",
-                     "Content-Range: bytes " + std::to_string(a) + "-" + std::to_string(b) + "/" + std::to_string(size) + "\r\n",
-                     bytes(a, b - a + 1));
+                     "Content-Range: bytes " + std::to_string(a + skew) + "-" + std::to_string(b + skew) + "/" +
+                         std::to_string(size) + "\r\n",
+                     bytes(a, b - a + 1), cut ? 10 : 0);
       }
     }
     if (!sent) break;

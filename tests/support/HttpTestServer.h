@@ -31,6 +31,9 @@ class HttpTestServer {
   std::atomic<int> latencyMs{0};         // each response waits this long before it is sent
   std::atomic<double> bytesPerSecond{0};  // > 0: the responses share a link of this rate
   std::atomic<int> failNext{0};          // the next this many requests get 503
+  std::atomic<int> rangeSkew{0};         // a 206's Content-Range names bytes this far off (its body is right)
+  std::atomic<bool> gzipEncoded{false};  // responses say Content-Encoding: gzip (their bodies are not)
+  std::atomic<int> shortLengthNext{0};   // the next this many 206s say a Content-Length 10 short, and send all
   std::atomic<std::uint64_t> requests{0}, bodyBytes{0}, connections{0};
 
  private:

@@ -123,6 +123,25 @@ TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
   EXPECT_FALSE(http->read("tree-0.dat", 100, 48, b, &error));
   EXPECT_NE(error.find("byte-range requests"), std::string::npos) << error;
   server.honourRanges = true;
+  // A 206 must say it holds the bytes asked for, and an encoded body is no file's bytes.
+  server.rangeSkew = 8;
+  EXPECT_FALSE(http->read("tree-0.dat", 100, 48, b, &error));
+  EXPECT_NE(error.find("the server answered for bytes 'bytes 108-155/"), std::string::npos) << error;
+  server.rangeSkew = 0;
+  server.gzipEncoded = true;
+  EXPECT_FALSE(http->read("tree-0.dat", 100, 48, b, &error));
+  EXPECT_NE(error.find("Content-Encoding: gzip"), std::string::npos) << error;
+  server.gzipEncoded = false;
+  // A Content-Length 10 short leaves 10 bytes on the connection: it is not used again
+  // (the next node on it failed for good, "Received HTTP/0.9"), and the short answer is
+  // tried again.
+  std::vector<std::uint8_t> whole, next;
+  ASSERT_TRUE(http->read("tree-0.dat", 100, 48, whole, &error)) << error;
+  server.shortLengthNext = 1;
+  EXPECT_TRUE(http->read("tree-0.dat", 100, 48, b, &error)) << error;
+  EXPECT_EQ(b, whole);
+  EXPECT_TRUE(http->read("tree-0.dat", 200, 48, next, &error)) << error;
+  EXPECT_EQ(server.shortLengthNext.load(), 0);
 
   // Nothing listening: the address named, at once (a refusal is not retried).
   std::string gone;
@@ -190,6 +209,24 @@ TEST(HttpDataSource, NodesAServerFailsAreAskedForAgainLater) {
   }
   EXPECT_TRUE(store.bad(*forest, 0, 2));
   EXPECT_EQ(store.retryCount(), 0u);
+  // Every node skipped for that one reason: the first five are named, then one line
+  // says more are (a server refusing every range wrote one line per node).
+  const std::uint32_t nodes = static_cast<std::uint32_t>(forest->trees()[0].nodes.size());
+  ASSERT_GE(nodes, 9u);
+  for (std::uint32_t n = 3; n < nodes; ++n) store.request(forest, 0, n, 1.0f);
+  store.issue(1ull << 30);
+  for (int i = 0; i < 4000 && !store.bad(*forest, 0, nodes - 1); ++i) {
+    store.collect();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  store.collect();
+  std::size_t named = 0, more = 0;
+  for (const std::string& m : log) {
+    named += m.rfind("skipping a node: ", 0) == 0;
+    more += m.rfind("skipping more nodes of this forest for the same reason", 0) == 0;
+  }
+  EXPECT_EQ(named, 5u);
+  EXPECT_EQ(more, 1u);
 }
 
 // A server that takes a request and answers nothing would hold a worker for the

@@ -67,6 +67,9 @@ class NodeStore {
   };
   std::unordered_map<std::uint64_t, Retry> mRetry;
   std::unordered_set<std::uint64_t> mFailingForests;  // by nodeKey's forest bits: logged, no read since succeeded
+  // Nodes skipped, by forest and reason (the message with its numbers taken out): a
+  // server refusing every range (403, 416) said so for each of thousands of nodes.
+  std::unordered_map<std::string, std::uint32_t> mSkipReasons;
   // Nodes larger than the whole RAM budget, with their size: not asked for again
   // until the budget grows past it (each arrival would be thrown away).
   std::unordered_map<std::uint64_t, std::uint64_t> mTooLarge;
