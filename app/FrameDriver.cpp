@@ -191,7 +191,7 @@ FrameStats FrameDriver::settle(const View& view, RenderTarget& target, int maxFr
       if (waitingSince < 0.0) waitingSince = wallSeconds();
       if (!said && wallSeconds() - waitingSince > 5.0 && mLog) {
         mLog("still waiting for " + std::to_string(s.pendingFetches) + " reads (a slow server?): the frame is written once they " +
-             "come, or after " + std::to_string(int(kSettleWaitSeconds)) + " s with what has come");
+             "come, or within " + std::to_string(int(kSettleWaitSeconds)) + " s of the first frame with what has come");
         said = true;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(std::min(50, 2 << std::min(waits++, 5))));

@@ -32,9 +32,13 @@ NodeStoreFrameStats NodeStore::collect() {
       } else if (mBad.insert(r.key).second && mLog) {
         // The first few nodes of a forest skipped for one reason are named (local
         // damage is a node or two); past that, once, that more are.
+        // (Offsets and node numbers out; an HTTP status stays: 401 is not 403.)
         std::string reason = std::to_string(r.key >> 48) + ":";
-        for (const char c : r.error)
-          if (!std::isdigit(static_cast<unsigned char>(c))) reason += c;
+        for (std::size_t i = 0; i < r.error.size(); ++i) {
+          const bool status = i >= 5 && r.error.compare(i - 5, 5, "HTTP ") == 0;
+          for (; status && i < r.error.size() && std::isdigit(static_cast<unsigned char>(r.error[i])); ++i) reason += r.error[i];
+          if (i < r.error.size() && !std::isdigit(static_cast<unsigned char>(r.error[i]))) reason += r.error[i];
+        }
         const std::uint32_t seen = mSkipReasons[reason]++;
         if (seen < kNamedSkips) mLog("skipping a node: " + r.error);
         else if (seen == kNamedSkips) mLog("skipping more nodes of this forest for the same reason, not said again: " + r.error);

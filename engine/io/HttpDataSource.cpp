@@ -79,6 +79,7 @@ std::size_t onHeader(char* data, std::size_t size, std::size_t count, void* user
   if (colon == std::string::npos) return bytes;
   std::string value = line.substr(colon + 1);
   value.erase(0, value.find_first_not_of(" \t"));
+  while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.pop_back();
   const std::string key = line.substr(0, colon);
   if (equalsIgnoringCase(key, "Content-Range")) h->contentRange = value;
   if (equalsIgnoringCase(key, "Content-Encoding")) h->contentEncoding = value;
@@ -92,10 +93,15 @@ std::size_t onHeader(char* data, std::size_t size, std::size_t count, void* user
 std::string rangeProblem(const std::string& contentRange, std::uint64_t offset, std::size_t size, std::uint64_t* end) {
   unsigned long long first = 0, last = 0, total = 0;
   *end = 0;
-  const bool parsed = std::sscanf(contentRange.c_str(), "bytes %llu-%llu/%llu", &first, &last, &total) == 3;
+  // RFC 9110: the unit is case-blind, and the total may be unknown ("/*").
+  const bool unit = contentRange.size() > 6 && startsWithIgnoringCase(contentRange, "bytes ");
+  int at = 0;
+  const bool parsed = unit && std::sscanf(contentRange.c_str() + 6, "%llu-%llu/%n", &first, &last, &at) == 2 && at > 0;
+  const std::string rest = parsed ? contentRange.substr(6 + static_cast<std::size_t>(at)) : "";
+  const bool known = parsed && !rest.empty() && std::sscanf(rest.c_str(), "%llu", &total) == 1;
   const std::uint64_t want = offset + size - 1;
-  if (parsed && first == offset && last == want) return "";
-  if (parsed && first == offset && last < want && last + 1 == total) {
+  if (parsed && (known || rest == "*") && first == offset && last == want) return "";
+  if (known && first == offset && last < want && last + 1 == total) {
     *end = total;
     return "";
   }
@@ -213,15 +219,26 @@ class HttpDataSource final : public DataSource {
     long status = 0;
     curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
     const bool cutShort = rc == CURLE_WRITE_ERROR && sink.more;  // we ended it: enough bytes, or too many
-    // A connection is kept only after an answer that ended as it said it would: what
-    // a body shorter than its Content-Length left on one was read as the next
-    // answer's start ("Received HTTP/0.9"), and that node was given up.
-    const bool clean = rc == CURLE_OK && (!size || out.size() == size);
-    if (clean) give(h);
-    else curl_easy_cleanup(h);
+    // The handle goes back to the pool with its connection, unless the answer may
+    // have left bytes on it: a 206 shorter than the range it was asked for says a
+    // Content-Length short of what it sent, and what followed was read as the next
+    // answer's start ("Received HTTP/0.9"), that node given up for good. (libcurl
+    // closes the connection of a transfer that failed or that we ended.)
+    struct Handle {
+      HttpDataSource* source;
+      CURL* h;
+      bool keep;
+      ~Handle() {
+        if (keep) source->give(h);
+        else curl_easy_cleanup(h);
+      }
+    } handle{this, h, rc == CURLE_OK};
     if (rc == CURLE_ABORTED_BY_CALLBACK) return fail("cancelled", false);
-    if (rc == CURLE_OUT_OF_MEMORY)  // libcurl's word for a response header over its 100 KB
+    if (rc == CURLE_OUT_OF_MEMORY)  // libcurl's word for a response header over its 100 KB (before 8.6)
       return fail("the server's answer could not be read (libcurl: out of memory; a header too large?)", false);
+#if LIBCURL_VERSION_NUM >= 0x080600
+    if (rc == CURLE_TOO_LARGE) return fail("the server's answer could not be read (a header too large)", false);
+#endif
     if (rc != CURLE_OK && !cutShort)  // the network's (refused, reset, timed out): it may answer later
       return fail(curlError[0] ? curlError : curl_easy_strerror(rc),
                   rc != CURLE_URL_MALFORMAT && rc != CURLE_UNSUPPORTED_PROTOCOL && rc != CURLE_TOO_MANY_REDIRECTS);
@@ -245,15 +262,22 @@ class HttpDataSource final : public DataSource {
         return fail("the server does not answer byte-range requests (HTTP Range), which streaming needs", false);
       if (status != 206 && status != 200) return fail("HTTP " + std::to_string(status), false);
       std::uint64_t end = 0;
-      if (status == 206)
+      if (status == 206) {
+        if (headers.contentRange.empty()) return fail("the server answered 206 without a Content-Range", false);
         if (const std::string why = rangeProblem(headers.contentRange, offset, size, &end); !why.empty()) return fail(why, false);
+      }
       if (end && out.size() == end - offset)  // the file ends inside the range
         return fail("byte " + std::to_string(end) + ": unexpected end of file (the server's is " + std::to_string(end) + " bytes)",
                     false);
-      if (out.size() != size)
+      if (out.size() != size) {
+        handle.keep = handle.keep && !(status == 206 && out.size() < size);
+        // A whole answer of the wrong length is the server's way (a wrong
+        // Content-Length): asked again it gives the same. A dropped connection is a
+        // libcurl error above, and tried again.
         return fail("the server sent " + std::to_string(out.size()) + " of the " + std::to_string(size) + " bytes asked for (" +
                         range + ")" + (sink.more ? " or more" : ""),
-                    out.size() < size);  // cut short: another try may get them all
+                    false);
+      }
       return true;
     }
     if (status != 200) return fail("HTTP " + std::to_string(status), false);

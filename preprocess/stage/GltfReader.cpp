@@ -239,6 +239,7 @@ class GltfParser {
     }
     if (!mRoot.is_object()) fail("not glTF: its JSON is not an object");
     if (isVersionOne()) return false;
+    checkVersion();
     try {
       if (!extensionsRead()) return false;
       walk();
@@ -252,6 +253,18 @@ class GltfParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const { throw errorInFile(mName, what); }
+
+  // A major version past 2 may change what this reader reads (glTF 2.0 says a
+  // reader refuses one it does not know); a file without asset.version is read as 2.0.
+  void checkVersion() const {
+    const auto asset = mRoot.find("asset");
+    if (asset == mRoot.end() || !asset->is_object()) return;
+    const auto v = asset->find("version");
+    if (v == asset->end() || !v->is_string()) return;
+    const std::string version = v->get<std::string>();
+    if (version.rfind("2.", 0) != 0 && version != "2")
+      fail("glTF version '" + printable(version.substr(0, 16)) + "' is not read here (2.x; 1.0 through Assimp)");
+  }
 
   bool isVersionOne() const {
     const auto asset = mRoot.find("asset");

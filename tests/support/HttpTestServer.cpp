@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 #include <cctype>
 #include <fstream>
 #include <sstream>
@@ -146,7 +147,12 @@ void HttpTestServer::serve(int fd) {
       const std::string r = "HTTP/1.1 " + status + "\r\nContent-Length: " + std::to_string(body.size() - shortBy) + "\r\n" +
                             (gzipEncoded ? "Content-Encoding: gzip\r\n" : "") + headers + "\r\n" + body;
       bodyBytes += body.size();
-      return sendAll(fd, r.data(), r.size());
+      if (!shortBy) return sendAll(fd, r.data(), r.size());
+      // The bytes past the Content-Length come in a later read, as the next answer's
+      // start (in one read with the rest, libcurl sees them as excess and closes).
+      if (!sendAll(fd, r.data(), r.size() - shortBy)) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      return sendAll(fd, r.data() + r.size() - shortBy, shortBy);
     };
     bool sent = false;
     std::filesystem::path file = mRoot / target.substr(target.empty() ? 0 : 1);
@@ -181,8 +187,8 @@ void HttpTestServer::serve(int fd) {
         while (shortNow > 0 && !shortLengthNext.compare_exchange_weak(shortNow, shortNow - 1)) {}
         const bool cut = shortNow > 0 && b - a + 1 > 10;
         sent = reply("206 Partial Content",
-                     "Content-Range: bytes " + std::to_string(a + skew) + "-" + std::to_string(b + skew) + "/" +
-                         std::to_string(size) + "\r\n",
+                     std::string("Content-Range: ") + (rangeUnknownTotal ? "Bytes " : "bytes ") + std::to_string(a + skew) + "-" +
+                         std::to_string(b + skew) + "/" + (rangeUnknownTotal ? "*" : std::to_string(size)) + "\r\n",
                      bytes(a, b - a + 1), cut ? 10 : 0);
       }
     }

@@ -34,6 +34,7 @@ class HttpTestServer {
   std::atomic<int> rangeSkew{0};         // a 206's Content-Range names bytes this far off (its body is right)
   std::atomic<bool> gzipEncoded{false};  // responses say Content-Encoding: gzip (their bodies are not)
   std::atomic<int> shortLengthNext{0};   // the next this many 206s say a Content-Length 10 short, and send all
+  std::atomic<bool> rangeUnknownTotal{false};  // a 206's Content-Range is "Bytes A-B/*"
   std::atomic<std::uint64_t> requests{0}, bodyBytes{0}, connections{0};
 
  private:

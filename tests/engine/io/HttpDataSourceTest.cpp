@@ -132,16 +132,21 @@ TEST(HttpDataSource, FailuresNameTheUrlAndWhatWentWrong) {
   EXPECT_FALSE(http->read("tree-0.dat", 100, 48, b, &error));
   EXPECT_NE(error.find("Content-Encoding: gzip"), std::string::npos) << error;
   server.gzipEncoded = false;
-  // A Content-Length 10 short leaves 10 bytes on the connection: it is not used again
-  // (the next node on it failed for good, "Received HTTP/0.9"), and the short answer is
-  // tried again.
+  // A Content-Length 10 short leaves 10 bytes on the connection: that answer is an
+  // error, and the connection is not used again (the next node on it failed for
+  // good, "Received HTTP/0.9").
   std::vector<std::uint8_t> whole, next;
   ASSERT_TRUE(http->read("tree-0.dat", 100, 48, whole, &error)) << error;
   server.shortLengthNext = 1;
-  EXPECT_TRUE(http->read("tree-0.dat", 100, 48, b, &error)) << error;
-  EXPECT_EQ(b, whole);
-  EXPECT_TRUE(http->read("tree-0.dat", 200, 48, next, &error)) << error;
-  EXPECT_EQ(server.shortLengthNext.load(), 0);
+  EXPECT_FALSE(http->read("tree-0.dat", 100, 48, b, &error));
+  EXPECT_NE(error.find("the server sent 38 of the 48 bytes asked for (100-147)"), std::string::npos) << error;
+  EXPECT_TRUE(http->read("tree-0.dat", 100, 48, next, &error)) << error;
+  EXPECT_EQ(next, whole);
+  // Content-Range's unit is case-blind and its total may be unknown (RFC 9110).
+  server.rangeUnknownTotal = true;
+  EXPECT_TRUE(http->read("tree-0.dat", 100, 48, next, &error)) << error;
+  EXPECT_EQ(next, whole);
+  server.rangeUnknownTotal = false;
 
   // Nothing listening: the address named, at once (a refusal is not retried).
   std::string gone;

@@ -245,7 +245,10 @@ TEST(GltfReader, MalformedFilesAreOneLineErrors) {
   const std::string prim = R"([{"primitives": [{"attributes": {"POSITION": 0}}]}])";
   const std::string acc = R"([{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}])";
   EXPECT_EQ(errorOf(gltfWith(bin, view, acc, prim)), "");
+  std::string future = gltfWith(bin, view, acc, prim);
+  future.replace(future.find("\"2.0\""), 5, "\"3.0\"");
   const std::vector<std::pair<std::string, std::string>> bad = {
+      {future, "glTF version '3.0' is not read here"},
       {gltfWith(bin, view, R"([{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}])", prim), "accessor 0: 4 elements"},
       {gltfWith(bin, R"([{"buffer": 0, "byteOffset": 8, "byteLength": 36}])", acc, prim), "buffer view 0 (36 bytes from byte 8) runs past its buffer's 36"},
       {gltfWith(bin, view, acc, R"([{"primitives": [{"attributes": {"POSITION": 1}}]}])"), "refers to accessor 1, the file has 1"},
