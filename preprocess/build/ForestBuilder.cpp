@@ -109,8 +109,10 @@ nlohmann::json buildForest(const std::vector<fs::path>& inputs, const fs::path& 
     counts = stager.totals();
     inputVertices = stager.vertexCount();
     stageSummary = stager.summaryJson();
-    manifest.boundsMin = stager.boundsMin();
-    manifest.boundsMax = stager.boundsMax();
+    // An empty forest is empty at the origin, not where the dropped triangles lay (a
+    // model 1e308 away, all dropped, gave bounds no view could frame).
+    manifest.boundsMin = counts.kept ? stager.boundsMin() : glm::dvec3(0.0);
+    manifest.boundsMax = counts.kept ? stager.boundsMax() : glm::dvec3(0.0);
   }
   progress.done();
   if (opt.warn)

@@ -614,6 +614,13 @@ TEST(ForestBuild, AnInputWithNothingKeptLeavesAnExistingForestAsItWas) {
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("dropped as collinear"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no triangle was kept"), std::string::npos) << r.err;
+  // Empty at the origin, not where the dropped vertices lay (1e9 here; at 1e308 no
+  // view could frame it, and fv-raster said "eye, target and up must be finite").
+  const fv::ForestManifest empty = fv::readManifest(d / "new.fvf");
+  EXPECT_EQ(empty.boundsMin, glm::dvec3(0.0));
+  EXPECT_EQ(empty.boundsMax, glm::dvec3(0.0));
+  r = runTool("fv-raster", {(d / "new.fvf").string(), "-o", (d / "empty.png").string(), "--width", "32", "--height", "24"});
+  EXPECT_EQ(r.status, 0) << r.err;
 }
 
 // Outputs of the viewer and of fv-raster are refused inside a forest (its next
