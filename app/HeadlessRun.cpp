@@ -1,5 +1,6 @@
 #include "HeadlessRun.h"
 
+#include "ProgressLine.h"
 #include "StopOnSignal.h"
 
 #include <fv/core/AtomicFile.h>
@@ -24,14 +25,6 @@
 #include <regex>
 
 namespace fv {
-namespace {
-bool gProgressLineOpen = false;  // a progress line redrawn in place, not yet ended
-}  // namespace
-
-void endProgressLine() {
-  if (gProgressLineOpen) std::fputc('\n', stderr);
-  gProgressLineOpen = false;
-}
 
 namespace {
 
@@ -118,7 +111,7 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
   std::uint64_t done = 0;
   // Redrawn in place on a terminal, a plain line every 5 s into a log; a line left
   // open is ended before anything else is said (an error came after it on one line).
-  const bool terminal = ::isatty(STDERR_FILENO) == 1;
+  const bool terminal = progressRedraws();
   struct EndsTheLine {
     ~EndsTheLine() { endProgressLine(); }
   } atExit;
@@ -152,10 +145,11 @@ HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const C
     }
     const bool last = i + 1 == frames;
     if (!o.quiet && (terminal ? i % 30 == 0 || last : wallSeconds() - lastLine >= 5.0 || last)) {
-      std::fprintf(stderr, "%sfarvoxels: frame %llu/%llu  %.1f ms  %llu primitives%s", terminal ? "\r" : "",
-                   static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(frames), f.ms,
-                   static_cast<unsigned long long>(f.primitives()), terminal ? "   " : "\n");
-      gProgressLineOpen = terminal;
+      char text[128];
+      std::snprintf(text, sizeof text, "farvoxels: frame %llu/%llu  %.1f ms  %llu primitives   ",
+                    static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(frames), f.ms,
+                    static_cast<unsigned long long>(f.primitives()));
+      showProgressLine(text);
       lastLine = wallSeconds();
     }
   }

@@ -54,10 +54,6 @@ struct HeadlessSummary {
 // The summary's figures as summary.json writes them.
 nlohmann::json summaryJson(const HeadlessSummary& s);
 
-// Ends the progress line runCameraPath redraws in place on a terminal, if one is
-// open: anything else said to stderr meanwhile (the renderer's warnings) calls it first.
-void endProgressLine();
-
 HeadlessSummary runCameraPath(FrameDriver& driver, RenderTarget& target, const CameraPath& path,
                               const HeadlessOptions& options);
 

@@ -6,6 +6,7 @@
 #include "GlWindow.h"
 #include "HeadlessRun.h"
 #include "OrbitController.h"
+#include "ProgressLine.h"
 #include "RendererFlags.h"
 #include "StopOnSignal.h"
 

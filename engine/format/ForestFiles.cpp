@@ -191,14 +191,12 @@ void verifyPayloads(const std::vector<TreeIndex>& trees, const PayloadReader& re
 
 void verifyLocalForest(const LocalForest& f, const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
   // One data file open at a time (a forest may have more trees than a process has
-  // descriptors), each opened once: its header is checked when it is opened.
+  // descriptors), each opened once. Every header, a tree's without nodes too, was
+  // checked by openLocalForest.
   DataFile file;
   const auto openTree = [&](std::uint32_t k) {
     if (file.fd < 0 || file.tree != k) file.open(f, k);
   };
-  // A tree without nodes has no payload to read: its header is checked here.
-  for (std::uint32_t k = 0; k < f.trees.size(); ++k)
-    if (f.trees[k].nodes.empty()) openTree(k);
   verifyPayloads(
       f.trees,
       [&](std::uint32_t k, std::uint64_t offset, std::vector<std::uint8_t>& out) {

@@ -121,15 +121,7 @@ ForestWorkDir::ForestWorkDir(const fs::path& output) {
     throw errorInFile(p.string(), "is in the way of the build's work directory and is not one; move it");
   }
   fs::remove_all(mPath, ec);
-  for (fs::path p = fs::absolute(mPath, ec).parent_path(); !p.empty() && !fs::exists(fs::symlink_status(p, ec)) && p != p.root_path();
-       p = p.parent_path())
-    mMadeParents.push_back(p);
-  fs::create_directories(mPath, ec);
-  if (ec) {
-    std::error_code ignored;
-    for (const fs::path& p : mMadeParents) fs::remove(p, ignored);  // no destructor runs for a throwing constructor
-    throw errorInFile(mPath.string(), "cannot create: " + ec.message());
-  }
+  if (!mMade.create(mPath, ec)) throw errorInFile(mPath.string(), "cannot create: " + ec.message());
 }
 
 ForestWorkDir::~ForestWorkDir() {
@@ -137,7 +129,7 @@ ForestWorkDir::~ForestWorkDir() {
   if (mPath.empty()) return;  // published by a rename: the parents hold the forest
   if (fs::remove_all(mPath, ec) == static_cast<std::uintmax_t>(-1))
     std::fprintf(stderr, "fv-build: warning: %s: could not be removed (%s)\n", mPath.c_str(), ec.message().c_str());
-  for (const fs::path& p : mMadeParents) fs::remove(p, ec);  // only while empty: never a forest or anything else
+  mMade.removeEmpty();  // only while empty: never a forest or anything else
 }
 
 void ForestWorkDir::publish(const fs::path& output) {

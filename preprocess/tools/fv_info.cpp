@@ -5,6 +5,7 @@
 #include <fv/core/CommandLine.h>
 #include <fv/core/Error.h>
 #include <fv/format/ForestFiles.h>
+#include <fv/format/ForestManifest.h>
 #include <fv/format/PayloadCodec.h>
 #include <fv/io/DataSource.h>
 #include <fv/io/Forest.h>
@@ -98,18 +99,9 @@ int main(int argc, char** argv) {
       j["format_versions"] = seen;
       j["input_triangles"] = m.inputTriangles;
       j["input_vertices"] = m.inputVertices;
-      nlohmann::json sources = nlohmann::json::array();
-      for (const auto& src : m.sources) sources.push_back({{"path", src.path}, {"bytes", src.bytes}, {"crc32c", src.crc32c}});
-      j["sources"] = sources;
-      j["bounds"] = {{"min", {m.boundsMin.x, m.boundsMin.y, m.boundsMin.z}}, {"max", {m.boundsMax.x, m.boundsMax.y, m.boundsMax.z}}};
-      j["build"] = {{"leaf_tris", m.params.leafTris}, {"voxels", m.params.voxels}, {"rays", m.params.rays},
-                    {"theta_max_deg", m.params.thetaMaxDeg}, {"chunk_tris", m.params.chunkTris}, {"seed", m.params.seed},
-                    {"occlusion", m.params.occlusion}};
-      if (m.choices.known) {  // an earlier release's forest does not say
-        j["build"]["strips"] = m.choices.strips;
-        j["build"]["leaf_levels"] = m.choices.leafLevels;
-        j["build"]["stl_facet_normals"] = m.choices.stlFacetNormals;
-      }
+      // As forest.json has them (an earlier release's forest without the choices).
+      const nlohmann::json manifest = nlohmann::json::parse(fv::manifestToJson(m));
+      for (const char* key : {"sources", "bounds", "build"}) j[key] = manifest.at(key);
       j["bytes"] = repositoryBytes;
       j["mb_per_million_input_vertices"] = mbPerMv;
       nlohmann::json lv = nlohmann::json::array();

@@ -18,12 +18,14 @@
 
 #include "FrameDriver.h"
 #include "GlContext.h"
+#include "ProgressLine.h"
 #include "RendererFlags.h"
 #include "StopOnSignal.h"
 
 #include <fv/core/CommandLine.h>
 #include <fv/core/AtomicFile.h>
 #include <fv/core/Error.h>
+#include <fv/core/MadeDirectories.h>
 #include <fv/core/MemoryPolicy.h>
 #include <fv/core/ProcessStats.h>
 #include <fv/format/ForestManifest.h>
@@ -72,32 +74,27 @@ struct Result {
 // directory is left as the previous run wrote it.
 struct Interrupted {};
 
-// Whether a progress line is open on stderr: ended before anything else is said.
-bool gLineOpen = false;
-
-void endLine() {
-  if (gLineOpen) std::fputc('\n', stderr);
-  gLineOpen = false;
-}
-
 class Progress {
  public:
   Progress(std::size_t total, bool quiet) : mTotal(std::max<std::size_t>(total, 1)), mQuiet(quiet) {}
   void step(const std::string& what) {
     if (fv::stopSignalled()) throw Interrupted{};
     ++mDone;
-    if (mQuiet) return;
+    // Redrawn at every step on a terminal; into a log, a line every 5 s and the last.
+    if (mQuiet || (!fv::progressRedraws() && fv::wallSeconds() - mLastLine < 5.0 && mDone < mTotal)) return;
     const int width = 30, filled = static_cast<int>(width * mDone / mTotal);
-    std::fprintf(stderr, "\r[%s%s] %3d%%  %-60.60s", std::string(filled, '#').c_str(),
-                 std::string(width - filled, '.').c_str(), static_cast<int>(100 * mDone / mTotal), what.c_str());
-    std::fflush(stderr);
-    gLineOpen = true;
+    char text[160];
+    std::snprintf(text, sizeof text, "[%s%s] %3d%%  %-60.60s", std::string(filled, '#').c_str(),
+                  std::string(width - filled, '.').c_str(), static_cast<int>(100 * mDone / mTotal), what.c_str());
+    fv::showProgressLine(text);
+    mLastLine = fv::wallSeconds();
   }
-  void finish() { endLine(); }
+  void finish() { fv::endProgressLine(); }
 
  private:
   std::size_t mTotal, mDone = 0;
   bool mQuiet;
+  double mLastLine = -1e9;
 };
 
 double median3(std::vector<double> v) {
@@ -278,7 +275,7 @@ int main(int argc, char** argv) {
 
   fs::path stage;  // this run's pictures and results until all are written
   bool committing = false;  // moving them into place: a failure keeps the rest there
-  std::vector<fs::path> madeOut;  // --out and its parents this run made, deepest first (removed again, empty, when it fails)
+  fv::MadeDirectories madeOut;  // --out and its parents this run made (removed again, empty, when it fails)
   std::optional<fv::StopOnSignal> stop;
   try {
     if (!fs::is_directory(forest)) throw fv::errorInFile(forest, "not a forest directory");
@@ -315,7 +312,7 @@ int main(int argc, char** argv) {
     tuning.apply(o);
     o.renderer.pageContext = gl->sharedContext();
     fv::FrameDriver driver(o, [](const std::string& m) {
-      endLine();
+      fv::endProgressLine();
       std::fprintf(stderr, "fv-bench: %s\n", m.c_str());
     });
     fv::addForest(driver.scene(), driver.library(), forest);
@@ -336,11 +333,7 @@ int main(int argc, char** argv) {
       cameraPaths.push_back(pathArg == "orbit" ? fv::CameraPath::orbit(lo, hi) : fv::CameraPath::load(pathArg, lo, hi));
     // Only once the inputs are known good: a failed run leaves no empty output behind.
     std::error_code ec;
-    for (fs::path p = fs::absolute(out, ec); !p.empty() && p != p.root_path() && !fs::exists(fs::symlink_status(p, ec));
-         p = p.parent_path())
-      madeOut.push_back(p);
-    fs::create_directories(out, ec);  // images/ only when the run's pictures move in
-    if (ec) throw fv::errorInFile(out, "cannot create: " + ec.message());
+    if (!madeOut.create(out, ec)) throw fv::errorInFile(out, "cannot create: " + ec.message());  // images/ when they move in
     // From here on a signal stops the run at its next step (before, nothing was written).
     stop.emplace();
     // This run's pictures and results wait in a staging folder until all are
@@ -536,16 +529,15 @@ int main(int argc, char** argv) {
   } catch (const Interrupted&) {
     std::error_code ec;
     if (!stage.empty()) fs::remove_all(stage, ec);
-    for (const fs::path& p : madeOut) fs::remove(p, ec);  // the run's own, and empty: as if never made
-    endLine();
+    madeOut.removeEmpty();  // the run's own, and empty: as if never made
+    fv::endProgressLine();
     std::fprintf(stderr, "fv-bench: interrupted; %s is as the previous run left it\n", out.c_str());
     return 130;
   } catch (const std::exception& e) {
     std::error_code ec;
     if (!stage.empty() && !committing) fs::remove_all(stage, ec);
-    if (!committing)
-      for (const fs::path& p : madeOut) fs::remove(p, ec);
-    endLine();
+    if (!committing) madeOut.removeEmpty();
+    fv::endProgressLine();
     std::fprintf(stderr, "fv-bench: error: %s\n", e.what());
     return 1;
   }

@@ -7,8 +7,9 @@
 // there, so an interrupted run leaves nothing that loads in the output's place, and
 // the next run removes its work directory.
 
+#include <fv/core/MadeDirectories.h>
+
 #include <filesystem>
-#include <vector>
 
 namespace fv {
 
@@ -43,9 +44,9 @@ class ForestWorkDir {
 
  private:
   std::filesystem::path mPath;
-  // Directories above the output that this run made, deepest first: removed again,
-  // when empty, by a run that failed (a bad input to -o new/dir/x.fvf left new/dir/).
-  std::vector<std::filesystem::path> mMadeParents;
+  // The work directory and the parents this run made: removed again, when empty, by
+  // a run that failed (a bad input to -o new/dir/x.fvf left new/dir/).
+  MadeDirectories mMade;
 };
 
 }  // namespace fv
